@@ -10,6 +10,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <functional>
 #include <map>
 
@@ -133,7 +134,67 @@ void bind_solver(py::module_& m)
         .def_property_readonly("bytes_per_particle", &Solver::bytes_per_particle)
         .def_property_readonly("next_id", &Solver::next_id)
         .def("set_profiling", &Solver::set_profiling)
-        .def("set_clock", &Solver::set_clock, py::arg("time"), py::arg("steps"), py::arg("next_id"))
+        .def(
+            "set_field",
+            [](Solver& s, const std::string& name, py::array values) {
+                const auto n = static_cast<py::ssize_t>(s.size());
+                require(values.ndim() == 1 && values.shape(0) == n,
+                        "set_field: " + name + " needs one value per particle (" + std::to_string(n) + ")");
+                if (name == "id")
+                {
+                    auto ids = py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>::ensure(values);
+                    s.set_field(name, ids.data());
+                }
+                else
+                {
+                    auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(values);
+                    s.set_field(name, d.data());
+                }
+            },
+            py::arg("name"), py::arg("values"), "Overwrites id or alpha after add_particles (restart).")
+        .def("counters",
+             [](const Solver& s) {
+                 const RunCounters c = s.counters();
+                 py::dict out;
+                 out["time"] = c.time;
+                 out["steps"] = c.steps;
+                 out["force_passes"] = c.force_passes;
+                 out["next_id"] = c.next_id;
+                 out["lost"] = c.lost;
+                 out["dt_min"] = c.dt.min;
+                 out["dt_max"] = c.dt.max;
+                 out["dt_sum"] = c.dt.sum;
+                 out["dt_count"] = c.dt.count;
+                 out["dt_last"] = c.dt.last;
+                 out["dt_last_criterion"] = c.dt.last_criterion;
+                 out["dt_limited_by"] = std::vector<std::int64_t>(c.dt.limited_by, c.dt.limited_by + dt_criterion_count);
+                 return out;
+             },
+             "Time, step and pass counts, id counter, lost count and dt history: what a restart restores.")
+        .def(
+            "restore_counters",
+            [](Solver& s, const py::dict& d) {
+                RunCounters c;
+                c.time = d["time"].cast<double>();
+                c.steps = d["steps"].cast<std::int64_t>();
+                c.force_passes = d["force_passes"].cast<std::int64_t>();
+                c.next_id = d["next_id"].cast<ParticleId>();
+                c.lost = d["lost"].cast<Index>();
+                c.dt.min = d["dt_min"].cast<double>();
+                c.dt.max = d["dt_max"].cast<double>();
+                c.dt.sum = d["dt_sum"].cast<double>();
+                c.dt.count = d["dt_count"].cast<std::int64_t>();
+                c.dt.last = d["dt_last"].cast<double>();
+                c.dt.last_criterion = d["dt_last_criterion"].cast<int>();
+                const auto limited = d["dt_limited_by"].cast<std::vector<std::int64_t>>();
+                require(limited.size() == dt_criterion_count, "restore_counters: dt_limited_by needs " +
+                                                                  std::to_string(dt_criterion_count) + " counts");
+                std::copy(limited.begin(), limited.end(), c.dt.limited_by);
+                require(c.dt.last_criterion >= 0 && c.dt.last_criterion < dt_criterion_count,
+                        "restore_counters: dt_last_criterion out of range");
+                s.restore_counters(c);
+            },
+            py::arg("counters"), "Restores what counters() returned (restart).")
         .def(
             "field",
             [](const Solver& s, const std::string& name, int dim) -> py::array {

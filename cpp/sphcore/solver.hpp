@@ -48,6 +48,16 @@ struct PhaseTimes
     double binning = 0, reorder = 0, derivatives = 0, integrate = 0, reductions = 0;
 };
 
+/// The counters of a run besides the particle fields: what a restart restores to continue exactly.
+struct RunCounters
+{
+    double time = 0;
+    std::int64_t steps = 0, force_passes = 0;
+    ParticleId next_id = 0;
+    Index lost = 0;
+    DtStats dt;
+};
+
 /// Where and why a run stopped early.
 struct Divergence
 {
@@ -90,8 +100,12 @@ class Solver
     virtual std::size_t bytes_per_particle() const = 0;
     /// Synchronise at every phase boundary so phase_times() are exact (slower on the GPU).
     virtual void set_profiling(bool on) = 0;
-    /// Restores time and step counters (restart).
-    virtual void set_clock(double time, std::int64_t steps, ParticleId next_id) = 0;
+    /// Overwrites a field from host memory after add_particles (restart): "id" (n uint64, unique) or "alpha"
+    /// (n doubles; only the vorticity sets keep a per-particle alpha, the others ignore it).
+    virtual void set_field(const std::string& name, const void* in) = 0;
+    virtual RunCounters counters() const = 0;
+    /// Restores time, step and pass counts, the id counter, the lost count and the dt history (restart).
+    virtual void restore_counters(const RunCounters& counters) = 0;
     virtual ParticleId next_id() const = 0;
 };
 

@@ -108,11 +108,41 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     Index particles_lost() const override { return m_lost; }
     std::string kernel_name() const override { return m_kernel_name; }
     void set_profiling(bool on) override { m_profiling = on; }
-    void set_clock(double time, std::int64_t steps, ParticleId next_id) override
+    RunCounters counters() const override
     {
-        m_time = time;
-        m_steps = steps;
-        m_store.set_next_id(next_id);
+        RunCounters c;
+        c.time = m_time;
+        c.steps = m_steps;
+        c.force_passes = m_force_passes;
+        c.next_id = m_store.next_id();
+        c.lost = m_lost;
+        c.dt = m_dt;
+        return c;
+    }
+    void restore_counters(const RunCounters& c) override
+    {
+        m_time = c.time;
+        m_steps = c.steps;
+        m_force_passes = c.force_passes;
+        m_store.set_next_id(c.next_id);
+        m_lost = c.lost;
+        m_dt = c.dt;
+    }
+    void set_field(const std::string& name, const void* in) override
+    {
+        const auto n = static_cast<std::size_t>(m_store.size());
+        if (name == "id")
+            m_store.id().copy_from_host(static_cast<const ParticleId*>(in), n);
+        else if (name == "alpha")
+        {
+            if (!m_vorticity_alpha)
+                return;
+            const auto* d = static_cast<const double*>(in);
+            std::vector<Real> tmp(d, d + n);
+            m_alpha.copy_from_host(tmp.data(), n);
+        }
+        else
+            throw InputError("set_field: field '" + name + "' cannot be set (use id or alpha)");
     }
     ParticleId next_id() const override { return m_store.next_id(); }
 

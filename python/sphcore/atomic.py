@@ -20,11 +20,31 @@ def atomic_path(target: str | os.PathLike):
     os.close(fd)
     try:
         yield Path(tmp)
+        _fault_injection(target)
         os.replace(tmp, target)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+_writes: dict[str, int] = {}
+
+
+def _fault_injection(target: Path) -> None:
+    """For the tests of a killed run: SPHCORE_TEST_KILL_BEFORE_RENAME=NAME:K kills this process with SIGKILL
+    when the K-th write of a file called NAME is complete but not yet renamed over the old one."""
+    spec = os.environ.get("SPHCORE_TEST_KILL_BEFORE_RENAME")
+    if not spec:
+        return
+    name, _, count = spec.rpartition(":")
+    if target.name != name:
+        return
+    _writes[name] = _writes.get(name, 0) + 1
+    if _writes[name] == int(count):
+        import signal
+
+        os.kill(os.getpid(), signal.SIGKILL)
 
 
 def _umask() -> int:

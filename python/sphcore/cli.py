@@ -18,16 +18,20 @@ def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="sphcore", description="Weakly compressible SPH for hydraulic engineering.")
     sub = ap.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run a built-in case or a scene file")
-    run.add_argument("case", help="built-in case name (see `sphcore info`) or path of a Python scene file")
+    run.add_argument("case", nargs="?", help="built-in case name (see `sphcore info`) or path of a Python scene file")
+    run.add_argument("--resume", metavar="DIR", help="continue the run in DIR from its checkpoint.h5 (only "
+                                                     "--set t_end=T may change, to extend it)")
     run.add_argument("--out", help="output folder (default runs/CASE-YYYYmmdd-HHMMSS)")
-    run.add_argument("--backend", default="omp", choices=("omp", "cuda"))
-    run.add_argument("--precision", default="double", choices=("float", "double"))
+    run.add_argument("--backend", choices=("omp", "cuda"), help="default omp (a resumed run keeps its own)")
+    run.add_argument("--precision", choices=("float", "double"), help="default double (a resumed run keeps its own)")
     run.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a case parameter")
     run.add_argument("--overwrite", action="store_true", help="write into an existing --out folder")
     run.add_argument("--quiet", action="store_true", help="no progress output")
     info = sub.add_parser("info", help="what this build contains; with a case, its size and cost")
     info.add_argument("case", nargs="?")
     info.add_argument("--set", action="append", metavar="KEY=VALUE")
+    info.add_argument("--measure", choices=("omp", "cuda"), help="time a few steps on this backend to estimate the "
+                                                                "run time from a measured rate")
     return ap
 
 
@@ -37,11 +41,51 @@ def _bad_input(message: str) -> int:
     return 2
 
 
+def _cmd_resume(args) -> int:
+    from .parameters import parse_overrides
+    from .runner import resume_run
+
+    overrides = parse_overrides(args.set)
+    other = sorted(set(overrides) - {"t_end"})
+    if other:
+        raise InputError(f"--resume continues a run with its own parameters; only t_end can change (to extend it), "
+                         f"not {', '.join(other)}: start a new run with another --out to change them")
+    t_end = None
+    if "t_end" in overrides:
+        try:
+            t_end = float(overrides["t_end"])
+        except ValueError:
+            raise InputError(f"--set t_end={overrides['t_end']}: expected a number of seconds") from None
+    case = str(Path(args.case).resolve()) if args.case and args.case.endswith(".py") else args.case
+    record = resume_run(args.resume, t_end=t_end, progress=not args.quiet, case=case, backend=args.backend,
+                        precision=args.precision)
+    _print_summary(record, Path(args.resume))
+    return 0
+
+
+def _print_summary(record: dict, out: Path) -> None:
+    summary = (f"{record['case']}: {record['steps']} steps to t = {record['t_end_s']:.4g} s in "
+               f"{record['wall_time_s']:.1f} s ({record['particle_steps_per_s']:.3g} particle-steps/s); "
+               f"output in {out}")
+    front = record.get("validation", {}).get("front")
+    if front and front["rms_rel_error"] is not None:
+        summary += (f"\nfront vs {front['reference']}: RMS error {front['rms_rel_error'] * 100:.1f} % after a shift "
+                    f"dT = {front['shift_T']:+.3f} ({front['rms_rel_error_unshifted'] * 100:.1f} % unshifted)")
+    print(summary)
+
+
 def _cmd_run(args) -> int:
     from .cases_loader import load_scene
     from .parameters import parse_overrides
     from .runner import check_backend, run_scene
 
+    if args.resume:
+        return _cmd_resume(args)
+    if not args.case:
+        raise InputError("sphcore run needs a CASE (a built-in case, see `sphcore info`, or a scene file), or "
+                         "--resume DIR")
+    args.backend = args.backend or "omp"
+    args.precision = args.precision or "double"
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         scene = load_scene(args.case, parse_overrides(args.set))
@@ -56,7 +100,8 @@ def _cmd_run(args) -> int:
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out} is a file, not a folder: choose another --out")
     if out.exists() and not args.overwrite:
-        raise InputError(f"the output folder {out} exists: choose another --out or add --overwrite")
+        hint = f", or continue it with --resume {out}" if (out / "checkpoint.h5").exists() else ""
+        raise InputError(f"the output folder {out} exists: choose another --out or add --overwrite{hint}")
     try:
         out.mkdir(parents=True, exist_ok=True)
         probe = out / ".sphcore-write-test"
@@ -64,15 +109,10 @@ def _cmd_run(args) -> int:
         probe.unlink()
     except OSError as exc:
         raise InputError(f"cannot write to the output folder {out}: {exc.strerror}; choose a writable --out") from None
-    record = run_scene(scene, out, backend=args.backend, precision=args.precision, progress=not args.quiet)
-    summary = (f"{record['case']}: {record['steps']} steps to t = {record['t_end_s']:.4g} s in "
-               f"{record['wall_time_s']:.1f} s ({record['particle_steps_per_s']:.3g} particle-steps/s); "
-               f"output in {out}")
-    front = record.get("validation", {}).get("front")
-    if front and front["rms_rel_error"] is not None:
-        summary += (f"\nfront vs {front['reference']}: RMS error {front['rms_rel_error'] * 100:.1f} % after a shift "
-                    f"dT = {front['shift_T']:+.3f} ({front['rms_rel_error_unshifted'] * 100:.1f} % unshifted)")
-    print(summary)
+    source = str(Path(args.case).resolve()) if args.case.endswith(".py") else args.case
+    record = run_scene(scene, out, backend=args.backend, precision=args.precision, progress=not args.quiet,
+                       source=source)
+    _print_summary(record, out)
     return 0
 
 
@@ -105,8 +145,26 @@ def _cmd_info(args) -> int:
         "estimated_run_time_s_at_1e7_particle_steps_per_s": n * steps / 1e7,
         "parameters": scene.params,
     }
+    if args.measure:
+        out["measured"] = _measure(scene, args.measure, n * steps)
     print(json.dumps(out, indent=2))
     return 0
+
+
+def _measure(scene, backend: str, particle_steps: float) -> dict:
+    """Particle-steps per second of a few steps of the case on a backend, and the run time it implies."""
+    import time
+
+    from .runner import make_solver
+
+    solver = make_solver(scene, backend, "double")
+    solver.advance(1e30, 2)  # first steps pay for allocation and first-touch
+    start = time.perf_counter()
+    steps = solver.advance(1e30, 5)
+    wall = time.perf_counter() - start
+    rate = steps * solver.size / wall if wall > 0 else 0.0
+    return {"backend": backend, "precision": "double", "steps_timed": int(steps),
+            "particle_steps_per_s": rate, "estimated_run_time_s": particle_steps / rate if rate > 0 else None}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -82,6 +82,9 @@ COMMON = {
     "wall_dx_over_dx": Parameter(0.5, "wall particle spacing over dx", in_range(0.1, 1.0)),
     "output_interval": Parameter(0.05, "seconds between particle snapshots (0: none)", non_negative),
     "gauge_interval": Parameter(0.002, "seconds between gauge samples", positive),
+    "output_vtu": Parameter(False, "also write each snapshot as VTU (meshio) with a particles.pvd collection"),
+    "checkpoint_interval": Parameter(0.0, "seconds between checkpoints (0: with every snapshot, and always at the "
+                                          "end; with snapshots off, only at the end)", non_negative),
     "deterministic": Parameter(False, "order particles in each cell by id (bitwise-reproducible GPU runs)"),
 }
 

@@ -19,6 +19,8 @@ from . import _core
 from .atomic import write_json, write_text
 from .errors import BackendNotAvailableError, DivergedError, InputError
 from .scene import Scene, initial_arrays
+from .checkpoint import NAME as CHECKPOINT
+from .checkpoint import CheckpointError, read_checkpoint, scene_file_hash, write_checkpoint
 from .snapshots import SnapshotWriter
 
 
@@ -51,10 +53,10 @@ def make_solver(scene: Scene, backend: str = "omp", precision: str = "double"):
     return solver
 
 
-def state_of(solver, dim: int) -> dict:
-    """Host copies of the fields, and the fluid subset that gauges use."""
+def state_of(solver, dim: int, extra_fields: tuple = ()) -> dict:
+    """Host copies of the fields (and of effect fields such as alpha), and the fluid subset that gauges use."""
     kind = solver.field("kind", dim)
-    data = {name: solver.field(name, dim) for name in ("pos", "vel", "rho", "pressure", "id")}
+    data = {name: solver.field(name, dim) for name in ("pos", "vel", "rho", "pressure", "id", *extra_fields)}
     data["kind"] = kind
     fluid = kind == 0
     data["fluid_pos"] = data["pos"][fluid]
@@ -68,8 +70,10 @@ class Progress:
     """A progress line on a terminal (simulated time, ETA, particle-steps/s); a log line every few seconds
     otherwise."""
 
-    def __init__(self, t_end: float, enabled: bool = True, stream=None):
+    def __init__(self, t_end: float, enabled: bool = True, stream=None, t_start: float = 0.0, steps_start: int = 0):
         self.t_end = t_end
+        self.t_start = t_start  # a resumed run starts part-way: ETA and rate count from here
+        self.steps_start = steps_start
         self.stream = stream or sys.stderr
         self.enabled = enabled
         self.tty = enabled and hasattr(self.stream, "isatty") and self.stream.isatty()
@@ -86,8 +90,9 @@ class Progress:
         self.last = now
         elapsed = now - self.start
         frac = min(1.0, t / self.t_end) if self.t_end > 0 else 1.0
-        eta = elapsed * (1 - frac) / frac if frac > 0 else float("inf")
-        rate = steps * n / elapsed if elapsed > 0 else 0.0
+        done = (t - self.t_start) / (self.t_end - self.t_start) if self.t_end > self.t_start else 1.0
+        eta = elapsed * (1 - done) / done if done > 0 else float("inf")
+        rate = (steps - self.steps_start) * n / elapsed if elapsed > 0 else 0.0
         bar = "#" * int(30 * frac)
         line = (f"[{bar:<30}] t = {t:.4f}/{self.t_end:g} s  {frac * 100:5.1f} %  ETA {eta:6.1f} s  "
                 f"{rate:.3g} particle-steps/s")
@@ -117,118 +122,257 @@ def fluid_volume(scene: Scene, state: dict) -> float:
 
 
 def run_scene(scene: Scene, out_dir: str | os.PathLike, backend: str = "omp", precision: str = "double",
-              progress: bool = True, snapshots: bool = True) -> dict:
+              progress: bool = True, snapshots: bool = True, checkpoints: bool = True,
+              source: str | None = None) -> dict:
     """Runs the scene to params['t_end'], writing the run folder. Returns run.json's content. Raises
-    DivergedError (after writing run.json with status "diverged") when the run diverges."""
+    DivergedError (after writing run.json with status "diverged") when the run diverges. `source` is the case
+    name or scene file the scene came from (default scene.case); a checkpoint records it for `--resume`."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    p = scene.params
-    dim = scene.dim
     solver = make_solver(scene, backend, precision)
-    t_end = p["t_end"]
-    gauge_dt = p["gauge_interval"]
-    output_dt = p["output_interval"] if snapshots else 0.0
-    writer = SnapshotWriter(out, dim) if output_dt > 0 else None
+    run = _Run(scene, out, solver, backend, precision, snapshots, checkpoints, source or scene.case)
+    run.start()
+    return run.go(progress)
 
-    record = {
-        "status": "running",
-        "case": scene.case,
-        "backend": backend,
-        "precision": precision,
-        "kernel": solver.kernel_name,
-        "effects": scene.effects,
-        "parameters": dict(p),
-        "n_fluid": int(len(scene.fluid)),
-        "n_wall": int(len(scene.walls)),
-        "sound_speed_m_s": scene.sound_speed,
-        "h_m": scene.h,
-        "bytes_per_particle": int(solver.bytes_per_particle),
-        "sphcore_version": _core.build_info()["version"],
-        "git_commit": git_commit(),
-    }
-    rows: list[dict] = []
-    monitors = {"density_min": math.inf, "density_max": -math.inf, "speed_max_m_s": 0.0}
 
-    def sample(state) -> None:
-        row = {"t_s": float(solver.time)}
-        for gauge in scene.gauges:
+def resume_run(out_dir: str | os.PathLike, t_end: float | None = None, progress: bool = True,
+               case: str | None = None, backend: str | None = None, precision: str | None = None) -> dict:
+    """Continues the run in out_dir from its checkpoint.h5 to its t_end (or a larger t_end). On the CPU the
+    result is bitwise that of the uninterrupted run. CheckpointError (an InputError) when it cannot."""
+    from .cases_loader import load_scene
+
+    out = Path(out_dir)
+    if not out.is_dir():
+        raise InputError(f"--resume {out}: no such run folder")
+    ck = read_checkpoint(out / CHECKPOINT, _core.build_info()["version"])
+    meta = ck.meta
+    where = out / CHECKPOINT
+    if case is not None and case not in (meta["case"], meta["source"]):
+        raise CheckpointError(f"{where} is a checkpoint of case {meta['case']}, not {case}: resume it without a case "
+                              f"argument, or give another --out for a new run of {case}")
+    for name, given in (("backend", backend), ("precision", precision)):
+        if given is not None and given != meta[name]:
+            raise CheckpointError(f"{where} was written by a {meta[name]} run; a resumed run keeps its {name} to continue "
+                                  f"exactly: drop --{name} {given}")
+    source = meta["source"]
+    if source.endswith(".py"):
+        if not Path(source).is_file():
+            raise CheckpointError(f"{where} was made from the scene file {source}, which no longer exists")
+        if scene_file_hash(source) != meta["scene_file_sha256"]:
+            raise CheckpointError(f"the scene file {source} changed since {where} was written: a resumed run needs "
+                                  f"the same scene; restore the file or start a new run")
+    params = dict(meta["parameters"])
+    time_now = float(ck.counters["time"])
+    if t_end is not None:
+        params["t_end"] = float(t_end)
+    if params["t_end"] <= time_now:
+        raise InputError(f"the run in {out} already reached t = {time_now:.6g} s (t_end = {params['t_end']:g} s): give "
+                         f"--set t_end=T with T > {time_now:.6g} to extend it")
+    scene = load_scene(source, params)
+    changed = sorted(k for k in params if k != "t_end" and scene.params.get(k) != params[k])
+    if changed:
+        raise CheckpointError(f"{where}: the case now resolves {', '.join(changed)} differently; resume with the "
+                              f"sphcore and scene that wrote it")
+    check_backend(meta["backend"], meta["precision"])
+    solver = _core.make_solver(scene.solver_config(meta["backend"], meta["precision"]))
+    f = ck.fields
+    solver.add_particles(f["pos"].astype(float), f["vel"].astype(float), f["rho"].astype(float), f["kind"])
+    solver.set_field("id", f["id"])
+    if "alpha" in f:
+        solver.set_field("alpha", f["alpha"].astype(float))
+    solver.restore_counters(ck.counters)
+    if solver.kernel_name != meta["kernel"]:
+        raise CheckpointError(f"{where} ran the effect set {meta['kernel']}, this build would run {solver.kernel_name}")
+    run = _Run(scene, out, solver, meta["backend"], meta["precision"], ck.loop["snapshots_on"], True, source)
+    run.restore(ck)
+    return run.go(progress)
+
+
+class _Run:
+    """One run's loop: gauges, snapshots, checkpoints, monitors, and the record that becomes run.json."""
+
+    def __init__(self, scene: Scene, out: Path, solver, backend: str, precision: str, snapshots: bool,
+                 checkpoints: bool, source: str):
+        self.scene, self.out, self.solver = scene, out, solver
+        self.backend, self.precision, self.source = backend, precision, source
+        p = scene.params
+        self.snapshots_on = bool(snapshots) and p["output_interval"] > 0
+        self.checkpoints = checkpoints
+        self.extra = ("alpha",) if scene.viscosity == "vorticity" else ()
+        self.writer = SnapshotWriter(out, scene.dim, precision, self.extra, bool(p.get("output_vtu", False))) \
+            if self.snapshots_on else None
+        self.rows: list[dict] = []
+        self.monitors = {"density_min": math.inf, "density_max": -math.inf, "speed_max_m_s": 0.0}
+        self.end_sample = False  # the last row was taken at t_end, off the gauge schedule
+        self.resumes: list[dict] = []
+        self.wall_before = 0.0
+
+    def state(self) -> dict:
+        return state_of(self.solver, self.scene.dim, self.extra)
+
+    # ---- start or restore --------------------------------------------------------------------------------
+    def start(self) -> None:
+        p = self.scene.params
+        # a fresh run into a used folder (--overwrite) must not leave the old run's snapshots or checkpoint behind
+        for old in [self.out / CHECKPOINT, self.out / "particles.pvd", *(self.out / "particles").glob("snapshot_*")]:
+            old.unlink(missing_ok=True)
+        state = self.state()
+        self.volume_initial = fluid_volume(self.scene, state)
+        self.sample(state)
+        if self.writer:
+            self.writer.write(0.0, 0, state)
+        self.next_gauge = p["gauge_interval"]
+        self.next_output = p["output_interval"] if self.writer else math.inf
+        self.next_checkpoint = p["checkpoint_interval"] if p["checkpoint_interval"] > 0 else math.inf
+
+    def restore(self, ck) -> None:
+        loop = ck.loop
+        for stale in list(self.out.glob(".*.tmp")) + list((self.out / "particles").glob(".*.tmp")):
+            stale.unlink(missing_ok=True)  # temporaries of writes a kill interrupted
+        self.rows = list(ck.gauge_rows)
+        if loop["end_sample"] and self.rows:
+            self.rows.pop()  # taken only because that run ended there; the schedule resumes
+        self.monitors = loop["monitors"]
+        self.volume_initial = loop["volume_initial_m3"]
+        self.next_gauge, self.next_output, self.next_checkpoint = (
+            loop[k] for k in ("next_gauge", "next_output", "next_checkpoint"))
+        self.wall_before = loop["wall_time_s"]
+        self.resumes = loop["resumes"] + [{"t_s": float(self.solver.time), "step": int(self.solver.steps)}]
+        if self.writer:
+            self.writer.entries = [list(e) for e in loop["snapshot_entries"]]
+            self.writer.truncate(int(self.solver.steps))
+
+    # ---- the loop ---------------------------------------------------------------------------------------
+    def sample(self, state) -> None:
+        row = {"t_s": float(self.solver.time)}
+        for gauge in self.scene.gauges:
             row.update(gauge(state))
-        rows.append(row)
+        self.rows.append(row)
         rho = state["fluid_rho"]
+        m = self.monitors
         if rho.size:
-            monitors["density_min"] = min(monitors["density_min"], float(rho.min()))
-            monitors["density_max"] = max(monitors["density_max"], float(rho.max()))
-            monitors["speed_max_m_s"] = max(monitors["speed_max_m_s"],
-                                            float(np.sqrt((state["fluid_vel"] ** 2).sum(axis=1)).max()))
+            m["density_min"] = min(m["density_min"], float(rho.min()))
+            m["density_max"] = max(m["density_max"], float(rho.max()))
+            m["speed_max_m_s"] = max(m["speed_max_m_s"], float(np.sqrt((state["fluid_vel"] ** 2).sum(axis=1)).max()))
 
-    state = state_of(solver, dim)
-    volume_initial = fluid_volume(scene, state)
-    sample(state)
-    if writer:
-        writer.write(0.0, 0, state)
-    bar = Progress(t_end, progress)
-    wall_start = _time.perf_counter()
-    next_gauge = gauge_dt
-    next_output = output_dt if writer else math.inf
-    diagnosis = None
-    while solver.time < t_end:
-        target = min(next_gauge, next_output, t_end)
-        solver.advance(target)
-        div = solver.divergence()
-        if div is not None:
-            diagnosis = dict(div, dt_criterion=solver.dt_stats()["last_criterion"])
-            break
-        state = None
-        if solver.time >= next_gauge or solver.time >= t_end:
-            state = state_of(solver, dim)
-            sample(state)
-            while next_gauge <= solver.time:
-                next_gauge += gauge_dt
-        if writer and solver.time >= next_output:
-            state = state or state_of(solver, dim)
-            writer.write(float(solver.time), int(solver.steps), state)
-            while next_output <= solver.time:
-                next_output += output_dt
-        bar.update(solver.time, solver.steps, solver.size)
-    wall = _time.perf_counter() - wall_start
-    bar.update(solver.time, solver.steps, solver.size, force=True)
+    def go(self, progress: bool) -> dict:
+        scene, solver, p = self.scene, self.solver, self.scene.params
+        dim, t_end = scene.dim, p["t_end"]
+        gauge_dt, output_dt, checkpoint_dt = p["gauge_interval"], p["output_interval"], p["checkpoint_interval"]
+        bar = Progress(t_end, progress, t_start=float(solver.time), steps_start=int(solver.steps))
+        wall_start = _time.perf_counter()
+        diagnosis = None
+        while solver.time < t_end:
+            solver.advance(min(self.next_gauge, self.next_output, self.next_checkpoint, t_end))
+            div = solver.divergence()
+            if div is not None:
+                diagnosis = dict(div, dt_criterion=solver.dt_stats()["last_criterion"])
+                break
+            state = None
+            if solver.time >= self.next_gauge or solver.time >= t_end:
+                state = self.state()
+                self.sample(state)
+                self.end_sample = solver.time < self.next_gauge
+                while self.next_gauge <= solver.time:
+                    self.next_gauge += gauge_dt
+            checkpoint_due = solver.time >= self.next_checkpoint
+            if self.writer and solver.time >= self.next_output:
+                state = state or self.state()
+                self.writer.write(float(solver.time), int(solver.steps), state)
+                while self.next_output <= solver.time:
+                    self.next_output += output_dt
+                checkpoint_due = checkpoint_due or checkpoint_dt == 0
+            while self.next_checkpoint <= solver.time:
+                self.next_checkpoint += checkpoint_dt
+            if self.checkpoints and checkpoint_due and solver.time < t_end:
+                self.checkpoint(state or self.state(), wall_start)
+            bar.update(solver.time, solver.steps, solver.size)
+        bar.update(solver.time, solver.steps, solver.size, force=True)
+        if diagnosis is None and self.checkpoints:
+            self.checkpoint(self.state(), wall_start)
+        return self.finish(wall_start, diagnosis)
 
-    final = state_of(solver, dim)
-    n_total = len(scene.fluid) + len(scene.walls)
-    record.update({
-        "status": "diverged" if diagnosis else "ok",
-        "steps": int(solver.steps),
-        "t_end_s": float(solver.time),
-        "wall_time_s": wall,
-        "particle_steps_per_s": solver.steps * n_total / wall if wall > 0 else 0.0,
-        "force_passes": int(solver.force_passes),
-        "dt": {k: v for k, v in solver.dt_stats().items() if k in ("min_s", "max_s", "mean_s", "limited_by")},
-        "phase_times_s": solver.phase_times(),
-        "volume_initial_m3": volume_initial,
-        "volume_final_m3": fluid_volume(scene, final),
-        "density_min": monitors["density_min"],
-        "density_max": monitors["density_max"],
-        "particles_in": 0,
-        "particles_out": int(solver.particles_lost),
-        "particles_lost": 0,
-        "monitors": monitors,
-    })
-    if diagnosis:
-        record["diagnosis"] = diagnosis
-    write_gauges_csv(out / "gauges.csv", rows)
-    gauges = {k: np.array([r[k] for r in rows]) for k in rows[0]} if rows else {}
-    plots = []
-    if not diagnosis:
-        for report in scene.reports:
-            plots += report(scene, out, gauges)
-        if hasattr(scene, "validate_run"):
-            record["validation"] = scene.validate_run(gauges)
-    record["plots"] = plots
-    write_json(out / "run.json", record)
-    if diagnosis:
-        raise DivergedError(
-            f"the run diverged at step {diagnosis['step']}, t = {diagnosis['time_s']:.6g} s: particle "
-            f"{diagnosis['particle_id']} at {diagnosis['position_m'][:dim]} has a bad {diagnosis['field']} "
-            f"(value {diagnosis['value']:.6g}; last dt limited by {diagnosis['dt_criterion']}); earlier output in "
-            f"{out} is intact", diagnosis)
-    return record
+    # ---- output -----------------------------------------------------------------------------------------
+    def record(self, status: str, wall: float, final: dict) -> dict:
+        scene, solver = self.scene, self.solver
+        n_total = len(scene.fluid) + len(scene.walls)
+        return {
+            "status": status,
+            "case": scene.case,
+            "backend": self.backend,
+            "precision": self.precision,
+            "kernel": solver.kernel_name,
+            "effects": scene.effects,
+            "parameters": dict(scene.params),
+            "n_fluid": int(len(scene.fluid)),
+            "n_wall": int(len(scene.walls)),
+            "sound_speed_m_s": scene.sound_speed,
+            "h_m": scene.h,
+            "bytes_per_particle": int(solver.bytes_per_particle),
+            "sphcore_version": _core.build_info()["version"],
+            "git_commit": git_commit(),
+            "steps": int(solver.steps),
+            "t_end_s": float(solver.time),
+            "wall_time_s": wall,
+            "particle_steps_per_s": solver.steps * n_total / wall if wall > 0 else 0.0,
+            "force_passes": int(solver.force_passes),
+            "dt": {k: v for k, v in solver.dt_stats().items() if k in ("min_s", "max_s", "mean_s", "limited_by")},
+            "phase_times_s": solver.phase_times(),
+            "volume_initial_m3": self.volume_initial,
+            "volume_final_m3": fluid_volume(scene, final),
+            "density_min": self.monitors["density_min"],
+            "density_max": self.monitors["density_max"],
+            "particles_in": 0,
+            "particles_out": int(solver.particles_lost),
+            "particles_lost": 0,
+            "monitors": dict(self.monitors),
+            "resumed_at": list(self.resumes),
+        }
+
+    def checkpoint(self, state: dict, wall_start: float) -> None:
+        """gauges.csv, checkpoint.h5 and run.json (status "running"), each replaced atomically."""
+        solver, scene = self.solver, self.scene
+        wall = self.wall_before + _time.perf_counter() - wall_start
+        write_gauges_csv(self.out / "gauges.csv", self.rows)
+        real = np.float32 if self.precision == "float" else np.float64
+        fields = {"pos": state["pos"].astype(real), "vel": state["vel"].astype(real),
+                  "rho": state["rho"].astype(real), "kind": state["kind"], "id": state["id"]}
+        for name in self.extra:
+            fields[name] = state[name].astype(real)
+        meta = {"case": scene.case, "source": self.source, "scene_file_sha256": scene_file_hash(self.source),
+                "backend": self.backend, "precision": self.precision, "kernel": solver.kernel_name, "dim": scene.dim,
+                "parameters": dict(scene.params), "sphcore_version": _core.build_info()["version"]}
+        loop = {"next_gauge": self.next_gauge, "next_output": self.next_output,
+                "next_checkpoint": self.next_checkpoint, "end_sample": self.end_sample,
+                "monitors": self.monitors, "volume_initial_m3": self.volume_initial, "wall_time_s": wall,
+                "snapshots_on": self.snapshots_on, "resumes": self.resumes,
+                "snapshot_entries": self.writer.entries if self.writer else []}
+        write_checkpoint(self.out / CHECKPOINT, meta, solver.counters(), loop, fields, self.rows)
+        write_json(self.out / "run.json", self.record("running", wall, state))
+
+    def finish(self, wall_start: float, diagnosis: dict | None) -> dict:
+        scene, out = self.scene, self.out
+        wall = self.wall_before + _time.perf_counter() - wall_start
+        final = self.state()
+        record = self.record("diverged" if diagnosis else "ok", wall, final)
+        if diagnosis:
+            record["diagnosis"] = diagnosis
+        write_gauges_csv(out / "gauges.csv", self.rows)
+        rows = self.rows
+        gauges = {k: np.array([r[k] for r in rows]) for k in rows[0]} if rows else {}
+        plots = []
+        if not diagnosis:
+            for report in scene.reports:
+                plots += report(scene, out, gauges)
+            if hasattr(scene, "validate_run"):
+                record["validation"] = scene.validate_run(gauges)
+        record["plots"] = plots
+        write_json(out / "run.json", record)
+        if diagnosis:
+            dim = scene.dim
+            raise DivergedError(
+                f"the run diverged at step {diagnosis['step']}, t = {diagnosis['time_s']:.6g} s: particle "
+                f"{diagnosis['particle_id']} at {diagnosis['position_m'][:dim]} has a bad {diagnosis['field']} "
+                f"(value {diagnosis['value']:.6g}; last dt limited by {diagnosis['dt_criterion']}); earlier output in "
+                f"{out} is intact", diagnosis)
+        return record

@@ -107,3 +107,16 @@ def test_cli_info_unknown_case_is_bad_input():
     assert p.returncode == 2
     assert "dam-break-2d" in p.stderr
     assert "Traceback" not in p.stderr
+
+
+def test_cli_info_case_measures_a_rate():
+    """`sphcore info CASE --measure omp` times a few steps and turns the rate into a run-time estimate."""
+    import json
+
+    p = run_cli("info", "dam-break-2d", "--set", "dx=0.005", "--measure", "omp", timeout=60)
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    m = out["measured"]
+    assert m["backend"] == "omp" and m["steps_timed"] == 5 and m["particle_steps_per_s"] > 0
+    n = out["n_fluid"] + out["n_wall"]
+    assert m["estimated_run_time_s"] == pytest.approx(n * out["estimated_steps"] / m["particle_steps_per_s"], rel=0.01)

@@ -135,7 +135,7 @@ def test_particles_h5_and_xdmf(short_run):
     grids = [g for g in root.iter("Grid") if g.get("GridType") == "Uniform"]
     assert len(grids) == 3
     items = [d.text for d in root.iter("DataItem")]
-    assert items and all(t.startswith("particles.h5:/") for t in items)
+    assert items and all(t.startswith("particles/") for t in items)  # one file per snapshot, see snapshots.py
 
 
 # ---- exit codes -------------------------------------------------------------------------------------
@@ -213,8 +213,10 @@ def test_output_files_respect_umask(tmp_path):
     p = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", "--set", f"dx={DX}", "--set", "t_end=0.002",
                 "--set", "output_interval=0.001", umask=0o022)
     assert p.returncode == 0, p.stderr
-    modes = {n: (out / n).stat().st_mode & 0o777 for n in os.listdir(out)}
-    assert modes and all(m == 0o644 for m in modes.values()), modes
+    files = [f for f in out.rglob("*") if f.is_file()]
+    modes = {str(f.relative_to(out)): f.stat().st_mode & 0o777 for f in files}
+    assert len(modes) > 5 and all(m == 0o644 for m in modes.values()), modes
+    assert (out / "particles").stat().st_mode & 0o777 == 0o755
 
 
 def test_python_run_function_exists(tmp_path):
