@@ -102,6 +102,7 @@ def _cmd_run(args) -> int:
     if out.exists() and not args.overwrite:
         hint = f", or continue it with --resume {out}" if (out / "checkpoint.h5").exists() else ""
         raise InputError(f"the output folder {out} exists: choose another --out or add --overwrite{hint}")
+    created = [d for d in (out, *out.parents) if not d.exists()]  # what mkdir makes, innermost first
     try:
         out.mkdir(parents=True, exist_ok=True)
         probe = out / ".sphcore-write-test"
@@ -110,8 +111,15 @@ def _cmd_run(args) -> int:
     except OSError as exc:
         raise InputError(f"cannot write to the output folder {out}: {exc.strerror}; choose a writable --out") from None
     source = str(Path(args.case).resolve()) if args.case.endswith(".py") else args.case
-    record = run_scene(scene, out, backend=args.backend, precision=args.precision, progress=not args.quiet,
-                       source=source)
+    try:
+        record = run_scene(scene, out, backend=args.backend, precision=args.precision, progress=not args.quiet,
+                           source=source)
+    except ValueError:  # the C++ core refused the scene before it ran: leave no empty folders behind
+        for d in created:
+            if not d.is_dir() or any(d.iterdir()):
+                break
+            d.rmdir()
+        raise
     _print_summary(record, out)
     return 0
 

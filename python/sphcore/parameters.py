@@ -19,13 +19,21 @@ class Parameter:
     choices: tuple | None = None
 
 
+def _is_nan(value) -> bool:
+    return isinstance(value, float) and math.isnan(value)
+
+
 def positive(value) -> str | None:
+    if _is_nan(value):
+        return "is not a number (NaN): give a positive finite number"
     if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
         return "must be a positive finite number"
     return None
 
 
 def non_negative(value) -> str | None:
+    if _is_nan(value):
+        return "is not a number (NaN): give zero or a positive finite number"
     if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
         return "must be zero or a positive finite number"
     return None
@@ -33,6 +41,8 @@ def non_negative(value) -> str | None:
 
 def in_range(lo: float, hi: float) -> Callable[[Any], str | None]:
     def check(value):
+        if _is_nan(value):
+            return f"is not a number (NaN): give a number in [{lo}, {hi}]"
         if not (isinstance(value, (int, float)) and math.isfinite(value) and lo <= value <= hi):
             return f"must lie in [{lo}, {hi}]"
         return None
@@ -40,11 +50,28 @@ def in_range(lo: float, hi: float) -> Callable[[Any], str | None]:
     return check
 
 
+H_OVER_DX_RANGE = (1.0, 3.0)
+
+
+def smoothing_ratio(value) -> str | None:
+    """h_over_dx: h below dx leaves a particle too few neighbours; above 3 dx the kernel smooths over many
+    spacings and the neighbour count (and cost) grows as (h/dx)^d."""
+    lo, hi = H_OVER_DX_RANGE
+    msg = in_range(lo, hi)(value)
+    if msg is None or _is_nan(value) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        return msg
+    if value < lo:
+        return (f"makes h = {value:g} dx, too small for dx: each particle sees too few neighbours for the kernel "
+                f"sums; give h_over_dx in [{lo}, {hi}] (1.5 is the default)")
+    return (f"makes h = {value:g} dx, too large for dx: the kernel smooths over {2 * value:g} spacings and the "
+            f"neighbour count grows as (h/dx)^d; give h_over_dx in [{lo}, {hi}] (1.5 is the default)")
+
+
 #: Parameters every case accepts. Cases override defaults (dx, t_end, output and gauge intervals).
 COMMON = {
     "dx": Parameter(0.01, "initial particle spacing (m)", positive),
     "t_end": Parameter(1.0, "simulated time to reach (s)", positive),
-    "h_over_dx": Parameter(1.5, "smoothing length over dx (1.2 to 3; consistency suffers below 1.5)", in_range(1.0, 3.0)),
+    "h_over_dx": Parameter(1.5, "smoothing length over dx (1 to 3; consistency suffers below 1.5)", smoothing_ratio),
     "kernel": Parameter("wendland", "smoothing kernel", choices=("wendland", "cubic")),
     "dt_preset": Parameter("default", "time-step criteria: default (conservative) or paper (METHOD.md eq. 9)",
                            choices=("default", "paper")),

@@ -175,6 +175,7 @@ class Scene:
         d = self.dim
         if d not in (2, 3):
             raise InputError(f"scene {self.case}: dim must be 2 or 3, not {d}")
+        self._check_parameters()
         for name, arr in (("fluid", self.fluid), ("walls", self.walls)):
             if arr.ndim != 2 or arr.shape[1] != d:
                 raise InputError(f"scene {self.case}: {name} positions must be an (n, {d}) array, got {arr.shape}")
@@ -183,7 +184,7 @@ class Scene:
                 raise InputError(f"scene {self.case}: {name} position {bad} is NaN or infinite: fix the input arrays")
         if len(self.fluid) == 0:
             raise InputError(f"scene {self.case} has no fluid particles: the fluid regions are empty or smaller than "
-                             f"dx = {self.dx} m")
+                             f"dx = {self.dx} m; give the scene a fluid region at least dx across, or a smaller dx")
         if np.any(self.hi <= self.lo):
             raise InputError(f"scene {self.case}: the domain box has no extent (lo {self.lo}, hi {self.hi})")
         if np.any(self.hi - self.lo < self.dx):
@@ -195,16 +196,44 @@ class Scene:
                 i = int(np.argmax(outside))
                 raise InputError(f"scene {self.case}: {int(outside.sum())} {name} particle(s) lie outside the domain "
                                  f"box, the first at {arr[i]}; enlarge the domain (lo {self.lo}, hi {self.hi})")
-        for arr, name in ((self.fluid_rho, "density"),):
-            if arr is not None and (arr.shape != (len(self.fluid),) or not np.all(np.isfinite(arr)) or np.any(arr <= 0)):
-                raise InputError(f"scene {self.case}: fluid {name} must be one positive finite value per fluid particle")
-        if self.fluid_vel is not None and (self.fluid_vel.shape != self.fluid.shape or not np.all(np.isfinite(self.fluid_vel))):
-            raise InputError(f"scene {self.case}: fluid velocities must be finite, one row per fluid particle")
-        if self.wall_vel is not None and (self.wall_vel.shape != self.walls.shape or not np.all(np.isfinite(self.wall_vel))):
-            raise InputError(f"scene {self.case}: wall velocities must be finite, one row per wall particle")
+        if self.fluid_rho is not None:
+            rho = self.fluid_rho
+            if rho.shape != (len(self.fluid),):
+                raise InputError(f"scene {self.case}: fluid density must be one value per fluid particle, shape "
+                                 f"({len(self.fluid)},), got {rho.shape}: fix fluid_rho")
+            bad = ~np.isfinite(rho) | (rho <= 0)
+            if np.any(bad):
+                i = int(np.argmax(bad))
+                raise InputError(f"scene {self.case}: fluid density {i} is {rho[i]}, not a positive finite number "
+                                 f"({int(bad.sum())} such): fix fluid_rho (or leave it None for rho0)")
+        for name, vel, pos in (("fluid", self.fluid_vel, self.fluid), ("wall", self.wall_vel, self.walls)):
+            if vel is None:
+                continue
+            if vel.shape != pos.shape:
+                raise InputError(f"scene {self.case}: {name} velocities must be one row per {name} particle, shape "
+                                 f"{pos.shape}, got {vel.shape}: fix {name}_vel")
+            if not np.all(np.isfinite(vel)):
+                i = int(np.argwhere(~np.isfinite(vel))[0][0])
+                raise InputError(f"scene {self.case}: {name} velocity {i} is NaN or infinite ({vel[i]}): fix "
+                                 f"{name}_vel (or leave it None for rest)")
         self._check_effects()
         self._check_fluid_wall_clearance()
         self._check_sound_speed()
+
+    def _check_parameters(self) -> None:
+        """The checks of parameters.COMMON on the scene's values: a scene file may build params without
+        parameters.resolve, and a NaN dx or an h too small for dx must not reach the C++ core."""
+        for key, spec in COMMON.items():
+            if key not in self.params:
+                continue
+            value = self.params[key]
+            if spec.choices is not None and value not in spec.choices and key not in ("kernel", "viscosity",
+                                                                                     "density_treatment"):
+                raise InputError(f"scene {self.case}: {key}={value!r} is not valid: choose one of "
+                                 f"{', '.join(map(str, spec.choices))}")
+            msg = spec.check(value) if spec.check is not None else None
+            if msg:
+                raise InputError(f"scene {self.case}: {key}={value!r} {msg} ({spec.help})")
 
     def _check_effects(self) -> None:
         """Unknown effects, contradictory combinations and effect sets this build lacks are InputErrors that
