@@ -67,6 +67,7 @@ SolverConfig config_from_dict(const py::dict& d)
         {"dt_force_coef", [&](const py::handle& v) { c.dt_force_coef = v.cast<double>(); }},
         {"dt_fixed", [&](const py::handle& v) { c.dt_fixed = v.cast<double>(); }},
         {"dt_max", [&](const py::handle& v) { c.dt_max = v.cast<double>(); }},
+        {"dt_floor", [&](const py::handle& v) { c.dt_floor = v.cast<double>(); }},
         {"deterministic", [&](const py::handle& v) { c.deterministic = v.cast<bool>(); }},
         {"cells_per_support", [&](const py::handle& v) { c.cells_per_support = v.cast<int>(); }},
         {"density_band", [&](const py::handle& v) { c.density_band = v.cast<double>(); }},
@@ -152,6 +153,44 @@ void bind_solver(py::module_& m)
                 }
             },
             py::arg("name"), py::arg("values"), "Overwrites id or alpha after add_particles (restart).")
+        .def(
+            "set_wall_normals",
+            [](Solver& s, ParticleId first_id, py::array_t<double, py::array::c_style | py::array::forcecast> normals) {
+                require(normals.ndim() == 2, "wall normals must be an (n, dim) array");
+                py::gil_scoped_release release;
+                s.set_wall_normals(first_id, static_cast<Index>(normals.shape(0)), normals.data());
+            },
+            py::arg("first_id"), py::arg("normals"),
+            "Normals (into the fluid) of the wall particles with ids first_id, first_id + 1, ... (monitors).")
+        .def(
+            "monitor",
+            [](Solver& s) {
+                MonitorSample m;
+                {
+                    py::gil_scoped_release release;
+                    m = s.monitor();
+                }
+                py::dict out;
+                out["kinetic_J"] = m.kinetic;
+                out["potential_J"] = m.potential;
+                out["internal_J"] = m.internal;
+                out["wall_J"] = m.wall;
+                out["energy_J"] = m.total();
+                out["volume_m3"] = m.volume;
+                out["density_min"] = m.rho_min;
+                out["density_max"] = m.rho_max;
+                out["density_min_id"] = m.rho_min_id;
+                out["density_max_id"] = m.rho_max_id;
+                out["nonfinite"] = m.nonfinite;
+                out["near_wall"] = m.near_wall;
+                out["wall_distance_min_m"] = m.wall_distance_min;
+                out["wall_distance_id"] = m.wall_distance_id;
+                out["wall_distance_position_m"] =
+                    std::vector<double>(m.wall_distance_position, m.wall_distance_position + 3);
+                return out;
+            },
+            "The monitors (monitors.hpp), evaluated on the backend: energies (J; J/m in 2D), fluid volume, density "
+            "range, non-finite count, the most negative signed distance of a fluid particle to a wall surface.")
         .def("counters",
              [](const Solver& s) {
                  const RunCounters c = s.counters();

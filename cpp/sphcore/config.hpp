@@ -24,6 +24,7 @@ namespace sphcore
 // host too; nvcc provides the same overloads on the device).
 using std::fabs;
 using std::floor;
+using std::log;
 using std::pow;
 using std::sqrt;
 

@@ -52,6 +52,7 @@ struct SolverConfig
     double dt_force_coef = 0.25;   ///< dt <= coef sqrt(h / |a|max)
     double dt_fixed = 0;           ///< > 0: use this dt, ignoring the criteria
     double dt_max = 1e30;          ///< never exceed this
+    double dt_floor = 0;           ///< a variable dt below this stops the run (the onset of a blow-up)
 
     bool deterministic = false;    ///< order each cell by id (parity and restart tests)
     int cells_per_support = 2;     ///< grid cells of side 2h (1) or h (2, fewer distance checks)

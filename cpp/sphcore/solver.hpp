@@ -7,6 +7,7 @@
 /// cuda/solver_cuda.cu; make_solver() picks it and the compiled pair loop for the configured effect set.
 
 #include "config.hpp"
+#include "monitors.hpp"
 #include "physics_params.hpp"
 
 #include <cstdint>
@@ -104,6 +105,11 @@ class Solver
     /// (n doubles; only the vorticity sets keep a per-particle alpha, the others ignore it).
     virtual void set_field(const std::string& name, const void* in) = 0;
     virtual RunCounters counters() const = 0;
+    /// Outward normals (into the fluid) of the n wall particles with ids first_id .. first_id + n - 1, n x dim
+    /// doubles: the wall surface the penetration monitor measures against.
+    virtual void set_wall_normals(ParticleId first_id, Index n, const double* normals) = 0;
+    /// Evaluates the monitors on the backend (monitors.hpp): two reductions, one of them over wall neighbours.
+    virtual MonitorSample monitor() = 0;
     /// Restores time, step and pass counts, the id counter, the lost count and the dt history (restart).
     virtual void restore_counters(const RunCounters& counters) = 0;
     virtual ParticleId next_id() const = 0;

@@ -26,12 +26,15 @@ namespace sphcore
 template <class Real> struct StepExtremes
 {
     Real acc2 = 0, vel2 = 0;
-    Index bad = -1; ///< index of a particle with a non-finite acceleration, density or position, or -1
+    Index bad = -1;      ///< index of a particle with a non-finite acceleration, density or position, or -1
+    Index acc_at = -1;   ///< index of the largest acceleration
 
     SPHCORE_INLINE StepExtremes combine(const StepExtremes& o) const
     {
         StepExtremes r;
-        r.acc2 = acc2 > o.acc2 ? acc2 : o.acc2;
+        const bool other = o.acc2 > acc2 || (o.acc2 == acc2 && o.acc_at >= 0 && (acc_at < 0 || o.acc_at < acc_at));
+        r.acc2 = other ? o.acc2 : acc2;
+        r.acc_at = other ? o.acc_at : acc_at;
         r.vel2 = vel2 > o.vel2 ? vel2 : o.vel2;
         r.bad = bad >= 0 ? (o.bad >= 0 && o.bad < bad ? o.bad : bad) : o.bad;
         return r;
@@ -49,6 +52,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 {
   public:
     using VecT = Vec<Real, Dim>;
+    using Clock = std::chrono::steady_clock;
 
     SolverImpl(const SolverConfig& config, DerivativePassFn<Real, Dim> pass, std::string kernel_name)
         : m_config(config), m_params(PhysicsParams<Real, Dim>::make(config)), m_pass(pass),
@@ -84,6 +88,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         }
         m_store.append(n, p.data(), v.data(), r.data(), k.data());
         ensure_work(m_store.capacity());
+        m_binned = false;
     }
 
     std::int64_t advance(double t_target, std::int64_t max_steps) override
@@ -204,9 +209,10 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     // --- the step, public because CUDA extended lambdas cannot live in private member functions ---
 
-    void step()
+    /// Sorts the particles into cell order and reorders every field (and alpha) with them; drops those that
+    /// left the grid. False when a position is not finite (the divergence is reported).
+    bool bin(Clock::time_point& t0)
     {
-        auto t0 = now();
         const BinningStats stats = m_grid.sort(m_store);
         mark(m_phase.binning, t0);
         m_grid.reorder(m_store);
@@ -219,17 +225,26 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             m_alpha.swap(m_alpha_next);
         }
         mark(m_phase.reorder, t0);
+        m_binned = true;
         if (stats.nan > 0 || stats.outside > 0)
         {
             if (stats.nan > 0)
             {
                 report_nonfinite_position();
-                return;
+                return false;
             }
             // Particles that left the grid were moved to the end by the binning: drop them.
             m_lost += stats.outside;
             m_store.truncate(stats.inside);
         }
+        return true;
+    }
+
+    void step()
+    {
+        auto t0 = now();
+        if (!bin(t0))
+            return;
 
         ParticleView<Real, Dim> p = m_store.view();
         const Index n = p.n;
@@ -266,6 +281,117 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         }
         m_time += dt;
         ++m_steps;
+    }
+
+    void set_wall_normals(ParticleId first_id, Index n, const double* normals) override
+    {
+        std::vector<VecT> tmp(static_cast<std::size_t>(n));
+        for (Index i = 0; i < n; ++i)
+            for (int d = 0; d < Dim; ++d)
+                tmp[i][d] = Real(normals[i * Dim + d]);
+        m_wall_normals.resize(static_cast<std::size_t>(n));
+        m_wall_normals.copy_from_host(tmp.data(), tmp.size());
+        m_wall_id_base = first_id;
+        m_wall_count = n;
+    }
+
+    MonitorSample monitor() override
+    {
+        if (!m_binned)
+        {
+            // The grid is built by each step; before the first one (or after a restart) build it here. A stable
+            // sort of the same keys gives the next step the same order it would have had, so runs do not change.
+            auto t0 = now();
+            if (!bin(t0))
+                return MonitorSample{};
+        }
+        const ParticleView<Real, Dim> p = m_store.view();
+        const double mass = double(m_params.mass);
+        const TaitEos<Real> eos = m_params.eos;
+        const VecT g = m_params.gravity;
+        const ParticleSums sums =
+            reduce(Backend{}, p.n, ParticleSums{}, CombineOp<ParticleSums>{}, SPHCORE_LAMBDA(Index i) {
+                ParticleSums e;
+                if (p.kind[i] != Kind::Fluid)
+                    return e;
+                const double rho = double(p.rho[i]);
+                const double v2 = double(norm2(p.vel[i]));
+                const double height = -double(dot(g, p.pos[i]));
+                const double check = rho + v2 + height;
+                if (!(check - check == 0.0) || !(rho > 0.0))
+                {
+                    e.nonfinite = 1;
+                    return e;
+                }
+                e.kinetic = 0.5 * mass * v2;
+                e.potential = mass * height;
+                e.internal = mass * eos.internal_energy(rho);
+                e.volume = mass / rho;
+                e.rho_min = e.rho_max = rho;
+                e.rho_min_at = e.rho_max_at = i;
+                return e;
+            });
+        const GridView<Real, Dim> grid = m_grid.view(m_store);
+        const LennardJonesWall<Real> lj = m_params.wall;
+        const VecT* normals = m_wall_count > 0 ? m_wall_normals.data() : nullptr;
+        const ParticleId base = m_wall_id_base;
+        const ParticleId count = static_cast<ParticleId>(m_wall_count);
+        const WallSums walls = reduce(Backend{}, p.n, WallSums{}, CombineOp<WallSums>{}, SPHCORE_LAMBDA(Index a) {
+            WallSums e;
+            if (p.kind[a] != Kind::Fluid)
+                return e;
+            double phi = 0, nearest2 = 1e300;
+            Index nearest = -1;
+            VecT r_nearest = VecT::zero();
+            grid.for_each_neighbour(p.pos[a], [&](Index b, const VecT& r_ab, Real r2) {
+                if (p.kind[b] == Kind::Fluid)
+                    return;
+                phi += lj.potential(double(r2));
+                if (double(r2) < nearest2)
+                {
+                    nearest2 = double(r2);
+                    nearest = b;
+                    r_nearest = r_ab;
+                }
+            });
+            e.wall = mass * phi;
+            if (nearest >= 0)
+            {
+                e.near = 1;
+                const ParticleId k = p.id[nearest] - base;
+                if (normals != nullptr && p.id[nearest] >= base && k < count)
+                {
+                    e.distance = double(dot(r_nearest, normals[k]));
+                    e.at = a;
+                }
+            }
+            return e;
+        });
+        MonitorSample out;
+        out.kinetic = sums.kinetic;
+        out.potential = sums.potential;
+        out.internal = sums.internal;
+        out.wall = walls.wall;
+        out.volume = sums.volume;
+        out.nonfinite = sums.nonfinite;
+        out.near_wall = walls.near;
+        if (sums.rho_min_at >= 0)
+        {
+            out.rho_min = sums.rho_min;
+            out.rho_max = sums.rho_max;
+            m_store.id().copy_to_host(&out.rho_min_id, 1, static_cast<std::size_t>(sums.rho_min_at));
+            m_store.id().copy_to_host(&out.rho_max_id, 1, static_cast<std::size_t>(sums.rho_max_at));
+        }
+        if (walls.at >= 0)
+        {
+            out.wall_distance_min = walls.distance;
+            m_store.id().copy_to_host(&out.wall_distance_id, 1, static_cast<std::size_t>(walls.at));
+            VecT x;
+            m_store.pos().copy_to_host(&x, 1, static_cast<std::size_t>(walls.at));
+            for (int d = 0; d < Dim; ++d)
+                out.wall_distance_position[d] = double(x[d]);
+        }
+        return out;
     }
 
     /// The method's statistical density filter: fluid densities (or, for "hydrostatic", their deviations from
@@ -348,6 +474,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
                 if (p.kind[i] != Kind::Fluid)
                     return e;
                 e.acc2 = norm2(acc[i]);
+                e.acc_at = i;
                 e.vel2 = norm2(p.vel[i]);
                 const Real check = e.acc2 + e.vel2 + drho[i] + p.rho[i] + norm2(p.pos[i]);
                 if (!(check == check) || fabs(check) > Real(1e30) || !(p.rho[i] >= rho_lo && p.rho[i] <= rho_hi))
@@ -381,6 +508,16 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             {
                 dt = c.dt_max;
                 criterion = int(DtCriterion::Maximum);
+            }
+            if (dt < c.dt_floor && ext.acc_at >= 0)
+            {
+                // The force criterion collapses when accelerations blow up: stop before the run crawls.
+                m_dt.last = dt;
+                m_dt.last_criterion = criterion;
+                report_divergence(ext.acc_at);
+                m_divergence.field = "time step";
+                m_divergence.value = dt;
+                return 0;
             }
         }
         m_dt.min = std::min(m_dt.min, dt);
@@ -462,7 +599,6 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         }
     }
 
-    using Clock = std::chrono::steady_clock;
     Clock::time_point now() const { return Clock::now(); }
     /// Adds the time since t0 to a phase and restarts t0 (synchronising first when profiling).
     void mark(double& phase, Clock::time_point& t0)
@@ -491,6 +627,10 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     bool m_profiling = false;
     bool m_vorticity_alpha = false;
     Buffer<Real, Backend> m_alpha, m_alpha_next; ///< per-particle alpha (vorticity viscosity only)
+    bool m_binned = false;                       ///< the grid describes the store (a step or monitor() built it)
+    Buffer<VecT, Backend> m_wall_normals;        ///< by wall id - m_wall_id_base (monitors only)
+    ParticleId m_wall_id_base = 0;
+    Index m_wall_count = 0;
 };
 /// The solver of the configured dimension and precision on Backend, running the given compiled pass.
 template <class Backend>

@@ -184,7 +184,8 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as exc:
         return _bad_input(str(exc))
     except DivergedError as exc:
-        print(f"sphcore: diverged: {exc}", file=sys.stderr)
+        word = "stopped" if "monitor" in exc.diagnosis else "diverged"
+        print(f"sphcore: {word}: {exc}", file=sys.stderr)
         return 3
     except ValueError as exc:  # input errors raised by the C++ core
         return _bad_input(str(exc))

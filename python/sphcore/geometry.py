@@ -56,3 +56,89 @@ def hydrostatic_density(z: np.ndarray, surface_z, rho0: float, c0: float, g: flo
     B = rho0 * c0 * c0 / 7.0
     depth = np.maximum(np.asarray(surface_z) - z, 0.0)
     return rho0 * (1.0 + rho0 * g * depth / B) ** (1.0 / 7.0)
+
+
+def estimate_wall_normals(walls: np.ndarray, fluid: np.ndarray, spacing: float) -> np.ndarray:
+    """Unit normals of wall particles, pointing into the fluid side: the direction of least spread of the wall
+    particles within 2 spacings (a local plane or line fit), turned towards the nearest fluid particle when one
+    is within 4 spacings, else towards the fluid's centroid. Right for the walls of tanks and channels (the
+    built-in cases); a scene with thin walls wetted on both sides, or a mesh, gives its own normals."""
+    n, d = walls.shape
+    normals = np.zeros((n, d))
+    if n == 0:
+        return normals
+    radius = 2.0 * spacing
+    cells = np.floor(walls / radius).astype(np.int64)
+    cov = np.zeros((n, d, d))
+    mean = np.zeros((n, d))
+    count = np.zeros(n)
+    order, keys_sorted, encode = _cell_index(cells)
+    for offset in np.ndindex(*(3,) * d):
+        target = encode(cells + np.array(offset) - 1)
+        lo = np.searchsorted(keys_sorted, target, side="left")
+        hi = np.searchsorted(keys_sorted, target, side="right")
+        width = hi - lo
+        for k in range(int(width.max(initial=0))):
+            has = width > k
+            i = np.nonzero(has)[0]
+            j = order[lo[i] + k]
+            r = walls[j] - walls[i]
+            near = np.einsum("ij,ij->i", r, r) <= radius * radius
+            i, r = i[near], r[near]
+            np.add.at(mean, i, r)
+            np.add.at(count, i, 1.0)
+            np.add.at(cov, i, r[:, :, None] * r[:, None, :])
+    mean /= np.maximum(count, 1.0)[:, None]
+    cov = cov / np.maximum(count, 1.0)[:, None, None] - mean[:, :, None] * mean[:, None, :]
+    _, vectors = np.linalg.eigh(cov)
+    normals = vectors[:, :, 0]  # eigenvalues ascending: the direction of least spread
+    towards = np.broadcast_to(fluid.mean(axis=0), walls.shape).copy() if len(fluid) else np.zeros_like(walls)
+    if len(fluid):
+        nearest, index = nearest_point(walls, fluid, 4.0 * spacing)
+        close = np.isfinite(nearest)
+        towards[close] = fluid[index[close]]
+    flip = np.einsum("ij,ij->i", normals, towards - walls) < 0
+    normals[flip] *= -1.0
+    return normals / np.maximum(np.linalg.norm(normals, axis=1), 1e-300)[:, None]
+
+
+def _cell_index(cells: np.ndarray):
+    """Sorted cell keys of integer cell coordinates, the order that sorts them, and the key function."""
+    base = cells.min(axis=0) - 2
+    span = cells.max(axis=0) - base + 3
+
+    def encode(c):
+        c = c - base
+        key = np.zeros(len(c), dtype=np.int64)
+        for axis in range(c.shape[1]):
+            key = key * span[axis] + np.clip(c[:, axis], 0, span[axis] - 1)
+        return key
+
+    keys = encode(cells)
+    order = np.argsort(keys, kind="stable")
+    return order, keys[order], encode
+
+
+def nearest_point(points: np.ndarray, targets: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """Distance to and index of the nearest target within radius of each point (inf and -1 where none)."""
+    d = points.shape[1]
+    cells_t = np.floor(targets / radius).astype(np.int64)
+    cells_p = np.floor(points / radius).astype(np.int64)
+    order, keys_sorted, encode = _cell_index(np.concatenate([cells_t, cells_p]))
+    keep = order < len(targets)  # index only the targets
+    order, keys_sorted = order[keep], keys_sorted[keep]
+    best = np.full(len(points), np.inf)
+    index = np.full(len(points), -1, dtype=np.int64)
+    for offset in np.ndindex(*(3,) * d):
+        target = encode(cells_p + np.array(offset) - 1)
+        lo = np.searchsorted(keys_sorted, target, side="left")
+        hi = np.searchsorted(keys_sorted, target, side="right")
+        width = hi - lo
+        for k in range(int(width.max(initial=0))):
+            i = np.nonzero(width > k)[0]
+            j = order[lo[i] + k]
+            dist = np.linalg.norm(targets[j] - points[i], axis=1)
+            better = (dist < best[i]) & (dist <= radius)
+            best[i[better]] = dist[better]
+            index[i[better]] = j[better]
+    return best, index

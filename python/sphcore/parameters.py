@@ -112,6 +112,15 @@ COMMON = {
     "output_vtu": Parameter(False, "also write each snapshot as VTU (meshio) with a particles.pvd collection"),
     "checkpoint_interval": Parameter(0.0, "seconds between checkpoints (0: with every snapshot, and always at the "
                                           "end; with snapshots off, only at the end)", non_negative),
+    # Run monitors (sphcore.monitors, docs/stability.md): a broken one stops the run with exit code 3.
+    "monitor_energy_growth": Parameter(0.05, "largest growth of the energy above its running minimum, over "
+                                             "rho0 g H V", in_range(0.0, 100.0)),
+    "monitor_volume_change": Parameter(0.03, "largest relative change of the fluid volume sum m/rho",
+                                       in_range(0.0, 10.0)),
+    "monitor_wall_depth_over_dx": Parameter(0.25, "deepest a fluid particle may be past the wall particles' "
+                                                  "surface, over dx", in_range(0.0, 100.0)),
+    "monitor_dt_floor": Parameter(0.01, "smallest variable dt over the acoustic estimate (a collapse of the force "
+                                        "criterion is a blow-up)", in_range(0.0, 1.0)),
     "deterministic": Parameter(False, "order particles in each cell by id (bitwise-reproducible GPU runs)"),
 }
 

@@ -21,6 +21,7 @@ from .errors import BackendNotAvailableError, DivergedError, InputError
 from .scene import Scene, initial_arrays
 from .checkpoint import NAME as CHECKPOINT
 from .checkpoint import CheckpointError, read_checkpoint, scene_file_hash, write_checkpoint
+from .monitors import RunMonitors, speed_max
 from .snapshots import SnapshotWriter
 
 
@@ -50,7 +51,14 @@ def make_solver(scene: Scene, backend: str = "omp", precision: str = "double"):
     solver = _core.make_solver(scene.solver_config(backend, precision))
     pos, vel, rho, kind = initial_arrays(scene)
     solver.add_particles(pos, vel, rho, kind)
+    set_wall_normals(solver, scene)
     return solver
+
+
+def set_wall_normals(solver, scene: Scene) -> None:
+    """The wall surface the penetration monitor measures against (walls follow the fluid in id order)."""
+    if len(scene.walls):
+        solver.set_wall_normals(len(scene.fluid), scene.wall_normals_or_estimate())
 
 
 def state_of(solver, dim: int, extra_fields: tuple = ()) -> dict:
@@ -181,6 +189,7 @@ def resume_run(out_dir: str | os.PathLike, t_end: float | None = None, progress:
     if "alpha" in f:
         solver.set_field("alpha", f["alpha"].astype(float))
     solver.restore_counters(ck.counters)
+    set_wall_normals(solver, scene)
     if solver.kernel_name != meta["kernel"]:
         raise CheckpointError(f"{where} ran the effect set {meta['kernel']}, this build would run {solver.kernel_name}")
     run = _Run(scene, out, solver, meta["backend"], meta["precision"], ck.loop["snapshots_on"], True, source)
@@ -202,7 +211,7 @@ class _Run:
         self.writer = SnapshotWriter(out, scene.dim, precision, self.extra, bool(p.get("output_vtu", False))) \
             if self.snapshots_on else None
         self.rows: list[dict] = []
-        self.monitors = {"density_min": math.inf, "density_max": -math.inf, "speed_max_m_s": 0.0}
+        self.monitors = RunMonitors(scene)
         self.end_sample = False  # the last row was taken at t_end, off the gauge schedule
         self.resumes: list[dict] = []
         self.wall_before = 0.0
@@ -218,6 +227,7 @@ class _Run:
             old.unlink(missing_ok=True)
         state = self.state()
         self.volume_initial = fluid_volume(self.scene, state)
+        self.monitors.first(self.solver.monitor())
         self.sample(state)
         if self.writer:
             self.writer.write(0.0, 0, state)
@@ -232,7 +242,7 @@ class _Run:
         self.rows = list(ck.gauge_rows)
         if loop["end_sample"] and self.rows:
             self.rows.pop()  # taken only because that run ended there; the schedule resumes
-        self.monitors = loop["monitors"]
+        self.monitors.state = loop["monitors"]
         self.volume_initial = loop["volume_initial_m3"]
         self.next_gauge, self.next_output, self.next_checkpoint = (
             loop[k] for k in ("next_gauge", "next_output", "next_checkpoint"))
@@ -243,17 +253,14 @@ class _Run:
             self.writer.truncate(int(self.solver.steps))
 
     # ---- the loop ---------------------------------------------------------------------------------------
-    def sample(self, state) -> None:
-        row = {"t_s": float(self.solver.time)}
+    def sample(self, state) -> dict | None:
+        """A gauge row and a monitor evaluation; the diagnosis of a broken monitor, else None."""
+        solver = self.solver
+        row = {"t_s": float(solver.time)}
         for gauge in self.scene.gauges:
             row.update(gauge(state))
         self.rows.append(row)
-        rho = state["fluid_rho"]
-        m = self.monitors
-        if rho.size:
-            m["density_min"] = min(m["density_min"], float(rho.min()))
-            m["density_max"] = max(m["density_max"], float(rho.max()))
-            m["speed_max_m_s"] = max(m["speed_max_m_s"], float(np.sqrt((state["fluid_vel"] ** 2).sum(axis=1)).max()))
+        return self.monitors.update(solver.monitor(), speed_max(state), int(solver.steps), float(solver.time))
 
     def go(self, progress: bool) -> dict:
         scene, solver, p = self.scene, self.solver, self.scene.params
@@ -271,7 +278,9 @@ class _Run:
             state = None
             if solver.time >= self.next_gauge or solver.time >= t_end:
                 state = self.state()
-                self.sample(state)
+                diagnosis = self.sample(state)
+                if diagnosis is not None:
+                    break  # a monitor broke: the last snapshot and checkpoint stay the last good ones
                 self.end_sample = solver.time < self.next_gauge
                 while self.next_gauge <= solver.time:
                     self.next_gauge += gauge_dt
@@ -320,12 +329,12 @@ class _Run:
             "phase_times_s": solver.phase_times(),
             "volume_initial_m3": self.volume_initial,
             "volume_final_m3": fluid_volume(scene, final),
-            "density_min": self.monitors["density_min"],
-            "density_max": self.monitors["density_max"],
+            "density_min": self.monitors.state["density_min"],
+            "density_max": self.monitors.state["density_max"],
             "particles_in": 0,
             "particles_out": int(solver.particles_lost),
             "particles_lost": 0,
-            "monitors": dict(self.monitors),
+            "monitors": self.monitors.summary(),
             "resumed_at": list(self.resumes),
         }
 
@@ -344,7 +353,7 @@ class _Run:
                 "parameters": dict(scene.params), "sphcore_version": _core.build_info()["version"]}
         loop = {"next_gauge": self.next_gauge, "next_output": self.next_output,
                 "next_checkpoint": self.next_checkpoint, "end_sample": self.end_sample,
-                "monitors": self.monitors, "volume_initial_m3": self.volume_initial, "wall_time_s": wall,
+                "monitors": self.monitors.state, "volume_initial_m3": self.volume_initial, "wall_time_s": wall,
                 "snapshots_on": self.snapshots_on, "resumes": self.resumes,
                 "snapshot_entries": self.writer.entries if self.writer else []}
         write_checkpoint(self.out / CHECKPOINT, meta, solver.counters(), loop, fields, self.rows)
@@ -354,7 +363,8 @@ class _Run:
         scene, out = self.scene, self.out
         wall = self.wall_before + _time.perf_counter() - wall_start
         final = self.state()
-        record = self.record("diverged" if diagnosis else "ok", wall, final)
+        status = "ok" if diagnosis is None else ("stopped" if "monitor" in diagnosis else "diverged")
+        record = self.record(status, wall, final)
         if diagnosis:
             record["diagnosis"] = diagnosis
         write_gauges_csv(out / "gauges.csv", self.rows)
@@ -368,6 +378,13 @@ class _Run:
                 record["validation"] = scene.validate_run(gauges)
         record["plots"] = plots
         write_json(out / "run.json", record)
+        if diagnosis and "monitor" in diagnosis:
+            d = diagnosis
+            at = f"particle {d['particle_id']} at {d['position_m'][:scene.dim]}: " if d["particle_id"] is not None else ""
+            raise DivergedError(
+                f"the {d['monitor']} monitor stopped the run at step {d['step']}, t = {d['time_s']:.6g} s: {at}"
+                f"{d['field']} {d['value']:.4g} beyond its threshold {d['threshold']:.4g} (docs/stability.md); the "
+                f"last snapshot and checkpoint in {out} are from before it", diagnosis)
         if diagnosis:
             dim = scene.dim
             raise DivergedError(

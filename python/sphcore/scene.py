@@ -58,6 +58,8 @@ class Scene:
     still_water_level: float | None = None  # z of the still water surface (m): the hydrostatic filter's rho_h(z)
     wall_vel: np.ndarray | None = None  # wall particle velocities (moving walls, e.g. Couette's upper plate)
     wall_energy_scale: float | None = None  # d0 / lj_d0_over_gH (m^2/s^2); None: max(g depth_max, v_expected^2/2)
+    wall_normals: np.ndarray | None = None  # unit normals into the fluid, one per wall particle (None: estimated)
+    energy_budget: bool = True  # False where energy is fed in (moving walls, driven periodic flows): no energy monitor
     gauges: list = field(default_factory=list)  # callables (scene, state) -> dict of column values
     reports: list = field(default_factory=list)  # callables (scene, run_dir, gauges) -> list of PNG names
     coordinates: str = "z up, x along the flow"
@@ -70,6 +72,9 @@ class Scene:
             self.density_treatment = p.get("density_treatment", "none")
         if self.wall_model is None:
             self.wall_model = "lj_friction" if p.get("c_rough", 0.0) > 0 else "lj"
+        driven = any(self.periodic[d] and self.gravity[d] != 0 for d in range(self.dim))
+        if driven or (self.wall_vel is not None and np.any(np.asarray(self.wall_vel) != 0)):
+            self.energy_budget = False  # energy is fed in: the energy monitor does not apply
         written = {"viscosity": self.viscosity, "density_treatment": self.density_treatment}
         if any(k in p and p[k] != v for k, v in written.items()):
             self.params = dict(p, **written)
@@ -216,6 +221,12 @@ class Scene:
                 i = int(np.argwhere(~np.isfinite(vel))[0][0])
                 raise InputError(f"scene {self.case}: {name} velocity {i} is NaN or infinite ({vel[i]}): fix "
                                  f"{name}_vel (or leave it None for rest)")
+        if self.wall_normals is not None:
+            wn = np.asarray(self.wall_normals, dtype=float)
+            if wn.shape != self.walls.shape or not np.all(np.isfinite(wn)) or \
+                    np.any(np.abs(np.linalg.norm(wn, axis=1) - 1) > 1e-6):
+                raise InputError(f"scene {self.case}: wall_normals must be unit vectors, one row per wall particle "
+                                 f"({self.walls.shape}), pointing into the fluid")
         self._check_effects()
         self._check_fluid_wall_clearance()
         self._check_sound_speed()
@@ -340,7 +351,18 @@ class Scene:
         }
         if math.isfinite(self.viscous_dt()):
             config["dt_max"] = self.viscous_dt()
+        if p["dt_fixed"] == 0:
+            config["dt_floor"] = p.get("monitor_dt_floor", 0.01) * self.estimated_dt()
         return config
+
+    def wall_normals_or_estimate(self) -> np.ndarray:
+        """The scene's wall normals, or normals estimated from the wall particles (geometry.estimate_wall_normals)."""
+        if self.wall_normals is not None:
+            return np.asarray(self.wall_normals, dtype=float)
+        from .geometry import estimate_wall_normals
+
+        spacing = self.params.get("wall_dx_over_dx", 1.0) * self.dx
+        return estimate_wall_normals(self.walls, self.fluid, spacing)
 
 
 def initial_arrays(scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -15,7 +15,10 @@ from conftest import run_cli
 def test_forced_divergence_is_diagnosed(tmp_path):
     out = tmp_path / "div"
     proc = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", "--set", "dx=0.0057", "--set", "t_end=0.2",
-                   "--set", "dt_fixed=0.004", "--set", "output_interval=0.001")
+                   "--set", "dt_fixed=0.004", "--set", "output_interval=0.001",
+                   # the monitors would stop it first (test_monitors.py); here the solver's own check must
+                   "--set", "monitor_energy_growth=100", "--set", "monitor_volume_change=10",
+                   "--set", "monitor_wall_depth_over_dx=100")
     assert proc.returncode == 3, proc.stderr
     assert "diverged" in proc.stderr and "Traceback" not in proc.stderr
     record = json.loads((out / "run.json").read_text())

@@ -28,5 +28,14 @@ template <class Real> struct TaitEos
         const Real x = rho * inv_rho0;
         return c0 * x * x * x;
     }
+    /// Internal (elastic) energy per unit mass, e(rho) = integral of p / rho^2 from rho0:
+    ///   e = (B / rho0) ((x^6 - 1) / 6 + 1 / x - 1),  x = rho / rho0;  e >= 0, de/drho = p / rho^2.
+    /// In double: the terms cancel to O((x - 1)^2), which float would lose (the energy monitor needs it).
+    SPHCORE_INLINE double internal_energy(double rho) const
+    {
+        const double x = rho / double(rho0);
+        const double x2 = x * x;
+        return double(B) / double(rho0) * ((x2 * x2 * x2 - 1.0) / 6.0 + 1.0 / x - 1.0);
+    }
 };
 } // namespace sphcore

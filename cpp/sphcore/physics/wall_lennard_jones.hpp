@@ -32,5 +32,20 @@ template <class Real> struct LennardJonesWall
         const Real s = sqrt(r0_2 / r2); // r0 / r
         return d0 * (ipow(s, p1) - ipow(s, p2)) / r2;
     }
+    /// Potential energy per unit fluid mass whose gradient gives factor(): zero at r0 and beyond,
+    ///   phi = d0 ((s^p1 - 1) / p1 - (s^p2 - 1) / p2),  s = r0 / r  (ln s for p2 = 0).
+    SPHCORE_INLINE double potential(double r2) const
+    {
+        if (r2 >= double(r0_2) || r2 <= 0.0)
+            return 0.0;
+        const double s = sqrt(double(r0_2) / r2);
+        double sp1 = 1.0, sp2 = 1.0;
+        for (int i = 0; i < p1; ++i)
+            sp1 *= s;
+        for (int i = 0; i < p2; ++i)
+            sp2 *= s;
+        const double attractive = p2 > 0 ? (sp2 - 1.0) / p2 : log(s);
+        return double(d0) * ((sp1 - 1.0) / p1 - attractive);
+    }
 };
 } // namespace sphcore

@@ -1,0 +1,108 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Run monitors (issue 8, docs/stability.md): what every run watches, the thresholds that stop it, and the
+extremes run.json["monitors"] records.
+
+Every step, in the C++ solver: non-finite values and densities outside rho0 (1 +- density_band) (the step's
+dt reduction), and a time step below monitor_dt_floor x the acoustic estimate (the onset of a blow-up); these
+stop the run as "diverged" with the particle and field (issue 6).
+At every gauge sample, on the backend (Solver.monitor(): two reductions, one over wall neighbours):
+- energy E = kinetic + gravitational + Tait internal energy + Lennard-Jones wall potential. Its growth above
+  its running minimum, E - min E, over the scale rho0 g H V (H the deepest still water, V the fluid volume;
+  rho0 v^2/2 V where an expected speed v says more):
+  a physical scheme only dissipates, so growth beyond monitor_energy_growth of that scale is a fault. Not for
+  scenes that feed energy in (moving walls, driven periodic flows): Scene.energy_budget = False;
+- fluid volume sum m / rho against its initial value (monitor_volume_change);
+- the most negative signed distance of a fluid particle to the wall surface along the nearest wall
+  particle's normal: below -monitor_wall_depth_over_dx dx the particle is through the wall.
+A broken monitor stops the run (exit code 3, status "stopped") with a diagnosis naming it, the particle, its
+position, the step and the time; the last snapshot and checkpoint before it stay as they were."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+class RunMonitors:
+    def __init__(self, scene):
+        p = scene.params
+        self.scene = scene
+        self.energy_on = bool(getattr(scene, "energy_budget", True))
+        self.energy_growth_max = float(p.get("monitor_energy_growth", 0.05))
+        self.volume_change_max = float(p.get("monitor_volume_change", 0.03))
+        self.wall_depth_max = float(p.get("monitor_wall_depth_over_dx", 0.25)) * scene.dx
+        self.state: dict = {}
+
+    def energy_scale(self, volume: float) -> float:
+        """rho0 g H V (or rho0 v^2/2 V for flows driven by a wall or an inflow: Scene.energy_scale)."""
+        s = self.scene
+        return s.params["rho0"] * max(s.energy_scale, 1e-300) * volume
+
+    def first(self, m: dict) -> None:
+        """The sample at t = 0: the reference values."""
+        self.state = {
+            "energy_initial_J": m["energy_J"], "energy_min_J": m["energy_J"], "energy_max_J": m["energy_J"],
+            "energy_growth_max_J": 0.0, "energy_scale_J": self.energy_scale(m["volume_m3"]),
+            "volume_initial_m3": m["volume_m3"], "volume_change_min": 0.0, "volume_change_max": 0.0,
+            "density_min": m["density_min"], "density_max": m["density_max"],
+            "wall_distance_min_over_dx": _over(m["wall_distance_min_m"], self.scene.dx),
+            "nonfinite_max": m["nonfinite"], "speed_max_m_s": 0.0, "samples": 0,
+            "energy_growth_max_over_scale": 0.0,
+        }
+
+    def update(self, m: dict, speed_max: float | None, step: int, time: float) -> dict | None:
+        """Adds a sample; returns a diagnosis when a monitor breaks, else None."""
+        s = self.state
+        s["samples"] += 1
+        dx = self.scene.dx
+        if speed_max is not None:
+            s["speed_max_m_s"] = max(s["speed_max_m_s"], speed_max)
+        s["nonfinite_max"] = max(s["nonfinite_max"], m["nonfinite"])
+        if m["nonfinite"] > 0:
+            return None  # the solver's own check stops the next step and names the particle and field
+        s["density_min"] = min(s["density_min"], m["density_min"])
+        s["density_max"] = max(s["density_max"], m["density_max"])
+        change = m["volume_m3"] / s["volume_initial_m3"] - 1.0
+        s["volume_change_min"] = min(s["volume_change_min"], change)
+        s["volume_change_max"] = max(s["volume_change_max"], change)
+        depth = _over(m["wall_distance_min_m"], dx)
+        if depth is not None:
+            old = s["wall_distance_min_over_dx"]
+            s["wall_distance_min_over_dx"] = depth if old is None else min(old, depth)
+        e = m["energy_J"]
+        growth = e - s["energy_min_J"]
+        s["energy_growth_max_J"] = max(s["energy_growth_max_J"], growth)
+        s["energy_min_J"] = min(s["energy_min_J"], e)
+        s["energy_max_J"] = max(s["energy_max_J"], e)
+        s["energy_growth_max_over_scale"] = s["energy_growth_max_J"] / s["energy_scale_J"]
+        where = {"step": step, "time_s": time}
+        if m["wall_distance_min_m"] < -self.wall_depth_max:
+            return dict(where, monitor="wall penetration", field="signed wall distance",
+                        value=m["wall_distance_min_m"], threshold=-self.wall_depth_max,
+                        particle_id=int(m["wall_distance_id"]), position_m=m["wall_distance_position_m"])
+        if abs(change) > self.volume_change_max:
+            return dict(where, monitor="fluid volume", field="volume change", value=change,
+                        threshold=self.volume_change_max, particle_id=None, position_m=None)
+        if self.energy_on and growth > self.energy_growth_max * s["energy_scale_J"]:
+            return dict(where, monitor="energy growth", field="energy", value=growth / s["energy_scale_J"],
+                        threshold=self.energy_growth_max, particle_id=None, position_m=None)
+        return None
+
+    def summary(self) -> dict:
+        out = dict(self.state)
+        out["energy_budget_checked"] = self.energy_on
+        out["thresholds"] = {"energy_growth_over_scale": self.energy_growth_max,
+                             "volume_change": self.volume_change_max,
+                             "wall_depth_over_dx": self.wall_depth_max / self.scene.dx}
+        return out
+
+
+def _over(distance: float, dx: float) -> float | None:
+    """distance / dx, or None where no fluid particle has a wall particle within the kernel support."""
+    return distance / dx if math.isfinite(distance) else None
+
+
+def speed_max(state: dict) -> float:
+    v = state["fluid_vel"]
+    return float(np.sqrt((v**2).sum(axis=1)).max()) if len(v) else 0.0

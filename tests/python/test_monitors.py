@@ -1,0 +1,163 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Issue 8, run monitors (sphcore.monitors, docs/stability.md): the values Solver.monitor() reduces on the backend
+against numpy recomputations, each monitor tripped on purpose (exit code 3, status "stopped", a diagnosis naming
+it; earlier output intact), and run.json["monitors"] recording the extremes of every run."""
+
+from __future__ import annotations
+
+import json
+
+import h5py
+import numpy as np
+import pytest
+
+from conftest import run_cli
+from sphcore import _core
+from sphcore.cases_loader import load_scene
+from sphcore.geometry import estimate_wall_normals
+from sphcore.runner import make_solver, run_scene
+
+DX = 0.005  # dam-break-2d: 712 particles
+
+
+def tait_internal_energy(rho, rho0, c0):
+    B = rho0 * c0**2 / 7
+    x = rho / rho0
+    return B / rho0 * ((x**6 - 1) / 6 + 1 / x - 1)
+
+
+def lj_potential(r, d0, r0, p1, p2):
+    s = r0 / r
+    return np.where(r < r0, d0 * ((s**p1 - 1) / p1 - (s**p2 - 1) / p2), 0.0)
+
+
+def test_monitor_values_match_numpy():
+    """Energies, volume, density extremes and the signed wall distance of a dam break after 300 steps, against
+    brute-force numpy (every fluid-wall pair)."""
+    scene = load_scene("dam-break-2d", {"dx": DX})
+    solver = make_solver(scene)
+    solver.advance(1.0, 300)
+    m = solver.monitor()
+    cfg = scene.solver_config("omp", "double")
+    kind = solver.field("kind", 2)
+    pos, vel, rho, ids = (solver.field(k, 2) for k in ("pos", "vel", "rho", "id"))
+    f, w = kind == 0, kind == 1
+    mass = scene.fluid_mass
+    g = np.asarray(scene.gravity)[:2]
+    assert m["kinetic_J"] == pytest.approx(0.5 * mass * np.sum(vel[f] ** 2), rel=1e-12)
+    assert m["potential_J"] == pytest.approx(-mass * np.sum(pos[f] @ g), rel=1e-12)
+    assert m["internal_J"] == pytest.approx(mass * np.sum(tait_internal_energy(rho[f], cfg["rho0"], cfg["c0"])),
+                                            rel=1e-9)
+    assert m["volume_m3"] == pytest.approx(np.sum(mass / rho[f]), rel=1e-12)
+    assert m["density_min"] == rho[f].min() and m["density_max"] == rho[f].max()
+    assert m["density_min_id"] == ids[f][np.argmin(rho[f])]
+    r = np.linalg.norm(pos[f][:, None, :] - pos[w][None, :, :], axis=2)
+    wall = mass * np.sum(lj_potential(r, cfg["lj_d0"], cfg["lj_r0"], cfg["lj_p1"], cfg["lj_p2"]))
+    assert wall > 0  # the column presses on the floor
+    assert m["wall_J"] == pytest.approx(wall, rel=1e-9)
+    assert m["energy_J"] == pytest.approx(m["kinetic_J"] + m["potential_J"] + m["internal_J"] + m["wall_J"])
+    # signed distance along the nearest wall particle's normal (within the support 2h)
+    normals = scene.wall_normals_or_estimate()
+    wall_ids = ids[w] - len(scene.fluid)
+    nearest = np.argmin(r, axis=1)
+    has = r[np.arange(len(r)), nearest] < 2 * scene.h
+    signed = np.einsum("ij,ij->i", pos[f] - pos[w][nearest], normals[wall_ids[nearest]])[has]
+    assert m["near_wall"] == int(has.sum())
+    assert m["wall_distance_min_m"] == pytest.approx(signed.min(), rel=1e-9)
+    assert 0 < m["wall_distance_min_m"] < scene.dx  # held off the wall by the Lennard-Jones force
+
+
+def test_estimated_wall_normals():
+    scene = load_scene("dam-break-2d", {"dx": DX})
+    n = estimate_wall_normals(scene.walls, scene.fluid, 0.5 * DX)
+    x, z = scene.walls.T
+    floor = (z == 0) & (x > 2 * DX)
+    back = (x == 0) & (z > 2 * DX)
+    assert np.allclose(n[floor], [0, 1], atol=1e-9) and np.allclose(n[back], [1, 0], atol=1e-9)
+    wedge = load_scene("wedge-tank-2d")
+    slope = (wedge.walls[:, 0] > 0.2) & (wedge.walls[:, 0] < 0.9)
+    nw = wedge.wall_normals_or_estimate()[slope]
+    assert np.allclose(nw, np.array([-1, 2]) / np.sqrt(5), atol=1e-6)  # the bed rises 1 in 2
+    tank = load_scene("still-tank-3d")
+    n3 = tank.wall_normals_or_estimate()
+    inner = (tank.walls[:, 2] < -1e-9) if False else (np.abs(tank.walls[:, 2]) < 1e-9)  # the floor
+    centre = inner & (np.abs(tank.walls[:, 0] - 0.2) < 0.15) & (np.abs(tank.walls[:, 1] - 0.1) < 0.05)
+    assert np.allclose(n3[centre], [0, 0, 1], atol=1e-9)
+
+
+def test_every_run_records_its_monitors(tmp_path):
+    scene = load_scene("dam-break-2d", {"dx": DX, "t_end": 0.2, "output_interval": 0.0})
+    record = run_scene(scene, tmp_path / "ok", progress=False)
+    m = record["monitors"]
+    for key in ("energy_initial_J", "energy_min_J", "energy_growth_max_over_scale", "volume_change_min",
+                "volume_change_max", "density_min", "density_max", "wall_distance_min_over_dx", "nonfinite_max",
+                "speed_max_m_s", "thresholds", "energy_budget_checked"):
+        assert key in m, key
+    assert m["samples"] == 201 and m["energy_budget_checked"]
+    assert m["energy_min_J"] < 0.9 * m["energy_initial_J"]  # viscosity and impacts dissipate
+    assert 0 <= m["energy_growth_max_over_scale"] < 0.005  # it never grows (measured: 0)
+    assert abs(m["volume_change_min"]) < 0.01 and abs(m["volume_change_max"]) < 0.01
+    assert 0.1 < m["wall_distance_min_over_dx"] < 1  # never past the wall
+    assert m["nonfinite_max"] == 0 and record["dt"]["min_s"] > 0
+
+
+def test_couette_has_no_energy_budget(tmp_path):
+    scene = load_scene("couette-2d", {"t_end": 0.01})
+    assert not scene.energy_budget  # the moving plate feeds energy in
+    record = run_scene(scene, tmp_path / "c", progress=False, snapshots=False)
+    assert record["status"] == "ok" and record["monitors"]["energy_budget_checked"] is False
+
+
+def _stopped(proc, out, monitor):
+    assert proc.returncode == 3, proc.stderr
+    assert "Traceback" not in proc.stderr and f"the {monitor} monitor stopped the run" in proc.stderr
+    record = json.loads((out / "run.json").read_text())
+    assert record["status"] == "stopped" and record["diagnosis"]["monitor"] == monitor
+    for key in ("step", "time_s", "field", "value", "threshold", "particle_id", "position_m"):
+        assert key in record["diagnosis"]
+    with h5py.File(out / "particles.h5", "r") as f:  # the snapshots before the stop are intact
+        assert len(f) >= 1 and all(np.all(np.isfinite(f[g]["pos"][()])) for g in f)
+    return record["diagnosis"]
+
+
+def test_energy_monitor_trips(tmp_path):
+    """A fixed dt ten times the acoustic limit pumps energy in at the first step."""
+    out = tmp_path / "e"
+    proc = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", "--set", f"dx={DX}", "--set", "t_end=0.1",
+                   "--set", "dt_fixed=0.004", "--set", "monitor_volume_change=10")
+    d = _stopped(proc, out, "energy growth")
+    assert d["step"] == 1 and d["value"] > 0.05 and d["threshold"] == 0.05
+
+
+def test_wall_penetration_monitor_trips(tmp_path):
+    """A Lennard-Jones wall a million times too weak lets the column sink through the floor."""
+    out = tmp_path / "w"
+    proc = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", "--set", f"dx={DX}", "--set", "t_end=0.5",
+                   "--set", "lj_d0_over_gH=1e-6", "--set", "output_interval=0.01")
+    d = _stopped(proc, out, "wall penetration")
+    assert d["value"] < -0.25 * DX and d["particle_id"] is not None and d["position_m"][1] < 0.01
+
+
+def test_volume_monitor_trips(tmp_path):
+    out = tmp_path / "v"
+    proc = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", "--set", f"dx={DX}", "--set", "t_end=0.1",
+                   "--set", "monitor_volume_change=1e-5")
+    d = _stopped(proc, out, "fluid volume")
+    assert abs(d["value"]) > 1e-5 and d["threshold"] == 1e-5
+
+
+def test_dt_floor_stops_the_solver():
+    """The solver's per-step check: a variable dt under dt_floor stops the step as diverged, naming the particle
+    with the largest acceleration."""
+    scene = load_scene("dam-break-2d", {"dx": DX})
+    config = scene.solver_config("omp", "double")
+    assert config["dt_floor"] == pytest.approx(0.01 * scene.estimated_dt())
+    config["dt_floor"] = 10 * scene.estimated_dt()
+    solver = _core.make_solver(config)
+    from sphcore.scene import initial_arrays
+
+    solver.add_particles(*initial_arrays(scene))
+    solver.advance(1.0)
+    d = solver.divergence()
+    assert d is not None and d["field"] == "time step" and d["value"] < config["dt_floor"]
+    assert solver.steps == 0 and solver.dt_stats()["last_s"] == d["value"]
