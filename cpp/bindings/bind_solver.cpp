@@ -68,6 +68,7 @@ SolverConfig config_from_dict(const py::dict& d)
         {"dt_fixed", [&](const py::handle& v) { c.dt_fixed = v.cast<double>(); }},
         {"dt_max", [&](const py::handle& v) { c.dt_max = v.cast<double>(); }},
         {"dt_floor", [&](const py::handle& v) { c.dt_floor = v.cast<double>(); }},
+        {"dt_force_length", [&](const py::handle& v) { c.dt_force_length = v.cast<double>(); }},
         {"deterministic", [&](const py::handle& v) { c.deterministic = v.cast<bool>(); }},
         {"cells_per_support", [&](const py::handle& v) { c.cells_per_support = v.cast<int>(); }},
         {"density_band", [&](const py::handle& v) { c.density_band = v.cast<double>(); }},

@@ -52,6 +52,7 @@ struct SolverConfig
     double dt_force_coef = 0.25;   ///< dt <= coef sqrt(h / |a|max)
     double dt_fixed = 0;           ///< > 0: use this dt, ignoring the criteria
     double dt_max = 1e30;          ///< never exceed this
+    double dt_force_length = 0;    ///< the length L of the force criterion dt = C sqrt(L / |a|) (default: h)
     double dt_floor = 0;           ///< a variable dt below this stops the run (the onset of a blow-up)
 
     bool deterministic = false;    ///< order each cell by id (parity and restart tests)

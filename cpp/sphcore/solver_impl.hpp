@@ -63,6 +63,8 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     {
         m_grid.set_deterministic(config.deterministic);
         m_dt.min = std::numeric_limits<double>::infinity();
+        if (m_config.dt_force_length <= 0)
+            m_config.dt_force_length = m_config.h;
         require(config.density_filter == "none" || config.density_filter == "global" ||
                     config.density_filter == "hydrostatic",
                 "density_filter must be none, global or hydrostatic (got '" + config.density_filter + "')");
@@ -501,7 +503,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             // The largest alpha any particle can have: alpha_max where alpha follows the vorticity.
             const double alpha = m_vorticity_alpha ? std::max(c.alpha, c.alpha_max) : c.alpha;
             const double dt_acoustic = c.dt_acoustic_coef * c.h / (c.c0 * (1 + 0.6 * alpha) + vmax);
-            const double dt_force = amax > 0 ? c.dt_force_coef * std::sqrt(c.h / amax) : 1e30;
+            const double dt_force = amax > 0 ? c.dt_force_coef * std::sqrt(c.dt_force_length / amax) : 1e30;
             dt = std::min(dt_acoustic, dt_force);
             criterion = dt_acoustic <= dt_force ? int(DtCriterion::Acoustic) : int(DtCriterion::Force);
             if (c.dt_max < dt)

@@ -160,6 +160,16 @@ class Scene:
             force = self.params["dt_force_coef"]
         return acoustic, force
 
+    def dt_force_length(self) -> float:
+        """L of the force criterion dt = C sqrt(L / |a|): h in the paper's preset (METHOD.md eq. 9); min(h, r0) by
+        default, because the stiffest force is the Lennard-Jones wall's, which varies over r0, not h: with L = h a
+        fluid particle started within r0 of a wall makes RK3 unstable for h > 2 dx (test_perturbed_starts.py,
+        docs/stability.md)."""
+        h = self.h
+        if self.params["dt_preset"] == "paper":
+            return h
+        return min(h, self.params["lj_r0_over_dx"] * self.dx)
+
     def viscous_dt(self) -> float:
         """The viscous step limit dt <= dt_viscous_coef h^2 / nu of laminar viscosity (inf otherwise): the solver's
         acoustic and force criteria do not contain it, so it reaches the solver as dt_max."""
@@ -290,17 +300,29 @@ class Scene:
                 f"compile (compiled: {', '.join(compiled)}); change one of these parameters, or add \"{wanted}\" "
                 f"to the CMake option SPHCORE_EFFECT_SETS and reinstall (README, 'Compiled effect sets')")
 
+    #: The closest a fluid particle may start to a wall particle, over r0. Closer, the Lennard-Jones wall fires it
+    #: out at more than 2 sqrt(g H) and the start breaks the volume monitor (docs/stability.md, measured by
+    #: test_perturbed_starts.py: at 0.5 r0, 3.2 sqrt(g H) and a 3.5 % volume change).
+    MIN_WALL_CLEARANCE = 0.6
+
     def _check_fluid_wall_clearance(self) -> None:
         if len(self.walls) == 0:
             return
-        r0 = self.params["lj_r0_over_dx"] * self.dx
+        p = self.params
+        r0 = p["lj_r0_over_dx"] * self.dx
         nearest = nearest_distance(self.fluid, self.walls, cell=max(r0, 1e-12))
         worst = int(np.argmin(nearest))
-        if nearest[worst] < 0.5 * r0:
+        if nearest[worst] < self.MIN_WALL_CLEARANCE * r0:
+            s = min(r0 / max(nearest[worst], 1e-300), 100.0)  # (a particle on a wall particle: "at least")
+            p1, p2 = p["lj_p1"], p["lj_p2"]
+            phi = (s**p1 - 1) / p1 - ((s**p2 - 1) / p2 if p2 > 0 else math.log(s))
+            kick = math.sqrt(2 * p["lj_d0_over_gH"] * self.energy_scale * phi)
+            about = "more than" if s == 100.0 else "about"
             raise InputError(
                 f"scene {self.case}: fluid overlaps the walls: fluid particle {worst} at {self.fluid[worst]} is "
-                f"{nearest[worst]:.3g} m from a wall particle, less than half the wall range r0 = {r0:.3g} m; "
-                f"move the fluid region at least r0 away from the walls")
+                f"{nearest[worst]:.3g} m from a wall particle, less than {self.MIN_WALL_CLEARANCE} x the wall range "
+                f"r0 = {r0:.3g} m (the wall would fire it out at {about} {kick:.3g} m/s); move the fluid region at "
+                f"least r0 away from the walls")
 
     def _check_sound_speed(self) -> None:
         if self.params["c_s"] > 0 and self.params["c_s"] < 10 * self.speed_scale:
@@ -351,6 +373,7 @@ class Scene:
         }
         if math.isfinite(self.viscous_dt()):
             config["dt_max"] = self.viscous_dt()
+        config["dt_force_length"] = self.dt_force_length()
         if p["dt_fixed"] == 0:
             config["dt_floor"] = p.get("monitor_dt_floor", 0.01) * self.estimated_dt()
         return config
