@@ -240,6 +240,7 @@ class Scene:
         self._check_effects()
         self._check_fluid_wall_clearance()
         self._check_sound_speed()
+        self._check_dt_preset()
 
     def _check_parameters(self) -> None:
         """The checks of parameters.COMMON on the scene's values: a scene file may build params without
@@ -323,6 +324,14 @@ class Scene:
                 f"{nearest[worst]:.3g} m from a wall particle, less than {self.MIN_WALL_CLEARANCE} x the wall range "
                 f"r0 = {r0:.3g} m (the wall would fire it out at {about} {kick:.3g} m/s); move the fluid region at "
                 f"least r0 away from the walls")
+
+    def _check_dt_preset(self) -> None:
+        if self.params["dt_preset"] == "paper" and self.params["dt_fixed"] == 0:
+            warnings.warn(
+                "dt_preset=paper (acoustic 1.5, force 0.3, METHOD.md eq. 9) is at or past the measured stability edge "
+                "of this scheme: on dam-break-2d the energy grows by 27 % of rho0 g H V and the energy monitor stops "
+                "the run (docs/stability.md, 'Time-step edge'); the default preset is stable to 3 x its step. Raise "
+                "monitor_energy_growth to run it anyway", UserWarning, stacklevel=3)
 
     def _check_sound_speed(self) -> None:
         if self.params["c_s"] > 0 and self.params["c_s"] < 10 * self.speed_scale:

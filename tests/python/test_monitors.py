@@ -161,3 +161,19 @@ def test_dt_floor_stops_the_solver():
     d = solver.divergence()
     assert d is not None and d["field"] == "time step" and d["value"] < config["dt_floor"]
     assert solver.steps == 0 and solver.dt_stats()["last_s"] == d["value"]
+
+
+def test_density_band_stops_the_solver():
+    """The solver's per-step density check: a fluid density outside rho0 (1 +- density_band) stops the step as
+    diverged, naming the particle and the field. The column starts hydrostatic, up to 0.5 % above rho0."""
+    from sphcore.scene import initial_arrays
+
+    scene = load_scene("dam-break-2d", {"dx": DX})
+    config = scene.solver_config("omp", "double")
+    config["density_band"] = 0.001
+    solver = _core.make_solver(config)
+    solver.add_particles(*initial_arrays(scene))
+    solver.advance(1.0)
+    d = solver.divergence()
+    assert d is not None and d["field"] == "density" and abs(d["value"] / 1000 - 1) > 0.001
+    assert solver.steps == 0

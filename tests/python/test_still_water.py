@@ -1,0 +1,43 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Issue 8, long still water: still-tank-3d for 2 s of simulated time (20 s is the H100's run,
+docs/stability.md): the kinetic energy of the start-up decays, the energy never grows, nothing goes through a
+wall, the volume holds, and the pressure profile stops drifting.
+
+Measured (omp, double, 2 CPU cores, 38 s wall): mean kinetic energy 0.63 J over 0-0.25 s, 0.036 J over 1-1.5 s,
+0.010 J over 1.5-2 s; energy growth 0; volume within -0.19 %/+0.14 %; closest approach 0.27 dx; probe
+pressures between the windows 1-1.5 s and 1.5-2 s change by at most 1.4 % of rho0 g H (the side probe; the
+deep ones fall, the shallow ones rise: the last of the start-up sloshing)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sphcore.cases_loader import load_scene
+from sphcore.runner import run_scene
+
+G = 9.81
+
+
+@pytest.mark.slow
+def test_still_tank_3d_two_seconds(tmp_path):
+    scene = load_scene("still-tank-3d", {"t_end": 2.0, "output_interval": 0.0})
+    record = run_scene(scene, tmp_path / "still", progress=False, snapshots=False, checkpoints=False)
+    assert record["status"] == "ok" and record["particles_out"] == 0
+    m = record["monitors"]
+    assert m["energy_growth_max_over_scale"] == 0.0
+    assert m["wall_distance_min_over_dx"] > 0.1  # on the fluid side of every wall (measured 0.27)
+    assert abs(m["volume_change_min"]) < 0.005 and abs(m["volume_change_max"]) < 0.005
+    data = np.genfromtxt(tmp_path / "still" / "gauges.csv", delimiter=",", names=True)
+    t, ke = data["t_s"], data["ke_J"]
+
+    def mean(values, a, b):
+        return values[(t >= a) & (t < b)].mean()
+
+    assert mean(ke, 1.5, 2.0) < 0.05 * mean(ke, 0.0, 0.25)  # measured 0.016
+    assert mean(ke, 1.5, 2.0) < 0.5 * mean(ke, 1.0, 1.5)  # still decaying at the end (measured 0.28)
+    assert np.all(data["escaped_n"] == 0)
+    scale = scene.params["rho0"] * G * scene.params["depth"]
+    probes = [n for n in data.dtype.names if n.startswith("p_")]
+    drift = [abs(mean(data[n], 1.5, 2.0) - mean(data[n], 1.0, 1.5)) / scale for n in probes]
+    assert max(drift) < 0.025, dict(zip(probes, drift))  # measured 0.014
