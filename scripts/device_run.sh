@@ -19,9 +19,9 @@ SETS=()
 [ "$MODE" = lean ] && SETS=("-DSPHCORE_EFFECT_SETS=wendland:artificial:lj;cubic:artificial:lj")
 t0=$(date +%s)
 cmake -S . -B build/device -G Ninja -DSPHCORE_ENABLE_CUDA=ON -DSPHCORE_BUILD_BENCHMARKS=ON \
-  -DSPHCORE_BUILD_TESTS=ON -DSPHCORE_BUILD_PYTHON=ON -Dpybind11_DIR="$PYBIND" "${SETS[@]}" > "$OUT/configure.log" 2>&1 \
-  || { tail -30 "$OUT/configure.log"; exit 1; }
-ninja -C build/device -j"$JOBS" > "$OUT/build.log" 2>&1 || { grep -E "error" -A3 "$OUT/build.log" | head -60; exit 1; }
+  -DSPHCORE_BUILD_TESTS=ON -DSPHCORE_BUILD_PYTHON=ON -Dpybind11_DIR="$PYBIND" "${SETS[@]}" > "$OUT/build.log" 2>&1 \
+  || { tail -30 "$OUT/build.log"; exit 1; }
+ninja -C build/device -j"$JOBS" >> "$OUT/build.log" 2>&1 || { grep -E "error" -A3 "$OUT/build.log" | head -60; exit 1; }
 echo "== build $(( $(date +%s) - t0 )) s"
 
 echo "== ctest"
@@ -34,12 +34,14 @@ PYTHONPATH=$PWD/python python3 -m pytest -q -s tests/python/test_parity.py tests
   | tee "$OUT/pytest.log" | grep -E "max |passed|failed|Error" | tail -15
 
 echo "== benchmarks"
+# Most needed first: a lease can end mid-way, and what is under $OUT by then comes back.
+build/device/benchmarks/bench_grid_cuda 1e5 1e6 1e7 2>&1 | tee "$OUT/bench_grid_cuda.md"
 if [ "$MODE" = quick ] || [ "$MODE" = lean ]; then
-  build/device/benchmarks/bench_grid_cuda 1e5 1e6 1e7 2>&1 | tee "$OUT/bench_grid_cuda.md"
   build/device/benchmarks/bench_solver --cuda 1e6 2>&1 | tee "$OUT/bench_solver_cuda.md"
 else
-  build/device/benchmarks/bench_grid_cuda 1e5 1e6 1e7 1e8 2>&1 | tee "$OUT/bench_grid_cuda.md"
+  build/device/benchmarks/bench_solver --cuda --effects 1e6 2>&1 | tee "$OUT/bench_effects_cuda.md"
   build/device/benchmarks/bench_solver --cuda 1e6 1e7 2>&1 | tee "$OUT/bench_solver_cuda.md"
-  build/device/benchmarks/bench_solver --cuda --effects 1e6 1e7 2>&1 | tee "$OUT/bench_effects_cuda.md"
+  build/device/benchmarks/bench_grid_cuda 1e8 2>&1 | tee -a "$OUT/bench_grid_cuda.md"
+  build/device/benchmarks/bench_solver --cuda --effects 1e7 2>&1 | tee -a "$OUT/bench_effects_cuda.md"
 fi
 echo "== done $(( $(date +%s) - t0 )) s"
