@@ -23,7 +23,7 @@ struct MonitorSample
     double rho_min = 0, rho_max = 0;
     ParticleId rho_min_id = 0, rho_max_id = 0;
     std::int64_t nonfinite = 0;
-    std::int64_t near_wall = 0; ///< fluid particles with a wall particle within the kernel support
+    std::int64_t near_wall = 0; ///< fluid particles with a wall particle within one cell side (>= h)
     double wall_distance_min = std::numeric_limits<double>::infinity();
     ParticleId wall_distance_id = 0;
     double wall_distance_position[3] = {0, 0, 0};

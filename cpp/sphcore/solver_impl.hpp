@@ -333,7 +333,17 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
                 e.rho_min_at = e.rho_max_at = i;
                 return e;
             });
-        const GridView<Real, Dim> grid = m_grid.view(m_store);
+        // Walls matter within r0 (the potential) and about dx (a particle through a wall): one ring of cells, of
+        // side >= h, is enough, a fifth of the cells of the full support in 3D.
+        GridView<Real, Dim> grid = m_grid.view(m_store);
+        Real side = Real(1) / grid.geometry.inv_cell[0];
+        for (int d = 1; d < Dim; ++d)
+            side = std::min(side, Real(1) / grid.geometry.inv_cell[d]);
+        if (Real(m_config.lj_r0) <= side)
+        {
+            grid.reach = 1;
+            grid.support2 = std::min(grid.support2, side * side);
+        }
         const LennardJonesWall<Real> lj = m_params.wall;
         const VecT* normals = m_wall_count > 0 ? m_wall_normals.data() : nullptr;
         const ParticleId base = m_wall_id_base;

@@ -56,11 +56,11 @@ def test_monitor_values_match_numpy():
     assert wall > 0  # the column presses on the floor
     assert m["wall_J"] == pytest.approx(wall, rel=1e-9)
     assert m["energy_J"] == pytest.approx(m["kinetic_J"] + m["potential_J"] + m["internal_J"] + m["wall_J"])
-    # signed distance along the nearest wall particle's normal (within the support 2h)
+    # signed distance along the nearest wall particle's normal (within one grid cell, of side h)
     normals = scene.wall_normals_or_estimate()
     wall_ids = ids[w] - len(scene.fluid)
     nearest = np.argmin(r, axis=1)
-    has = r[np.arange(len(r)), nearest] < 2 * scene.h
+    has = r[np.arange(len(r)), nearest] < scene.h
     signed = np.einsum("ij,ij->i", pos[f] - pos[w][nearest], normals[wall_ids[nearest]])[has]
     assert m["near_wall"] == int(has.sum())
     assert m["wall_distance_min_m"] == pytest.approx(signed.min(), rel=1e-9)
