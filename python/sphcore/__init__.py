@@ -30,4 +30,13 @@ def run(case, out=None, backend: str = "omp", precision: str = "double", progres
     return run_scene(scene, out, backend=backend, precision=precision, progress=progress)
 
 
-__all__ = ["build_info", "run", "__version__"]
+def __getattr__(name: str):
+    """sphcore.study (the study runner: sphcore.study.run_study) and sphcore.metrics, imported on first use."""
+    if name in ("study", "metrics"):
+        import importlib
+
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'sphcore' has no attribute {name!r}")
+
+
+__all__ = ["build_info", "run", "study", "metrics", "__version__"]

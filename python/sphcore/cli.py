@@ -32,6 +32,30 @@ def _parser() -> argparse.ArgumentParser:
     info.add_argument("--set", action="append", metavar="KEY=VALUE")
     info.add_argument("--measure", choices=("omp", "cuda"), help="time a few steps on this backend to estimate the "
                                                                 "run time from a measured rate")
+    study = sub.add_parser("study", help="accuracy against cost: run a case under several configurations "
+                                         "(docs/accuracy-cost.md)")
+    study.add_argument("case", nargs="?", help="built-in case name or path of a Python scene file")
+    plan = study.add_mutually_exclusive_group()
+    plan.add_argument("--grid", nargs="+", metavar="KEY=V1,V2", help="full factorial of these factors "
+                                                                     "(prod of the value counts runs)")
+    plan.add_argument("--oat", nargs="+", metavar="KEY=V1,V2", help="one factor at a time around the baseline (the "
+                                                                    "first values): 1 + sum(count - 1) runs")
+    study.add_argument("--metric", help="built-in metric (see --list-metrics; default: the case's)")
+    study.add_argument("--metric-file", metavar="PATH.py:FUNCTION", help="your own metric: a function of the run "
+                                                                         "folder returning an error")
+    study.add_argument("--set", action="append", metavar="KEY=VALUE", help="fixed parameter of every member")
+    study.add_argument("--out", help="study folder (default studies/CASE-YYYYmmdd-HHMMSS)")
+    study.add_argument("--jobs", type=int, help="members at once (default 1 on omp, one per GPU on cuda)")
+    study.add_argument("--backend", choices=("omp", "cuda"), default="omp")
+    study.add_argument("--precision", choices=("float", "double"), default="double")
+    study.add_argument("--timeout", type=float, metavar="S", help="kill a member after S seconds (failed)")
+    study.add_argument("--snapshots", action="store_true", help="keep the members' particle snapshots (off)")
+    study.add_argument("--overwrite", action="store_true", help="write into an existing study folder")
+    study.add_argument("--dry-run", action="store_true", help="print the plan and stop")
+    study.add_argument("--list-metrics", action="store_true", help="list the built-in metrics and stop")
+    study.add_argument("--rescore", metavar="DIR", help="score the members of the study in DIR with --metric or "
+                                                        "--metric-file, running nothing")
+    study.add_argument("--quiet", action="store_true", help="no line per finished member")
     return ap
 
 
@@ -175,11 +199,39 @@ def _measure(scene, backend: str, particle_steps: float) -> dict:
             "particle_steps_per_s": rate, "estimated_run_time_s": particle_steps / rate if rate > 0 else None}
 
 
+def _cmd_study(args) -> int:
+    from .parameters import parse_overrides
+    from .study import list_metrics, parse_factors, rescore, run_study
+
+    if args.list_metrics:
+        print(list_metrics())
+        return 0
+    if args.metric and args.metric_file:
+        raise InputError("give --metric NAME or --metric-file PATH.py:FUNCTION, not both")
+    if args.rescore:
+        if not (args.metric or args.metric_file):
+            raise InputError("--rescore DIR needs the metric to score with: --metric NAME or --metric-file PATH.py:F")
+        rescore(args.rescore, args.metric_file or args.metric)
+        return 0
+    if not args.case:
+        raise InputError("sphcore study needs a CASE (a built-in case, see `sphcore info`, or a scene file) and "
+                         "factors: --grid KEY=V1,V2 ... or --oat KEY=V1,V2 ...")
+    mode = "oat" if args.oat else "grid"
+    factors = parse_factors(args.oat or args.grid)
+    run_study(args.case, factors, mode=mode, metric=args.metric_file or args.metric, out=args.out, jobs=args.jobs,
+              overrides=parse_overrides(args.set), backend=args.backend, precision=args.precision,
+              timeout=args.timeout, snapshots=args.snapshots, overwrite=args.overwrite, progress=not args.quiet,
+              dry_run=args.dry_run)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         if args.command == "run":
             return _cmd_run(args)
+        if args.command == "study":
+            return _cmd_study(args)
         return _cmd_info(args)
     except InputError as exc:
         return _bad_input(str(exc))
