@@ -13,7 +13,9 @@ At every gauge sample, on the backend (Solver.monitor(): two reductions, one ove
   scenes that feed energy in (moving walls, driven periodic flows): Scene.energy_budget = False;
 - fluid volume sum m / rho against its initial value (monitor_volume_change);
 - the most negative signed distance of a fluid particle to the wall surface along the nearest wall
-  particle's normal: below -monitor_wall_depth_over_dx dx the particle is through the wall.
+  particle's normal: below -monitor_wall_depth_over_dx dx the particle is through the wall;
+- the largest fluid speed against the sound speed: above monitor_mach c0 the weakly compressible model no
+  longer holds (this also catches blow-ups of driven flows, which have no energy budget).
 A broken monitor stops the run (exit code 3, status "stopped") with a diagnosis naming it, the particle, its
 position, the step and the time; the last snapshot and checkpoint before it stay as they were."""
 
@@ -32,6 +34,7 @@ class RunMonitors:
         self.energy_growth_max = float(p.get("monitor_energy_growth", 0.05))
         self.volume_change_max = float(p.get("monitor_volume_change", 0.03))
         self.wall_depth_max = float(p.get("monitor_wall_depth_over_dx", 0.25)) * scene.dx
+        self.speed_limit = float(p.get("monitor_mach", 1.0)) * scene.sound_speed
         self.state: dict = {}
 
     def energy_scale(self, volume: float) -> float:
@@ -51,8 +54,10 @@ class RunMonitors:
             "energy_growth_max_over_scale": 0.0,
         }
 
-    def update(self, m: dict, speed_max: float | None, step: int, time: float) -> dict | None:
-        """Adds a sample; returns a diagnosis when a monitor breaks, else None."""
+    def update(self, m: dict, speed_max: float | None, step: int, time: float,
+               fastest: tuple | None = None) -> dict | None:
+        """Adds a sample; returns a diagnosis when a monitor breaks, else None. `fastest`: (id, position) of the
+        fastest fluid particle, for the speed monitor's diagnosis."""
         s = self.state
         s["samples"] += 1
         dx = self.scene.dx
@@ -87,6 +92,11 @@ class RunMonitors:
         if self.energy_on and growth > self.energy_growth_max * s["energy_scale_J"]:
             return dict(where, monitor="energy growth", field="energy", value=growth / s["energy_scale_J"],
                         threshold=self.energy_growth_max, particle_id=None, position_m=None)
+        if speed_max is not None and speed_max > self.speed_limit:
+            pid, pos = fastest if fastest is not None else (None, None)
+            return dict(where, monitor="speed", field="speed / sound speed",
+                        value=speed_max / self.scene.sound_speed, threshold=self.speed_limit / self.scene.sound_speed,
+                        particle_id=pid, position_m=pos)
         return None
 
     def summary(self) -> dict:
@@ -94,7 +104,8 @@ class RunMonitors:
         out["energy_budget_checked"] = self.energy_on
         out["thresholds"] = {"energy_growth_over_scale": self.energy_growth_max,
                              "volume_change": self.volume_change_max,
-                             "wall_depth_over_dx": self.wall_depth_max / self.scene.dx}
+                             "wall_depth_over_dx": self.wall_depth_max / self.scene.dx,
+                             "mach": self.speed_limit / self.scene.sound_speed}
         return out
 
 
@@ -106,3 +117,12 @@ def _over(distance: float, dx: float) -> float | None:
 def speed_max(state: dict) -> float:
     v = state["fluid_vel"]
     return float(np.sqrt((v**2).sum(axis=1)).max()) if len(v) else 0.0
+
+
+def fastest(state: dict) -> tuple | None:
+    """(id, position) of the fastest fluid particle."""
+    v = state["fluid_vel"]
+    if not len(v):
+        return None
+    i = int(np.argmax((v**2).sum(axis=1)))
+    return int(state["id"][state["kind"] == 0][i]), state["fluid_pos"][i].tolist()

@@ -119,6 +119,8 @@ COMMON = {
                                        in_range(0.0, 10.0)),
     "monitor_wall_depth_over_dx": Parameter(0.25, "deepest a fluid particle may be past the wall particles' "
                                                   "surface, over dx", in_range(0.0, 100.0)),
+    "monitor_mach": Parameter(1.0, "largest fluid speed over the sound speed (weak compressibility needs far less)",
+                              in_range(0.01, 100.0)),
     "monitor_dt_floor": Parameter(0.01, "smallest variable dt over the acoustic estimate (a collapse of the force "
                                         "criterion is a blow-up)", in_range(0.0, 1.0)),
     "deterministic": Parameter(False, "order particles in each cell by id (bitwise-reproducible GPU runs)"),

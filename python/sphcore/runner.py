@@ -21,7 +21,7 @@ from .errors import BackendNotAvailableError, DivergedError, InputError
 from .scene import Scene, initial_arrays
 from .checkpoint import NAME as CHECKPOINT
 from .checkpoint import CheckpointError, read_checkpoint, scene_file_hash, write_checkpoint
-from .monitors import RunMonitors, speed_max
+from .monitors import RunMonitors, fastest, speed_max
 from .snapshots import SnapshotWriter
 
 
@@ -260,7 +260,8 @@ class _Run:
         for gauge in self.scene.gauges:
             row.update(gauge(state))
         self.rows.append(row)
-        return self.monitors.update(solver.monitor(), speed_max(state), int(solver.steps), float(solver.time))
+        return self.monitors.update(solver.monitor(), speed_max(state), int(solver.steps), float(solver.time),
+                                    fastest(state))
 
     def go(self, progress: bool) -> dict:
         scene, solver, p = self.scene, self.solver, self.scene.params

@@ -326,12 +326,23 @@ class Scene:
                 f"least r0 away from the walls")
 
     def _check_dt_preset(self) -> None:
-        if self.params["dt_preset"] == "paper" and self.params["dt_fixed"] == 0:
+        p = self.params
+        if p["dt_preset"] == "paper" and p["dt_fixed"] == 0:
             warnings.warn(
-                "dt_preset=paper (acoustic 1.5, force 0.3, METHOD.md eq. 9) is at or past the measured stability edge "
-                "of this scheme: on dam-break-2d the energy grows by 27 % of rho0 g H V and the energy monitor stops "
-                "the run (docs/stability.md, 'Time-step edge'); the default preset is stable to 3 x its step. Raise "
-                "monitor_energy_growth to run it anyway", UserWarning, stacklevel=3)
+                "dt_preset=paper (acoustic 1.5, force 0.3, METHOD.md eq. 9) is at the measured stability edge of this "
+                "scheme: on dam-break-2d at dx = 5 mm the energy grows by 27 % of rho0 g H V by t = 0.6 s and the "
+                "energy monitor stops the run (at dx = a/40 to 0.4 s it did not; docs/stability.md, 'Time-step "
+                "edge'); the default preset is stable to 3 x its step. Raise monitor_energy_growth to run it anyway",
+                UserWarning, stacklevel=3)
+        if p["dt_fixed"] > 0:
+            acoustic = DT_PRESETS["default"][0] * self.h / (self.sound_speed * (1 + 0.6 * p["alpha"]) + self.speed_scale)
+            limit = min(3 * acoustic, self.viscous_dt())  # 3 x: the measured edge of the default preset
+            if p["dt_fixed"] > limit:
+                which = "viscous limit" if self.viscous_dt() < 3 * acoustic else "measured acoustic edge"
+                warnings.warn(
+                    f"dt_fixed = {p['dt_fixed']:.3g} s is {p['dt_fixed'] / limit:.3g} x the {which} {limit:.3g} s: the "
+                    f"run will be unstable or wrong; leave dt_fixed = 0 (variable dt) or choose dt_fixed <= {limit:.3g} s",
+                    UserWarning, stacklevel=3)
 
     def _check_sound_speed(self) -> None:
         if self.params["c_s"] > 0 and self.params["c_s"] < 10 * self.speed_scale:

@@ -177,3 +177,14 @@ def test_density_band_stops_the_solver():
     d = solver.divergence()
     assert d is not None and d["field"] == "density" and abs(d["value"] / 1000 - 1) > 0.001
     assert solver.steps == 0
+
+
+def test_speed_monitor_catches_a_driven_flow_blowing_up(tmp_path):
+    """A driven periodic flow has no energy budget; a fixed dt far past the viscous limit blows it up, and the
+    speed monitor (speed > monitor_mach c0) stops it. The fixed dt is warned about first."""
+    out = tmp_path / "p"
+    proc = run_cli("run", "poiseuille-2d", "--out", str(out), "--quiet", "--set", "dt_fixed=0.05", "--set",
+                   "output_interval=0.01")
+    assert "dt_fixed = 0.05 s is" in proc.stderr and "viscous limit" in proc.stderr
+    d = _stopped(proc, out, "speed")
+    assert d["value"] > 1.0 and d["threshold"] == 1.0 and d["particle_id"] is not None
