@@ -110,6 +110,8 @@ COMMON = {
     "output_interval": Parameter(0.05, "seconds between particle snapshots (0: none)", non_negative),
     "gauge_interval": Parameter(0.002, "seconds between gauge samples", positive),
     "output_vtu": Parameter(False, "also write each snapshot as VTU (meshio) with a particles.pvd collection"),
+    "checkpoint_wall_interval": Parameter(600.0, "also checkpoint after this many seconds of wall time (0: never; "
+                                                 "a long run killed loses at most this much)", non_negative),
     "checkpoint_interval": Parameter(0.0, "seconds between checkpoints (0: with every snapshot, and always at the "
                                           "end; with snapshots off, only at the end)", non_negative),
     # Run monitors (sphcore.monitors, docs/stability.md): a broken one stops the run with exit code 3.

@@ -269,6 +269,8 @@ class _Run:
         gauge_dt, output_dt, checkpoint_dt = p["gauge_interval"], p["output_interval"], p["checkpoint_interval"]
         bar = Progress(t_end, progress, t_start=float(solver.time), steps_start=int(solver.steps))
         wall_start = _time.perf_counter()
+        wall_every = float(p.get("checkpoint_wall_interval", 0.0))
+        last_checkpoint = wall_start
         diagnosis = None
         while solver.time < t_end:
             solver.advance(min(self.next_gauge, self.next_output, self.next_checkpoint, t_end))
@@ -294,8 +296,11 @@ class _Run:
                 checkpoint_due = checkpoint_due or checkpoint_dt == 0
             while self.next_checkpoint <= solver.time:
                 self.next_checkpoint += checkpoint_dt
+            now = _time.perf_counter()
+            checkpoint_due = checkpoint_due or (wall_every > 0 and now - last_checkpoint >= wall_every)
             if self.checkpoints and checkpoint_due and solver.time < t_end:
                 self.checkpoint(state or self.state(), wall_start)
+                last_checkpoint = now
             bar.update(solver.time, solver.steps, solver.size)
         bar.update(solver.time, solver.steps, solver.size, force=True)
         if diagnosis is None and self.checkpoints:

@@ -156,6 +156,19 @@ def test_resume_with_a_checkpoint_interval(tmp_path):
     assert (whole / "gauges.csv").read_bytes() == (cut / "gauges.csv").read_bytes()
 
 
+def test_wall_clock_checkpoints(tmp_path, uninterrupted):
+    """checkpoint_wall_interval checkpoints by wall time (here: at every loop turn) without changing the run."""
+    out = tmp_path / "wall"
+    env = dict(os.environ, SPHCORE_TEST_KILL_BEFORE_RENAME="checkpoint.h5:40")
+    proc = cli("run", "dam-break-2d", "--out", str(out), "--set", "dx=0.005", "--set", f"t_end={T2}", "--quiet",
+               "--set", "output_interval=0.02", "--set", "checkpoint_wall_interval=1e-9", env=env)
+    assert proc.returncode == -signal.SIGKILL
+    t_cut = json.loads(h5py.File(out / "checkpoint.h5", "r").attrs["counters"])["time"]
+    assert 0.03 < t_cut < 0.05  # the 39th checkpoint: one per gauge sample (every 1 ms)
+    assert cli("run", "--resume", str(out), "--quiet").returncode == 0
+    assert_same_run(uninterrupted, out)
+
+
 # ---- killed runs ---------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def uninterrupted(tmp_path_factory):
