@@ -65,6 +65,16 @@ class Scene:
     coordinates: str = "z up, x along the flow"
 
     def __post_init__(self) -> None:
+        # Scene files may pass lists: make the arrays numpy arrays (validate() checks their shapes).
+        for name in ("lo", "hi", "gravity", "fluid", "walls", "fluid_rho", "fluid_vel", "wall_vel", "wall_normals"):
+            value = getattr(self, name)
+            if value is not None and not isinstance(value, np.ndarray):
+                try:
+                    setattr(self, name, np.asarray(value, dtype=float))
+                except (TypeError, ValueError):
+                    raise InputError(f"scene {self.case}: {name} must be an array of numbers") from None
+        if self.walls.size == 0:
+            self.walls = self.walls.reshape(0, self.dim)
         p = self.params
         if self.viscosity is None:
             self.viscosity = p.get("viscosity", "artificial")

@@ -250,3 +250,27 @@ def test_refusal_by_the_core_leaves_no_folder(tmp_path):
                  out=tmp_path / "a" / "b" / "run")
     refused(p, out, "the cell grid would have", "shrink the domain box")
     assert not (tmp_path / "a").exists()
+
+
+# ---- the user's own code -------------------------------------------------------------------------------------
+def test_scene_file_whose_build_raises(tmp_path):
+    """An exception in the scene file's build() is bad input: the message names the line, no traceback."""
+    p, out = run(tmp_path, str(scene_file(tmp_path, "extra = {'x': 1 / 0}")))
+    refused(p, out, "bad_scene.py", "build() failed", "line", "1 / 0", "ZeroDivisionError")
+
+
+def test_scene_file_that_returns_no_scene(tmp_path):
+    path = scene_file(tmp_path)
+    path.write_text(path.read_text().replace("    return Scene(", "    return 42 or Scene("))
+    p, out = run(tmp_path, str(path))
+    refused(p, out, "build() must return a sphcore.scene.Scene", "int")
+
+
+def test_scene_with_lists_instead_of_arrays(tmp_path):
+    """Plain lists are turned into arrays; a list of words is refused."""
+    lists = "fluid, walls, lo, hi = fluid.tolist(), walls.tolist(), lo.tolist(), hi.tolist()"
+    p = run_cli("info", str(scene_file(tmp_path, lists)), cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert json.loads(p.stdout)["n_fluid"] == 24
+    p, out = run(tmp_path, str(scene_file(tmp_path, "lo = ['a', 'b']")))
+    refused(p, out, "lo must be an array of numbers")
