@@ -1,0 +1,487 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Scenes from real geometry (issue 10): a builder for scene files, in SI units.
+
+    b = SceneBuilder(3, dx=0.02, lo=(-0.1, -0.1, -0.1), hi=(1.1, 0.4, 0.6), t_end=1.0, overrides=overrides)
+    b.fluid_box((0, 0, 0), (0.3, 0.3, 0.3))            # or b.fluid_inside_mesh("column.stl")
+    b.wall_mesh("tank.stl", resample=True, fluid_side="inside")
+    b.wall_mesh("obstacle.stl", resample=True, fluid_side="outside")
+    scene = b.build()
+
+Fluid regions: boxes, and the inside of a closed (watertight) triangle mesh, filled on a lattice of spacing dx
+(generalised winding number). Walls: boxes (the tank faces), planes (3D rectangles), 2D polylines and triangle
+meshes read with meshio (STL, OBJ, PLY, VTK, VTU, Gmsh), with wall particles on the mesh nodes or resampled on the
+triangles; every wall particle gets a unit normal pointing into the fluid. Everything is checked here or in
+Scene.validate before it reaches the C++ core; docs/scenes.md lists the rules and the messages.
+
+meshio is imported only where a mesh file is read (the GPU machines may lack it)."""
+
+from __future__ import annotations
+
+import math
+import os
+import warnings
+
+import numpy as np
+
+from . import geometry
+from .errors import InputError
+from .parameters import COMMON, resolve
+from .scene import Scene
+
+MESH_FORMATS = "STL (.stl), OBJ (.obj), PLY (.ply), VTK (.vtk), VTU (.vtu), Gmsh (.msh)"
+#: A mesh larger than this (m) is probably in millimetres.
+UNITS_LIMIT_M = 100.0
+#: Resampling a mesh into more wall particles than this is refused (a mesh in millimetres, a spacing too fine).
+MAX_WALL_PARTICLES = 50_000_000
+
+
+# ---- meshes -------------------------------------------------------------------------------------------------
+class TriMesh:
+    """A triangle surface: points (n, 3) and triangles (m, 3) (indices), duplicate points merged, with the name
+    it was read from (for messages)."""
+
+    def __init__(self, points: np.ndarray, triangles: np.ndarray, name: str = "mesh"):
+        self.points = np.asarray(points, dtype=float)
+        self.triangles = np.asarray(triangles, dtype=np.int64)
+        self.name = name
+
+    @property
+    def extent(self) -> np.ndarray:
+        return self.points.max(axis=0) - self.points.min(axis=0)
+
+    def face_vectors(self) -> np.ndarray:
+        """(b - a) x (c - a) per triangle: the face normal by the right-hand rule, of length twice the area."""
+        a, b, c = (self.points[self.triangles[:, k]] for k in range(3))
+        return np.cross(b - a, c - a)
+
+    def area(self) -> float:
+        return float(0.5 * np.linalg.norm(self.face_vectors(), axis=1).sum())
+
+    def signed_volume(self) -> float:
+        """Positive for a closed mesh whose triangles wind outward (normals out of the enclosed volume)."""
+        a, b, c = (self.points[self.triangles[:, k]] for k in range(3))
+        return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+
+    def edge_counts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Undirected edges (k, 2), how many triangles share each, and the sum of their directions (+1 for a->b
+        with a < b, -1 for b->a): a consistently oriented closed mesh has counts 2 and sums 0."""
+        t = self.triangles
+        directed = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+        sign = np.where(directed[:, 0] < directed[:, 1], 1, -1)
+        und = np.sort(directed, axis=1)
+        edges, inverse, counts = np.unique(und, axis=0, return_inverse=True, return_counts=True)
+        sums = np.zeros(len(edges), dtype=np.int64)
+        np.add.at(sums, inverse.ravel(), sign)
+        return edges, counts, sums
+
+    def open_edges(self) -> int:
+        """Edges not shared by exactly two triangles (0 for a watertight mesh)."""
+        _, counts, _ = self.edge_counts()
+        return int(np.count_nonzero(counts != 2))
+
+    def inconsistent_edges(self) -> int:
+        """Edges shared by two triangles that traverse them the same way (inconsistent winding)."""
+        _, counts, sums = self.edge_counts()
+        return int(np.count_nonzero((counts == 2) & (sums != 0)))
+
+
+def _merge_points(points: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Merges points that coincide up to 1e-9 of the mesh size (STL repeats every vertex per facet); drops
+    unused points and degenerate triangles."""
+    size = float(np.ptp(points, axis=0).max()) if len(points) else 1.0
+    keys = np.round(points / max(size * 1e-9, 1e-300)).astype(np.int64)
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    inverse = inverse.ravel()
+    tri = inverse[triangles]
+    good = (tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])
+    tri = tri[good]
+    used = np.unique(tri)
+    remap = np.full(len(first), -1, dtype=np.int64)
+    remap[used] = np.arange(len(used))
+    return points[first][used], remap[tri]
+
+
+def load_mesh(source, scale: float = 1.0, dx: float | None = None, domain_extent=None) -> TriMesh:
+    """A TriMesh from a file name (meshio: STL, OBJ, PLY, VTK, VTU, Gmsh), a meshio.Mesh or a TriMesh, scaled
+    by `scale`. Quads are split into triangles. Bad files are InputErrors naming the file and the formats; a
+    mesh larger than UNITS_LIMIT_M, or than 10 x the domain, warns that it may be in millimetres."""
+    if not (isinstance(scale, (int, float)) and math.isfinite(scale) and scale > 0):
+        raise InputError(f"mesh scale={scale!r} must be a positive finite number (0.001 turns millimetres into m)")
+    if isinstance(source, TriMesh):
+        mesh = TriMesh(source.points * scale, source.triangles, source.name)
+    else:
+        if isinstance(source, (str, os.PathLike)):
+            name = os.fspath(source)
+            if not os.path.isfile(name):
+                raise InputError(f"mesh file {name} does not exist (or is not a file); sphcore reads {MESH_FORMATS} "
+                                 f"through meshio")
+            import meshio
+
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", RuntimeWarning)  # meshio's STL probe of ASCII files
+                    m = meshio.read(name)
+            except Exception as exc:  # meshio raises many kinds
+                raise InputError(f"cannot read mesh file {name}: {type(exc).__name__}: {exc}; sphcore reads "
+                                 f"{MESH_FORMATS} through meshio (the format comes from the file's extension)") from None
+        elif hasattr(source, "points") and hasattr(source, "cells"):
+            name, m = "meshio mesh", source
+        else:
+            raise InputError(f"a mesh must be a file name, a meshio.Mesh or a sphcore.builder.TriMesh, not "
+                             f"{type(source).__name__}")
+        tris = []
+        for block in m.cells:
+            data = np.asarray(block.data, dtype=np.int64)
+            if block.type == "triangle":
+                tris.append(data)
+            elif block.type == "quad":
+                tris.append(np.concatenate([data[:, [0, 1, 2]], data[:, [0, 2, 3]]]))
+        points = np.asarray(m.points, dtype=float)
+        if points.ndim != 2 or points.shape[1] not in (2, 3) or not tris:
+            kinds = ", ".join(sorted({b.type for b in m.cells})) or "none"
+            raise InputError(f"mesh {name} has no triangles or quads (cell types: {kinds}): sphcore needs a surface "
+                             f"mesh ({MESH_FORMATS})")
+        if points.shape[1] == 2:
+            points = np.column_stack([points, np.zeros(len(points))])
+        if not np.all(np.isfinite(points)):
+            raise InputError(f"mesh {name} has NaN or infinite point coordinates")
+        pts, tri = _merge_points(points, np.concatenate(tris))
+        mesh = TriMesh(pts * scale, tri, name)
+    if len(mesh.triangles) == 0:
+        raise InputError(f"mesh {mesh.name} has no triangles of non-zero area")
+    _check_units(mesh, scale, domain_extent)
+    return mesh
+
+
+def _check_units(mesh: TriMesh, scale: float, domain_extent) -> None:
+    ext = mesh.extent
+    lo, hi = mesh.points.min(axis=0), mesh.points.max(axis=0)
+    big = ext.max() > UNITS_LIMIT_M
+    if domain_extent is not None and ext.max() > 10 * float(np.max(domain_extent)):
+        big = True
+    if big:
+        spans = " x ".join(f"{e:.4g}" for e in ext)
+        warnings.warn(f"mesh {mesh.name} spans {spans} (bounding box {np.round(lo, 6).tolist()} to "
+                      f"{np.round(hi, 6).tolist()}"
+                      + (f", after scale={scale:g}" if scale != 1.0 else "")
+                      + "): is it in millimetres? sphcore works in metres; scale it with scale=0.001",
+                      UserWarning, stacklevel=3)
+
+
+def winding_number(points: np.ndarray, mesh: TriMesh, chunk: int = 4_000_000) -> np.ndarray:
+    """Generalised winding number of a closed triangle mesh at each point (van Oosterom & Strackee solid
+    angles): 1 inside an outward-wound mesh, 0 outside, -1 inside an inward-wound one."""
+    tri = mesh.points[mesh.triangles]  # (m, 3, 3)
+    out = np.zeros(len(points))
+    step = max(1, chunk // max(len(tri), 1))
+    for s in range(0, len(points), step):
+        q = points[s:s + step, None, None, :]
+        r = tri[None, :, :, :] - q  # (p, m, 3, 3)
+        a, b, c = r[:, :, 0], r[:, :, 1], r[:, :, 2]
+        la, lb, lc = (np.linalg.norm(v, axis=-1) for v in (a, b, c))
+        det = np.einsum("pmi,pmi->pm", a, np.cross(b, c))
+        den = (la * lb * lc + np.einsum("pmi,pmi->pm", a, b) * lc + np.einsum("pmi,pmi->pm", b, c) * la
+               + np.einsum("pmi,pmi->pm", c, a) * lb)
+        out[s:s + step] = 2.0 * np.arctan2(det, den).sum(axis=1) / (4.0 * math.pi)
+    return out
+
+
+def _oriented_faces(mesh: TriMesh, fluid_side: str | None, flip: bool, what: str) -> np.ndarray:
+    """Unit face normals pointing to the fluid side. A closed mesh is oriented by its signed volume, an open one
+    (a tank) by the surface's centroid (outward: away from it on average)."""
+    fv = mesh.face_vectors()
+    n = fv / np.maximum(np.linalg.norm(fv, axis=1), 1e-300)[:, None]
+    if fluid_side not in (None, "inside", "outside"):
+        raise InputError(f"{what}: fluid_side={fluid_side!r}: choose 'inside' (a tank: the fluid is inside the "
+                         f"surface), 'outside' (an obstacle) or None (the triangles' winding as given)")
+    if fluid_side is not None:
+        bad = mesh.inconsistent_edges()
+        if bad:
+            raise InputError(f"{what}: mesh {mesh.name} is not consistently oriented ({bad} edges are traversed the "
+                             f"same way by both their triangles): fix its triangle winding, or pass fluid_side=None "
+                             f"to take the normals as given")
+        if mesh.open_edges() == 0:
+            outward = mesh.signed_volume() >= 0
+        else:
+            centre = mesh.points[mesh.triangles].mean(axis=(0, 1))
+            faces_c = mesh.points[mesh.triangles].mean(axis=1)
+            area = 0.5 * np.linalg.norm(fv, axis=1)
+            outward = float((area * np.einsum("ij,ij->i", n, faces_c - centre)).sum()) >= 0
+        if outward != (fluid_side == "outside"):
+            n = -n
+    return -n if flip else n
+
+
+# ---- the builder ----------------------------------------------------------------------------------------------
+class SceneBuilder:
+    """Collects fluid regions and walls in SI units and builds a validated Scene.
+
+    dim: 2 or 3; dx: particle spacing (m); lo, hi: the domain box (m); periodic: one bool per axis; gravity:
+    a vector (default -9.81 along the last axis); still_water_level: the height of the still water surface
+    (along -gravity, m): sets the initial hydrostatic density (default: the top of the fluid) and the
+    hydrostatic density filter's level; parameters: any of sphcore.parameters.COMMON (effects included:
+    viscosity=, c_rough=, density_treatment=, kernel=), defaults that `overrides` (`--set`) replace."""
+
+    def __init__(self, dim: int, dx: float, lo, hi, periodic=None, gravity=None, case: str = "my-scene",
+                 still_water_level: float | None = None, hydrostatic: bool = True, overrides: dict | None = None,
+                 spec: dict | None = None, **parameters):
+        if dim not in (2, 3):
+            raise InputError(f"scene {case}: dim must be 2 or 3, not {dim!r}")
+        self.dim, self.case = dim, case
+        self.params = resolve(spec or COMMON, dict(dict(parameters, dx=dx), **(overrides or {})), case)
+        self.lo = self._vector(lo, "lo")
+        self.hi = self._vector(hi, "hi")
+        if np.any(self.hi <= self.lo):
+            raise InputError(f"scene {case}: the domain box has no extent (lo {self.lo.tolist()}, hi "
+                             f"{self.hi.tolist()}): every hi must exceed its lo")
+        if np.any(self.hi - self.lo < self.dx):
+            raise InputError(f"scene {case}: dx = {self.dx} m is larger than the domain "
+                             f"({(self.hi - self.lo).tolist()} m): choose a smaller dx")
+        periodic = tuple(bool(p) for p in (periodic or (False,) * dim))
+        if len(periodic) != dim:
+            raise InputError(f"scene {case}: periodic needs {dim} values (one per axis), got {len(periodic)}")
+        self.periodic = periodic + (False,) * (3 - dim)
+        if gravity is None:
+            gravity = [0.0] * (dim - 1) + [-9.81]
+        self.gravity = self._vector(gravity, "gravity")
+        self.still_water_level = still_water_level
+        self.hydrostatic = hydrostatic
+        self._fluid: list[np.ndarray] = []
+        self._walls: list[np.ndarray] = []
+        self._normals: list[np.ndarray] = []
+
+    @property
+    def dx(self) -> float:
+        return float(self.params["dx"])
+
+    @property
+    def wall_spacing(self) -> float:
+        """The default wall particle spacing, wall_dx_over_dx x dx."""
+        return self.params["wall_dx_over_dx"] * self.dx
+
+    def _vector(self, v, what: str) -> np.ndarray:
+        a = np.asarray(v, dtype=float).ravel()
+        if a.size != self.dim or not np.all(np.isfinite(a)):
+            raise InputError(f"scene {self.case}: {what} must be {self.dim} finite numbers (m), got {v!r}")
+        return a
+
+    def _need3d(self, what: str) -> None:
+        if self.dim != 3:
+            raise InputError(f"scene {self.case}: {what} is 3D only (meshes are surfaces); in 2D use fluid_box, "
+                             f"wall_box and wall_polyline")
+
+    # ---- fluid ----------------------------------------------------------------------------------------------
+    def fluid_box(self, lo, hi) -> np.ndarray:
+        """Fluid on the lattice lo + (i + 1/2) dx filling the box (its volume is exact for whole multiples of dx)."""
+        lo, hi = self._vector(lo, "fluid_box lo"), self._vector(hi, "fluid_box hi")
+        pts = geometry.lattice_box(lo, hi, self.dx)
+        if len(pts) == 0:
+            raise InputError(f"scene {self.case}: fluid_box {lo.tolist()} to {hi.tolist()} holds no particle: it is "
+                             f"thinner than dx = {self.dx} m along some axis")
+        self._fluid.append(pts)
+        return pts
+
+    def fluid_inside_mesh(self, mesh, scale: float = 1.0, origin=None) -> np.ndarray:
+        """Fluid on the lattice origin + (i + 1/2) dx (origin: the mesh's lowest corner) inside a closed triangle
+        mesh (winding number > 1/2). The mesh must be watertight: every edge shared by exactly two triangles."""
+        self._need3d("fluid_inside_mesh")
+        m = load_mesh(mesh, scale, self.dx, self.hi - self.lo)
+        open_edges = m.open_edges()
+        if open_edges:
+            raise InputError(f"scene {self.case}: mesh {m.name} is not watertight: {open_edges} open edge(s) (edges "
+                             f"not shared by exactly two triangles), so its inside is undefined; fluid_inside_mesh "
+                             f"needs a closed surface: close the mesh, or fill with fluid_box")
+        lo, hi = m.points.min(axis=0), m.points.max(axis=0)
+        origin = lo if origin is None else self._vector(origin, "origin")
+        start = origin + np.floor((lo - origin) / self.dx) * self.dx
+        pts = geometry.lattice_box(start, hi + self.dx, self.dx)
+        pts = pts[np.abs(winding_number(pts, m)) > 0.5]
+        if len(pts) == 0:
+            raise InputError(f"scene {self.case}: mesh {m.name} holds no lattice point at dx = {self.dx} m (it spans "
+                             f"{m.extent.tolist()} m): choose a smaller dx")
+        self._fluid.append(pts)
+        return pts
+
+    # ---- walls ----------------------------------------------------------------------------------------------
+    def _add_walls(self, pts: np.ndarray, normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        normals = normals / np.maximum(np.linalg.norm(normals, axis=1), 1e-300)[:, None]
+        self._walls.append(pts)
+        self._normals.append(normals)
+        return pts, normals
+
+    def wall_polyline(self, points, fluid_side: str = "left", spacing: float | None = None):
+        """2D: wall particles along a polyline, at most `spacing` apart (default wall_dx_over_dx dx); normals
+        perpendicular to the segments, on the fluid's side ("left" or "right" of the direction of travel),
+        averaged at the corners."""
+        if self.dim != 2:
+            raise InputError(f"scene {self.case}: wall_polyline is 2D; in 3D use wall_box, wall_plane or wall_mesh")
+        if fluid_side not in ("left", "right"):
+            raise InputError(f"scene {self.case}: wall_polyline fluid_side={fluid_side!r}: choose 'left' or 'right'")
+        s = self.wall_spacing if spacing is None else spacing
+        pts_all, nrm_all = [], []
+        sign = 1.0 if fluid_side == "left" else -1.0
+        points = [self._vector(p, "polyline point") for p in points]
+        for i in range(len(points) - 1):
+            seg = geometry.wall_segment(points[i], points[i + 1], s)[(1 if i else 0):]
+            t = points[i + 1] - points[i]
+            n = sign * np.array([-t[1], t[0]]) / max(np.linalg.norm(t), 1e-300)
+            nrm = np.tile(n, (len(seg), 1))
+            if i:
+                nrm_all[-1][-1] = nrm_all[-1][-1] + n  # the shared corner: both segments' normals
+            pts_all.append(seg)
+            nrm_all.append(nrm)
+        return self._add_walls(np.concatenate(pts_all), np.concatenate(nrm_all))
+
+    def wall_box(self, lo, hi, open_top: bool = True, spacing: float | None = None):
+        """The walls of a tank on the faces of the box [lo, hi] (the top face left out with open_top; the top is
+        the face against gravity's last axis), normals inward. 2D: the polyline up - down - across - up."""
+        lo, hi = self._vector(lo, "wall_box lo"), self._vector(hi, "wall_box hi")
+        s = self.wall_spacing if spacing is None else spacing
+        if self.dim == 2:
+            (x0, z0), (x1, z1) = lo, hi
+            path = [(x0, z1), (x0, z0), (x1, z0), (x1, z1)]
+            if not open_top:
+                path.append((x0, z1))
+            return self.wall_polyline(path, "left", s)
+        L = hi - lo
+        e = np.eye(3) * L
+        panels = [  # (corner, u, v, inward normal)
+            (lo, e[0], e[1], (0, 0, 1)),
+            (lo, e[0], e[2], (0, 1, 0)),
+            (lo + e[1], e[0], e[2], (0, -1, 0)),
+            (lo, e[1], e[2], (1, 0, 0)),
+            (lo + e[0], e[1], e[2], (-1, 0, 0)),
+        ]
+        if not open_top:
+            panels.append((lo + e[2], e[0], e[1], (0, 0, -1)))
+        pts = [geometry.wall_rectangle(c, u, v, s) for c, u, v, _ in panels]
+        nrm = [np.tile(np.asarray(n, float), (len(p), 1)) for p, (_, _, _, n) in zip(pts, panels)]
+        p, n = _merge_walls(np.concatenate(pts), np.concatenate(nrm), 0.25 * s)
+        return self._add_walls(p, n)
+
+    def wall_plane(self, point, normal, size, spacing: float | None = None):
+        """3D: a rectangular wall of size (a, b) centred on `point`, perpendicular to `normal` (which points into
+        the fluid)."""
+        self._need3d("wall_plane")
+        point, normal = self._vector(point, "wall_plane point"), self._vector(normal, "wall_plane normal")
+        nn = np.linalg.norm(normal)
+        if nn == 0:
+            raise InputError(f"scene {self.case}: wall_plane normal is zero")
+        normal = normal / nn
+        helper = np.eye(3)[int(np.argmin(np.abs(normal)))]
+        u = np.cross(normal, helper)
+        u /= np.linalg.norm(u)
+        v = np.cross(normal, u)
+        a, b = float(size[0]), float(size[1])
+        s = self.wall_spacing if spacing is None else spacing
+        pts = geometry.wall_rectangle(point - 0.5 * a * u - 0.5 * b * v, a * u, b * v, s)
+        return self._add_walls(pts, np.tile(normal, (len(pts), 1)))
+
+    def wall_mesh(self, mesh, resample=True, fluid_side: str | None = "inside", flip: bool = False,
+                  scale: float = 1.0):
+        """3D: wall particles on a triangle mesh (file, meshio.Mesh or TriMesh). resample: True (the wall spacing
+        wall_dx_over_dx dx), a spacing in m, or None/False (one particle per mesh node, as given). fluid_side:
+        "inside" (a tank), "outside" (an obstacle) or None (normals by the triangles' winding, right-hand rule);
+        flip reverses. Normals: face normals (averaged where a resampled point lies on several faces); on the
+        nodes, area-weighted vertex normals."""
+        self._need3d("wall_mesh")
+        m = load_mesh(mesh, scale, self.dx, self.hi - self.lo)
+        what = f"scene {self.case}: wall_mesh"
+        normals = _oriented_faces(m, fluid_side, flip, what)
+        if resample is None or resample is False:
+            area = 0.5 * np.linalg.norm(m.face_vectors(), axis=1)
+            vn = np.zeros_like(m.points)
+            for k in range(3):
+                np.add.at(vn, m.triangles[:, k], normals * area[:, None])
+            edges, _, _ = m.edge_counts()
+            longest = float(np.linalg.norm(m.points[edges[:, 0]] - m.points[edges[:, 1]], axis=1).max())
+            if longest > 2.0 * self.wall_spacing:
+                warnings.warn(f"{what}: the nodes of mesh {m.name} are up to {longest:.3g} m apart, more than 2 x the "
+                              f"wall spacing {self.wall_spacing:.3g} m: fluid can pass between the wall particles; "
+                              f"use resample=True (or a finer mesh)", UserWarning, stacklevel=2)
+            return self._add_walls(m.points.copy(), vn)
+        s = self.wall_spacing if resample is True else float(resample)
+        if not (math.isfinite(s) and s > 0):
+            raise InputError(f"{what}: resample={resample!r} must be True, None or a positive spacing in m")
+        estimate = 2.0 * m.area() / (s * s)
+        if estimate > MAX_WALL_PARTICLES:
+            raise InputError(f"{what}: resampling mesh {m.name} (area {m.area():.4g} m^2, spans "
+                             f"{' x '.join(f'{e:.4g}' for e in m.extent)}) at {s:.3g} m would make about "
+                             f"{estimate:.3g} wall particles: is it in millimetres? scale it with scale=0.001, or "
+                             f"choose a larger spacing")
+        pts, nrm = _resample(m, normals, s)
+        return self._add_walls(pts, nrm)
+
+    # ---- the scene ------------------------------------------------------------------------------------------
+    def build(self) -> Scene:
+        """The Scene: fluid (hydrostatic density under the still-water level or the fluid's top unless
+        hydrostatic=False), walls with their normals, depth_max from the fluid's extent along gravity. Raises
+        InputError on bad input (Scene.validate's checks included); Scene.validate's warnings come when the
+        scene is validated again before a run (`sphcore run`), or call scene.validate()."""
+        d = self.dim
+        fluid = np.concatenate(self._fluid) if self._fluid else np.zeros((0, d))
+        if len(self._fluid) > 1:
+            fluid = geometry.unique_points(fluid, 0.25 * self.dx)  # overlapping regions: one particle per site
+        walls = np.concatenate(self._walls) if self._walls else np.zeros((0, d))
+        normals = np.concatenate(self._normals) if self._normals else np.zeros((0, d))
+        if len(self._walls) > 1:
+            walls, normals = _merge_walls(walls, normals, 0.25 * self.wall_spacing)
+        g = float(np.linalg.norm(self.gravity))
+        up = -self.gravity / g if g > 0 else np.eye(d)[d - 1]
+        height = fluid @ up if len(fluid) else np.zeros(0)
+        if self.still_water_level is not None:
+            surface = float(self.still_water_level)
+        else:
+            surface = float(height.max()) + 0.5 * self.dx if len(fluid) else 0.0
+        depth = max(surface - float(height.min()) + 0.5 * self.dx, self.dx) if len(fluid) else self.dx
+        scene = Scene(case=self.case, dim=d, params=dict(self.params), lo=self.lo.copy(), hi=self.hi.copy(),
+                      fluid=fluid, walls=walls, gravity=self.gravity.copy(), depth_max=depth,
+                      periodic=self.periodic, still_water_level=self.still_water_level,
+                      wall_normals=normals if len(walls) else None)
+        if self.hydrostatic and g > 0 and len(fluid):
+            scene.fluid_rho = geometry.hydrostatic_density(height, surface, self.params["rho0"], scene.sound_speed, g)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # they come once, from the validation before the run
+            scene.validate()
+        return scene
+
+
+def _merge_walls(points: np.ndarray, normals: np.ndarray, tolerance: float) -> tuple[np.ndarray, np.ndarray]:
+    """Drops wall particles closer than tolerance to an earlier one (geometry.unique_points), keeping the first
+    one's position and the normalised sum of the merged ones' normals (edges and corners of tanks)."""
+    if len(points) == 0:
+        return points, normals
+    keys = np.round(points / tolerance).astype(np.int64)
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    inverse = inverse.ravel()
+    total = np.zeros((len(first), points.shape[1]))
+    np.add.at(total, inverse, normals)
+    order = np.argsort(first)
+    total = total[order]
+    length = np.linalg.norm(total, axis=1)
+    # opposite normals cancel (a thin wall wetted on both sides): keep the first one's
+    keep = length > 1e-6
+    total[~keep] = normals[first[order][~keep]]
+    return points[first[order]], total / np.linalg.norm(total, axis=1)[:, None]
+
+
+def _resample(m: TriMesh, normals: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points on every triangle at most about s apart: a grid along the two edges from the vertex with the
+    largest angle (the right angle of a rectangle's half, so a rectangle split in two gives the same regular grid
+    as geometry.wall_rectangle), merged where triangles share edges."""
+    tri = m.points[m.triangles]
+    pts, nrm = [], []
+    for t, n in zip(tri, normals):
+        # the vertex at the largest angle: opposite the longest edge
+        lengths = [np.linalg.norm(t[(k + 2) % 3] - t[(k + 1) % 3]) for k in range(3)]
+        k = int(np.argmax(lengths))
+        a, b, c = t[k], t[(k + 1) % 3], t[(k + 2) % 3]
+        nu = max(1, int(np.ceil(np.linalg.norm(b - a) / s - 1e-9)))
+        nv = max(1, int(np.ceil(np.linalg.norm(c - a) / s - 1e-9)))
+        i, j = np.meshgrid(np.arange(nu + 1), np.arange(nv + 1), indexing="ij")
+        u, v = (i / nu).ravel(), (j / nv).ravel()
+        inside = u + v <= 1 + 1e-9
+        p = a + u[inside, None] * (b - a) + v[inside, None] * (c - a)
+        pts.append(p)
+        nrm.append(np.tile(n, (len(p), 1)))
+    return _merge_walls(np.concatenate(pts), np.concatenate(nrm), 0.25 * s)
