@@ -73,21 +73,13 @@ def estimate_wall_normals(walls: np.ndarray, fluid: np.ndarray, spacing: float) 
     mean = np.zeros((n, d))
     count = np.zeros(n)
     order, keys_sorted, encode = _cell_index(cells)
-    for offset in np.ndindex(*(3,) * d):
-        target = encode(cells + np.array(offset) - 1)
-        lo = np.searchsorted(keys_sorted, target, side="left")
-        hi = np.searchsorted(keys_sorted, target, side="right")
-        width = hi - lo
-        for k in range(int(width.max(initial=0))):
-            has = width > k
-            i = np.nonzero(has)[0]
-            j = order[lo[i] + k]
-            r = walls[j] - walls[i]
-            near = np.einsum("ij,ij->i", r, r) <= radius * radius
-            i, r = i[near], r[near]
-            np.add.at(mean, i, r)
-            np.add.at(count, i, 1.0)
-            np.add.at(cov, i, r[:, :, None] * r[:, None, :])
+    for i, j in _candidate_pairs(cells, order, keys_sorted, encode):
+        r = walls[j] - walls[i]
+        near = np.einsum("ij,ij->i", r, r) <= radius * radius
+        i, r = i[near], r[near]
+        np.add.at(mean, i, r)
+        np.add.at(count, i, 1.0)
+        np.add.at(cov, i, r[:, :, None] * r[:, None, :])
     mean /= np.maximum(count, 1.0)[:, None]
     cov = cov / np.maximum(count, 1.0)[:, None, None] - mean[:, :, None] * mean[:, None, :]
     _, vectors = np.linalg.eigh(cov)
@@ -121,7 +113,6 @@ def _cell_index(cells: np.ndarray):
 
 def nearest_point(points: np.ndarray, targets: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
     """Distance to and index of the nearest target within radius of each point (inf and -1 where none)."""
-    d = points.shape[1]
     cells_t = np.floor(targets / radius).astype(np.int64)
     cells_p = np.floor(points / radius).astype(np.int64)
     order, keys_sorted, encode = _cell_index(np.concatenate([cells_t, cells_p]))
@@ -129,16 +120,21 @@ def nearest_point(points: np.ndarray, targets: np.ndarray, radius: float) -> tup
     order, keys_sorted = order[keep], keys_sorted[keep]
     best = np.full(len(points), np.inf)
     index = np.full(len(points), -1, dtype=np.int64)
-    for offset in np.ndindex(*(3,) * d):
-        target = encode(cells_p + np.array(offset) - 1)
+    for i, j in _candidate_pairs(cells_p, order, keys_sorted, encode):
+        dist = np.linalg.norm(targets[j] - points[i], axis=1)
+        better = (dist < best[i]) & (dist <= radius)
+        best[i[better]] = dist[better]
+        index[i[better]] = j[better]
+    return best, index
+
+
+def _candidate_pairs(query_cells: np.ndarray, order: np.ndarray, keys_sorted: np.ndarray, encode):
+    """Yields (i, j) index arrays: every indexed point j in the 3^d cells around query point i's cell, one
+    slot of each cell at a time (vectorised over the queries)."""
+    for offset in np.ndindex(*(3,) * query_cells.shape[1]):
+        target = encode(query_cells + np.array(offset) - 1)
         lo = np.searchsorted(keys_sorted, target, side="left")
-        hi = np.searchsorted(keys_sorted, target, side="right")
-        width = hi - lo
+        width = np.searchsorted(keys_sorted, target, side="right") - lo
         for k in range(int(width.max(initial=0))):
             i = np.nonzero(width > k)[0]
-            j = order[lo[i] + k]
-            dist = np.linalg.norm(targets[j] - points[i], axis=1)
-            better = (dist < best[i]) & (dist <= radius)
-            best[i[better]] = dist[better]
-            index[i[better]] = j[better]
-    return best, index
+            yield i, order[lo[i] + k]

@@ -264,8 +264,8 @@ class _Run:
                                     fastest(state))
 
     def go(self, progress: bool) -> dict:
-        scene, solver, p = self.scene, self.solver, self.scene.params
-        dim, t_end = scene.dim, p["t_end"]
+        solver, p = self.solver, self.scene.params
+        t_end = p["t_end"]
         gauge_dt, output_dt, checkpoint_dt = p["gauge_interval"], p["output_interval"], p["checkpoint_interval"]
         bar = Progress(t_end, progress, t_start=float(solver.time), steps_start=int(solver.steps))
         wall_start = _time.perf_counter()
