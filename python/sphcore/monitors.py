@@ -55,9 +55,10 @@ class RunMonitors:
         }
 
     def update(self, m: dict, speed_max: float | None, step: int, time: float,
-               fastest: tuple | None = None) -> dict | None:
+               fastest: tuple | None = None, n_fluid: int | None = None) -> dict | None:
         """Adds a sample; returns a diagnosis when a monitor breaks, else None. `fastest`: (id, position) of the
-        fastest fluid particle, for the speed monitor's diagnosis."""
+        fastest fluid particle, for the speed monitor's diagnosis. `n_fluid`: fluid particles now; with inlets
+        (the fluid grows and leaves) the volume monitor compares the volume per particle with its initial value."""
         s = self.state
         s["samples"] += 1
         dx = self.scene.dx
@@ -69,6 +70,8 @@ class RunMonitors:
         s["density_min"] = min(s["density_min"], m["density_min"])
         s["density_max"] = max(s["density_max"], m["density_max"])
         change = m["volume_m3"] / s["volume_initial_m3"] - 1.0
+        if getattr(self.scene, "inlets", None) and n_fluid:
+            change = (m["volume_m3"] / n_fluid) / (s["volume_initial_m3"] / len(self.scene.fluid)) - 1.0
         s["volume_change_min"] = min(s["volume_change_min"], change)
         s["volume_change_max"] = max(s["volume_change_max"], change)
         depth = _over(m["wall_distance_min_m"], dx)

@@ -21,6 +21,7 @@ from .errors import BackendNotAvailableError, DivergedError, InputError
 from .scene import Scene, initial_arrays
 from .checkpoint import NAME as CHECKPOINT
 from .checkpoint import CheckpointError, read_checkpoint, scene_file_hash, write_checkpoint
+from .inflow import Inflow
 from .monitors import RunMonitors, fastest, speed_max
 from .snapshots import SnapshotWriter
 
@@ -215,9 +216,22 @@ class _Run:
         self.end_sample = False  # the last row was taken at t_end, off the gauge schedule
         self.resumes: list[dict] = []
         self.wall_before = 0.0
+        self.inflow = Inflow(scene, solver)
 
     def state(self) -> dict:
-        return state_of(self.solver, self.scene.dim, self.extra)
+        state = state_of(self.solver, self.scene.dim, self.extra)
+        state["particles_in"] = self.inflow.particles_in
+        state["particles_out"] = int(self.solver.particles_lost)
+        return state
+
+    def check_balance(self, state: dict) -> None:
+        """n_fluid_initial + particles_in - particles_out == fluid particles now, exactly."""
+        n_now = int(np.count_nonzero(state["kind"] == 0))
+        expected = len(self.scene.fluid) + self.inflow.particles_in - int(self.solver.particles_lost)
+        if n_now != expected:
+            raise RuntimeError(f"fluid balance broken at t = {float(self.solver.time):.6g} s: {len(self.scene.fluid)} "
+                               f"initial + {self.inflow.particles_in} in - {int(self.solver.particles_lost)} out = "
+                               f"{expected}, but the store holds {n_now} fluid particles")
 
     # ---- start or restore --------------------------------------------------------------------------------
     def start(self) -> None:
@@ -247,6 +261,8 @@ class _Run:
         self.next_gauge, self.next_output, self.next_checkpoint = (
             loop[k] for k in ("next_gauge", "next_output", "next_checkpoint"))
         self.wall_before = loop["wall_time_s"]
+        if self.inflow:
+            self.inflow.restore(loop["inflow"])
         self.resumes = loop["resumes"] + [{"t_s": float(self.solver.time), "step": int(self.solver.steps)}]
         if self.writer:
             self.writer.entries = [list(e) for e in loop["snapshot_entries"]]
@@ -259,9 +275,13 @@ class _Run:
         row = {"t_s": float(solver.time)}
         for gauge in self.scene.gauges:
             row.update(gauge(state))
+        if self.inflow:
+            self.check_balance(state)
+            row["in_n"] = int(self.inflow.particles_in)
+            row["out_n"] = int(solver.particles_lost)
         self.rows.append(row)
         return self.monitors.update(solver.monitor(), speed_max(state), int(solver.steps), float(solver.time),
-                                    fastest(state))
+                                    fastest(state), int(np.count_nonzero(state["kind"] == 0)))
 
     def go(self, progress: bool) -> dict:
         solver, p = self.solver, self.scene.params
@@ -273,11 +293,14 @@ class _Run:
         last_checkpoint = wall_start
         diagnosis = None
         while solver.time < t_end:
-            solver.advance(min(self.next_gauge, self.next_output, self.next_checkpoint, t_end))
+            target = min(self.next_gauge, self.next_output, self.next_checkpoint, t_end)
+            solver.advance(min(target, self.inflow.next_time()) if self.inflow else target)
             div = solver.divergence()
             if div is not None:
                 diagnosis = dict(div, dt_criterion=solver.dt_stats()["last_criterion"])
                 break
+            if self.inflow:
+                self.inflow.insert()  # the layers due by now, at this step boundary (the same on a resumed run)
             state = None
             if solver.time >= self.next_gauge or solver.time >= t_end:
                 state = self.state()
@@ -337,9 +360,10 @@ class _Run:
             "volume_final_m3": fluid_volume(scene, final),
             "density_min": self.monitors.state["density_min"],
             "density_max": self.monitors.state["density_max"],
-            "particles_in": 0,
+            "particles_in": int(self.inflow.particles_in),
             "particles_out": int(solver.particles_lost),
             "particles_lost": 0,
+            "n_fluid_final": int(np.count_nonzero(final["kind"] == 0)),
             "monitors": self.monitors.summary(),
             "resumed_at": list(self.resumes),
         }
@@ -362,6 +386,8 @@ class _Run:
                 "monitors": self.monitors.state, "volume_initial_m3": self.volume_initial, "wall_time_s": wall,
                 "snapshots_on": self.snapshots_on, "resumes": self.resumes,
                 "snapshot_entries": self.writer.entries if self.writer else []}
+        if self.inflow:
+            loop["inflow"] = self.inflow.state()
         write_checkpoint(self.out / CHECKPOINT, meta, solver.counters(), loop, fields, self.rows)
         write_json(self.out / "run.json", self.record("running", wall, state))
 

@@ -62,6 +62,7 @@ class Scene:
     energy_budget: bool = True  # False where energy is fed in (moving walls, driven periodic flows): no energy monitor
     gauges: list = field(default_factory=list)  # callables (scene, state) -> dict of column values
     reports: list = field(default_factory=list)  # callables (scene, run_dir, gauges) -> list of PNG names
+    inlets: list = field(default_factory=list)  # sphcore.inflow.Inlet (2D): fluid fed in at a discharge Q(t)
     coordinates: str = "z up, x along the flow"
 
     def __post_init__(self) -> None:
@@ -85,6 +86,11 @@ class Scene:
         driven = any(self.periodic[d] and self.gravity[d] != 0 for d in range(self.dim))
         if driven or (self.wall_vel is not None and np.any(np.asarray(self.wall_vel) != 0)):
             self.energy_budget = False  # energy is fed in: the energy monitor does not apply
+        if self.inlets:
+            self.energy_budget = False  # an inflow feeds energy (and fluid) in
+            for inlet in self.inlets:
+                if not inlet.dx:
+                    inlet.dx = self.dx
         written = {"viscosity": self.viscosity, "density_treatment": self.density_treatment}
         if any(k in p and p[k] != v for k, v in written.items()):
             self.params = dict(p, **written)
@@ -249,6 +255,8 @@ class Scene:
                                  f"({self.walls.shape}), pointing into the fluid")
         self._check_effects()
         self._check_fluid_wall_clearance()
+        for inlet in self.inlets:
+            inlet.check(self)
         self._check_sound_speed()
         self._check_dt_preset()
 

@@ -5,7 +5,7 @@ parameters.COMMON) and build(params, variant) -> Scene."""
 from __future__ import annotations
 
 from ..errors import InputError
-from . import channel_2d, dam_break_2d, dam_break_3d, still_tank
+from . import channel_2d, channel_inflow, dam_break_2d, dam_break_3d, still_tank
 
 #: case name -> (module, variant)
 CASES = {
@@ -17,6 +17,7 @@ CASES = {
     "wedge-tank-2d": (still_tank, "wedge"),
     "poiseuille-2d": (channel_2d, "poiseuille"),
     "couette-2d": (channel_2d, "couette"),
+    "channel-inflow": (channel_inflow, "2d"),
 }
 
 

@@ -1,0 +1,110 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""channel-inflow (issue 11, 2D): a straight horizontal channel fed by an inlet at its upstream end and open
+at its downstream end.
+
+A floor from the back wall (x = 0) to x = channel_length; the water falls off the end and leaves the domain
+box, where the solver removes it (particles_out). The inlet is a vertical segment at x = inlet_x_over_dx dx
+covering the depth d = inflow_depth above the floor, normal +x; it feeds Q = inflow_velocity x d (m^2/s), or
+the piecewise-linear hydrograph `hydrograph` ("t:Q,t:Q,..."), with new particles at U(t) = Q(t)/d. The channel
+starts filled to d, moving at U (Q / d at t = 0).
+
+Gauges: section_n, the fluid particles that have crossed the section x = section_x since t = 0 plus those
+already beyond it at t = 0, counted as (fluid beyond the section now) + particles_out: every particle that
+leaves the domain leaves beyond the section (the back wall closes the upstream end). The discharge through the
+section over a window is Q = dN dx^2 / dt: a measure independent of the insertion code. The runner adds in_n
+and out_n (cumulative particles in and out). validate_run reports the measured Q against the inlet's over the
+steady window [steady_from, t_end].
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import geometry
+from ..errors import InputError
+from ..inflow import Inlet, parse_hydrograph
+from ..parameters import COMMON, Parameter, in_range, non_negative, positive
+from ..scene import Scene
+
+G = 9.81
+
+
+def parameters(variant: str) -> dict[str, Parameter]:
+    p = dict(COMMON)
+    p["dx"] = Parameter(0.005, "initial particle spacing (m)", positive)
+    p["t_end"] = Parameter(1.6, "simulated time (s)", positive)
+    p["channel_length"] = Parameter(0.4, "floor length from the back wall (m); the water leaves beyond it", positive)
+    p["inflow_depth"] = Parameter(0.05, "inlet depth d above the floor (m), also the initial water depth", positive)
+    p["inflow_velocity"] = Parameter(0.5, "inlet velocity U (m/s) for a constant Q = U d", positive)
+    p["hydrograph"] = Parameter("", "Q(t) table 't:Q,t:Q,...' (s, m^2/s), piecewise linear; empty: Q = U d")
+    p["inlet_x_over_dx"] = Parameter(0.5, "inlet line's x over dx (0.5: dx/2 off the back wall)",
+                                     in_range(-1e6, 1e6))
+    p["inlet_height"] = Parameter(0.1, "height of the inlet's lower end above the floor (m): the inlet is a spout "
+                                       "above the water, so its jet is free (no back pressure)", non_negative)
+    p["initial_depth"] = Parameter(0.0425, "initial water depth in the channel (m), moving at Q(0) / depth",
+                                   positive)
+    p["section_x"] = Parameter(0.2, "x of the measuring section (m)", positive)
+    p["steady_from"] = Parameter(0.6, "start of the steady window of validate_run (s)", non_negative)
+    p["output_interval"] = Parameter(0.1, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check)
+    p["gauge_interval"] = Parameter(0.01, "seconds between gauge samples", positive)
+    return p
+
+
+def build(params: dict, variant: str) -> Scene:
+    dx = params["dx"]
+    d = params["inflow_depth"]
+    length = params["channel_length"]
+    U = params["inflow_velocity"]
+    ws = params["wall_dx_over_dx"] * dx
+    table = parse_hydrograph(params["hydrograph"]) if params["hydrograph"] else [(0.0, U * d)]
+    u_max = max(q for _, q in table) / d
+    if params["section_x"] >= length:
+        raise InputError(f"channel-inflow: section_x = {params['section_x']:g} m must lie on the channel "
+                         f"(< channel_length = {length:g} m)")
+    z0 = params["inlet_height"]
+    h0 = params["initial_depth"]
+    wall_top = z0 + d + 2 * dx
+    walls = geometry.wall_polyline([(0.0, wall_top), (0.0, 0.0), (length, 0.0)], ws)
+    fluid = geometry.lattice_box([0.0, 0.0], [length, h0], dx)
+    lo = np.array([-4 * dx, -4 * dx])
+    hi = np.array([length + 4 * dx, wall_top + 2 * dx])
+    x_in = params["inlet_x_over_dx"] * dx
+    inlet = Inlet(centre=[x_in, z0 + 0.5 * d], normal=[1.0, 0.0], width=d, discharge=table, dx=dx,
+                  name="inlet")
+    vel = np.zeros_like(fluid)
+    vel[:, 0] = inlet.q(0.0) / h0
+    scene = Scene(case="channel-inflow", dim=2, params=params, lo=lo, hi=hi, fluid=fluid, walls=walls,
+                  gravity=np.array([0.0, -G]), depth_max=max(h0, d), speed_expected=np.sqrt(u_max**2 + 2 * G * (z0 + d)),
+                  fluid_vel=vel, inlets=[inlet])
+    scene.fluid_rho = geometry.hydrostatic_density(fluid[:, 1], h0, params["rho0"], scene.sound_speed, G)
+    x_s = params["section_x"]
+
+    def section_gauge(state) -> dict:
+        beyond = int(np.count_nonzero(state["fluid_pos"][:, 0] > x_s))
+        return {"section_n": beyond + int(state["particles_out"])}
+
+    scene.gauges.append(section_gauge)
+    scene.validate_run = lambda g: discharge_validation(scene, g)
+    return scene
+
+
+def measured_discharge(scene: Scene, gauges: dict, t1: float, t2: float) -> tuple[float, float]:
+    """(Q measured at the section, Q fed by the inlet) averaged over the gauge samples nearest [t1, t2]."""
+    t = np.asarray(gauges["t_s"])
+    n = np.asarray(gauges["section_n"], dtype=float)
+    i, j = int(np.argmin(np.abs(t - t1))), int(np.argmin(np.abs(t - t2)))
+    dx = scene.dx
+    inlet = scene.inlets[0]
+    q_meas = (n[j] - n[i]) * dx**scene.dim / (t[j] - t[i])
+    q_target = (inlet.volume(t[j]) - inlet.volume(t[i])) / (t[j] - t[i])
+    return float(q_meas), float(q_target)
+
+
+def discharge_validation(scene: Scene, gauges: dict) -> dict:
+    t = np.asarray(gauges["t_s"])
+    t1 = min(scene.params["steady_from"], float(t[-1]))
+    if t[-1] - t1 <= 0:
+        return {"note": "no steady window: t_end <= steady_from"}
+    q, q0 = measured_discharge(scene, gauges, t1, float(t[-1]))
+    return {"section_x_m": scene.params["section_x"], "window_s": [t1, float(t[-1])], "Q_measured_m2_s": q,
+            "Q_inlet_m2_s": q0, "Q_error": (q - q0) / q0 if q0 > 0 else None}

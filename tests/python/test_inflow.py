@@ -1,0 +1,111 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Issue 11, first part (2D): inlets with a constant discharge or a piecewise-linear hydrograph, outflow where
+particles leave the domain box, the fluid balance in particle counts, bitwise restart with inflow active, and bad
+inlets refused.
+
+The discharge is measured independently of the insertion code, at the section x = 0.2 m of channel-inflow: the
+gauge section_n counts the fluid particles beyond the section plus those that have left the domain (they all
+leave beyond it), so Q = d(section_n)/dt dx^2. Measured (dx = 5 mm, OMP_NUM_THREADS=1, this commit):
+steady Q = 0.025 m^2/s over [0.6, 1.6] s: +0.7 %; hydrograph 0.025 -> 0.0375 m^2/s (ramp 1.0-1.1 s), plateau 1
+over [0.6, 1.0] s: -1.0 %, plateau 2 over [1.6, 2.2] s: -1.9 % (close to the 2 % bound: the channel is still
+filling to the deeper flow of the larger Q; over [1.8, 2.2] s it is -1.0 %). Runtime about 35 s on one core."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from sphcore.cases.channel_inflow import measured_discharge
+from sphcore.cases_loader import load_scene
+from sphcore.runner import resume_run, run_scene
+
+
+def run(out, **params):
+    params.setdefault("output_interval", 0.0)
+    scene = load_scene("channel-inflow", params)
+    record = run_scene(scene, out, progress=False)
+    rows = np.genfromtxt(Path(out) / "gauges.csv", delimiter=",", names=True)
+    gauges = {k: rows[k] for k in rows.dtype.names}
+    return scene, record, gauges
+
+
+def assert_balance(record, gauges, n0):
+    assert record["n_fluid_final"] == n0 + record["particles_in"] - record["particles_out"]
+    assert record["particles_in"] > 0 and record["particles_out"] > 0
+    # every gauge row: in_n and out_n are cumulative and the runner asserted the balance at each sample
+    assert np.all(np.diff(gauges["in_n"]) >= 0) and np.all(np.diff(gauges["out_n"]) >= 0)
+    assert gauges["in_n"][-1] == record["particles_in"] and gauges["out_n"][-1] == record["particles_out"]
+
+
+def test_steady_inflow_delivers_q(tmp_path):
+    scene, record, gauges = run(tmp_path / "steady")
+    assert record["status"] == "ok"
+    q, q0 = measured_discharge(scene, gauges, 0.6, 1.6)
+    assert q0 == pytest.approx(0.025, rel=1e-12)
+    assert abs(q / q0 - 1) < 0.02, f"section Q {q:.5g} vs inlet {q0:.5g} m^2/s ({(q / q0 - 1) * 100:+.2f} %)"
+    assert record["validation"]["Q_error"] == pytest.approx(q / q0 - 1)
+    # the inlet inserted exactly Q t / (width dx) layers of width/dx particles
+    n_layers = int(np.floor(0.025 * record["t_end_s"] / (0.05 * 0.005) + 1e-9))
+    assert record["particles_in"] == 10 * n_layers
+    assert_balance(record, gauges, len(scene.fluid))
+
+
+def test_hydrograph_two_plateaus(tmp_path):
+    scene, record, gauges = run(tmp_path / "hydro", t_end=2.2, hydrograph="0:0.025,1.0:0.025,1.1:0.0375,3:0.0375")
+    assert record["status"] == "ok"
+    q1, t1 = measured_discharge(scene, gauges, 0.6, 1.0)
+    q2, t2 = measured_discharge(scene, gauges, 1.6, 2.2)
+    assert t1 == pytest.approx(0.025, rel=1e-3) and t2 == pytest.approx(0.0375, rel=1e-3)
+    msg = f"plateau 1: {q1:.5g} vs {t1:.5g} ({(q1 / t1 - 1) * 100:+.2f} %), plateau 2: {q2:.5g} vs {t2:.5g} " \
+          f"({(q2 / t2 - 1) * 100:+.2f} %)"
+    assert abs(q1 / t1 - 1) < 0.02 and abs(q2 / t2 - 1) < 0.02, msg
+    assert_balance(record, gauges, len(scene.fluid))
+
+
+def fields(out):
+    with h5py.File(out / "checkpoint.h5", "r") as f:
+        data = {k: v[()] for k, v in f["fields"].items()}
+        data["counters"] = f.attrs["counters"]
+        data["loop_inflow"] = json.loads(f.attrs["loop"])["inflow"]
+    return data
+
+
+def test_restart_with_inflow_is_bitwise(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    base = {"output_interval": 0.05, "dx": 0.005}
+    run_scene(load_scene("channel-inflow", dict(base, t_end=0.3)), a, progress=False)
+    run_scene(load_scene("channel-inflow", dict(base, t_end=0.15)), b, progress=False)
+    rb = resume_run(b, t_end=0.3, progress=False)
+    ra = json.loads((a / "run.json").read_text())
+    fa, fb = fields(a), fields(b)
+    assert fa.keys() == fb.keys()
+    for k in fa:
+        if k == "loop_inflow":
+            assert fa[k] == fb[k]
+        else:
+            assert np.array_equal(fa[k], fb[k]), f"checkpoint field {k} differs"
+    assert (a / "gauges.csv").read_bytes() == (b / "gauges.csv").read_bytes()
+    for key in ("steps", "t_end_s", "particles_in", "particles_out", "n_fluid_final", "volume_final_m3"):
+        assert ra[key] == rb[key], key
+    assert ra["particles_in"] > 150 and ra["particles_out"] > 0
+    with h5py.File(a / "particles.h5", "r") as f, h5py.File(b / "particles.h5", "r") as g:
+        assert sorted(f) == sorted(g) and len(f) >= 6
+        for s in f:
+            for k in f[s]:
+                assert np.array_equal(f[s][k][()], g[s][k][()]), (s, k)
+
+
+@pytest.mark.parametrize("setting, words", [("inlet_x_over_dx=-10", "outside the domain box"),
+                                            ("inlet_x_over_dx=0", "overlaps a wall")])
+def test_bad_inlet_is_a_clear_error(tmp_path, setting, words):
+    p = subprocess.run([sys.executable, "-m", "sphcore", "run", "channel-inflow", "--set", setting, "--set",
+                        "t_end=0.01", "--out", str(tmp_path / "bad")], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2, p.stderr
+    assert words in p.stderr and "inlet" in p.stderr, p.stderr
+    assert "Traceback" not in p.stderr
