@@ -28,6 +28,19 @@ def atomic_path(target: str | os.PathLike):
         raise
 
 
+def make_writable_folder(folder: Path, what: str = "output folder") -> None:
+    """Creates the folder (and its parents) and proves it writable; InputError (exit code 2) if not."""
+    from .errors import InputError
+
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / ".sphcore-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise InputError(f"cannot write to the {what} {folder}: {exc.strerror}; choose a writable --out") from None
+
+
 _writes: dict[str, int] = {}
 
 

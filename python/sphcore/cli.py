@@ -11,6 +11,7 @@ import sys
 import warnings
 from pathlib import Path
 
+from .atomic import make_writable_folder
 from .errors import DivergedError, InputError
 
 
@@ -127,13 +128,7 @@ def _cmd_run(args) -> int:
         hint = f", or continue it with --resume {out}" if (out / "checkpoint.h5").exists() else ""
         raise InputError(f"the output folder {out} exists: choose another --out or add --overwrite{hint}")
     created = [d for d in (out, *out.parents) if not d.exists()]  # what mkdir makes, innermost first
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".sphcore-write-test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as exc:
-        raise InputError(f"cannot write to the output folder {out}: {exc.strerror}; choose a writable --out") from None
+    make_writable_folder(out)
     source = str(Path(args.case).resolve()) if args.case.endswith(".py") else args.case
     try:
         record = run_scene(scene, out, backend=args.backend, precision=args.precision, progress=not args.quiet,

@@ -62,7 +62,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .atomic import write_json, write_text
+from .atomic import make_writable_folder, write_json, write_text
 from .errors import InputError
 from .metrics import DEFAULT_METRIC, METRICS, Metric, from_callable, load_metric_file
 
@@ -519,13 +519,7 @@ def _check_out(out: Path, overwrite: bool) -> None:
 
 
 def _make_out(out: Path) -> None:
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".sphcore-write-test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as exc:
-        raise InputError(f"cannot write to the study folder {out}: {exc.strerror}; choose a writable --out") from None
+    make_writable_folder(out, "study folder")
 
 
 def _progress_line(row: dict) -> str:
