@@ -149,11 +149,11 @@ class Inlet:
                              f"outside the domain box (lo {scene.lo.tolist()}, hi {scene.hi.tolist()}): move the "
                              f"inlet inside it or enlarge the domain")
         if len(scene.walls):
-            from .scene import nearest_distance
+            from .geometry import nearest_point
 
             r0 = scene.params["lj_r0_over_dx"] * scene.dx
             limit = scene.MIN_WALL_CLEARANCE * r0
-            near = nearest_distance(pts, scene.walls, max(limit, scene.dx))
+            near, _ = nearest_point(pts, scene.walls, max(limit, scene.dx))
             if np.any(near < limit):
                 i = int(np.argmin(near))
                 raise InputError(f"scene {scene.case}: {self.name} overlaps a wall: its particle at {pts[i].tolist()} is "

@@ -117,15 +117,12 @@ def _over(distance: float, dx: float) -> float | None:
     return distance / dx if math.isfinite(distance) else None
 
 
-def speed_max(state: dict) -> float:
-    v = state["fluid_vel"]
-    return float(np.sqrt((v**2).sum(axis=1)).max()) if len(v) else 0.0
-
-
-def fastest(state: dict) -> tuple | None:
-    """(id, position) of the fastest fluid particle."""
+def fastest(state: dict) -> tuple[float, int | None, list | None]:
+    """Speed (m/s), id and position of the fastest fluid particle (0, None, None without fluid): one pass for
+    the speed monitor's value and its diagnosis."""
     v = state["fluid_vel"]
     if not len(v):
-        return None
-    i = int(np.argmax((v**2).sum(axis=1)))
-    return int(state["id"][state["kind"] == 0][i]), state["fluid_pos"][i].tolist()
+        return 0.0, None, None
+    speed2 = (v**2).sum(axis=1)
+    i = int(np.argmax(speed2))
+    return float(np.sqrt(speed2[i])), int(state["id"][state["kind"] == 0][i]), state["fluid_pos"][i].tolist()

@@ -22,7 +22,7 @@ from .scene import Scene, initial_arrays
 from .checkpoint import NAME as CHECKPOINT
 from .checkpoint import CheckpointError, read_checkpoint, scene_file_hash, write_checkpoint
 from .inflow import Inflow
-from .monitors import RunMonitors, fastest, speed_max
+from .monitors import RunMonitors, fastest
 from .snapshots import SnapshotWriter
 
 
@@ -47,11 +47,19 @@ def check_backend(backend: str, precision: str) -> None:
         raise InputError(f"precision must be one of {', '.join(info['precisions'])}, not {precision!r}")
 
 
-def make_solver(scene: Scene, backend: str = "omp", precision: str = "double"):
+def make_solver(scene: Scene, backend: str = "omp", precision: str = "double", particles: dict | None = None):
+    """The solver of the scene with its particles: the scene's initial ones, or `particles` (a checkpoint's
+    fields: pos, vel, rho, kind, id, and alpha if the run has it) in the order given."""
     check_backend(backend, precision)
     solver = _core.make_solver(scene.solver_config(backend, precision))
-    pos, vel, rho, kind = initial_arrays(scene)
-    solver.add_particles(pos, vel, rho, kind)
+    if particles is None:
+        solver.add_particles(*initial_arrays(scene))
+    else:
+        f = particles
+        solver.add_particles(f["pos"].astype(float), f["vel"].astype(float), f["rho"].astype(float), f["kind"])
+        solver.set_field("id", f["id"])
+        if "alpha" in f:
+            solver.set_field("alpha", f["alpha"].astype(float))
     set_wall_normals(solver, scene)
     return solver
 
@@ -182,15 +190,8 @@ def resume_run(out_dir: str | os.PathLike, t_end: float | None = None, progress:
     if changed:
         raise CheckpointError(f"{where}: the case now resolves {', '.join(changed)} differently; resume with the "
                               f"sphcore and scene that wrote it")
-    check_backend(meta["backend"], meta["precision"])
-    solver = _core.make_solver(scene.solver_config(meta["backend"], meta["precision"]))
-    f = ck.fields
-    solver.add_particles(f["pos"].astype(float), f["vel"].astype(float), f["rho"].astype(float), f["kind"])
-    solver.set_field("id", f["id"])
-    if "alpha" in f:
-        solver.set_field("alpha", f["alpha"].astype(float))
+    solver = make_solver(scene, meta["backend"], meta["precision"], particles=ck.fields)
     solver.restore_counters(ck.counters)
-    set_wall_normals(solver, scene)
     if solver.kernel_name != meta["kernel"]:
         raise CheckpointError(f"{where} ran the effect set {meta['kernel']}, this build would run {solver.kernel_name}")
     run = _Run(scene, out, solver, meta["backend"], meta["precision"], ck.loop["snapshots_on"], True, source)
@@ -217,6 +218,10 @@ class _Run:
         self.resumes: list[dict] = []
         self.wall_before = 0.0
         self.inflow = Inflow(scene, solver)
+        # what identifies the run, for run.json and every checkpoint: found once (git is a subprocess)
+        self.version = _core.build_info()["version"]
+        self.commit = git_commit()
+        self.scene_sha256 = scene_file_hash(source)
 
     def state(self) -> dict:
         state = state_of(self.solver, self.scene.dim, self.extra)
@@ -280,8 +285,9 @@ class _Run:
             row["in_n"] = int(self.inflow.particles_in)
             row["out_n"] = int(solver.particles_lost)
         self.rows.append(row)
-        return self.monitors.update(solver.monitor(), speed_max(state), int(solver.steps), float(solver.time),
-                                    fastest(state), int(np.count_nonzero(state["kind"] == 0)))
+        speed, fastest_id, fastest_pos = fastest(state)
+        return self.monitors.update(solver.monitor(), speed, int(solver.steps), float(solver.time),
+                                    (fastest_id, fastest_pos), int(np.count_nonzero(state["kind"] == 0)))
 
     def go(self, progress: bool) -> dict:
         solver, p = self.solver, self.scene.params
@@ -347,8 +353,8 @@ class _Run:
             "sound_speed_m_s": scene.sound_speed,
             "h_m": scene.h,
             "bytes_per_particle": int(solver.bytes_per_particle),
-            "sphcore_version": _core.build_info()["version"],
-            "git_commit": git_commit(),
+            "sphcore_version": self.version,
+            "git_commit": self.commit,
             "steps": int(solver.steps),
             "t_end_s": float(solver.time),
             "wall_time_s": wall,
@@ -378,9 +384,9 @@ class _Run:
                   "rho": state["rho"].astype(real), "kind": state["kind"], "id": state["id"]}
         for name in self.extra:
             fields[name] = state[name].astype(real)
-        meta = {"case": scene.case, "source": self.source, "scene_file_sha256": scene_file_hash(self.source),
+        meta = {"case": scene.case, "source": self.source, "scene_file_sha256": self.scene_sha256,
                 "backend": self.backend, "precision": self.precision, "kernel": solver.kernel_name, "dim": scene.dim,
-                "parameters": dict(scene.params), "sphcore_version": _core.build_info()["version"]}
+                "parameters": dict(scene.params), "sphcore_version": self.version}
         loop = {"next_gauge": self.next_gauge, "next_output": self.next_output,
                 "next_checkpoint": self.next_checkpoint, "end_sample": self.end_sample,
                 "monitors": self.monitors.state, "volume_initial_m3": self.volume_initial, "wall_time_s": wall,

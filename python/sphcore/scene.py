@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import InputError
+from .geometry import estimate_wall_normals, nearest_point
 from .parameters import COMMON, DT_PRESETS
 
 #: Effects a scene may name, by axis. kernel, viscosity, wall and the delta density treatment choose the compiled
@@ -329,7 +330,7 @@ class Scene:
             return
         p = self.params
         r0 = p["lj_r0_over_dx"] * self.dx
-        nearest = nearest_distance(self.fluid, self.walls, cell=max(r0, 1e-12))
+        nearest, _ = nearest_point(self.fluid, self.walls, max(r0, 1e-12))  # inf beyond r0
         worst = int(np.argmin(nearest))
         if nearest[worst] < self.MIN_WALL_CLEARANCE * r0:
             s = min(r0 / max(nearest[worst], 1e-300), 100.0)  # (a particle on a wall particle: "at least")
@@ -420,8 +421,6 @@ class Scene:
         """The scene's wall normals, or normals estimated from the wall particles (geometry.estimate_wall_normals)."""
         if self.wall_normals is not None:
             return np.asarray(self.wall_normals, dtype=float)
-        from .geometry import estimate_wall_normals
-
         spacing = self.params.get("wall_dx_over_dx", 1.0) * self.dx
         return estimate_wall_normals(self.walls, self.fluid, spacing)
 
@@ -440,32 +439,3 @@ def initial_arrays(scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray, np
         vel[n_f:] = scene.wall_vel
     kind = np.concatenate([np.zeros(n_f, np.uint8), np.ones(n_w, np.uint8)])
     return pos, vel, rho, kind
-
-
-def nearest_distance(points: np.ndarray, targets: np.ndarray, cell: float) -> np.ndarray:
-    """Distance from each point to its nearest target, exact up to `cell` (inf beyond), through a hash of
-    cells; only points whose neighbouring cells hold a target are measured."""
-    out = np.full(len(points), np.inf)
-    if len(targets) == 0 or len(points) == 0:
-        return out
-    dim = points.shape[1]
-    mix = np.array([73856093, 19349663, 83492791][:dim], dtype=np.int64)
-
-    def encode(keys):
-        return (keys * mix).sum(axis=1)
-
-    tkeys = encode(np.floor(targets / cell).astype(np.int64))
-    order = np.argsort(tkeys, kind="stable")
-    tsorted = tkeys[order]
-    pcells = np.floor(points / cell).astype(np.int64)
-    offsets = np.array(np.meshgrid(*[[-1, 0, 1]] * dim, indexing="ij")).reshape(dim, -1).T
-    for off in offsets:
-        pk = encode(pcells + off)
-        lo = np.searchsorted(tsorted, pk, side="left")
-        hi = np.searchsorted(tsorted, pk, side="right")
-        for i in np.nonzero(hi > lo)[0]:
-            t = targets[order[lo[i]:hi[i]]]
-            dmin = np.sqrt(((t - points[i]) ** 2).sum(axis=1)).min()
-            if dmin < out[i]:
-                out[i] = dmin
-    return out

@@ -53,6 +53,14 @@ def run_cli(*args: str, cwd: str | os.PathLike | None = None, timeout: float = 1
                           env=env, timeout=timeout, **kwargs)
 
 
+def assert_bad_input(proc: subprocess.CompletedProcess, *words: str) -> None:
+    """The CLI refused its input: exit code 2, no traceback, and every word in the message."""
+    assert proc.returncode == 2, f"exit {proc.returncode}\nstdout:\n{proc.stdout}\nstderr:\n{proc.stderr}"
+    assert "Traceback" not in proc.stderr
+    for w in words:
+        assert w in proc.stderr, f"{w!r} not in the message: {proc.stderr}"
+
+
 def pytest_generate_tests(metafunc):
     """A test that takes an argument `backend` runs once per available backend."""
     if "backend" in metafunc.fixturenames:

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import run_cli
+from conftest import assert_bad_input, run_cli
 
 #: A valid scene (test_template_scene_is_valid); "# DEFECT" is replaced by one statement that breaks it.
 SCENE = '''
@@ -60,8 +60,7 @@ def run(tmp_path: Path, case: str, *args: str, out: Path | None = None):
 def refused(p, out: Path, *words: str, before: list[str] | None = None) -> None:
     """Exit code 2, one `sphcore: error:` line holding every word, no traceback, nothing written under out
     (absent, or with the listing `before`)."""
-    assert p.returncode == 2, f"exit {p.returncode}\nstdout:\n{p.stdout}\nstderr:\n{p.stderr}"
-    assert "Traceback" not in p.stderr, p.stderr
+    assert_bad_input(p, *words)
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("sphcore: error: "), f"not one error paragraph:\n{p.stderr}"
     for w in words:

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import sphcore
-from conftest import run_cli
+from conftest import assert_bad_input, run_cli
 
 DX = "0.0028575"  # a / 20
 SHORT = ["--set", f"dx={DX}", "--set", "t_end=0.05", "--set", "output_interval=0.025"]
@@ -140,24 +140,17 @@ def test_particles_h5_and_xdmf(short_run):
 
 # ---- exit codes -------------------------------------------------------------------------------------
 
-def _bad(p, *words):
-    assert p.returncode == 2, f"exit {p.returncode}\nstdout:\n{p.stdout}\nstderr:\n{p.stderr}"
-    assert "Traceback" not in p.stderr
-    for w in words:
-        assert w in p.stderr, f"{w!r} not in the message: {p.stderr}"
-
-
 def test_unknown_case(tmp_path):
     out = tmp_path / "out"
     p = run_cli("run", "no-such-case", "--out", str(out), "--quiet")
-    _bad(p, "no-such-case", "dam-break-2d", "dam-break-2d-ko")
+    assert_bad_input(p, "no-such-case", "dam-break-2d", "dam-break-2d-ko")
     assert not out.exists()
 
 
 def test_unknown_set_key_lists_valid_keys(tmp_path):
     out = tmp_path / "out"
     p = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", "--set", "no_such_key=1")
-    _bad(p, "no_such_key", "valid keys", "dx", "t_end", "h_over_dx", "kernel", "dt_preset")
+    assert_bad_input(p, "no_such_key", "valid keys", "dx", "t_end", "h_over_dx", "kernel", "dt_preset")
     assert not out.exists()
 
 
@@ -166,7 +159,7 @@ def test_unknown_set_key_lists_valid_keys(tmp_path):
 def test_bad_values_write_nothing(tmp_path, setting):
     out = tmp_path / "out"
     p = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", "--set", setting)
-    _bad(p)
+    assert_bad_input(p)
     assert p.stderr.strip(), "no message"
     assert not out.exists(), "the output folder was created before the input was validated"
 
@@ -176,7 +169,7 @@ def test_existing_non_empty_out_is_refused(tmp_path):
     out.mkdir()
     (out / "keep.txt").write_text("mine")
     p = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", *SHORT)
-    _bad(p, "--overwrite")
+    assert_bad_input(p, "--overwrite")
     assert sorted(os.listdir(out)) == ["keep.txt"]
     assert (out / "keep.txt").read_text() == "mine"
 
@@ -186,7 +179,7 @@ def test_bad_set_with_existing_out_leaves_it_alone(tmp_path):
     out.mkdir()
     (out / "keep.txt").write_text("mine")
     p = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", "--overwrite", "--set", "dx=-1")
-    _bad(p, "dx")
+    assert_bad_input(p, "dx")
     assert sorted(os.listdir(out)) == ["keep.txt"]
 
 
@@ -194,7 +187,7 @@ def test_out_is_a_file(tmp_path):
     out = tmp_path / "file"
     out.write_text("not a folder")
     p = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", *SHORT)
-    _bad(p)
+    assert_bad_input(p)
     assert out.read_text() == "not a folder"
 
 
@@ -204,7 +197,7 @@ def test_cuda_backend_without_cuda(tmp_path):
         pytest.skip("this build has CUDA and a GPU")
     out = tmp_path / "out"
     p = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", "--backend", "cuda", *SHORT)
-    _bad(p, "cuda")
+    assert_bad_input(p, "cuda")
     assert not out.exists()
 
 

@@ -25,6 +25,7 @@ import h5py
 import numpy as np
 import pytest
 
+from conftest import assert_bad_input
 from sphcore.cases_loader import load_scene
 from sphcore.checkpoint import CheckpointError
 from sphcore.runner import resume_run, run_scene
@@ -227,54 +228,47 @@ def finished(tmp_path, uninterrupted):
     return out
 
 
-def _refused(proc, *words):
-    assert proc.returncode == 2, f"exit {proc.returncode}: {proc.stderr}"
-    assert "Traceback" not in proc.stderr
-    for w in words:
-        assert w in proc.stderr, f"{w!r} not in: {proc.stderr}"
-
-
 def test_truncated_checkpoint_is_refused(finished):
     path = finished / "checkpoint.h5"
     data = path.read_bytes()
     path.write_bytes(data[: len(data) // 2])
-    _refused(cli("run", "--resume", str(finished), "--set", "t_end=0.2"), "checkpoint.h5", "truncated or corrupt")
+    assert_bad_input(cli("run", "--resume", str(finished), "--set", "t_end=0.2"), "checkpoint.h5", "truncated or corrupt")
 
 
 def test_foreign_checkpoint_is_refused(finished):
     with h5py.File(finished / "checkpoint.h5", "w") as f:
         f["data"] = np.arange(3)
-    _refused(cli("run", "--resume", str(finished), "--set", "t_end=0.2"), "not a sphcore checkpoint")
+    assert_bad_input(cli("run", "--resume", str(finished), "--set", "t_end=0.2"), "not a sphcore checkpoint")
     (finished / "checkpoint.h5").write_text("hello")
-    _refused(cli("run", "--resume", str(finished), "--set", "t_end=0.2"), "cannot be read")
+    assert_bad_input(cli("run", "--resume", str(finished), "--set", "t_end=0.2"), "cannot be read")
 
 
 def test_corrupt_field_is_refused(finished):
     with h5py.File(finished / "checkpoint.h5", "a") as f:
         f["fields"]["rho"][5] += 1.0
-    _refused(cli("run", "--resume", str(finished), "--set", "t_end=0.2"), "corrupt", "rho", "checksum")
+    assert_bad_input(cli("run", "--resume", str(finished), "--set", "t_end=0.2"), "corrupt", "rho", "checksum")
 
 
 def test_other_version_or_case_is_refused(finished):
     with h5py.File(finished / "checkpoint.h5", "a") as f:
         meta = json.loads(f.attrs["meta"])
         f.attrs["meta"] = json.dumps(dict(meta, sphcore_version="0.0.1"))
-    _refused(cli("run", "--resume", str(finished), "--set", "t_end=0.2"), "written by sphcore 0.0.1")
+    assert_bad_input(cli("run", "--resume", str(finished), "--set", "t_end=0.2"), "written by sphcore 0.0.1")
     with h5py.File(finished / "checkpoint.h5", "a") as f:
         f.attrs["meta"] = json.dumps(meta)
-    _refused(cli("run", "still-tank-2d", "--resume", str(finished), "--set", "t_end=0.2"), "dam-break-2d",
+    assert_bad_input(cli("run", "still-tank-2d", "--resume", str(finished), "--set", "t_end=0.2"), "dam-break-2d",
              "not still-tank-2d")
 
 
 def test_resume_refuses_changes_and_finished_runs(finished, tmp_path):
-    _refused(cli("run", "--resume", str(finished), "--set", "dx=0.01"), "only t_end can change", "dx")
-    _refused(cli("run", "--resume", str(finished)), "already reached", "t_end")
-    _refused(cli("run", "--resume", str(finished), "--precision", "float", "--set", "t_end=0.2"), "precision")
+    assert_bad_input(cli("run", "--resume", str(finished), "--set", "dx=0.01"), "only t_end can change", "dx")
+    assert_bad_input(cli("run", "--resume", str(finished)), "already reached", "t_end")
+    assert_bad_input(cli("run", "--resume", str(finished), "--precision", "float", "--set", "t_end=0.2"), "precision")
     (tmp_path / "empty").mkdir()
-    _refused(cli("run", "--resume", str(tmp_path / "empty")), "nothing to resume")
-    _refused(cli("run", "--resume", str(tmp_path / "nowhere")), "no such run folder")
+    assert_bad_input(cli("run", "--resume", str(tmp_path / "empty")), "nothing to resume")
+    assert_bad_input(cli("run", "--resume", str(tmp_path / "nowhere")), "no such run folder")
     # an existing folder with a checkpoint: the message offers --resume
-    _refused(cli("run", "dam-break-2d", "--out", str(finished)), "--resume")
+    assert_bad_input(cli("run", "dam-break-2d", "--out", str(finished)), "--resume")
 
 
 def test_resume_in_python_raises_checkpoint_error(tmp_path):
