@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # One call on the GPU machine: build the CUDA backend, run every C++ test (OpenMP and CUDA), the Python
 # tests (the CUDA parity tests among them) and the benchmarks. Results and logs go to $OUT (or ./device-out).
-# Usage: bash scripts/device_run.sh [full|quick|lean]
-#   full: everything; quick: smaller benchmarks; lean: also compiles only two effect sets (a short lease).
+# Usage: bash scripts/device_run.sh [full|quick|lean|physics]
+#   full: everything; quick: smaller benchmarks; lean: also compiles only two effect sets (a short lease);
+#   physics: (re)build, then issue 8's GPU runs: still-tank-3d for 20 s and the time-step edge, double and float.
 set -uo pipefail
 OUT=${OUT:-$PWD/device-out}
 mkdir -p "$OUT"
@@ -23,6 +24,17 @@ cmake -S . -B build/device -G Ninja -DSPHCORE_ENABLE_CUDA=ON -DSPHCORE_BUILD_BEN
   || { tail -30 "$OUT/build.log"; exit 1; }
 ninja -C build/device -j"$JOBS" >> "$OUT/build.log" 2>&1 || { grep -E "error" -A3 "$OUT/build.log" | head -60; exit 1; }
 echo "== build $(( $(date +%s) - t0 )) s"
+
+if [ "$MODE" = physics ]; then
+  cp build/device/_core*.so python/sphcore/
+  export PYTHONPATH=$PWD/python PYTHONUNBUFFERED=1
+  python3 -m sphcore run still-tank-3d --backend cuda --set t_end=20 --out /tmp/still3d --overwrite --quiet \
+    2>&1 | tee "$OUT/still_tank_3d.log" | tail -5
+  cp /tmp/still3d/run.json "$OUT/still_tank_3d_run.json" 2>/dev/null
+  python3 benchmarks/dt_edge.py --backend cuda 2>&1 | tee "$OUT/dt_edge_cuda_double.md"
+  python3 benchmarks/dt_edge.py --backend cuda --precision float 2>&1 | tee "$OUT/dt_edge_cuda_float.md"
+  echo "== done $(( $(date +%s) - t0 )) s"; exit 0
+fi
 
 echo "== ctest"
 ctest --test-dir build/device --output-on-failure -j4 2>&1 | tee "$OUT/ctest.log" | tail -25
