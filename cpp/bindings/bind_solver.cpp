@@ -60,6 +60,7 @@ SolverConfig config_from_dict(const py::dict& d)
         {"beta", [&](const py::handle& v) { c.beta = v.cast<double>(); }},
         {"eta2_over_h2", [&](const py::handle& v) { c.eta2_over_h2 = v.cast<double>(); }},
         {"lj_d0", [&](const py::handle& v) { c.lj_d0 = v.cast<double>(); }},
+        {"wall_spacing", [&](const py::handle& v) { c.wall_spacing = v.cast<double>(); }},
         {"lj_r0", [&](const py::handle& v) { c.lj_r0 = v.cast<double>(); }},
         {"lj_p1", [&](const py::handle& v) { c.lj_p1 = v.cast<int>(); }},
         {"lj_p2", [&](const py::handle& v) { c.lj_p2 = v.cast<int>(); }},
@@ -69,6 +70,21 @@ SolverConfig config_from_dict(const py::dict& d)
         {"dt_max", [&](const py::handle& v) { c.dt_max = v.cast<double>(); }},
         {"dt_floor", [&](const py::handle& v) { c.dt_floor = v.cast<double>(); }},
         {"dt_force_length", [&](const py::handle& v) { c.dt_force_length = v.cast<double>(); }},
+        {"outlets", [&](const py::handle& v) {
+             // [[px, py(, pz), nx, ny(, nz)], ...]: a point of each outlet plane and its outward unit normal
+             auto rows = v.cast<std::vector<std::vector<double>>>();
+             require(rows.size() <= 4, "at most 4 outlet planes");
+             c.outlet_count = static_cast<int>(rows.size());
+             for (std::size_t k = 0; k < rows.size(); ++k)
+             {
+                 require(static_cast<int>(rows[k].size()) == 2 * c.dim, "an outlet is a point and a normal, 2 x dim values");
+                 for (int d = 0; d < c.dim; ++d)
+                 {
+                     c.outlet_point[k][d] = rows[k][d];
+                     c.outlet_normal[k][d] = rows[k][c.dim + d];
+                 }
+             }
+         }},
         {"deterministic", [&](const py::handle& v) { c.deterministic = v.cast<bool>(); }},
         {"cells_per_support", [&](const py::handle& v) { c.cells_per_support = v.cast<int>(); }},
         {"density_band", [&](const py::handle& v) { c.density_band = v.cast<double>(); }},
@@ -131,7 +147,9 @@ void bind_solver(py::module_& m)
         .def_property_readonly("time", &Solver::time)
         .def_property_readonly("steps", &Solver::steps)
         .def_property_readonly("force_passes", &Solver::force_passes)
-        .def_property_readonly("particles_lost", &Solver::particles_lost)
+        .def_property_readonly("particles_lost", &Solver::particles_lost,
+                               "fluid particles that left the domain box other than through an outlet")
+        .def_property_readonly("particles_out", &Solver::particles_out, "fluid particles that crossed an outlet")
         .def_property_readonly("kernel_name", &Solver::kernel_name)
         .def_property_readonly("bytes_per_particle", &Solver::bytes_per_particle)
         .def_property_readonly("next_id", &Solver::next_id)
@@ -201,6 +219,7 @@ void bind_solver(py::module_& m)
                  out["force_passes"] = c.force_passes;
                  out["next_id"] = c.next_id;
                  out["lost"] = c.lost;
+                 out["out"] = c.out;
                  out["dt_min"] = c.dt.min;
                  out["dt_max"] = c.dt.max;
                  out["dt_sum"] = c.dt.sum;
@@ -220,6 +239,7 @@ void bind_solver(py::module_& m)
                 c.force_passes = d["force_passes"].cast<std::int64_t>();
                 c.next_id = d["next_id"].cast<ParticleId>();
                 c.lost = d["lost"].cast<Index>();
+                c.out = d.contains("out") ? d["out"].cast<Index>() : 0; // checkpoints from before outlets
                 c.dt.min = d["dt_min"].cast<double>();
                 c.dt.max = d["dt_max"].cast<double>();
                 c.dt.sum = d["dt_sum"].cast<double>();

@@ -12,6 +12,7 @@
 #include "backend.hpp"
 #include "buffer.hpp"
 #include "grid.hpp"
+#include "outlets.hpp"
 #include "particle_store.hpp"
 
 #include <cmath>
@@ -30,6 +31,7 @@ struct BinningStats
     Index inside = 0;  ///< particles inside the grid, now at the front of the store in cell order
     Index outside = 0; ///< particles outside the grid (or NaN), now at the back of the store
     Index nan = 0;     ///< particles whose position is NaN or infinite (counted among outside)
+    Index out = 0;     ///< fluid particles beyond an outlet plane (counted among outside)
 };
 
 template <class Backend, class Real, int Dim> class NeighbourGrid
@@ -59,9 +61,9 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
     void set_method(BinningMethod method) { m_method = method; }
 
     /// Bins and reorders the store. Positions on periodic axes are wrapped into the domain first.
-    BinningStats bin(ParticleStore<Backend, Real, Dim>& store)
+    BinningStats bin(ParticleStore<Backend, Real, Dim>& store, const OutletPlanes<Real, Dim>& outlets = {})
     {
-        const BinningStats stats = sort(store);
+        const BinningStats stats = sort(store, outlets);
         reorder(store);
         return stats;
     }
@@ -70,8 +72,9 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
     void reorder(ParticleStore<Backend, Real, Dim>& store) { store.permute(m_perm.data(), store.size()); }
 
     /// First half of bin(): wraps periodic positions, computes cells and the cell-order permutation and
-    /// cell starts; the store's order is unchanged until reorder().
-    BinningStats sort(ParticleStore<Backend, Real, Dim>& store)
+    /// cell starts; the store's order is unchanged until reorder(). Fluid beyond an outlet plane gets the
+    /// outside key too (counted in stats.out), so it is dropped with what left the grid.
+    BinningStats sort(ParticleStore<Backend, Real, Dim>& store, const OutletPlanes<Real, Dim>& outlets = {})
     {
         const Index n = store.size();
         ensure_scratch(n);
@@ -97,8 +100,12 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
                 x = g.wrap(x);
                 p.pos[i] = x;
             }
-            key[i] = g.cell_of(x);
+            key[i] = outlets.count > 0 && p.kind[i] == Kind::Fluid && outlets.beyond(x) ? g.total_cells : g.cell_of(x);
         });
+        if (outlets.count > 0 && stats.nan == 0)
+            stats.out = reduce(Backend{}, n, Index(0), SumOp<Index>{}, SPHCORE_LAMBDA(Index i)->Index {
+                return p.kind[i] == Kind::Fluid && outlets.beyond(p.pos[i]) ? 1 : 0;
+            });
 
         Index* start = m_cell_start.data();
         Index* perm = m_perm.data();

@@ -39,6 +39,7 @@ struct SolverConfig
 
     double alpha = 0.01, beta = 0.0, eta2_over_h2 = 0.01; ///< artificial viscosity
     double lj_d0 = 1, lj_r0 = 0.005;                       ///< Lennard-Jones wall
+    double wall_spacing = 0;                               ///< wall particle spacing (0: dx), for the monitors
     int lj_p1 = 4, lj_p2 = 2;
     double c_rough = 0;                                    ///< wall friction (lj_friction)
     double nu = 1e-6;                                      ///< kinematic viscosity (laminar)
@@ -54,6 +55,9 @@ struct SolverConfig
     double dt_max = 1e30;          ///< never exceed this
     double dt_force_length = 0;    ///< the length L of the force criterion dt = C sqrt(L / |a|) (default: h)
     double dt_floor = 0;           ///< a variable dt below this stops the run (the onset of a blow-up)
+
+    int outlet_count = 0;                       ///< outlet planes (outlets.hpp), at most max_outlets
+    double outlet_point[4][3] = {}, outlet_normal[4][3] = {}; ///< a point of each and its unit normal (outward)
 
     bool deterministic = false;    ///< order each cell by id (parity and restart tests)
     int cells_per_support = 2;     ///< grid cells of side 2h (1) or h (2, fewer distance checks)

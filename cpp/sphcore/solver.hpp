@@ -55,7 +55,7 @@ struct RunCounters
     double time = 0;
     std::int64_t steps = 0, force_passes = 0;
     ParticleId next_id = 0;
-    Index lost = 0;
+    Index lost = 0, out = 0;
     DtStats dt;
 };
 
@@ -91,7 +91,10 @@ class Solver
     virtual const DtStats& dt_stats() const = 0;
     virtual const PhaseTimes& phase_times() const = 0;
     virtual const Divergence& divergence() const = 0;
+    /// Fluid particles that left the domain box other than through an outlet (removed).
     virtual Index particles_lost() const = 0;
+    /// Fluid particles that crossed an outlet plane (removed).
+    virtual Index particles_out() const = 0;
     /// Copies a field to host memory: "pos", "vel" (n x dim), "rho", "pressure" (n), "id" (n, as uint64),
     /// "kind" (n, uint8). Values are in the order of the store (cell order), as doubles unless noted.
     virtual void copy_field(const std::string& name, void* out) const = 0;
@@ -110,7 +113,7 @@ class Solver
     virtual void set_wall_normals(ParticleId first_id, Index n, const double* normals) = 0;
     /// Evaluates the monitors on the backend (monitors.hpp): two reductions, one of them over wall neighbours.
     virtual MonitorSample monitor() = 0;
-    /// Restores time, step and pass counts, the id counter, the lost count and the dt history (restart).
+    /// Restores time, step and pass counts, the id counter, the lost and out counts and the dt history (restart).
     virtual void restore_counters(const RunCounters& counters) = 0;
     virtual ParticleId next_id() const = 0;
 };

@@ -69,6 +69,15 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
                     config.density_filter == "hydrostatic",
                 "density_filter must be none, global or hydrostatic (got '" + config.density_filter + "')");
         m_vorticity_alpha = config.viscosity == "vorticity";
+        require(config.outlet_count >= 0 && config.outlet_count <= max_outlets,
+                "at most " + std::to_string(max_outlets) + " outlet planes");
+        m_outlets.count = config.outlet_count;
+        for (int k = 0; k < config.outlet_count; ++k)
+            for (int d = 0; d < Dim; ++d)
+            {
+                m_outlets.point[k][d] = Real(config.outlet_point[k][d]);
+                m_outlets.normal[k][d] = Real(config.outlet_normal[k][d]);
+            }
     }
 
     void add_particles(Index n, const double* pos, const double* vel, const double* rho,
@@ -113,6 +122,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     const PhaseTimes& phase_times() const override { return m_phase; }
     const Divergence& divergence() const override { return m_divergence; }
     Index particles_lost() const override { return m_lost; }
+    Index particles_out() const override { return m_out; }
     std::string kernel_name() const override { return m_kernel_name; }
     void set_profiling(bool on) override { m_profiling = on; }
     RunCounters counters() const override
@@ -123,6 +133,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         c.force_passes = m_force_passes;
         c.next_id = m_store.next_id();
         c.lost = m_lost;
+        c.out = m_out;
         c.dt = m_dt;
         return c;
     }
@@ -133,6 +144,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         m_force_passes = c.force_passes;
         m_store.set_next_id(c.next_id);
         m_lost = c.lost;
+        m_out = c.out;
         m_dt = c.dt;
     }
     void set_field(const std::string& name, const void* in) override
@@ -215,7 +227,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     /// left the grid. False when a position is not finite (the divergence is reported).
     bool bin(Clock::time_point& t0)
     {
-        const BinningStats stats = m_grid.sort(m_store);
+        const BinningStats stats = m_grid.sort(m_store, m_outlets);
         mark(m_phase.binning, t0);
         m_grid.reorder(m_store);
         if (m_vorticity_alpha)
@@ -235,8 +247,9 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
                 report_nonfinite_position();
                 return false;
             }
-            // Particles that left the grid were moved to the end by the binning: drop them.
-            m_lost += stats.outside;
+            // Particles that left the grid or crossed an outlet were moved to the end by the binning: drop them.
+            m_out += stats.out;
+            m_lost += stats.outside - stats.out;
             m_store.truncate(stats.inside);
         }
         return true;
@@ -348,6 +361,9 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         const VecT* normals = m_wall_count > 0 ? m_wall_normals.data() : nullptr;
         const ParticleId base = m_wall_id_base;
         const ParticleId count = static_cast<ParticleId>(m_wall_count);
+        // A particle through a wall of spacing s has a wall particle within s/2 across in 2D, s/sqrt(2) in 3D.
+        const double spacing = m_config.wall_spacing > 0 ? m_config.wall_spacing : m_config.dx;
+        const double lateral2 = 1.1 * 0.25 * spacing * spacing * (Dim - 1);
         const WallSums walls = reduce(Backend{}, p.n, WallSums{}, CombineOp<WallSums>{}, SPHCORE_LAMBDA(Index a) {
             WallSums e;
             if (p.kind[a] != Kind::Fluid)
@@ -373,8 +389,14 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
                 const ParticleId k = p.id[nearest] - base;
                 if (normals != nullptr && p.id[nearest] >= base && k < count)
                 {
-                    e.distance = double(dot(r_nearest, normals[k]));
-                    e.at = a;
+                    // Behind the wall only within the layer's extent: a particle past an open end (water falling
+                    // off a floor's edge) is beside the last wall particle, not through it.
+                    const double normal_part = double(dot(r_nearest, normals[k]));
+                    if (nearest2 - normal_part * normal_part <= lateral2 || normal_part >= 0)
+                    {
+                        e.distance = normal_part;
+                        e.at = a;
+                    }
                 }
             }
             return e;
@@ -635,7 +657,8 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     DtStats m_dt;
     PhaseTimes m_phase;
     Divergence m_divergence;
-    Index m_lost = 0;
+    Index m_lost = 0, m_out = 0;
+    OutletPlanes<Real, Dim> m_outlets;
     bool m_profiling = false;
     bool m_vorticity_alpha = false;
     Buffer<Real, Backend> m_alpha, m_alpha_next; ///< per-particle alpha (vorticity viscosity only)

@@ -25,6 +25,8 @@ import numpy as np
 
 from . import geometry
 from .errors import InputError
+from .inflow import Inlet
+from .outflow import Outlet
 from .parameters import COMMON, resolve
 from .scene import Scene
 
@@ -249,6 +251,8 @@ class SceneBuilder:
         self._fluid: list[np.ndarray] = []
         self._walls: list[np.ndarray] = []
         self._normals: list[np.ndarray] = []
+        self._inlets: list[Inlet] = []
+        self._outlets: list[Outlet] = []
 
     @property
     def dx(self) -> float:
@@ -412,6 +416,35 @@ class SceneBuilder:
         pts, nrm = _resample(m, normals, s)
         return self._add_walls(pts, nrm)
 
+    # ---- inflow and outflow ---------------------------------------------------------------------------------
+    def _unit(self, v, what: str) -> np.ndarray:
+        v = self._vector(v, what)
+        n = float(np.linalg.norm(v))
+        if not (n > 0 and math.isfinite(n)):
+            raise InputError(f"scene {self.case}: {what} must be a nonzero vector, got {v.tolist()}")
+        return v / n
+
+    def inlet(self, centre, normal, discharge, width: float = 0.0, height: float = 0.0, diameter: float = 0.0,
+              tangent=None, name: str | None = None, density=None) -> Inlet:
+        """An inlet (inflow.py) feeding `discharge` Q (m^2/s in 2D, m^3/s in 3D; a number or a table
+        [(t, Q), ...], piecewise linear) along `normal` (into the domain; normalised here): 2D a segment of
+        `width`; 3D a rectangle `width` x `height` (width along `tangent`, default horizontal) or, with
+        `diameter`, a circle."""
+        inlet = Inlet(centre=self._vector(centre, "inlet centre"), normal=self._unit(normal, "inlet normal"),
+                      width=float(width), height=float(height), diameter=float(diameter), discharge=discharge,
+                      dx=self.dx, name=name or f"inlet{len(self._inlets) + 1}", density=density,
+                      tangent=None if tangent is None else self._unit(tangent, "inlet tangent"))
+        self._inlets.append(inlet)
+        return inlet
+
+    def outlet(self, point, normal, name: str | None = None) -> Outlet:
+        """An outlet plane (outflow.py) through `point`, `normal` pointing out of the domain (normalised here):
+        fluid beyond it leaves the run and is counted in particles_out."""
+        outlet = Outlet(self._vector(point, "outlet point"), self._unit(normal, "outlet normal"),
+                        name=name or f"outlet{len(self._outlets) + 1}")
+        self._outlets.append(outlet)
+        return outlet
+
     # ---- the scene ------------------------------------------------------------------------------------------
     def build(self) -> Scene:
         """The Scene: fluid (hydrostatic density under the still-water level or the fluid's top unless
@@ -437,7 +470,8 @@ class SceneBuilder:
         scene = Scene(case=self.case, dim=d, params=dict(self.params), lo=self.lo.copy(), hi=self.hi.copy(),
                       fluid=fluid, walls=walls, gravity=self.gravity.copy(), depth_max=depth,
                       periodic=self.periodic, still_water_level=self.still_water_level,
-                      wall_normals=normals if len(walls) else None)
+                      wall_normals=normals if len(walls) else None, inlets=list(self._inlets),
+                      outlets=list(self._outlets))
         if self.hydrostatic and g > 0 and len(fluid):
             scene.fluid_rho = geometry.hydrostatic_density(height, surface, self.params["rho0"], scene.sound_speed, g)
         with warnings.catch_warnings():

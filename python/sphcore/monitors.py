@@ -40,6 +40,7 @@ class RunMonitors:
     def energy_scale(self, volume: float) -> float:
         """rho0 g H V (or rho0 v^2/2 V for flows driven by a wall or an inflow: Scene.energy_scale)."""
         s = self.scene
+        volume = max(volume, s.fluid_mass / s.params["rho0"])  # a scene that starts empty (an inlet fills it)
         return s.params["rho0"] * max(s.energy_scale, 1e-300) * volume
 
     def first(self, m: dict) -> None:
@@ -57,8 +58,8 @@ class RunMonitors:
     def update(self, m: dict, speed_max: float | None, step: int, time: float,
                fastest: tuple | None = None, n_fluid: int | None = None) -> dict | None:
         """Adds a sample; returns a diagnosis when a monitor breaks, else None. `fastest`: (id, position) of the
-        fastest fluid particle, for the speed monitor's diagnosis. `n_fluid`: fluid particles now; with inlets
-        (the fluid grows and leaves) the volume monitor compares the volume per particle with its initial value."""
+        fastest fluid particle, for the speed monitor's diagnosis. `n_fluid`: fluid particles now; the volume
+        monitor compares the volume per particle with its initial value (inlets and outlets change the count)."""
         s = self.state
         s["samples"] += 1
         dx = self.scene.dx
@@ -69,9 +70,13 @@ class RunMonitors:
             return None  # the solver's own check stops the next step and names the particle and field
         s["density_min"] = min(s["density_min"], m["density_min"])
         s["density_max"] = max(s["density_max"], m["density_max"])
-        change = m["volume_m3"] / s["volume_initial_m3"] - 1.0
-        if getattr(self.scene, "inlets", None) and n_fluid:
-            change = (m["volume_m3"] / n_fluid) / (s["volume_initial_m3"] / len(self.scene.fluid)) - 1.0
+        # per particle: fluid comes in through inlets and leaves through outlets (or the box); a scene that
+        # starts empty compares with the nominal m / rho0
+        n0 = len(self.scene.fluid)
+        per_particle = s["volume_initial_m3"] / n0 if n0 else self.scene.fluid_mass / self.scene.params["rho0"]
+        if n_fluid is None:
+            n_fluid = n0
+        change = (m["volume_m3"] / n_fluid) / per_particle - 1.0 if n_fluid else 0.0
         s["volume_change_min"] = min(s["volume_change_min"], change)
         s["volume_change_max"] = max(s["volume_change_max"], change)
         depth = _over(m["wall_distance_min_m"], dx)

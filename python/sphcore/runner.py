@@ -226,17 +226,19 @@ class _Run:
     def state(self) -> dict:
         state = state_of(self.solver, self.scene.dim, self.extra)
         state["particles_in"] = self.inflow.particles_in
-        state["particles_out"] = int(self.solver.particles_lost)
+        state["particles_out"] = int(self.solver.particles_out)
+        state["particles_lost"] = int(self.solver.particles_lost)
         return state
 
     def check_balance(self, state: dict) -> None:
-        """n_fluid_initial + particles_in - particles_out == fluid particles now, exactly."""
+        """n_fluid_initial + particles_in - particles_out - particles_lost == fluid particles now, exactly."""
         n_now = int(np.count_nonzero(state["kind"] == 0))
-        expected = len(self.scene.fluid) + self.inflow.particles_in - int(self.solver.particles_lost)
+        n_in, n_out, n_lost = self.inflow.particles_in, state["particles_out"], state["particles_lost"]
+        expected = len(self.scene.fluid) + n_in - n_out - n_lost
         if n_now != expected:
             raise RuntimeError(f"fluid balance broken at t = {float(self.solver.time):.6g} s: {len(self.scene.fluid)} "
-                               f"initial + {self.inflow.particles_in} in - {int(self.solver.particles_lost)} out = "
-                               f"{expected}, but the store holds {n_now} fluid particles")
+                               f"initial + {n_in} in - {n_out} out - {n_lost} lost = {expected}, but the store "
+                               f"holds {n_now} fluid particles")
 
     # ---- start or restore --------------------------------------------------------------------------------
     def start(self) -> None:
@@ -280,10 +282,11 @@ class _Run:
         row = {"t_s": float(solver.time)}
         for gauge in self.scene.gauges:
             row.update(gauge(state))
-        if self.inflow:
+        if self.inflow or self.scene.outlets:
             self.check_balance(state)
             row["in_n"] = int(self.inflow.particles_in)
-            row["out_n"] = int(solver.particles_lost)
+            row["out_n"] = state["particles_out"]
+            row["lost_n"] = state["particles_lost"]
         self.rows.append(row)
         speed, fastest_id, fastest_pos = fastest(state)
         return self.monitors.update(solver.monitor(), speed, int(solver.steps), float(solver.time),
@@ -367,8 +370,8 @@ class _Run:
             "density_min": self.monitors.state["density_min"],
             "density_max": self.monitors.state["density_max"],
             "particles_in": int(self.inflow.particles_in),
-            "particles_out": int(solver.particles_lost),
-            "particles_lost": 0,
+            "particles_out": int(solver.particles_out),
+            "particles_lost": int(solver.particles_lost),
             "n_fluid_final": int(np.count_nonzero(final["kind"] == 0)),
             "monitors": self.monitors.summary(),
             "resumed_at": list(self.resumes),

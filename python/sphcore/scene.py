@@ -12,6 +12,7 @@ import numpy as np
 
 from .errors import InputError
 from .geometry import estimate_wall_normals, nearest_point
+from .outflow import check_outlets
 from .parameters import COMMON, DT_PRESETS
 
 #: Effects a scene may name, by axis. kernel, viscosity, wall and the delta density treatment choose the compiled
@@ -63,7 +64,8 @@ class Scene:
     energy_budget: bool = True  # False where energy is fed in (moving walls, driven periodic flows): no energy monitor
     gauges: list = field(default_factory=list)  # callables (scene, state) -> dict of column values
     reports: list = field(default_factory=list)  # callables (scene, run_dir, gauges) -> list of PNG names
-    inlets: list = field(default_factory=list)  # sphcore.inflow.Inlet (2D): fluid fed in at a discharge Q(t)
+    inlets: list = field(default_factory=list)  # sphcore.inflow.Inlet: fluid fed in at a discharge Q(t)
+    outlets: list = field(default_factory=list)  # sphcore.outflow.Outlet: planes where fluid leaves (particles_out)
     coordinates: str = "z up, x along the flow"
 
     def __post_init__(self) -> None:
@@ -92,9 +94,24 @@ class Scene:
             for inlet in self.inlets:
                 if not inlet.dx:
                     inlet.dx = self.dx
+            self.speed_expected = max(self.speed_expected, self._inflow_speed())
         written = {"viscosity": self.viscosity, "density_treatment": self.density_treatment}
         if any(k in p and p[k] != v for k, v in written.items()):
             self.params = dict(p, **written)
+
+    def _inflow_speed(self) -> float:
+        """The fastest inflow water can get: the largest inlet velocity plus the fall from the inlet to the
+        bottom of the domain, sqrt(U^2 + 2 g drop); it sets the sound speed with the other speed scales."""
+        g = float(np.linalg.norm(self.gravity))
+        up = -self.gravity / g if g > 0 else np.zeros(self.dim)
+        speed = 0.0
+        for inlet in self.inlets:
+            if np.shape(inlet.centre) != (self.dim,) or not inlet.dx or len(inlet.layer_points()) == 0:
+                continue  # validate() reports it
+            u = max(q for q in inlet._nodes[1]) / inlet.area
+            drop = max(float((inlet.centre - self.lo) @ up), 0.0)
+            speed = max(speed, math.sqrt(u * u + 2.0 * g * drop))
+        return speed
 
     # ---- derived quantities -------------------------------------------------------------------------
     @property
@@ -214,9 +231,10 @@ class Scene:
             if not np.all(np.isfinite(arr)):
                 bad = int(np.argwhere(~np.isfinite(arr))[0][0])
                 raise InputError(f"scene {self.case}: {name} position {bad} is NaN or infinite: fix the input arrays")
-        if len(self.fluid) == 0:
+        if len(self.fluid) == 0 and not self.inlets:
             raise InputError(f"scene {self.case} has no fluid particles: the fluid regions are empty or smaller than "
-                             f"dx = {self.dx} m; give the scene a fluid region at least dx across, or a smaller dx")
+                             f"dx = {self.dx} m; give the scene a fluid region at least dx across, or a smaller dx "
+                             f"(or an inlet that fills it)")
         if np.any(self.hi <= self.lo):
             raise InputError(f"scene {self.case}: the domain box has no extent (lo {self.lo}, hi {self.hi})")
         if np.any(self.hi - self.lo < self.dx):
@@ -258,6 +276,7 @@ class Scene:
         self._check_fluid_wall_clearance()
         for inlet in self.inlets:
             inlet.check(self)
+        check_outlets(self)
         self._check_sound_speed()
         self._check_dt_preset()
 
@@ -326,7 +345,7 @@ class Scene:
     MIN_WALL_CLEARANCE = 0.6
 
     def _check_fluid_wall_clearance(self) -> None:
-        if len(self.walls) == 0:
+        if len(self.walls) == 0 or len(self.fluid) == 0:
             return
         p = self.params
         r0 = p["lj_r0_over_dx"] * self.dx
@@ -403,6 +422,7 @@ class Scene:
             "filter_level": float(self.still_water_level) if self.still_water_level is not None else 0.0,
             "lj_d0": p["lj_d0_over_gH"] * self.energy_scale,
             "lj_r0": p["lj_r0_over_dx"] * self.dx,
+            "wall_spacing": p.get("wall_dx_over_dx", 1.0) * self.dx,
             "lj_p1": int(p["lj_p1"]),
             "lj_p2": int(p["lj_p2"]),
             "dt_acoustic_coef": acoustic,
@@ -410,6 +430,8 @@ class Scene:
             "dt_fixed": p["dt_fixed"],
             "deterministic": bool(p["deterministic"]),
         }
+        if self.outlets:
+            config["outlets"] = [outlet.config_row() for outlet in self.outlets]
         if math.isfinite(self.viscous_dt()):
             config["dt_max"] = self.viscous_dt()
         config["dt_force_length"] = self.dt_force_length()

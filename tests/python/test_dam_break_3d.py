@@ -47,4 +47,4 @@ def test_first_impact_time(tmp_path):
     assert 0.9 * 1000 < record["density_min"] and record["density_max"] < 1.5 * 1000
     assert math.isfinite(record["volume_final_m3"])
     assert abs(record["volume_final_m3"] / record["volume_initial_m3"] - 1) < 0.03
-    assert record["particles_out"] == 0  # nothing left the tank
+    assert record["particles_out"] == 0 and record["particles_lost"] == 0  # nothing left the tank

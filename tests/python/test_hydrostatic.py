@@ -66,7 +66,7 @@ def band_errors(v, band):
 def check_common(scene, record):
     v = record["validation"]
     assert v["escaped_max"] == 0  # no fluid particle beyond a wall
-    assert record["particles_out"] == 0
+    assert record["particles_out"] == 0 and record["particles_lost"] == 0
     assert v["window_s"][0] >= 2 * scene.params["t_end"] / 3 - 0.02
     H = scene.params["depth"]
     h = scene.h

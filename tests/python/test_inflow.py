@@ -36,11 +36,15 @@ def run(out, **params):
 
 
 def assert_balance(record, gauges, n0):
-    assert record["n_fluid_final"] == n0 + record["particles_in"] - record["particles_out"]
+    assert record["n_fluid_final"] == n0 + record["particles_in"] - record["particles_out"] - record["particles_lost"]
     assert record["particles_in"] > 0 and record["particles_out"] > 0
-    # every gauge row: in_n and out_n are cumulative and the runner asserted the balance at each sample
-    assert np.all(np.diff(gauges["in_n"]) >= 0) and np.all(np.diff(gauges["out_n"]) >= 0)
+    # the water leaves through the outlet plane at the channel's end, not through the domain box
+    assert record["particles_lost"] <= 0.01 * record["particles_out"]
+    # every gauge row: in_n, out_n and lost_n are cumulative and the runner asserted the balance at each sample
+    for key in ("in_n", "out_n", "lost_n"):
+        assert np.all(np.diff(gauges[key]) >= 0)
     assert gauges["in_n"][-1] == record["particles_in"] and gauges["out_n"][-1] == record["particles_out"]
+    assert gauges["lost_n"][-1] == record["particles_lost"]
 
 
 def test_steady_inflow_delivers_q(tmp_path):
@@ -57,10 +61,10 @@ def test_steady_inflow_delivers_q(tmp_path):
 
 
 def test_hydrograph_two_plateaus(tmp_path):
-    scene, record, gauges = run(tmp_path / "hydro", t_end=2.2, hydrograph="0:0.025,1.0:0.025,1.1:0.0375,3:0.0375")
+    scene, record, gauges = run(tmp_path / "hydro", t_end=2.6, hydrograph="0:0.025,1.0:0.025,1.1:0.0375,3:0.0375")
     assert record["status"] == "ok"
     q1, t1 = measured_discharge(scene, gauges, 0.6, 1.0)
-    q2, t2 = measured_discharge(scene, gauges, 1.6, 2.2)
+    q2, t2 = measured_discharge(scene, gauges, 1.8, 2.6)
     assert t1 == pytest.approx(0.025, rel=1e-3) and t2 == pytest.approx(0.0375, rel=1e-3)
     msg = f"plateau 1: {q1:.5g} vs {t1:.5g} ({(q1 / t1 - 1) * 100:+.2f} %), plateau 2: {q2:.5g} vs {t2:.5g} " \
           f"({(q2 / t2 - 1) * 100:+.2f} %)"
@@ -91,7 +95,8 @@ def test_restart_with_inflow_is_bitwise(tmp_path):
         else:
             assert np.array_equal(fa[k], fb[k]), f"checkpoint field {k} differs"
     assert (a / "gauges.csv").read_bytes() == (b / "gauges.csv").read_bytes()
-    for key in ("steps", "t_end_s", "particles_in", "particles_out", "n_fluid_final", "volume_final_m3"):
+    for key in ("steps", "t_end_s", "particles_in", "particles_out", "particles_lost", "n_fluid_final",
+                "volume_final_m3"):
         assert ra[key] == rb[key], key
     assert ra["particles_in"] > 150 and ra["particles_out"] > 0
     with h5py.File(a / "particles.h5", "r") as f, h5py.File(b / "particles.h5", "r") as g:

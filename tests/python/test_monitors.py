@@ -188,3 +188,24 @@ def test_speed_monitor_catches_a_driven_flow_blowing_up(tmp_path):
     assert "dt_fixed = 0.05 s is" in proc.stderr and "viscous limit" in proc.stderr
     d = _stopped(proc, out, "speed")
     assert d["value"] > 1.0 and d["threshold"] == 1.0 and d["particle_id"] is not None
+
+
+@pytest.mark.parametrize("x, through", [(0.05, True), (0.1 + 0.6 * DX, False)])
+def test_wall_penetration_needs_the_wall_behind(x, through):
+    """A fluid particle under a floor counts as through it; one as deep but past the floor's open end (water
+    falling off an edge) is beside the last wall particle, not through it."""
+    scene = load_scene("dam-break-2d", {"dx": DX})
+    config = scene.solver_config("omp", "double")
+    solver = _core.make_solver(config)
+    ws = config["wall_spacing"]
+    floor = np.column_stack([np.arange(0.0, 0.1 + 1e-9, ws), np.zeros(int(round(0.1 / ws)) + 1)])
+    fluid = np.array([[x, -0.4 * DX], [0.05, 0.5 * DX]])
+    pos = np.concatenate([fluid, floor])
+    kind = np.concatenate([np.zeros(len(fluid)), np.ones(len(floor))]).astype(np.uint8)
+    solver.add_particles(pos, None, None, kind)
+    solver.set_wall_normals(len(fluid), np.tile([0.0, 1.0], (len(floor), 1)))
+    depth = solver.monitor()["wall_distance_min_m"]
+    if through:
+        assert depth == pytest.approx(-0.4 * DX)
+    else:
+        assert depth == pytest.approx(0.5 * DX)  # only the particle above the floor is measured

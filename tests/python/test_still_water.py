@@ -23,7 +23,7 @@ G = 9.81
 def test_still_tank_3d_two_seconds(tmp_path):
     scene = load_scene("still-tank-3d", {"t_end": 2.0, "output_interval": 0.0})
     record = run_scene(scene, tmp_path / "still", progress=False, snapshots=False, checkpoints=False)
-    assert record["status"] == "ok" and record["particles_out"] == 0
+    assert record["status"] == "ok" and record["particles_out"] == 0 and record["particles_lost"] == 0
     m = record["monitors"]
     assert m["energy_growth_max_over_scale"] == 0.0
     assert m["wall_distance_min_over_dx"] > 0.1  # on the fluid side of every wall (measured 0.27)

@@ -2,15 +2,16 @@
 """channel-inflow (issue 11, 2D): a straight horizontal channel fed by an inlet at its upstream end and open
 at its downstream end.
 
-A floor from the back wall (x = 0) to x = channel_length; the water falls off the end and leaves the domain
-box, where the solver removes it (particles_out). The inlet is a vertical segment at x = inlet_x_over_dx dx
+A floor from the back wall (x = 0) to x = channel_length; the water falls off the end and crosses the outlet
+plane x = channel_length + 2 dx, where the solver removes it (particles_out; what drops out of the domain box
+before reaching it is counted in particles_lost). The inlet is a vertical segment at x = inlet_x_over_dx dx
 covering the depth d = inflow_depth above the floor, normal +x; it feeds Q = inflow_velocity x d (m^2/s), or
 the piecewise-linear hydrograph `hydrograph` ("t:Q,t:Q,..."), with new particles at U(t) = Q(t)/d. The channel
 starts filled to d, moving at U (Q / d at t = 0).
 
 Gauges: section_n, the fluid particles that have crossed the section x = section_x since t = 0 plus those
-already beyond it at t = 0, counted as (fluid beyond the section now) + particles_out: every particle that
-leaves the domain leaves beyond the section (the back wall closes the upstream end). The discharge through the
+already beyond it at t = 0, counted as (fluid beyond the section now) + particles_out + particles_lost: every
+particle that leaves the domain leaves beyond the section (the back wall closes the upstream end). The discharge through the
 section over a window is Q = dN dx^2 / dt: a measure independent of the insertion code. The runner adds in_n
 and out_n (cumulative particles in and out). validate_run reports the measured Q against the inlet's over the
 steady window [steady_from, t_end].
@@ -23,6 +24,7 @@ import numpy as np
 from .. import geometry
 from ..errors import InputError
 from ..inflow import Inlet, parse_hydrograph
+from ..outflow import Outlet
 from ..parameters import COMMON, Parameter, in_range, non_negative, positive
 from ..scene import Scene
 
@@ -75,13 +77,13 @@ def build(params: dict, variant: str) -> Scene:
     vel[:, 0] = inlet.q(0.0) / h0
     scene = Scene(case="channel-inflow", dim=2, params=params, lo=lo, hi=hi, fluid=fluid, walls=walls,
                   gravity=np.array([0.0, -G]), depth_max=max(h0, d), speed_expected=np.sqrt(u_max**2 + 2 * G * (z0 + d)),
-                  fluid_vel=vel, inlets=[inlet])
+                  fluid_vel=vel, inlets=[inlet], outlets=[Outlet([length + 2 * dx, 0.0], [1.0, 0.0], name="end")])
     scene.fluid_rho = geometry.hydrostatic_density(fluid[:, 1], h0, params["rho0"], scene.sound_speed, G)
     x_s = params["section_x"]
 
     def section_gauge(state) -> dict:
         beyond = int(np.count_nonzero(state["fluid_pos"][:, 0] > x_s))
-        return {"section_n": beyond + int(state["particles_out"])}
+        return {"section_n": beyond + int(state["particles_out"]) + int(state["particles_lost"])}
 
     scene.gauges.append(section_gauge)
     scene.validate_run = lambda g: discharge_validation(scene, g)
