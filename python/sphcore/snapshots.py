@@ -46,6 +46,9 @@ class SnapshotWriter:
             with h5py.File(tmp, "w") as f:
                 f.attrs["time_s"] = time
                 f.attrs["step"] = step
+                for count in ("particles_in", "particles_out", "particles_lost"):  # cumulative, since t = 0
+                    if count in data:
+                        f.attrs[count] = int(data[count])
                 for name in self.fields:
                     values = data[name]
                     if values.dtype.kind == "f":

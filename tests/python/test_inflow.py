@@ -101,6 +101,9 @@ def test_restart_with_inflow_is_bitwise(tmp_path):
     assert ra["particles_in"] > 150 and ra["particles_out"] > 0
     with h5py.File(a / "particles.h5", "r") as f, h5py.File(b / "particles.h5", "r") as g:
         assert sorted(f) == sorted(g) and len(f) >= 6
+        last = f[sorted(f)[-1]]
+        assert last.attrs["particles_in"] == ra["particles_in"] and last.attrs["particles_out"] == ra["particles_out"]
+        assert dict(last.attrs) == dict(g[sorted(g)[-1]].attrs)
         for s in f:
             for k in f[s]:
                 assert np.array_equal(f[s][k][()], g[s][k][()]), (s, k)
