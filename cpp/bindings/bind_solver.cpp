@@ -206,10 +206,72 @@ void bind_solver(py::module_& m)
                 out["wall_distance_id"] = m.wall_distance_id;
                 out["wall_distance_position_m"] =
                     std::vector<double>(m.wall_distance_position, m.wall_distance_position + 3);
+                out["fluid_count"] = m.fluid_count;
+                out["speed_max_m_s"] = m.speed_max;
+                out["speed_max_id"] = m.speed_max_id;
+                out["speed_max_position_m"] = std::vector<double>(m.speed_max_position, m.speed_max_position + 3);
                 return out;
             },
             "The monitors (monitors.hpp), evaluated on the backend: energies (J; J/m in 2D), fluid volume, density "
-            "range, non-finite count, the most negative signed distance of a fluid particle to a wall surface.")
+            "range, non-finite count, the most negative signed distance of a fluid particle to a wall surface, the fluid "
+            "count and the fastest fluid particle (speed, id, position).")
+        .def(
+            "set_gauges",
+            [](Solver& s, py::array_t<double, py::array::c_style | py::array::forcecast> probes, py::list sections,
+               py::list patches) {
+                GaugeSpec spec;
+                spec.probes.assign(probes.data(), probes.data() + probes.size());
+                for (auto item : sections)
+                {
+                    const auto d = item.cast<py::dict>();
+                    SectionSpec sec;
+                    read_array(d, "centre", sec.centre, 3);
+                    read_array(d, "normal", sec.normal, 3);
+                    read_array(d, "u", sec.u, 3);
+                    read_array(d, "v", sec.v, 3);
+                    sec.thickness = d["thickness"].cast<double>();
+                    const auto vertices = d["vertices"].cast<std::vector<std::vector<double>>>();
+                    require(!vertices.empty() && vertices.size() <= static_cast<std::size_t>(max_section_vertices),
+                            "a section polygon has 1 to " + std::to_string(max_section_vertices) + " vertices");
+                    require(sec.thickness > 0, "a section's thickness must be positive");
+                    sec.vertex_count = static_cast<int>(vertices.size());
+                    for (std::size_t k = 0; k < vertices.size(); ++k)
+                    {
+                        require(vertices[k].size() == 2, "section vertices are (a, b) pairs in the plane");
+                        sec.vertices[k][0] = vertices[k][0];
+                        sec.vertices[k][1] = vertices[k][1];
+                    }
+                    spec.sections.push_back(sec);
+                }
+                for (auto item : patches)
+                {
+                    const auto d = item.cast<py::dict>();
+                    PatchSpec patch;
+                    read_array(d, "lo", patch.lo, 3);
+                    read_array(d, "hi", patch.hi, 3);
+                    spec.patches.push_back(patch);
+                }
+                s.set_gauges(spec);
+            },
+            py::arg("probes"), py::arg("sections"), py::arg("patches"),
+            "Probe points (n x dim), discharge sections (dicts: centre, normal, u, v (3 values each), thickness, "
+            "vertices [(a, b), ...] in the plane) and force patches (dicts: lo, hi (3 values each)).")
+        .def(
+            "sample_gauges",
+            [](Solver& s) {
+                GaugeSample g;
+                {
+                    py::gil_scoped_release release;
+                    g = s.sample_gauges();
+                }
+                py::dict out;
+                out["probes"] = py::array_t<double>(g.probes.size(), g.probes.data());
+                out["discharge"] = py::array_t<double>(g.discharge.size(), g.discharge.data());
+                out["force"] = py::array_t<double>(g.force.size(), g.force.data());
+                return out;
+            },
+            "One sample of every gauge: probes (dim velocity components, pressure, fill fraction per probe, flat), "
+            "discharge (one per section), force (dim per patch, flat).")
         .def("counters",
              [](const Solver& s) {
                  const RunCounters c = s.counters();

@@ -27,6 +27,10 @@ struct MonitorSample
     double wall_distance_min = std::numeric_limits<double>::infinity();
     ParticleId wall_distance_id = 0;
     double wall_distance_position[3] = {0, 0, 0};
+    std::int64_t fluid_count = 0;
+    double speed_max = 0; ///< the fastest fluid particle's speed, its id and position
+    ParticleId speed_max_id = 0;
+    double speed_max_position[3] = {0, 0, 0};
     double total() const { return kinetic + potential + internal + wall; }
 };
 
@@ -36,7 +40,9 @@ struct ParticleSums
     double kinetic = 0, potential = 0, internal = 0, volume = 0;
     double rho_min = 1e300, rho_max = -1e300;
     Index rho_min_at = -1, rho_max_at = -1;
-    std::int64_t nonfinite = 0;
+    std::int64_t nonfinite = 0, fluid = 0;
+    double speed2_max = -1;
+    Index speed_at = -1;
 
     SPHCORE_INLINE ParticleSums combine(const ParticleSums& o) const
     {
@@ -46,6 +52,10 @@ struct ParticleSums
         r.internal = internal + o.internal;
         r.volume = volume + o.volume;
         r.nonfinite = nonfinite + o.nonfinite;
+        r.fluid = fluid + o.fluid;
+        const bool fast = o.speed2_max > speed2_max || (o.speed2_max == speed2_max && o.speed_at >= 0 && o.speed_at < speed_at);
+        r.speed2_max = fast ? o.speed2_max : speed2_max;
+        r.speed_at = fast ? o.speed_at : speed_at;
         const bool lo = o.rho_min < rho_min || (o.rho_min == rho_min && o.rho_min_at >= 0 && o.rho_min_at < rho_min_at);
         r.rho_min = lo ? o.rho_min : rho_min;
         r.rho_min_at = lo ? o.rho_min_at : rho_min_at;

@@ -7,6 +7,7 @@
 /// cuda/solver_cuda.cu; make_solver() picks it and the compiled pair loop for the configured effect set.
 
 #include "config.hpp"
+#include "gauges.hpp"
 #include "monitors.hpp"
 #include "physics_params.hpp"
 
@@ -116,6 +117,10 @@ class Solver
     /// Restores time, step and pass counts, the id counter, the lost and out counts and the dt history (restart).
     virtual void restore_counters(const RunCounters& counters) = 0;
     virtual ParticleId next_id() const = 0;
+    /// The gauges to sample (gauges.hpp): probe points, discharge sections, force patches.
+    virtual void set_gauges(const GaugeSpec& spec) = 0;
+    /// Samples every gauge on the backend over the current particles; only the values come back to the host.
+    virtual GaugeSample sample_gauges() = 0;
 };
 
 /// Makes the solver for the configuration; InputError naming the build option when a set was not compiled.

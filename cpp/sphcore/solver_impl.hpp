@@ -19,6 +19,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 namespace sphcore
 {
@@ -338,6 +340,9 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
                     e.nonfinite = 1;
                     return e;
                 }
+                e.fluid = 1;
+                e.speed2_max = v2;
+                e.speed_at = i;
                 e.kinetic = 0.5 * mass * v2;
                 e.potential = mass * height;
                 e.internal = mass * eos.internal_energy(rho);
@@ -416,6 +421,16 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             m_store.id().copy_to_host(&out.rho_min_id, 1, static_cast<std::size_t>(sums.rho_min_at));
             m_store.id().copy_to_host(&out.rho_max_id, 1, static_cast<std::size_t>(sums.rho_max_at));
         }
+        out.fluid_count = sums.fluid;
+        if (sums.speed_at >= 0)
+        {
+            out.speed_max = std::sqrt(sums.speed2_max);
+            m_store.id().copy_to_host(&out.speed_max_id, 1, static_cast<std::size_t>(sums.speed_at));
+            VecT x;
+            m_store.pos().copy_to_host(&x, 1, static_cast<std::size_t>(sums.speed_at));
+            for (int d = 0; d < Dim; ++d)
+                out.speed_max_position[d] = double(x[d]);
+        }
         if (walls.at >= 0)
         {
             out.wall_distance_min = walls.distance;
@@ -424,6 +439,62 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             m_store.pos().copy_to_host(&x, 1, static_cast<std::size_t>(walls.at));
             for (int d = 0; d < Dim; ++d)
                 out.wall_distance_position[d] = double(x[d]);
+        }
+        return out;
+    }
+
+    void set_gauges(const GaugeSpec& spec) override
+    {
+        const std::size_t n = spec.probes.size() / Dim;
+        std::vector<VecT> probes(n);
+        for (std::size_t k = 0; k < n; ++k)
+            for (int d = 0; d < Dim; ++d)
+                probes[k][d] = Real(spec.probes[k * Dim + d]);
+        m_probes.resize(n);
+        m_probes.copy_from_host(probes.data(), n);
+        m_probe_values.resize(n * (Dim + 2));
+        m_sections.clear();
+        for (const SectionSpec& s : spec.sections)
+            m_sections.push_back(SectionView<Real, Dim>::make(s));
+        m_patches.clear();
+        for (const PatchSpec& patch : spec.patches)
+        {
+            std::pair<VecT, VecT> box;
+            for (int d = 0; d < Dim; ++d)
+            {
+                box.first[d] = Real(patch.lo[d]);
+                box.second[d] = Real(patch.hi[d]);
+            }
+            m_patches.push_back(box);
+        }
+    }
+
+    GaugeSample sample_gauges() override
+    {
+        GaugeSample out;
+        if (!m_binned)
+        {
+            auto t0 = now();
+            if (!bin(t0))
+                return out;
+        }
+        const ParticleView<Real, Dim> p = m_store.view();
+        const GridView<Real, Dim> grid = m_grid.view(m_store);
+        const Index n_probes = static_cast<Index>(m_probes.size());
+        if (n_probes > 0)
+        {
+            sample_probes<Backend>(p, grid, WendlandC2<Real, Dim>::make(m_params.h), m_params.mass, m_params.eos,
+                                   m_probes.data(), n_probes, m_probe_values.data());
+            out.probes.resize(m_probe_values.size());
+            m_probe_values.copy_to_host(out.probes.data(), out.probes.size());
+        }
+        for (const auto& s : m_sections)
+            out.discharge.push_back(sample_section<Backend>(p, s, m_params.mass));
+        for (const auto& box : m_patches)
+        {
+            const Vec<double, Dim> f = sample_patch<Backend>(p, grid, m_params.wall, m_params.mass, box.first, box.second);
+            for (int d = 0; d < Dim; ++d)
+                out.force.push_back(f[d]);
         }
         return out;
     }
@@ -658,6 +729,10 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     PhaseTimes m_phase;
     Divergence m_divergence;
     Index m_lost = 0, m_out = 0;
+    Buffer<VecT, Backend> m_probes;             // gauge probe points
+    Buffer<double, Backend> m_probe_values;     // (Dim + 2) per probe
+    std::vector<SectionView<Real, Dim>> m_sections;
+    std::vector<std::pair<VecT, VecT>> m_patches;
     OutletPlanes<Real, Dim> m_outlets;
     bool m_profiling = false;
     bool m_vorticity_alpha = false;

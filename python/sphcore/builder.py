@@ -25,6 +25,7 @@ import numpy as np
 
 from . import geometry
 from .errors import InputError
+from .gauge_set import DischargeGauge, ForceGauge, LevelGauge, LevelLineGauge, PointGauge
 from .inflow import Inlet
 from .outflow import Outlet
 from .parameters import COMMON, resolve
@@ -253,6 +254,7 @@ class SceneBuilder:
         self._normals: list[np.ndarray] = []
         self._inlets: list[Inlet] = []
         self._outlets: list[Outlet] = []
+        self._gauges: list = []
 
     @property
     def dx(self) -> float:
@@ -445,6 +447,36 @@ class SceneBuilder:
         self._outlets.append(outlet)
         return outlet
 
+    # ---- gauges (computed on the device; gauge_set.py, docs/gauges.md) ----------------------------------------
+    def point_gauge(self, name: str, point) -> PointGauge:
+        """Velocity and pressure at a point (columns vx_/vz_<name>_m_s, p_<name>_Pa)."""
+        return self._gauge(PointGauge(name, tuple(self._vector(point, f"gauge {name} point"))))
+
+    def level_gauge(self, name: str, point, bottom: float | None = None, top: float | None = None) -> LevelGauge:
+        """Free-surface level above a horizontal position (column level_<name>_m)."""
+        return self._gauge(LevelGauge(name, tuple(np.atleast_1d(np.asarray(point, float))), bottom, top))
+
+    def level_line(self, name: str, start, end, n: int, bottom: float | None = None,
+                   top: float | None = None) -> LevelLineGauge:
+        """Levels at n points from start to end (columns level_<name>_<k>_m; profiles in gauges.h5)."""
+        return self._gauge(LevelLineGauge(name, tuple(np.atleast_1d(np.asarray(start, float))),
+                                          tuple(np.atleast_1d(np.asarray(end, float))), int(n), bottom, top))
+
+    def discharge_gauge(self, name: str, points, direction, thickness: float | None = None) -> DischargeGauge:
+        """Discharge through a segment (2D: two points) or plane polygon (3D), positive along `direction`
+        (column q_<name>_m2s in 2D, q_<name>_m3s in 3D)."""
+        return self._gauge(DischargeGauge(name, np.asarray(points, float), tuple(np.asarray(direction, float)),
+                                          thickness))
+
+    def force_gauge(self, name: str, lo, hi) -> ForceGauge:
+        """The fluid's force on the wall particles in the box [lo, hi] (columns fx_<name>_N, ...)."""
+        return self._gauge(ForceGauge(name, tuple(self._vector(lo, f"gauge {name} lo")),
+                                      tuple(self._vector(hi, f"gauge {name} hi"))))
+
+    def _gauge(self, gauge):
+        self._gauges.append(gauge)
+        return gauge
+
     # ---- the scene ------------------------------------------------------------------------------------------
     def build(self) -> Scene:
         """The Scene: fluid (hydrostatic density under the still-water level or the fluid's top unless
@@ -471,7 +503,7 @@ class SceneBuilder:
                       fluid=fluid, walls=walls, gravity=self.gravity.copy(), depth_max=depth,
                       periodic=self.periodic, still_water_level=self.still_water_level,
                       wall_normals=normals if len(walls) else None, inlets=list(self._inlets),
-                      outlets=list(self._outlets))
+                      outlets=list(self._outlets), device_gauges=list(self._gauges))
         if self.hydrostatic and g > 0 and len(fluid):
             scene.fluid_rho = geometry.hydrostatic_density(height, surface, self.params["rho0"], scene.sound_speed, g)
         with warnings.catch_warnings():

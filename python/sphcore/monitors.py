@@ -120,14 +120,3 @@ class RunMonitors:
 def _over(distance: float, dx: float) -> float | None:
     """distance / dx, or None where no fluid particle has a wall particle within the kernel support."""
     return distance / dx if math.isfinite(distance) else None
-
-
-def fastest(state: dict) -> tuple[float, int | None, list | None]:
-    """Speed (m/s), id and position of the fastest fluid particle (0, None, None without fluid): one pass for
-    the speed monitor's value and its diagnosis."""
-    v = state["fluid_vel"]
-    if not len(v):
-        return 0.0, None, None
-    speed2 = (v**2).sum(axis=1)
-    i = int(np.argmax(speed2))
-    return float(np.sqrt(speed2[i])), int(state["id"][state["kind"] == 0][i]), state["fluid_pos"][i].tolist()

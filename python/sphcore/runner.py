@@ -22,7 +22,8 @@ from .scene import Scene, initial_arrays
 from .checkpoint import NAME as CHECKPOINT
 from .checkpoint import CheckpointError, read_checkpoint, scene_file_hash, write_checkpoint
 from .inflow import Inflow
-from .monitors import RunMonitors, fastest
+from .gauge_set import GaugeSet, write_gauges_h5
+from .monitors import RunMonitors
 from .snapshots import SnapshotWriter
 
 
@@ -218,6 +219,8 @@ class _Run:
         self.resumes: list[dict] = []
         self.wall_before = 0.0
         self.inflow = Inflow(scene, solver)
+        self.gauge_set = GaugeSet(scene)
+        self.gauge_set.attach(solver)
         # what identifies the run, for run.json and every checkpoint: found once (git is a subprocess)
         self.version = _core.build_info()["version"]
         self.commit = git_commit()
@@ -230,10 +233,9 @@ class _Run:
         state["particles_lost"] = int(self.solver.particles_lost)
         return state
 
-    def check_balance(self, state: dict) -> None:
+    def check_balance(self, n_now: int) -> None:
         """n_fluid_initial + particles_in - particles_out - particles_lost == fluid particles now, exactly."""
-        n_now = int(np.count_nonzero(state["kind"] == 0))
-        n_in, n_out, n_lost = self.inflow.particles_in, state["particles_out"], state["particles_lost"]
+        n_in, n_out, n_lost = self.inflow.particles_in, int(self.solver.particles_out), int(self.solver.particles_lost)
         expected = len(self.scene.fluid) + n_in - n_out - n_lost
         if n_now != expected:
             raise RuntimeError(f"fluid balance broken at t = {float(self.solver.time):.6g} s: {len(self.scene.fluid)} "
@@ -276,21 +278,30 @@ class _Run:
             self.writer.truncate(int(self.solver.steps))
 
     # ---- the loop ---------------------------------------------------------------------------------------
-    def sample(self, state) -> dict | None:
-        """A gauge row and a monitor evaluation; the diagnosis of a broken monitor, else None."""
+    def sample(self, state: dict | None = None) -> tuple[dict | None, dict | None]:
+        """A gauge row and a monitor evaluation: (the diagnosis of a broken monitor or None, the host copy of
+        the fields if one was needed). The monitors and the device gauges are reductions on the backend; the
+        fields are copied only for the scene's Python gauges (Scene.gauges)."""
         solver = self.solver
+        m = solver.monitor()
         row = {"t_s": float(solver.time)}
-        for gauge in self.scene.gauges:
-            row.update(gauge(state))
+        if self.gauge_set:
+            row.update(self.gauge_set.sample(solver))
+        if self.scene.gauges:
+            state = state or self.state()
+            for gauge in self.scene.gauges:
+                row.update(gauge(state))
+        n_fluid = int(m["fluid_count"])
         if self.inflow or self.scene.outlets:
-            self.check_balance(state)
+            self.check_balance(n_fluid)
             row["in_n"] = int(self.inflow.particles_in)
-            row["out_n"] = state["particles_out"]
-            row["lost_n"] = state["particles_lost"]
+            row["out_n"] = int(solver.particles_out)
+            row["lost_n"] = int(solver.particles_lost)
         self.rows.append(row)
-        speed, fastest_id, fastest_pos = fastest(state)
-        return self.monitors.update(solver.monitor(), speed, int(solver.steps), float(solver.time),
-                                    (fastest_id, fastest_pos), int(np.count_nonzero(state["kind"] == 0)))
+        fastest = (int(m["speed_max_id"]), m["speed_max_position_m"][:self.scene.dim]) if n_fluid else (None, None)
+        diagnosis = self.monitors.update(m, float(m["speed_max_m_s"]), int(solver.steps), float(solver.time),
+                                         fastest, n_fluid)
+        return diagnosis, state
 
     def go(self, progress: bool) -> dict:
         solver, p = self.solver, self.scene.params
@@ -312,8 +323,7 @@ class _Run:
                 self.inflow.insert()  # the layers due by now, at this step boundary (the same on a resumed run)
             state = None
             if solver.time >= self.next_gauge or solver.time >= t_end:
-                state = self.state()
-                diagnosis = self.sample(state)
+                diagnosis, state = self.sample()
                 if diagnosis is not None:
                     break  # a monitor broke: the last snapshot and checkpoint stay the last good ones
                 self.end_sample = solver.time < self.next_gauge
@@ -377,11 +387,16 @@ class _Run:
             "resumed_at": list(self.resumes),
         }
 
+    def write_gauges(self, out: Path) -> None:
+        write_gauges_csv(out / "gauges.csv", self.rows)
+        if self.gauge_set:
+            write_gauges_h5(out / "gauges.h5", self.rows, self.gauge_set)
+
     def checkpoint(self, state: dict, wall_start: float) -> None:
         """gauges.csv, checkpoint.h5 and run.json (status "running"), each replaced atomically."""
         solver, scene = self.solver, self.scene
         wall = self.wall_before + _time.perf_counter() - wall_start
-        write_gauges_csv(self.out / "gauges.csv", self.rows)
+        self.write_gauges(self.out)
         real = np.float32 if self.precision == "float" else np.float64
         fields = {"pos": state["pos"].astype(real), "vel": state["vel"].astype(real),
                   "rho": state["rho"].astype(real), "kind": state["kind"], "id": state["id"]}
@@ -408,7 +423,7 @@ class _Run:
         record = self.record(status, wall, final)
         if diagnosis:
             record["diagnosis"] = diagnosis
-        write_gauges_csv(out / "gauges.csv", self.rows)
+        self.write_gauges(out)
         rows = self.rows
         gauges = {k: np.array([r[k] for r in rows]) for k in rows[0]} if rows else {}
         plots = []

@@ -12,6 +12,7 @@ import numpy as np
 
 from .errors import InputError
 from .geometry import estimate_wall_normals, nearest_point
+from .gauge_set import GaugeSet
 from .outflow import check_outlets
 from .parameters import COMMON, DT_PRESETS
 
@@ -62,7 +63,8 @@ class Scene:
     wall_energy_scale: float | None = None  # d0 / lj_d0_over_gH (m^2/s^2); None: max(g depth_max, v_expected^2/2)
     wall_normals: np.ndarray | None = None  # unit normals into the fluid, one per wall particle (None: estimated)
     energy_budget: bool = True  # False where energy is fed in (moving walls, driven periodic flows): no energy monitor
-    gauges: list = field(default_factory=list)  # callables (scene, state) -> dict of column values
+    gauges: list = field(default_factory=list)  # Python gauges: callables (state) -> dict of column values (copy all fields)
+    device_gauges: list = field(default_factory=list)  # sphcore.gauge_set gauges, computed on the backend
     reports: list = field(default_factory=list)  # callables (scene, run_dir, gauges) -> list of PNG names
     inlets: list = field(default_factory=list)  # sphcore.inflow.Inlet: fluid fed in at a discharge Q(t)
     outlets: list = field(default_factory=list)  # sphcore.outflow.Outlet: planes where fluid leaves (particles_out)
@@ -277,6 +279,7 @@ class Scene:
         for inlet in self.inlets:
             inlet.check(self)
         check_outlets(self)
+        GaugeSet(self)  # the device gauges' checks
         self._check_sound_speed()
         self._check_dt_preset()
 

@@ -12,8 +12,10 @@ starts filled to d, moving at U (Q / d at t = 0).
 Gauges: section_n, the fluid particles that have crossed the section x = section_x since t = 0 plus those
 already beyond it at t = 0, counted as (fluid beyond the section now) + particles_out + particles_lost: every
 particle that leaves the domain leaves beyond the section (the back wall closes the upstream end). The discharge through the
-section over a window is Q = dN dx^2 / dt: a measure independent of the insertion code. The runner adds in_n
-and out_n (cumulative particles in and out). validate_run reports the measured Q against the inlet's over the
+section over a window is Q = dN dx^2 / dt: a measure independent of the insertion code. The runner adds in_n,
+out_n and lost_n (cumulative particles in, out and lost). Device gauges (docs/gauges.md) at the same section:
+q_section_m2s (the discharge from the fluid's velocities in a slab 2h thick) and level_section_m (the water
+surface there). validate_run reports the measured Q against the inlet's over the
 steady window [steady_from, t_end].
 """
 
@@ -23,6 +25,7 @@ import numpy as np
 
 from .. import geometry
 from ..errors import InputError
+from ..gauge_set import DischargeGauge, LevelGauge
 from ..inflow import Inlet, parse_hydrograph
 from ..outflow import Outlet
 from ..parameters import COMMON, Parameter, in_range, non_negative, positive
@@ -86,6 +89,9 @@ def build(params: dict, variant: str) -> Scene:
         return {"section_n": beyond + int(state["particles_out"]) + int(state["particles_lost"])}
 
     scene.gauges.append(section_gauge)
+    top = float(hi[1]) - 1e-9
+    scene.device_gauges = [DischargeGauge("section", [(x_s, 0.0), (x_s, top)], (1.0, 0.0)),
+                           LevelGauge("section", (x_s,), bottom=0.0, top=top)]
     scene.validate_run = lambda g: discharge_validation(scene, g)
     return scene
 

@@ -1,0 +1,344 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Gauges computed on the device during a run (issue 12, docs/gauges.md): velocity and pressure at points,
+free-surface levels at points and along lines, discharge through sections, force on wall patches.
+
+Each gauge is declared with a name (letters, digits, '-', '_'); the runner samples them all every
+`gauge_interval` through one `Solver.sample_gauges()` call (cpp/sphcore/gauges.hpp), which returns only the
+values, and writes them to gauges.csv and gauges.h5 under CONTRACT.md's column names:
+
+| gauge | columns |
+|---|---|
+| PointGauge | `vx_<name>_m_s`, `vy_...` (3D), `vz_<name>_m_s`, `p_<name>_Pa` (Shepard-interpolated) |
+| LevelGauge | `level_<name>_m` |
+| LevelLineGauge | `level_<name>_<k>_m`, k = 0 .. n-1 (and the whole profile per sample in gauges.h5) |
+| DischargeGauge | `q_<name>_m3s` (3D) or `q_<name>_m2s` (2D, per metre of width) |
+| ForceGauge | `fx_<name>_N`, ... (3D) or `fx_<name>_N_m`, `fz_<name>_N_m` (2D, per metre of width) |
+
+Free surface: a level gauge is a vertical column of probes dz apart (default dx/4) from `bottom` to `top`
+(default: the domain box); at each the fill fraction phi = sum_b V_b W(x - x_b) (about 1 in the water, 0 in the
+air) is computed, and the level is the highest height where phi crosses 1/2, linearly interpolated between the
+two probes around it (NaN when the column is dry). The kernel sum falls to 1/2 at the free surface of a
+half-space of water, so this reads the surface itself, not the top particle's centre.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputError
+
+NAME = re.compile(r"^[A-Za-z0-9_-]+$")
+AXES = "xyz"
+
+
+def _vertical(scene) -> tuple[int, np.ndarray]:
+    """The vertical axis (against gravity; the last axis without gravity) and its unit vector."""
+    g = np.asarray(scene.gravity, dtype=float)
+    axis = int(np.argmax(np.abs(g))) if np.any(g != 0) else scene.dim - 1
+    up = np.zeros(scene.dim)
+    up[axis] = 1.0
+    return axis, up
+
+
+def _inside(scene, pts: np.ndarray) -> bool:
+    return bool(np.all((pts >= scene.lo) & (pts <= scene.hi)))
+
+
+class _Gauge:
+    name: str
+
+    def check_name(self, scene) -> None:
+        if not isinstance(self.name, str) or not NAME.match(self.name):
+            raise InputError(f"scene {scene.case}: gauge name {self.name!r}: use letters, digits, '-' and '_' only")
+
+    def _where(self, scene) -> str:
+        return f"scene {scene.case}: {type(self).__name__} {self.name!r}"
+
+
+@dataclass
+class PointGauge(_Gauge):
+    """Velocity and pressure at a point, Shepard-interpolated over the fluid within 2h (NaN in the air)."""
+    name: str
+    point: tuple
+
+    def probes(self, scene) -> np.ndarray:
+        p = np.asarray(self.point, dtype=float).reshape(1, -1)
+        if p.shape != (1, scene.dim) or not np.all(np.isfinite(p)):
+            raise InputError(f"{self._where(scene)}: point must have {scene.dim} coordinates, got {self.point}")
+        if not _inside(scene, p):
+            raise InputError(f"{self._where(scene)}: point {p[0].tolist()} is outside the domain box (lo "
+                             f"{scene.lo.tolist()}, hi {scene.hi.tolist()})")
+        return p
+
+    def columns(self, scene) -> list[str]:
+        return [f"v{AXES[d] if scene.dim == 3 else 'xz'[d]}_{self.name}_m_s" for d in range(scene.dim)] + \
+            [f"p_{self.name}_Pa"]
+
+    def values(self, scene, probes: np.ndarray) -> list[float]:
+        v = probes[0]
+        dry = not v[scene.dim + 1] > 0
+        return [float("nan") if dry else float(x) for x in v[:scene.dim + 1]]
+
+
+class _Columns(_Gauge):
+    """Vertical columns of probes, bottom to top, dz apart, and the level read from their fill fractions."""
+    bottom: float | None
+    top: float | None
+    dz: float | None
+
+    def _heights(self, scene) -> np.ndarray:
+        axis, _ = _vertical(scene)
+        lo = scene.lo[axis] if self.bottom is None else float(self.bottom)
+        hi = scene.hi[axis] if self.top is None else float(self.top)
+        dz = 0.25 * scene.dx if self.dz is None else float(self.dz)
+        if not (hi > lo and dz > 0):
+            raise InputError(f"{self._where(scene)}: the column needs top > bottom and dz > 0 (got bottom {lo}, top "
+                             f"{hi}, dz {dz})")
+        return np.minimum(lo + dz * np.arange(int(np.floor((hi - lo) / dz + 1e-9)) + 1), hi)
+
+    def _horizontal(self, scene, point) -> np.ndarray:
+        """A point's horizontal coordinates (dim - 1 of them; a full point's vertical coordinate is dropped)."""
+        axis, _ = _vertical(scene)
+        p = np.atleast_1d(np.asarray(point, dtype=float))
+        if p.shape not in ((scene.dim - 1,), (scene.dim,)) or not np.all(np.isfinite(p)):
+            raise InputError(f"{self._where(scene)}: point must have {scene.dim - 1} (horizontal) or {scene.dim} "
+                             f"coordinates, got {point}")
+        return np.delete(p, axis) if p.shape == (scene.dim,) else p
+
+    def _column(self, scene, horizontal: np.ndarray) -> np.ndarray:
+        axis, _ = _vertical(scene)
+        z = self._heights(scene)
+        pts = np.insert(np.repeat(horizontal.reshape(1, -1), len(z), axis=0), axis, z, axis=1)
+        if not _inside(scene, pts):
+            raise InputError(f"{self._where(scene)}: the column at {horizontal.tolist()} from {z[0]:g} to {z[-1]:g} m "
+                             f"leaves the domain box (lo {scene.lo.tolist()}, hi {scene.hi.tolist()})")
+        return pts
+
+    @staticmethod
+    def level(heights: np.ndarray, fill: np.ndarray) -> float:
+        """The highest height where fill crosses 1/2 (linear between the probes around it); NaN if dry."""
+        wet = np.nonzero(fill >= 0.5)[0]
+        if wet.size == 0:
+            return float("nan")
+        i = int(wet[-1])
+        if i == len(fill) - 1:
+            return float(heights[i])
+        f0, f1 = fill[i], fill[i + 1]
+        return float(heights[i] + (f0 - 0.5) / (f0 - f1) * (heights[i + 1] - heights[i]))
+
+
+@dataclass
+class LevelGauge(_Columns):
+    """Free-surface elevation above a point: the highest height of the column where the fill fraction crosses
+    1/2. `point`: the horizontal position (x in 2D; x, y in 3D), or a full point whose vertical coordinate is
+    ignored. `bottom`, `top`: the column's extent (default: the domain box); `dz` its probe spacing (dx / 4)."""
+    name: str
+    point: tuple
+    bottom: float | None = None
+    top: float | None = None
+    dz: float | None = None
+
+    def probes(self, scene) -> np.ndarray:
+        return self._column(scene, self._horizontal(scene, self.point))
+
+    def columns(self, scene) -> list[str]:
+        return [f"level_{self.name}_m"]
+
+    def values(self, scene, probes: np.ndarray) -> list[float]:
+        return [self.level(self._heights(scene), probes[:, scene.dim + 1])]
+
+
+@dataclass
+class LevelLineGauge(_Columns):
+    """Levels at n points evenly spaced from `start` to `end` (horizontal positions, as LevelGauge's point):
+    columns level_<name>_<k>_m, and in gauges.h5 the profile per sample."""
+    name: str
+    start: tuple
+    end: tuple
+    n: int
+    bottom: float | None = None
+    top: float | None = None
+    dz: float | None = None
+
+    def points(self, scene) -> np.ndarray:
+        a, b = self._horizontal(scene, self.start), self._horizontal(scene, self.end)
+        if not (isinstance(self.n, (int, np.integer)) and self.n >= 2):
+            raise InputError(f"{self._where(scene)}: n must be an integer >= 2 (got {self.n!r})")
+        return a + np.linspace(0.0, 1.0, int(self.n))[:, None] * (b - a)
+
+    def probes(self, scene) -> np.ndarray:
+        return np.concatenate([self._column(scene, p) for p in self.points(scene)])
+
+    def columns(self, scene) -> list[str]:
+        return [f"level_{self.name}_{k}_m" for k in range(int(self.n))]
+
+    def values(self, scene, probes: np.ndarray) -> list[float]:
+        heights = self._heights(scene)
+        fill = probes[:, scene.dim + 1].reshape(int(self.n), len(heights))
+        return [self.level(heights, f) for f in fill]
+
+
+@dataclass
+class DischargeGauge(_Gauge):
+    """Discharge through a section: in 2D a segment (two points), in 3D a plane polygon (3 to 16 points, in
+    order around it). `direction`: the sense counted positive (any vector with a component across the
+    section). Q = sum_b V_b (v_b . n) / delta over the fluid within delta / 2 of the section (`thickness` delta,
+    default 2h), a volume average of the flux over the slab."""
+    name: str
+    points: tuple
+    direction: tuple
+    thickness: float | None = None
+
+    def spec(self, scene) -> dict:
+        d = scene.dim
+        where = self._where(scene)
+        pts = np.asarray(self.points, dtype=float)
+        direction = np.asarray(self.direction, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] != d or not np.all(np.isfinite(pts)) or direction.shape != (d,):
+            raise InputError(f"{where}: points must be an (n, {d}) array and direction a {d}-vector")
+        if not _inside(scene, pts):
+            raise InputError(f"{where}: the section leaves the domain box (lo {scene.lo.tolist()}, hi "
+                             f"{scene.hi.tolist()})")
+        centre = pts.mean(axis=0)
+        if d == 2:
+            if len(pts) != 2 or np.linalg.norm(pts[1] - pts[0]) == 0:
+                raise InputError(f"{where}: a 2D section is a segment of two distinct points")
+            u = (pts[1] - pts[0]) / np.linalg.norm(pts[1] - pts[0])
+            normal = np.array([u[1], -u[0]])
+            v = np.zeros(2)
+        else:
+            if not 3 <= len(pts) <= 16:
+                raise InputError(f"{where}: a 3D section is a polygon of 3 to 16 points")
+            _, _, vt = np.linalg.svd(pts - centre)
+            u, v, normal = vt[0], vt[1], vt[2]
+            if np.max(np.abs((pts - centre) @ normal)) > 1e-6 * max(1.0, float(np.ptp(pts))):
+                raise InputError(f"{where}: the polygon's points are not in one plane")
+        if abs(normal @ direction) < 1e-9 * max(np.linalg.norm(direction), 1e-300):
+            raise InputError(f"{where}: direction {direction.tolist()} lies in the section; give the sense of flow "
+                             f"to count positive (across it)")
+        if normal @ direction < 0:
+            normal, v = -normal, -v
+        thickness = 2.0 * scene.h if self.thickness is None else float(self.thickness)
+        if not thickness > 0:
+            raise InputError(f"{where}: thickness must be positive")
+        rel = pts - centre
+        verts = [[float(a), 0.0] for a in sorted([rel[0] @ u, rel[1] @ u])] if d == 2 else \
+            [[float(p @ u), float(p @ v)] for p in rel]
+        pad = lambda x: [float(c) for c in x] + [0.0] * (3 - d)  # noqa: E731
+        return {"centre": pad(centre), "normal": pad(normal), "u": pad(u), "v": pad(v), "thickness": thickness,
+                "vertices": verts}
+
+    def columns(self, scene) -> list[str]:
+        return [f"q_{self.name}_{'m3s' if scene.dim == 3 else 'm2s'}"]
+
+
+@dataclass
+class ForceGauge(_Gauge):
+    """The fluid's force on the wall particles inside the box [lo, hi] (N; N per metre of width in 2D): minus
+    their Lennard-Jones pushes on the fluid (the friction term, when on, is not included)."""
+    name: str
+    lo: tuple
+    hi: tuple
+
+    def spec(self, scene) -> dict:
+        lo, hi = np.asarray(self.lo, dtype=float), np.asarray(self.hi, dtype=float)
+        if lo.shape != (scene.dim,) or hi.shape != (scene.dim,) or np.any(hi < lo):
+            raise InputError(f"{self._where(scene)}: lo and hi must be {scene.dim}-vectors with hi >= lo")
+        inside = np.all((scene.walls >= lo) & (scene.walls <= hi), axis=1) if len(scene.walls) else np.zeros(0, bool)
+        if not np.any(inside):
+            raise InputError(f"{self._where(scene)}: no wall particle lies in the box lo {lo.tolist()}, hi "
+                             f"{hi.tolist()}: put the box around the wall patch")
+        pad = lambda x: [float(c) for c in x] + [0.0] * (3 - scene.dim)  # noqa: E731
+        return {"lo": pad(lo), "hi": pad(hi)}
+
+    def columns(self, scene) -> list[str]:
+        unit = "N" if scene.dim == 3 else "N_m"
+        return [f"f{AXES[d] if scene.dim == 3 else 'xz'[d]}_{self.name}_{unit}" for d in range(scene.dim)]
+
+
+class GaugeSet:
+    """A scene's device gauges: checked once, handed to the solver, sampled into named columns."""
+
+    def __init__(self, scene):
+        self.scene = scene
+        self.gauges = list(getattr(scene, "device_gauges", []) or [])
+        names = set()
+        columns: list[str] = []
+        probes, self.probe_slices = [], []
+        self.sections, self.patches = [], []
+        count = 0
+        for g in self.gauges:
+            if not isinstance(g, _Gauge):
+                raise InputError(f"scene {scene.case}: device_gauges holds {g!r}; use PointGauge, LevelGauge, "
+                                 f"LevelLineGauge, DischargeGauge or ForceGauge")
+            g.check_name(scene)
+            clash = [c for c in g.columns(scene) if c in names]
+            if clash:
+                raise InputError(f"scene {scene.case}: two gauges are named {g.name!r} and both give the column "
+                                 f"{clash[0]}: give each its own name")
+            names.update(g.columns(scene))
+            if isinstance(g, (PointGauge, _Columns)):
+                pts = g.probes(scene)
+                probes.append(pts)
+                self.probe_slices.append(slice(count, count + len(pts)))
+                count += len(pts)
+            elif isinstance(g, DischargeGauge):
+                self.sections.append(g.spec(scene))
+                self.probe_slices.append(None)
+            else:
+                self.patches.append(g.spec(scene))
+                self.probe_slices.append(None)
+            columns += g.columns(scene)
+        self.columns = columns
+        self.probes = np.concatenate(probes) if probes else np.zeros((0, scene.dim))
+
+    def __bool__(self) -> bool:
+        return bool(self.gauges)
+
+    def attach(self, solver) -> None:
+        solver.set_gauges(self.probes, self.sections, self.patches)
+
+    def sample(self, solver) -> dict:
+        """One sample of every gauge as {column: value}."""
+        d = self.scene.dim
+        raw = solver.sample_gauges()
+        probes = raw["probes"].reshape(-1, d + 2)
+        q, f = list(raw["discharge"]), list(raw["force"])
+        values: list[float] = []
+        for g, s in zip(self.gauges, self.probe_slices):
+            if s is not None:
+                values += g.values(self.scene, probes[s])
+            elif isinstance(g, DischargeGauge):
+                values.append(float(q.pop(0)))
+            else:
+                values += [float(x) for x in f[:d]]
+                f = f[d:]
+        return dict(zip(self.columns, values))
+
+    def profiles(self) -> dict:
+        """The level lines' horizontal positions, for gauges.h5: {name: (n, dim - 1 or dim) array}."""
+        return {g.name: g.points(self.scene) for g in self.gauges if isinstance(g, LevelLineGauge)}
+
+
+def write_gauges_h5(path, rows: list[dict], gauge_set: GaugeSet) -> None:
+    """gauges.h5 (atomically): one dataset per device-gauge column and t_s, each a time series; for each level
+    line also `<name>/level_m` (samples x n) and `<name>/positions_m` (its horizontal positions)."""
+    import h5py
+
+    from .atomic import atomic_path
+
+    if not rows:
+        return
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
+        f.create_dataset("t_s", data=np.array([r["t_s"] for r in rows], dtype=float))
+        for column in gauge_set.columns:
+            f.create_dataset(column, data=np.array([r.get(column, np.nan) for r in rows], dtype=float))
+        for g in gauge_set.gauges:
+            if isinstance(g, LevelLineGauge):
+                group = f.create_group(g.name)
+                names = g.columns(gauge_set.scene)
+                group.create_dataset("level_m", data=np.array([[r.get(c, np.nan) for c in names] for r in rows]))
+                group.create_dataset("positions_m", data=g.points(gauge_set.scene))
