@@ -143,25 +143,27 @@ double sample_section(const ParticleView<Real, Dim>& p, const SectionView<Real, 
 }
 
 /// The fluid's force on the wall particles in the box [lo, hi]: minus their Lennard-Jones pushes on the fluid.
+/// Only the wall particles in the box search their neighbours, so a patch costs in proportion to its size.
 template <class Backend, class Real, int Dim>
 Vec<double, Dim> sample_patch(const ParticleView<Real, Dim>& p, const GridView<Real, Dim>& grid,
                               const LennardJonesWall<Real>& lj, Real mass, const Vec<Real, Dim>& lo,
                               const Vec<Real, Dim>& hi)
 {
     using Force = Vec<double, Dim>;
-    return reduce(Backend{}, p.n, Force::zero(), SumOp<Force>{}, SPHCORE_LAMBDA(Index a)->Force {
+    return reduce(Backend{}, p.n, Force::zero(), SumOp<Force>{}, SPHCORE_LAMBDA(Index b)->Force {
         Force f = Force::zero();
-        if (p.kind[a] != Kind::Fluid)
+        if (p.kind[b] == Kind::Fluid)
             return f;
-        grid.for_each_neighbour(p.pos[a], [&](Index b, const Vec<Real, Dim>& r_ab, Real r2) {
-            if (p.kind[b] == Kind::Fluid)
+        for (int d = 0; d < Dim; ++d)
+            if (p.pos[b][d] < lo[d] || p.pos[b][d] > hi[d])
+                return f;
+        // r = x_b - x_a: the push on fluid a is mass factor (x_a - x_b), so its reaction on b is mass factor r.
+        grid.for_each_neighbour(p.pos[b], [&](Index a, const Vec<Real, Dim>& r, Real r2) {
+            if (p.kind[a] != Kind::Fluid)
                 return;
-            for (int d = 0; d < Dim; ++d)
-                if (p.pos[b][d] < lo[d] || p.pos[b][d] > hi[d])
-                    return;
             const double factor = double(mass) * double(lj.factor(r2));
             for (int d = 0; d < Dim; ++d)
-                f[d] -= factor * double(r_ab[d]);
+                f[d] += factor * double(r[d]);
         });
         return f;
     });

@@ -81,3 +81,24 @@ def test_cpu_gpu_parity_3d(precision):
     d = np.abs(out["omp"] - out["cuda"]).max() / dx
     print(f"3D {precision}: max |dx|/dx = {d:.3g}")
     assert d < TOLERANCE[precision]
+
+
+@pytest.mark.parametrize("precision", ["double", "float"])
+def test_gauges_cpu_gpu_parity(precision):
+    """Every kind of device gauge on both backends after 50 deterministic steps of the 2D dam break."""
+    from sphcore.gauge_set import DischargeGauge, ForceGauge, GaugeSet, LevelGauge, LevelLineGauge, PointGauge
+
+    rows = []
+    for backend in ("omp", "cuda"):
+        scene, solver, _, _ = state_after("dam-break-2d", backend, precision, 50, {"dx": 0.0028575})
+        scene.device_gauges = [PointGauge("p", (0.1, 0.05)), LevelGauge("l", (0.2,)),
+                               LevelLineGauge("line", (0.05,), (0.5,), 4),
+                               DischargeGauge("q", [(0.3, 0.0), (0.3, 0.3)], (1.0, 0.0)),
+                               ForceGauge("floor", (-0.1, -0.1), (2.0, 1e-9))]
+        gauges = GaugeSet(scene)
+        gauges.attach(solver)
+        rows.append(gauges.sample(solver))
+    tol = 100 * TOLERANCE[precision]
+    for key in rows[0]:
+        a, b = rows[0][key], rows[1][key]
+        assert (math.isnan(a) and math.isnan(b)) or abs(a - b) <= tol * max(1.0, abs(a)), (key, a, b)
