@@ -1,0 +1,26 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""The short examples run as a user would run them and print what their docstrings promise (the longer ones,
+channel_hydrograph.py, study_resolution.py and tutorial_chute.py, repeat what test_inflow.py, test_study.py and
+test_gauges.py check)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+@pytest.mark.parametrize("script, expect", [
+    ("inflow_3d_jet.py", "discharge gauge through the jet"),
+    ("restart_run.py", "particle fields bitwise equal: True; gauges.csv byte for byte: True"),
+    ("gauges_still_tank.py", "wall force"),
+])
+def test_example_runs(tmp_path, script, expect):
+    p = subprocess.run([sys.executable, str(EXAMPLES / script), str(tmp_path / "out")], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert expect in p.stdout, p.stdout
