@@ -155,15 +155,19 @@ def _cmd_info(args) -> int:
     from .parameters import parse_overrides
 
     scene = load_scene(args.case, parse_overrides(args.set))
-    n = len(scene.fluid) + len(scene.walls)
+    t_end = scene.params["t_end"]
+    # inlets add particles: the most the run can hold is the start plus all that comes in by t_end
+    n_inflow = sum(len(i.layer_points()) * int(i.volume(t_end) / i.layer_volume) for i in scene.inlets)
+    n = len(scene.fluid) + len(scene.walls) + n_inflow
     dt = scene.estimated_dt()
-    steps = scene.params["t_end"] / dt
+    steps = t_end / dt
     from . import _core
 
     out = {
         "case": scene.case,
         "n_fluid": len(scene.fluid),
         "n_wall": len(scene.walls),
+        "n_inflow_by_t_end": n_inflow,
         "sound_speed_m_s": scene.sound_speed,
         "h_m": scene.h,
         "estimated_dt_s": dt,

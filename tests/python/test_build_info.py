@@ -86,6 +86,18 @@ def test_cli_info_case_module():
     _check_case_info(p.stdout)
 
 
+def test_cli_info_counts_the_inflow():
+    """channel-inflow's inlet brings Q t_end / dx^2 particles in by t_end (10 per layer, 1600 at the defaults):
+    the memory and time estimates count them."""
+    p = run_cli("info", "channel-inflow", timeout=60)
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert out["n_inflow_by_t_end"] == 1600
+    n = out["n_fluid"] + out["n_wall"] + out["n_inflow_by_t_end"]
+    assert out["estimated_memory_MiB"]["double"] == pytest.approx(
+        n * sphcore._core.bytes_per_particle(2, "double") / 2**20, abs=1e-3)
+
+
 def _console_script() -> str | None:
     beside = Path(sys.executable).parent / "sphcore"
     if beside.is_file():
