@@ -49,7 +49,9 @@ class RunMonitors:
             "energy_initial_J": m["energy_J"], "energy_min_J": m["energy_J"], "energy_max_J": m["energy_J"],
             "energy_growth_max_J": 0.0, "energy_scale_J": self.energy_scale(m["volume_m3"]),
             "volume_initial_m3": m["volume_m3"], "volume_change_min": 0.0, "volume_change_max": 0.0,
-            "density_min": m["density_min"], "density_max": m["density_max"],
+            # None until there is fluid (a scene an inlet fills starts empty)
+            "density_min": m["density_min"] if m.get("fluid_count", 1) else None,
+            "density_max": m["density_max"] if m.get("fluid_count", 1) else None,
             "wall_distance_min_over_dx": _over(m["wall_distance_min_m"], self.scene.dx),
             "nonfinite_max": m["nonfinite"], "speed_max_m_s": 0.0, "samples": 0,
             "energy_growth_max_over_scale": 0.0,
@@ -68,8 +70,9 @@ class RunMonitors:
         s["nonfinite_max"] = max(s["nonfinite_max"], m["nonfinite"])
         if m["nonfinite"] > 0:
             return None  # the solver's own check stops the next step and names the particle and field
-        s["density_min"] = min(s["density_min"], m["density_min"])
-        s["density_max"] = max(s["density_max"], m["density_max"])
+        if m.get("fluid_count", 1):
+            s["density_min"] = m["density_min"] if s["density_min"] is None else min(s["density_min"], m["density_min"])
+            s["density_max"] = m["density_max"] if s["density_max"] is None else max(s["density_max"], m["density_max"])
         # per particle: fluid comes in through inlets and leaves through outlets (or the box); a scene that
         # starts empty compares with the nominal m / rho0
         n0 = len(self.scene.fluid)
