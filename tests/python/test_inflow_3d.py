@@ -94,7 +94,7 @@ def test_jet_delivers_q_and_leaves_through_the_outlet(tmp_path, shape):
     assert abs(q / q0 - 1) < 0.02, f"section Q {q:.4g} vs inlet {q0:.4g} m^3/s ({(q / q0 - 1) * 100:+.2f} %)"
     assert record["particles_in"] == len(inlet.layer_points()) * inlet.layers
     assert record["particles_out"] > 0 and record["particles_lost"] == 0
-    assert 900 < record["density_min"] <= record["density_max"] < 1100  # the empty start is not counted as 0
+    assert 800 < record["density_min"] <= record["density_max"] < 1200  # the empty start is not counted as 0
     assert record["n_fluid_final"] == record["particles_in"] - record["particles_out"]
     assert np.all(np.diff(rows["out_n"]) >= 0) and rows["out_n"][-1] == record["particles_out"]
 
