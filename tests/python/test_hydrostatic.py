@@ -128,6 +128,9 @@ def test_still_tank_3d_hydrostatic_pressure(tmp_path_factory):
     assert scene.dim == 3 and len(scene.fluid) == 16 * 8 * 12
     assert v["max_error_bulk"] < 0.085  # target 0.02: measured 0.0746
     assert np.all(band_errors(v, "bulk") < 0)  # a uniform deficit, not noise
+    # ... which is where the surface settled (0.78 dx low): against that surface the bulk is hydrostatic
+    assert 0.5 < v["surface_drop_over_dx"] < 1.0  # measured 0.781
+    assert v["max_error_bulk_vs_surface"] < 0.02  # measured 0.0095
     assert v["max_error_wall"] < 0.14  # measured 0.119
     assert v["speed_max_over_sqrt_gH"] < 0.02  # target 0.01: measured 0.0165
 

@@ -26,6 +26,7 @@ import numpy as np
 from .. import geometry
 from ..errors import InputError
 from ..gauges import shepard, speed_max
+from ..gauge_set import LevelGauge
 from ..parameters import COMMON, Parameter, in_range, non_negative, positive
 from ..scene import Scene
 
@@ -163,6 +164,10 @@ def build(params: dict, variant: str) -> Scene:
         return row
 
     scene.gauges.append(tank_gauges)
+    # the water surface the fluid settles to, at the tank's centre (docs/physics.md, "Where the surface settles")
+    centre = (0.5 * params["tank_length"],) if variant != "3d" else (0.5 * params["tank_length"],
+                                                                    0.5 * params["tank_width"])
+    scene.device_gauges = [LevelGauge("surface", centre)]
     scene.reports.append(lambda sc, run_dir, g: pressure_report(sc, run_dir, g))
     scene.validate_run = lambda g: hydrostatic_validation(scene, g)
     return scene
@@ -251,6 +256,19 @@ def hydrostatic_validation(scene: Scene, gauges: dict) -> dict:
         worst[probe["band"]] = max(worst[probe["band"]], abs(err))
     result["max_error_bulk"] = worst["bulk"]
     result["max_error_wall"] = worst["wall"]
+    # the same against the surface the water settled to (level_surface_m): how hydrostatic the field is below
+    # the fluid's own surface, apart from where that surface is
+    levels = np.asarray(gauges.get("level_surface_m", []))
+    if levels.size and window.any():
+        surface = float(np.nanmean(levels[window]))
+        result["surface_m"] = surface
+        result["surface_drop_over_dx"] = (H - surface) / scene.dx
+        vs_surface = {"bulk": 0.0, "wall": 0.0}
+        for name, probe in scene.probes.items():
+            r = result["probes"][name]
+            r["error_vs_surface"] = (r["p_Pa"] - p["rho0"] * G * (surface - probe["pos"][-1])) / scale
+            vs_surface[probe["band"]] = max(vs_surface[probe["band"]], abs(r["error_vs_surface"]))
+        result["max_error_bulk_vs_surface"] = vs_surface["bulk"]
     speeds = np.asarray(gauges["speed_max_m_s"])[window]
     result["speed_max_over_sqrt_gH"] = float(speeds.max() / math.sqrt(G * H)) if speeds.size else None
     result["escaped_max"] = int(np.max(gauges["escaped_n"]))
