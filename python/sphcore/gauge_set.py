@@ -60,9 +60,11 @@ class _Gauge:
 
 @dataclass
 class PointGauge(_Gauge):
-    """Velocity and pressure at a point, Shepard-interpolated over the fluid within 2h (NaN in the air)."""
+    """Velocity and pressure at a point, Shepard-interpolated over the fluid within 2h; `dry` (NaN unless set)
+    where no fluid is within 2h (a wall pressure sensor the water has not reached reads 0: dry=0.0)."""
     name: str
     point: tuple
+    dry: float = float("nan")
 
     def probes(self, scene) -> np.ndarray:
         p = np.asarray(self.point, dtype=float).reshape(1, -1)
@@ -80,7 +82,7 @@ class PointGauge(_Gauge):
     def values(self, scene, probes: np.ndarray) -> list[float]:
         v = probes[0]
         dry = not v[scene.dim + 1] > 0
-        return [float("nan") if dry else float(x) for x in v[:scene.dim + 1]]
+        return [float(self.dry) if dry else float(x) for x in v[:scene.dim + 1]]
 
 
 class _Columns(_Gauge):

@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from .. import geometry
+from ..gauge_set import PointGauge
 from ..gauges import column_height
 from ..parameters import COMMON, Parameter, positive
 from ..scene import Scene
@@ -52,32 +53,6 @@ def tank_walls(length: float, width: float, height: float, spacing: float) -> np
     return geometry.unique_points(np.concatenate(panels), 0.25 * spacing)
 
 
-def shepard_pressure(points: np.ndarray, pos: np.ndarray, pressure: np.ndarray, rho: np.ndarray, mass: float,
-                     kernel_w) -> np.ndarray:
-    """Shepard-interpolated pressure sum_b p_b W_b V_b / sum_b W_b V_b at each point (fluid particles only);
-    NaN where no fluid particle is within the kernel support (a dry sensor)."""
-    out = np.full(len(points), np.nan)
-    volume = mass / rho
-    for k, x in enumerate(points):
-        r = np.sqrt(((pos - x) ** 2).sum(axis=1))
-        w = kernel_w(r) * volume
-        s = w.sum()
-        if s > 0:
-            out[k] = float((w * pressure).sum() / s)
-    return out
-
-
-def wendland_3d(h: float):
-    sigma = 21.0 / (16.0 * math.pi * h**3)
-
-    def w(r):
-        q = r / h
-        t = np.clip(1 - 0.5 * q, 0, None)
-        return sigma * t**4 * (2 * q + 1)
-
-    return w
-
-
 def build(params: dict, variant: str = "lobovsky") -> Scene:
     dx = params["dx"]
     ws = params["wall_dx_over_dx"] * dx
@@ -94,17 +69,14 @@ def build(params: dict, variant: str = "lobovsky") -> Scene:
                   gravity=np.array([0.0, 0.0, -G]), depth_max=cz)
     scene.fluid_rho = geometry.hydrostatic_density(fluid[:, 2], cz, params["rho0"], scene.sound_speed, G)
     h = scene.h
-    kernel_w = wendland_3d(h)
     probes = np.array([[L - 1.5 * dx, W / 2, z] for z in SENSOR_Z])
+
+    # the wall pressure sensors: the Shepard-interpolated pressure, on the device (0 while dry)
+    scene.device_gauges = [PointGauge(f"sensor{i + 1}", tuple(x), dry=0.0) for i, x in enumerate(probes)]
 
     def gauges(state) -> dict:
         pos = state["fluid_pos"]
         row = {}
-        near = pos[:, 0] > L - 3 * h
-        p = shepard_pressure(probes, pos[near], state["fluid_pressure"][near], state["fluid_rho"][near],
-                             scene.fluid_mass, kernel_w)
-        for i, value in enumerate(p):
-            row[f"p_sensor{i + 1}_Pa"] = float(np.nan_to_num(value, nan=0.0))
         for i, x in enumerate(LEVEL_X):
             radial = np.sqrt((pos[:, 0] - x) ** 2 + (pos[:, 1] - W / 2) ** 2)
             column = radial <= h
