@@ -184,3 +184,26 @@ def test_sample_gauges_without_gauges_is_empty():
     solver = _core.make_solver(scene.solver_config("omp", "double"))
     out = solver.sample_gauges()
     assert out["probes"].size == 0 and out["discharge"].size == 0 and out["force"].size == 0
+
+
+def test_probe_across_a_periodic_boundary():
+    """A probe on the periodic boundary of poiseuille-2d sums the particles on both sides (minimum image), as
+    the host Shepard sum with periodic lengths does."""
+    scene = load_scene("poiseuille-2d", {})
+    solver = make_solver(scene)
+    solver.advance(1e30, 5)
+    state = state_of(solver, 2)
+    x0 = float(scene.lo[0])
+    mid = 0.5 * float(scene.lo[1] + scene.hi[1])
+    scene.device_gauges = [PointGauge("edge", (x0, mid))]
+    gauges = GaugeSet(scene)
+    gauges.attach(solver)
+    row = gauges.sample(solver)
+    fp, fv = state["fluid_pos"], state["fluid_vel"]
+    volume = scene.fluid_mass / state["fluid_rho"]
+    lengths = [float(scene.hi[0] - scene.lo[0]), 0.0]
+    host = shepard((x0, mid), fp, fv[:, 0], volume, scene.h, periodic_lengths=lengths)[0]
+    assert row["vx_edge_m_s"] == pytest.approx(host, rel=1e-9, abs=1e-15)
+    # the fill fraction there is that of the bulk (about 1), not of a half-space (1/2): both sides were summed
+    fill = solver.sample_gauges()["probes"].reshape(-1, 4)[0, 3]
+    assert 0.9 < fill < 1.1
