@@ -215,6 +215,9 @@ void bind_solver(py::module_& m)
             "The monitors (monitors.hpp), evaluated on the backend: energies (J; J/m in 2D), fluid volume, density "
             "range, non-finite count, the most negative signed distance of a fluid particle to a wall surface, the fluid "
             "count and the fastest fluid particle (speed, id, position).")
+        .def("set_inflow_buffers", &Solver::set_inflow_buffers, py::arg("rows"),
+             "Inlet buffer zones: a flat list, per buffer centre, normal, tangent, bitangent, velocity (dim values "
+             "each), length, half width, half height, radius (0: a rectangle).")
         .def(
             "set_gauges",
             [](Solver& s, py::array_t<double, py::array::c_style | py::array::forcecast> probes, py::list sections,

@@ -119,6 +119,9 @@ class Solver
     virtual ParticleId next_id() const = 0;
     /// The gauges to sample (gauges.hpp): probe points, discharge sections, force patches.
     virtual void set_gauges(const GaugeSpec& spec) = 0;
+    /// Inlet buffer zones (inflow_buffers.hpp), replacing the previous ones: per buffer centre, normal, tangent,
+    /// bitangent, velocity (dim values each), length, half width, half height, radius (0: a rectangle).
+    virtual void set_inflow_buffers(const std::vector<double>& rows) = 0;
     /// Samples every gauge on the backend over the current particles; only the values come back to the host.
     virtual GaugeSample sample_gauges() = 0;
 };

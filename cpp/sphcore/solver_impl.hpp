@@ -11,6 +11,7 @@
 /// (Gottlieb & Shu 1998). dt is chosen after the first pass of the step from max |a| and max |v|.
 
 #include "derivative_pass.hpp"
+#include "inflow_buffers.hpp"
 #include "neighbour_grid.hpp"
 #include "physics/density_filter.hpp"
 #include "solver.hpp"
@@ -547,9 +548,11 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         ++m_force_passes;
     }
 
-    /// u = a u0 + b (u + dt L(u)) for fluid particles; walls stay where they are.
+    /// u = a u0 + b (u + dt L(u)) for fluid particles; walls stay where they are; fluid in an inlet's buffer zone
+    /// moves at the inlet's velocity.
     void stage_update(const ParticleView<Real, Dim>& p, Real a, Real b, Real dt)
     {
+        const InflowBuffers<Real, Dim> buffers = m_buffers;
         const VecT* acc = m_acc.data();
         const Real* drho = m_drho.data();
         parallel_for(Backend{}, p.n, SPHCORE_LAMBDA(Index i) {
@@ -561,10 +564,48 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
                     p.pos[i] = p.pos0[i] * a + (p.pos[i] + v * dt) * b;
                 return;
             }
+            const int k = buffers.count > 0 ? buffers.find(p.pos[i]) : -1;
+            if (k >= 0)
+            {
+                // in an inlet's buffer zone: carried at the inlet's velocity (inflow_buffers.hpp)
+                const VecT u = buffers.velocity[k];
+                p.pos[i] = p.pos0[i] * a + (p.pos[i] + u * dt) * b;
+                p.vel[i] = u;
+                p.rho[i] = p.rho0[i] * a + (p.rho[i] + drho[i] * dt) * b;
+                return;
+            }
             p.pos[i] = p.pos0[i] * a + (p.pos[i] + v * dt) * b;
             p.vel[i] = p.vel0[i] * a + (v + acc[i] * dt) * b;
             p.rho[i] = p.rho0[i] * a + (p.rho[i] + drho[i] * dt) * b;
         });
+    }
+
+    void set_inflow_buffers(const std::vector<double>& rows) override
+    {
+        // per buffer: centre, normal, tangent, bitangent, velocity (Dim each), length, half width, half height, radius
+        const std::size_t per = 5 * Dim + 4;
+        require(rows.size() % per == 0 && rows.size() / per <= std::size_t(max_inflow_buffers),
+                "inflow buffers: " + std::to_string(max_inflow_buffers) + " at most, " + std::to_string(per) +
+                    " values each");
+        InflowBuffers<Real, Dim> b;
+        b.count = static_cast<int>(rows.size() / per);
+        for (int k = 0; k < b.count; ++k)
+        {
+            const double* r = rows.data() + k * per;
+            for (int d = 0; d < Dim; ++d)
+            {
+                b.centre[k][d] = Real(r[d]);
+                b.normal[k][d] = Real(r[Dim + d]);
+                b.tangent[k][d] = Real(r[2 * Dim + d]);
+                b.bitangent[k][d] = Real(r[3 * Dim + d]);
+                b.velocity[k][d] = Real(r[4 * Dim + d]);
+            }
+            b.length[k] = Real(r[5 * Dim]);
+            b.half_width[k] = Real(r[5 * Dim + 1]);
+            b.half_height[k] = Real(r[5 * Dim + 2]);
+            b.radius[k] = Real(r[5 * Dim + 3]);
+        }
+        m_buffers = b;
     }
 
     double choose_dt(const ParticleView<Real, Dim>& p)
@@ -734,6 +775,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     std::vector<SectionView<Real, Dim>> m_sections;
     std::vector<std::pair<VecT, VecT>> m_patches;
     OutletPlanes<Real, Dim> m_outlets;
+    InflowBuffers<Real, Dim> m_buffers;
     bool m_profiling = false;
     bool m_vorticity_alpha = false;
     Buffer<Real, Backend> m_alpha, m_alpha_next; ///< per-particle alpha (vorticity viscosity only)

@@ -427,15 +427,16 @@ class SceneBuilder:
         return v / n
 
     def inlet(self, centre, normal, discharge, width: float = 0.0, height: float = 0.0, diameter: float = 0.0,
-              tangent=None, name: str | None = None, density=None) -> Inlet:
+              tangent=None, name: str | None = None, density=None, buffer: float = 0.0) -> Inlet:
         """An inlet (inflow.py) feeding `discharge` Q (m^2/s in 2D, m^3/s in 3D; a number or a table
         [(t, Q), ...], piecewise linear) along `normal` (into the domain; normalised here): 2D a segment of
         `width`; 3D a rectangle `width` x `height` (width along `tangent`, default horizontal) or, with
-        `diameter`, a circle."""
+        `diameter`, a circle. `buffer`: the length (m) of the zone downstream of the inlet whose fluid moves at
+        the inlet's velocity (a submerged inlet needs one, e.g. 4 dx; 0: a free jet)."""
         inlet = Inlet(centre=self._vector(centre, "inlet centre"), normal=self._unit(normal, "inlet normal"),
                       width=float(width), height=float(height), diameter=float(diameter), discharge=discharge,
                       dx=self.dx, name=name or f"inlet{len(self._inlets) + 1}", density=density,
-                      tangent=None if tangent is None else self._unit(tangent, "inlet tangent"))
+                      tangent=None if tangent is None else self._unit(tangent, "inlet tangent"), buffer=float(buffer))
         self._inlets.append(inlet)
         return inlet
 

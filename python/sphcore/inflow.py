@@ -74,6 +74,7 @@ class Inlet:
     diameter: float = 0.0  # m: a circle (3D)
     tangent: np.ndarray | None = None  # (3,) unit, the rectangle's width direction (None: horizontal)
     shape: str = ""  # "segment" (2D), "rectangle" or "circle" (3D); "": from dim and whether diameter is set
+    buffer: float = 0.0  # m: length of the buffer zone downstream of the inlet moved at U (0: a free jet)
     _nodes: tuple = field(default=None, repr=False)
     _layer: np.ndarray = field(default=None, repr=False)
 
@@ -205,6 +206,8 @@ class Inlet:
         for size in sizes:
             if not (getattr(self, size) >= self.dx > 0):
                 raise InputError(f"{where}: {size} {getattr(self, size):g} m must be at least dx = {self.dx:g} m")
+        if not (self.buffer >= 0 and math.isfinite(self.buffer)):
+            raise InputError(f"{where}: buffer {self.buffer!r} must be a length >= 0 (m)")
         if self.shape == "rectangle" and self.tangent is not None:
             t = np.asarray(self.tangent, dtype=float)
             if t.shape != (3,) or not np.all(np.isfinite(t)) or np.linalg.norm(np.cross(t, self.normal)) < 1e-6:
@@ -226,6 +229,21 @@ class Inlet:
                 raise InputError(f"{where} overlaps a wall: its particle at {pts[i].tolist()} is "
                                  f"{near[i]:.3g} m from a wall particle, less than {scene.MIN_WALL_CLEARANCE} x the "
                                  f"wall range r0 = {r0:.3g} m; move the inlet off the wall")
+
+    # ---- the buffer zone ------------------------------------------------------------------------------
+    def buffer_row(self) -> list[float]:
+        """The solver's row for this inlet's buffer zone (Solver.set_inflow_buffers): the fluid within `buffer`
+        downstream of the inlet's plane, over its extent, moves at U of the latest layer (at t = 0 before any),
+        so a resumed run sets the same velocity."""
+        t_ref = self.due_time(self.layers - 1) if self.layers > 0 else 0.0
+        axes = self.axes()
+        tangent = axes[0]
+        bitangent = axes[1] if len(axes) > 1 else np.zeros(self.dim)
+        u = self.velocity(t_ref) * self.normal
+        half_h = 0.5 * self.height if self.shape == "rectangle" else 0.0
+        radius = 0.5 * self.diameter if self.shape == "circle" else 0.0
+        return [float(v) for part in (self.centre, self.normal, tangent, bitangent, u) for v in part] + \
+            [float(self.buffer), 0.5 * float(self.width), float(half_h), float(radius)]
 
     # ---- emission ------------------------------------------------------------------------------------
     def emit(self, time: float) -> tuple[np.ndarray, np.ndarray]:
@@ -252,6 +270,12 @@ class Inflow:
         self.scene, self.solver = scene, solver
         self.inlets = list(scene.inlets)
         self.particles_in = 0
+        self.set_buffers()
+
+    def set_buffers(self) -> None:
+        rows = [v for inlet in self.inlets if inlet.buffer > 0 for v in inlet.buffer_row()]
+        if rows:
+            self.solver.set_inflow_buffers(rows)
 
     def __bool__(self) -> bool:
         return bool(self.inlets)
@@ -270,6 +294,8 @@ class Inflow:
                 self.solver.add_particles(pos, vel, rho, np.zeros(len(pos), np.uint8))
                 added += len(pos)
         self.particles_in += added
+        if added:
+            self.set_buffers()  # U of the newest layer (a hydrograph changes it)
         return added
 
     def state(self) -> dict:
@@ -279,3 +305,4 @@ class Inflow:
         self.particles_in = int(state["particles_in"])
         for inlet, k in zip(self.inlets, state["layers"]):
             inlet.layers = int(k)
+        self.set_buffers()

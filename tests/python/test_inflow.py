@@ -80,9 +80,11 @@ def fields(out):
     return data
 
 
-def test_restart_with_inflow_is_bitwise(tmp_path):
+@pytest.mark.parametrize("inlet", [{}, {"inlet_height": 0.0, "initial_depth": 0.05, "buffer_over_dx": 4.0}],
+                         ids=["spout", "submerged-buffer"])
+def test_restart_with_inflow_is_bitwise(tmp_path, inlet):
     a, b = tmp_path / "a", tmp_path / "b"
-    base = {"output_interval": 0.05, "dx": 0.005}
+    base = dict(inlet, output_interval=0.05, dx=0.005)
     run_scene(load_scene("channel-inflow", dict(base, t_end=0.3)), a, progress=False)
     run_scene(load_scene("channel-inflow", dict(base, t_end=0.15)), b, progress=False)
     rb = resume_run(b, t_end=0.3, progress=False)
@@ -117,3 +119,20 @@ def test_bad_inlet_is_a_clear_error(tmp_path, setting, words):
     assert p.returncode == 2, p.stderr
     assert words in p.stderr and "inlet" in p.stderr, p.stderr
     assert "Traceback" not in p.stderr
+
+
+def test_submerged_inlet_needs_its_buffer_zone(tmp_path):
+    """An inlet at the bottom of the channel, facing water under pressure: without a buffer zone its newest
+    layers are pushed back onto each other and the run diverges; with one 4 dx long (moved at U) it delivers Q
+    (section count over the steady window [1.2, 3.0] s within 2 %; measured +1.43 %, the device gauge +0.21 %)."""
+    from sphcore.errors import DivergedError
+
+    base = {"inlet_height": 0.0, "initial_depth": 0.05, "output_interval": 0.0}
+    with pytest.raises(DivergedError):
+        run_scene(load_scene("channel-inflow", dict(base, t_end=0.5)), tmp_path / "free", progress=False)
+    scene, record, gauges = run(tmp_path / "buffered", **dict(base, t_end=3.0, buffer_over_dx=4.0))
+    assert record["status"] == "ok"
+    q, q0 = measured_discharge(scene, gauges, 1.2, 3.0)
+    assert abs(q / q0 - 1) < 0.02, f"section Q {q:.5g} vs inlet {q0:.5g} m^2/s ({(q / q0 - 1) * 100:+.2f} %)"
+    steady = gauges["t_s"] >= 1.2
+    assert abs(gauges["q_section_m2s"][steady].mean() / q0 - 1) < 0.02

@@ -46,6 +46,8 @@ def parameters(variant: str) -> dict[str, Parameter]:
                                      in_range(-1e6, 1e6))
     p["inlet_height"] = Parameter(0.1, "height of the inlet's lower end above the floor (m): the inlet is a spout "
                                        "above the water, so its jet is free (no back pressure)", non_negative)
+    p["buffer_over_dx"] = Parameter(0.0, "length of the inlet's buffer zone over dx, moved at U (0: a free jet); "
+                                         "a submerged inlet (inlet_height=0) needs one, e.g. 4", non_negative)
     p["initial_depth"] = Parameter(0.0425, "initial water depth in the channel (m), moving at Q(0) / depth",
                                    positive)
     p["section_x"] = Parameter(0.2, "x of the measuring section (m)", positive)
@@ -75,7 +77,7 @@ def build(params: dict, variant: str) -> Scene:
     hi = np.array([length + 4 * dx, wall_top + 2 * dx])
     x_in = params["inlet_x_over_dx"] * dx
     inlet = Inlet(centre=[x_in, z0 + 0.5 * d], normal=[1.0, 0.0], width=d, discharge=table, dx=dx,
-                  name="inlet")
+                  name="inlet", buffer=params["buffer_over_dx"] * dx)
     vel = np.zeros_like(fluid)
     vel[:, 0] = inlet.q(0.0) / h0
     scene = Scene(case="channel-inflow", dim=2, params=params, lo=lo, hi=hi, fluid=fluid, walls=walls,
