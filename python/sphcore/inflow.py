@@ -30,7 +30,29 @@ from .errors import InputError
 
 
 def parse_hydrograph(text: str) -> list[tuple[float, float]]:
-    """'t0:Q0,t1:Q1,...' (s, m^2/s) -> [(t0, Q0), ...]; times strictly increasing, Q >= 0."""
+    """'t0:Q0,t1:Q1,...' (s, m^2/s) -> [(t0, Q0), ...]; times strictly increasing, Q >= 0. A text that names an
+    existing file (.csv or .txt) reads it instead: two columns t, Q, comma- or space-separated, a header line and
+    lines starting with # allowed."""
+    from pathlib import Path
+
+    if text.strip().lower().endswith((".csv", ".txt")):
+        path = Path(text.strip()).expanduser()
+        if not path.is_file():
+            raise InputError(f"hydrograph file {text!r} does not exist")
+        table = []
+        for number, line in enumerate(path.read_text().splitlines(), 1):
+            items = line.replace(",", " ").split()
+            if not items or line.lstrip().startswith("#"):
+                continue
+            try:
+                t, q = (float(v) for v in items[:2])
+            except ValueError:
+                if not table and number == 1:
+                    continue  # a header
+                raise InputError(f"hydrograph file {text}, line {number}: write two numbers, t (s) and Q") from None
+            table.append((t, q))
+        check_table(table, text)
+        return table
     table = []
     for item in text.replace(";", ",").split(","):
         item = item.strip()

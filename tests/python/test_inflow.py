@@ -136,3 +136,23 @@ def test_submerged_inlet_needs_its_buffer_zone(tmp_path):
     assert abs(q / q0 - 1) < 0.02, f"section Q {q:.5g} vs inlet {q0:.5g} m^2/s ({(q / q0 - 1) * 100:+.2f} %)"
     steady = gauges["t_s"] >= 1.2
     assert abs(gauges["q_section_m2s"][steady].mean() / q0 - 1) < 0.02
+
+
+def test_hydrograph_from_a_csv_file(tmp_path):
+    from sphcore.errors import InputError
+    from sphcore.inflow import parse_hydrograph
+
+    f = tmp_path / "q.csv"
+    f.write_text("t_s,Q_m2s\n# a two-plateau hydrograph\n0,0.025\n1.0,0.025\n1.1,0.0375\n")
+    assert parse_hydrograph(str(f)) == [(0.0, 0.025), (1.0, 0.025), (1.1, 0.0375)]
+    assert parse_hydrograph("0:0.025,1.0:0.025,1.1:0.0375") == parse_hydrograph(str(f))
+    bad = tmp_path / "bad.csv"
+    bad.write_text("0,0.02\n1,oops\n")
+    with pytest.raises(InputError, match="line 2"):
+        parse_hydrograph(str(bad))
+    with pytest.raises(InputError, match="does not exist"):
+        parse_hydrograph(str(tmp_path / "missing.csv"))
+    backwards = tmp_path / "back.csv"
+    backwards.write_text("1,0.02\n0,0.02\n")
+    with pytest.raises(InputError, match="strictly increasing"):
+        parse_hydrograph(str(backwards))

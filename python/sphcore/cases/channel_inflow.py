@@ -41,7 +41,8 @@ def parameters(variant: str) -> dict[str, Parameter]:
     p["channel_length"] = Parameter(0.4, "floor length from the back wall (m); the water leaves beyond it", positive)
     p["inflow_depth"] = Parameter(0.05, "inlet depth d above the floor (m), also the initial water depth", positive)
     p["inflow_velocity"] = Parameter(0.5, "inlet velocity U (m/s) for a constant Q = U d", positive)
-    p["hydrograph"] = Parameter("", "Q(t) table 't:Q,t:Q,...' (s, m^2/s), piecewise linear; empty: Q = U d")
+    p["hydrograph"] = Parameter("", "Q(t) table 't:Q,t:Q,...' (s, m^2/s) or a .csv/.txt file of t, Q columns, "
+                                       "piecewise linear; empty: Q = U d")
     p["inlet_x_over_dx"] = Parameter(0.5, "inlet line's x over dx (0.5: dx/2 off the back wall)",
                                      in_range(-1e6, 1e6))
     p["inlet_height"] = Parameter(0.1, "height of the inlet's lower end above the floor (m): the inlet is a spout "
