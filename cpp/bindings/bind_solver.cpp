@@ -73,7 +73,8 @@ SolverConfig config_from_dict(const py::dict& d)
         {"outlets", [&](const py::handle& v) {
              // [[px, py(, pz), nx, ny(, nz)], ...]: a point of each outlet plane and its outward unit normal
              auto rows = v.cast<std::vector<std::vector<double>>>();
-             require(rows.size() <= 4, "at most 4 outlet planes");
+             require(rows.size() <= static_cast<std::size_t>(max_outlets),
+                     "at most " + std::to_string(max_outlets) + " outlet planes");
              c.outlet_count = static_cast<int>(rows.size());
              for (std::size_t k = 0; k < rows.size(); ++k)
              {

@@ -5,6 +5,7 @@
 /// \brief Run parameters as the solver receives them (plain doubles, set from Python) and the same
 /// parameters converted to the run's precision for the kernels.
 
+#include "outlets.hpp"
 #include "physics/artificial_viscosity.hpp"
 #include "physics/laminar_viscosity.hpp"
 #include "physics/tait_eos.hpp"
@@ -57,7 +58,7 @@ struct SolverConfig
     double dt_floor = 0;           ///< a variable dt below this stops the run (the onset of a blow-up)
 
     int outlet_count = 0;                       ///< outlet planes (outlets.hpp), at most max_outlets
-    double outlet_point[4][3] = {}, outlet_normal[4][3] = {}; ///< a point of each and its unit normal (outward)
+    double outlet_point[max_outlets][3] = {}, outlet_normal[max_outlets][3] = {}; ///< a point and outward normal
 
     bool deterministic = false;    ///< order each cell by id (parity and restart tests)
     int cells_per_support = 2;     ///< grid cells of side 2h (1) or h (2, fewer distance checks)

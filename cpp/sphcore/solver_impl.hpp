@@ -313,16 +313,21 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         m_wall_count = n;
     }
 
+    /// The grid is built by each step; before the first one (or after a restart) the queries build it here. A
+    /// stable sort of the same keys gives the next step the same order it would have had, so runs do not change.
+    /// False when a position is not finite.
+    bool ensure_binned()
+    {
+        if (m_binned)
+            return true;
+        auto t0 = now();
+        return bin(t0);
+    }
+
     MonitorSample monitor() override
     {
-        if (!m_binned)
-        {
-            // The grid is built by each step; before the first one (or after a restart) build it here. A stable
-            // sort of the same keys gives the next step the same order it would have had, so runs do not change.
-            auto t0 = now();
-            if (!bin(t0))
-                return MonitorSample{};
-        }
+        if (!ensure_binned())
+            return MonitorSample{};
         const ParticleView<Real, Dim> p = m_store.view();
         const double mass = double(m_params.mass);
         const TaitEos<Real> eos = m_params.eos;
@@ -473,12 +478,8 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     GaugeSample sample_gauges() override
     {
         GaugeSample out;
-        if (!m_binned)
-        {
-            auto t0 = now();
-            if (!bin(t0))
-                return out;
-        }
+        if (!ensure_binned())
+            return out;
         const ParticleView<Real, Dim> p = m_store.view();
         const GridView<Real, Dim> grid = m_grid.view(m_store);
         const Index n_probes = static_cast<Index>(m_probes.size());

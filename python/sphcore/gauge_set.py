@@ -31,7 +31,16 @@ import numpy as np
 from .errors import InputError
 
 NAME = re.compile(r"^[A-Za-z0-9_-]+$")
-AXES = "xyz"
+
+
+def _axis_names(dim: int) -> str:
+    """The coordinate names of a column: x, y, z in 3D; x, z in 2D (z up)."""
+    return "xyz" if dim == 3 else "xz"
+
+
+def _pad3(x) -> list[float]:
+    """A vector as the 3 doubles the solver's gauge specs take (zeros beyond dim)."""
+    return [float(c) for c in x] + [0.0] * (3 - len(x))
 
 
 def _vertical(scene) -> tuple[int, np.ndarray]:
@@ -76,7 +85,7 @@ class PointGauge(_Gauge):
         return p
 
     def columns(self, scene) -> list[str]:
-        return [f"v{AXES[d] if scene.dim == 3 else 'xz'[d]}_{self.name}_m_s" for d in range(scene.dim)] + \
+        return [f"v{a}_{self.name}_m_s" for a in _axis_names(scene.dim)] + \
             [f"p_{self.name}_Pa"]
 
     def values(self, scene, probes: np.ndarray) -> list[float]:
@@ -229,8 +238,7 @@ class DischargeGauge(_Gauge):
         rel = pts - centre
         verts = [[float(a), 0.0] for a in sorted([rel[0] @ u, rel[1] @ u])] if d == 2 else \
             [[float(p @ u), float(p @ v)] for p in rel]
-        pad = lambda x: [float(c) for c in x] + [0.0] * (3 - d)  # noqa: E731
-        return {"centre": pad(centre), "normal": pad(normal), "u": pad(u), "v": pad(v), "thickness": thickness,
+        return {"centre": _pad3(centre), "normal": _pad3(normal), "u": _pad3(u), "v": _pad3(v), "thickness": thickness,
                 "vertices": verts}
 
     def columns(self, scene) -> list[str]:
@@ -253,12 +261,11 @@ class ForceGauge(_Gauge):
         if not np.any(inside):
             raise InputError(f"{self._where(scene)}: no wall particle lies in the box lo {lo.tolist()}, hi "
                              f"{hi.tolist()}: put the box around the wall patch")
-        pad = lambda x: [float(c) for c in x] + [0.0] * (3 - scene.dim)  # noqa: E731
-        return {"lo": pad(lo), "hi": pad(hi)}
+        return {"lo": _pad3(lo), "hi": _pad3(hi)}
 
     def columns(self, scene) -> list[str]:
         unit = "N" if scene.dim == 3 else "N_m"
-        return [f"f{AXES[d] if scene.dim == 3 else 'xz'[d]}_{self.name}_{unit}" for d in range(scene.dim)]
+        return [f"f{a}_{self.name}_{unit}" for a in _axis_names(scene.dim)]
 
 
 class GaugeSet:
@@ -266,7 +273,7 @@ class GaugeSet:
 
     def __init__(self, scene):
         self.scene = scene
-        self.gauges = list(getattr(scene, "device_gauges", []) or [])
+        self.gauges = list(scene.device_gauges)
         names = set()
         columns: list[str] = []
         probes, self.probe_slices = [], []
@@ -277,11 +284,12 @@ class GaugeSet:
                 raise InputError(f"scene {scene.case}: device_gauges holds {g!r}; use PointGauge, LevelGauge, "
                                  f"LevelLineGauge, DischargeGauge or ForceGauge")
             g.check_name(scene)
-            clash = [c for c in g.columns(scene) if c in names]
+            own = g.columns(scene)
+            clash = [c for c in own if c in names]
             if clash:
                 raise InputError(f"scene {scene.case}: two gauges are named {g.name!r} and both give the column "
                                  f"{clash[0]}: give each its own name")
-            names.update(g.columns(scene))
+            names.update(own)
             if isinstance(g, (PointGauge, _Columns)):
                 pts = g.probes(scene)
                 probes.append(pts)
@@ -293,7 +301,7 @@ class GaugeSet:
             else:
                 self.patches.append(g.spec(scene))
                 self.probe_slices.append(None)
-            columns += g.columns(scene)
+            columns += own
         self.columns = columns
         self.probes = np.concatenate(probes) if probes else np.zeros((0, scene.dim))
 
@@ -319,10 +327,6 @@ class GaugeSet:
                 values += [float(x) for x in f[:d]]
                 f = f[d:]
         return dict(zip(self.columns, values))
-
-    def profiles(self) -> dict:
-        """The level lines' horizontal positions, for gauges.h5: {name: (n, dim - 1 or dim) array}."""
-        return {g.name: g.points(self.scene) for g in self.gauges if isinstance(g, LevelLineGauge)}
 
 
 def write_gauges_h5(path, rows: list[dict], gauge_set: GaugeSet) -> None:

@@ -119,6 +119,11 @@ class Inlet:
         tt, qq, _ = self._nodes
         return float(np.interp(t, tt, qq))
 
+    @property
+    def q_max(self) -> float:
+        """The largest discharge of the table."""
+        return float(self._nodes[1].max())
+
     def volume(self, t: float) -> float:
         """V(t) = integral_0^t Q (m^2 in 2D), exact for the piecewise-linear table."""
         tt, qq, vv = self._nodes

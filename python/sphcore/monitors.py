@@ -50,19 +50,19 @@ class RunMonitors:
             "energy_growth_max_J": 0.0, "energy_scale_J": self.energy_scale(m["volume_m3"]),
             "volume_initial_m3": m["volume_m3"], "volume_change_min": 0.0, "volume_change_max": 0.0,
             # None until there is fluid (a scene an inlet fills starts empty)
-            "density_min": m["density_min"] if m.get("fluid_count", 1) else None,
-            "density_max": m["density_max"] if m.get("fluid_count", 1) else None,
+            "density_min": m["density_min"] if m["fluid_count"] else None,
+            "density_max": m["density_max"] if m["fluid_count"] else None,
             "wall_distance_min_over_dx": _over(m["wall_distance_min_m"], self.scene.dx),
             "nonfinite_max": m["nonfinite"], "speed_max_m_s": 0.0, "samples": 0,
             "energy_growth_max_over_scale": 0.0,
         }
 
-    def update(self, m: dict, speed_max: float | None, step: int, time: float,
-               fastest: tuple | None = None, n_fluid: int | None = None) -> dict | None:
-        """Adds a sample; returns a diagnosis when a monitor breaks, else None. `fastest`: (id, position) of the
-        fastest fluid particle, for the speed monitor's diagnosis. `n_fluid`: fluid particles now; the volume
-        monitor compares the volume per particle with its initial value (inlets and outlets change the count)."""
+    def update(self, m: dict, speed_max: float | None, step: int, time: float) -> dict | None:
+        """Adds a sample (Solver.monitor()); returns a diagnosis when a monitor breaks, else None. speed_max:
+        the speed the speed monitor checks (None: not checked); the fastest particle's id and position for its
+        diagnosis, and the fluid count the volume monitor divides by, come with the sample."""
         s = self.state
+        n_fluid = int(m["fluid_count"])
         s["samples"] += 1
         dx = self.scene.dx
         if speed_max is not None:
@@ -70,15 +70,13 @@ class RunMonitors:
         s["nonfinite_max"] = max(s["nonfinite_max"], m["nonfinite"])
         if m["nonfinite"] > 0:
             return None  # the solver's own check stops the next step and names the particle and field
-        if m.get("fluid_count", 1):
+        if n_fluid:
             s["density_min"] = m["density_min"] if s["density_min"] is None else min(s["density_min"], m["density_min"])
             s["density_max"] = m["density_max"] if s["density_max"] is None else max(s["density_max"], m["density_max"])
         # per particle: fluid comes in through inlets and leaves through outlets (or the box); a scene that
         # starts empty compares with the nominal m / rho0
         n0 = len(self.scene.fluid)
         per_particle = s["volume_initial_m3"] / n0 if n0 else self.scene.fluid_mass / self.scene.params["rho0"]
-        if n_fluid is None:
-            n_fluid = n0
         change = (m["volume_m3"] / n_fluid) / per_particle - 1.0 if n_fluid else 0.0
         s["volume_change_min"] = min(s["volume_change_min"], change)
         s["volume_change_max"] = max(s["volume_change_max"], change)
@@ -104,10 +102,9 @@ class RunMonitors:
             return dict(where, monitor="energy growth", field="energy", value=growth / s["energy_scale_J"],
                         threshold=self.energy_growth_max, particle_id=None, position_m=None)
         if speed_max is not None and speed_max > self.speed_limit:
-            pid, pos = fastest if fastest is not None else (None, None)
             return dict(where, monitor="speed", field="speed / sound speed",
                         value=speed_max / self.scene.sound_speed, threshold=self.speed_limit / self.scene.sound_speed,
-                        particle_id=pid, position_m=pos)
+                        particle_id=int(m["speed_max_id"]), position_m=m["speed_max_position_m"][:self.scene.dim])
         return None
 
     def summary(self) -> dict:

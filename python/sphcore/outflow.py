@@ -45,8 +45,8 @@ class Outlet:
             if scene.periodic[axis] and abs(self.normal[axis]) > 1e-12:
                 raise InputError(f"scene {scene.case}: {self.name}: its normal has a component along the periodic "
                                  f"axis {'xyz'[axis]}; an outlet must be parallel to periodic axes")
-        if len(scene.fluid) and np.any(self.beyond(scene.fluid)):
-            n = int(np.count_nonzero(self.beyond(scene.fluid)))
+        n = int(np.count_nonzero(self.beyond(scene.fluid))) if len(scene.fluid) else 0
+        if n:
             raise InputError(f"scene {scene.case}: {self.name}: {n} fluid particles start beyond it and would be "
                              f"removed at the first step: move the plane downstream or check its normal (it points "
                              f"out of the domain)")

@@ -291,16 +291,13 @@ class _Run:
             state = state or self.state()
             for gauge in self.scene.gauges:
                 row.update(gauge(state))
-        n_fluid = int(m["fluid_count"])
         if self.inflow or self.scene.outlets:
-            self.check_balance(n_fluid)
+            self.check_balance(int(m["fluid_count"]))
             row["in_n"] = int(self.inflow.particles_in)
             row["out_n"] = int(solver.particles_out)
             row["lost_n"] = int(solver.particles_lost)
         self.rows.append(row)
-        fastest = (int(m["speed_max_id"]), m["speed_max_position_m"][:self.scene.dim]) if n_fluid else (None, None)
-        diagnosis = self.monitors.update(m, float(m["speed_max_m_s"]), int(solver.steps), float(solver.time),
-                                         fastest, n_fluid)
+        diagnosis = self.monitors.update(m, float(m["speed_max_m_s"]), int(solver.steps), float(solver.time))
         return diagnosis, state
 
     def go(self, progress: bool) -> dict:

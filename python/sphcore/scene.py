@@ -110,12 +110,17 @@ class Scene:
         for inlet in self.inlets:
             if np.shape(inlet.centre) != (self.dim,) or not inlet.dx or len(inlet.layer_points()) == 0:
                 continue  # validate() reports it
-            u = max(q for q in inlet._nodes[1]) / inlet.area
+            u = inlet.q_max / inlet.area
             drop = max(float((inlet.centre - self.lo) @ up), 0.0)
             speed = max(speed, math.sqrt(u * u + 2.0 * g * drop))
         return speed
 
     # ---- derived quantities -------------------------------------------------------------------------
+    @property
+    def wall_spacing(self) -> float:
+        """The wall particles' spacing, wall_dx_over_dx x dx."""
+        return self.params.get("wall_dx_over_dx", 1.0) * self.dx
+
     @property
     def dx(self) -> float:
         return float(self.params["dx"])
@@ -425,7 +430,7 @@ class Scene:
             "filter_level": float(self.still_water_level) if self.still_water_level is not None else 0.0,
             "lj_d0": p["lj_d0_over_gH"] * self.energy_scale,
             "lj_r0": p["lj_r0_over_dx"] * self.dx,
-            "wall_spacing": p.get("wall_dx_over_dx", 1.0) * self.dx,
+            "wall_spacing": self.wall_spacing,
             "lj_p1": int(p["lj_p1"]),
             "lj_p2": int(p["lj_p2"]),
             "dt_acoustic_coef": acoustic,
@@ -446,8 +451,7 @@ class Scene:
         """The scene's wall normals, or normals estimated from the wall particles (geometry.estimate_wall_normals)."""
         if self.wall_normals is not None:
             return np.asarray(self.wall_normals, dtype=float)
-        spacing = self.params.get("wall_dx_over_dx", 1.0) * self.dx
-        return estimate_wall_normals(self.walls, self.fluid, spacing)
+        return estimate_wall_normals(self.walls, self.fluid, self.wall_spacing)
 
 
 def initial_arrays(scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
