@@ -4,7 +4,7 @@
 # Usage: bash scripts/device_run.sh [full|quick|lean|physics]
 #   full: everything; quick: smaller benchmarks; lean: also compiles only two effect sets (a short lease);
 #   physics: (re)build, then issue 8's GPU runs (still-tank-3d for 20 s, the time-step edge, double and float)
-#   and the device gauges' cost (issue 12).
+#   the still-tank-3d resolution sweep (issue 5) and the device gauges' cost (issue 12).
 set -uo pipefail
 OUT=${OUT:-$PWD/device-out}
 mkdir -p "$OUT"
@@ -32,6 +32,8 @@ if [ "$MODE" = physics ]; then
   python3 -m sphcore run still-tank-3d --backend cuda --set t_end=20 --out /tmp/still3d --overwrite --quiet \
     2>&1 | tee "$OUT/still_tank_3d.log" | tail -5
   cp /tmp/still3d/run.json "$OUT/still_tank_3d_run.json" 2>/dev/null
+  python3 benchmarks/still_tank_resolution.py --backend cuda --n 12 24 36 48 60 2>&1 \
+    | tee "$OUT/still_tank_resolution_cuda.md"
   python3 benchmarks/gauge_cost.py --backend cuda --particles 1e5 1e6 2>&1 | tee "$OUT/gauge_cost_cuda.md"
   python3 benchmarks/dt_edge.py --backend cuda 2>&1 | tee "$OUT/dt_edge_cuda_double.md"
   python3 benchmarks/dt_edge.py --backend cuda --precision float 2>&1 | tee "$OUT/dt_edge_cuda_float.md"
