@@ -4,8 +4,9 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-2}
-# scikit-build-core's build-dir is build/{wheel_tag}: take the most recent tree that has C++ tests.
-tree=$(ls -td build/*/ 2>/dev/null | while read -r d; do [ -f "$d/CTestTestfile.cmake" ] && echo "$d"; done | head -n 1)
+# scikit-build-core's build-dir is build/{wheel_tag} (build/cp311-cp311-linux_x86_64, ...): take the most recent
+# such tree that has C++ tests, not a CUDA or developer tree beside it (its GPU tests need a GPU).
+tree=$(ls -td build/cp*/ 2>/dev/null | while read -r d; do [ -f "$d/CTestTestfile.cmake" ] && echo "$d"; done | head -n 1)
 if [ -z "$tree" ]; then
   echo "no C++ test tree under build/: install first with  python3 -m pip install -e \".[test]\"" >&2
   exit 1

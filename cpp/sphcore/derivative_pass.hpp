@@ -11,6 +11,7 @@
 #include "particle_store.hpp"
 #include "physics_params.hpp"
 
+#include <cstdint>
 #include <type_traits>
 
 namespace sphcore
@@ -23,6 +24,7 @@ template <class Real, int Dim> struct Derivatives
     Real* drho;          ///< drho/dt
     const Real* alpha_in = nullptr;
     Real* alpha_out = nullptr;
+    const std::uint8_t* wall_band = nullptr; ///< delta-SPH skips pairs with a particle in the wall band
 };
 
 /// 2D: the z component of a x b; 3D: the full cross product. Used for the SPH curl of the velocity.
@@ -73,6 +75,8 @@ template <class Real, int Dim, class Effects> struct DerivativePass
         Vec<Real, Dim> acc = Vec<Real, Dim>::zero();
         Real drho = Real(0);
         Real diffusion = Real(0);
+        // delta-SPH leaves the wall band alone (physics/wall_band.hpp): pairs with a particle in it diffuse nothing.
+        const bool diffuse_a = out.wall_band == nullptr || out.wall_band[a] == 0;
         Vec<Real, Dim> wall_normal = Vec<Real, Dim>::zero(); // sum of LJ pushes: the local wall normal
         Curl curl{};
         Real alpha_a = prm.viscosity.alpha;
@@ -108,9 +112,12 @@ template <class Real, int Dim, class Effects> struct DerivativePass
                     acc -= grad * (m * (pa_term + pb_term + pi));
                     if constexpr (Diffusion::delta)
                     {
-                        // (rho_a - rho_b) less its hydrostatic part rho0 g . r_ab / c0^2 (linearised Tait).
-                        const Real drho_dyn = rho_a - rho_b - prm.hydrostatic_coef * dot(prm.gravity, r_ab);
-                        diffusion += (m / rho_b) * drho_dyn * dot(r_ab, grad) / (r2 + prm.viscosity.eta2);
+                        if (diffuse_a && (out.wall_band == nullptr || out.wall_band[b] == 0))
+                        {
+                            // (rho_a - rho_b) less its hydrostatic part rho0 g . r_ab / c0^2 (linearised Tait).
+                            const Real drho_dyn = rho_a - rho_b - prm.hydrostatic_coef * dot(prm.gravity, r_ab);
+                            diffusion += (m / rho_b) * drho_dyn * dot(r_ab, grad) / (r2 + prm.viscosity.eta2);
+                        }
                     }
                     if constexpr (Visc::vorticity_alpha)
                         curl += cross(grad, v_ab) * (m / rho_b);

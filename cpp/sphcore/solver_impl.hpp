@@ -14,6 +14,7 @@
 #include "inflow_buffers.hpp"
 #include "neighbour_grid.hpp"
 #include "physics/density_filter.hpp"
+#include "physics/wall_band.hpp"
 #include "solver.hpp"
 
 #include <algorithm>
@@ -72,6 +73,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
                     config.density_filter == "hydrostatic",
                 "density_filter must be none, global or hydrostatic (got '" + config.density_filter + "')");
         m_vorticity_alpha = config.viscosity == "vorticity";
+        m_uses_wall_band = config.wall_band && (config.density_filter == "hydrostatic" || config.diffusion == "delta");
         require(config.outlet_count >= 0 && config.outlet_count <= max_outlets,
                 "at most " + std::to_string(max_outlets) + " outlet planes");
         m_outlets.count = config.outlet_count;
@@ -266,6 +268,12 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
         ParticleView<Real, Dim> p = m_store.view();
         const Index n = p.n;
+        if (m_uses_wall_band)
+        {
+            parallel_for(Backend{}, n, WallBandMarker<Real, Dim>{p, m_grid.view(m_store), m_wall_band.data(),
+                                                                 Real(m_config.wall_band_width * m_config.wall_band_width)});
+            mark(m_phase.binning, t0);
+        }
         parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) {
             p.pos0[i] = p.pos[i];
             p.vel0[i] = p.vel[i];
@@ -509,10 +517,14 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
                                                    Real(m_config.filter_level), m_params.eos.rho0,
                                                    Real(m_params.eos.rho0 * std::sqrt(double(norm2(m_params.gravity))) /
                                                         double(m_params.eos.B))};
+        // The hydrostatic filter leaves the wall band alone (physics/wall_band.hpp); the global one is the paper's.
+        const std::uint8_t* band =
+            m_config.density_filter == "hydrostatic" && m_uses_wall_band ? m_wall_band.data() : nullptr;
+        auto filtered = SPHCORE_LAMBDA(Index i) { return p.kind[i] == Kind::Fluid && (band == nullptr || band[i] == 0); };
         using Moments = Vec<double, 3>;
         const Moments m = reduce(Backend{}, p.n, Moments::zero(), SumOp<Moments>{}, SPHCORE_LAMBDA(Index i) {
             Moments s = Moments::zero();
-            if (p.kind[i] == Kind::Fluid)
+            if (filtered(i))
             {
                 const double d = double(p.rho[i] - reference(p.pos[i]));
                 s[0] = 1;
@@ -527,7 +539,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         const double stdev = std::sqrt(std::max(0.0, m[2] / m[0] - mean * mean));
         const Real lo = Real(mean - 2 * stdev), hi = Real(mean + 2 * stdev);
         parallel_for(Backend{}, p.n, SPHCORE_LAMBDA(Index i) {
-            if (p.kind[i] != Kind::Fluid)
+            if (!filtered(i))
                 return;
             const Real ref = reference(p.pos[i]);
             const Real d = p.rho[i] - ref;
@@ -543,6 +555,8 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             out.alpha_in = m_alpha.data();
             out.alpha_out = m_alpha_next.data();
         }
+        if (m_uses_wall_band)
+            out.wall_band = m_wall_band.data();
         m_pass(p, m_grid.view(m_store), m_params, out);
         if (m_vorticity_alpha)
             m_alpha.swap(m_alpha_next);
@@ -685,6 +699,8 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             m_acc.resize(static_cast<std::size_t>(capacity));
             m_drho.resize(static_cast<std::size_t>(capacity));
         }
+        if (m_uses_wall_band && m_wall_band.size() < static_cast<std::size_t>(capacity))
+            m_wall_band.resize(static_cast<std::size_t>(capacity));
         if (m_vorticity_alpha && m_alpha.size() < static_cast<std::size_t>(capacity))
         {
             const std::size_t old = m_alpha.size();
@@ -780,6 +796,8 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     bool m_profiling = false;
     bool m_vorticity_alpha = false;
     Buffer<Real, Backend> m_alpha, m_alpha_next; ///< per-particle alpha (vorticity viscosity only)
+    bool m_uses_wall_band = false;
+    Buffer<std::uint8_t, Backend> m_wall_band;   ///< 1: fluid with a wall in its support (set after each binning)
     bool m_binned = false;                       ///< the grid describes the store (a step or monitor() built it)
     Buffer<VecT, Backend> m_wall_normals;        ///< by wall id - m_wall_id_base (monitors only)
     ParticleId m_wall_id_base = 0;

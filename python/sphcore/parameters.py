@@ -97,6 +97,10 @@ COMMON = {
                                            "paper's filter), hydrostatic (the same on the deviation from the "
                                            "hydrostatic density) or delta (delta-SPH diffusion)",
                                    choices=("none", "global", "hydrostatic", "delta")),
+    "wall_band": Parameter(True, "density_treatment=hydrostatic and delta leave alone the fluid with a wall "
+                                 "particle inside its kernel support, whose density excess carries the wall's "
+                                 "pressure (docs/physics.md); false: treat all fluid"),
+    "wall_band_over_dx": Parameter(2.0, "width of the wall band over dx, from the wall particles", in_range(0.0, 10.0)),
     "delta": Parameter(0.1, "delta-SPH coefficient of density_treatment=delta", in_range(0.0, 1.0)),
     "c_s": Parameter(0.0, "sound speed in m/s (0: automatic, c_s_factor x the largest expected speed)", non_negative),
     "c_s_factor": Parameter(10.0, "automatic sound speed over the largest expected speed", in_range(1.0, 100.0)),

@@ -12,18 +12,22 @@ window 2-3 s, alpha = 0.01; 3D: dx = H/12 = 0.025 m, 1536 fluid particles, t_end
 alpha = 0.1). Bulk / near-wall band: largest |error|; speed: max |v| / sqrt(g H).
   still-tank-2d  none         bulk 0.84 %  wall 9.5 % (corner; floor 0.5 %, side 0.9 %)  speed 0.96 %
                  global       bulk 3.27 %  wall 12.3 %   speed 1.65 %   (every probe 2.4-3.3 % low)
-                 hydrostatic  bulk 2.94 %  wall 2.66 %   speed 2.43 %   (every probe 1.1-2.9 % low)
-                 delta        bulk 4.59 %  wall 11.9 %   speed 7.5 %
+                 hydrostatic  bulk 1.49 %  wall 10.2 %   speed 1.10 %   (corner; 2.94 % / 2.66 % / 2.43 % without
+                              the wall band)
+                 delta        bulk 0.50 %  wall 10.2 %   speed 2.08 %   (4.59 % / 11.9 % / 7.5 % without it)
   still-tank-3d  none         bulk 7.46 %  wall 11.9 %   speed 1.65 %   (every probe 6.5-7.5 % low; 5.5 % at
                               dx = H/15, first order in dx); alpha = 0.01: the same bias, speed 15.6 %
   wedge-tank-2d  none         bulk 1.78 %  wall 1.81 %   speed 1.78 %
                  global       deep bulk probe 6.83 % low, deep floor 12.8 % low, the rest 2.6-3.7 % low
-                 hydrostatic  bulk 3.88 %  wall 3.22 %   speed 9.6 %    (every probe 3.2-3.9 % low)
-                 delta        bulk 5.48 %  wall 7.04 %   speed 13.7 %
+                 hydrostatic  bulk 2.32 %  wall 5.70 %   speed 1.69 %   (3.88 % / 3.22 % / 9.6 % without the band)
+                 delta        bulk 2.36 %  wall 1.38 %   speed 1.32 %   (5.48 % / 7.04 % / 13.7 % without it)
 The issue's targets (2 % in the bulk for the still tanks in 2D and 3D; 2 % for the hydrostatic filter and
-delta-SPH in the wedge; top speed under 1 % of sqrt(g H)) are met by `none` in 2D only; the other numbers are
-asserted as measured (docs/physics.md says why: walls are not in the SPH sums, and the near-wall density excess
-that holds the fluid off them is what the filters clip and delta-SPH diffuses away).
+delta-SPH in the wedge; top speed under 1 % of sqrt(g H)) are met in the 2D rectangular tank by none, the
+hydrostatic filter and delta-SPH (bulk; the top speed only by none); the wedge's filters miss by 0.3-0.4 % (none:
+1.78 %); 3D misses at the coarse CI dx (4.94 % at H/18, 3.56 % at H/24: first order in dx). The other numbers
+are asserted as measured. docs/physics.md says why: walls are not in the SPH sums, the near-wall density excess
+that holds the fluid off them is part of the wall model, and the hydrostatic filter and delta-SPH leave that wall
+band (fluid within 2 dx of a wall particle) alone (`wall_band`; without it they clip or diffuse the excess away).
 """
 
 from __future__ import annotations
@@ -96,7 +100,7 @@ def test_still_tank_2d_hydrostatic_pressure(tmp_path_factory):
 
 #: (largest bulk error, near-wall error, speed / sqrt(gH)) upper bounds over the measured values; the issue's
 #: targets are 2 %, none stated, 1 %.
-TREATMENTS_2D = {"global": (0.040, 0.14, 0.02), "hydrostatic": (0.035, 0.035, 0.03), "delta": (0.055, 0.14, 0.09)}
+TREATMENTS_2D = {"global": (0.040, 0.14, 0.02), "hydrostatic": (0.02, 0.12, 0.015), "delta": (0.02, 0.12, 0.03)}
 
 
 @pytest.mark.parametrize("treatment", sorted(TREATMENTS_2D))
@@ -111,15 +115,16 @@ def test_still_tank_2d_other_treatments(tmp_path_factory, treatment):
     assert v["max_error_bulk"] < bulk
     assert v["max_error_wall"] < wall
     assert v["speed_max_over_sqrt_gH"] < speed
-    if treatment in ("global", "hydrostatic"):
-        # both filters lower the whole pressure field (docs/physics.md): every bulk probe reads low
+    if treatment == "global":
+        # the global filter clips the wall band too and lowers the whole pressure field (docs/physics.md)
         assert np.all(band_errors(v, "bulk") < -0.01)
 
 
 @pytest.mark.slow
 def test_still_tank_3d_hydrostatic_pressure(tmp_path_factory):
     """3D at the coarse default dx = H/12. The issue's target is 2 % in the bulk and 1 % of sqrt(g H) for the top
-    speed; measured: every probe 6.5-7.5 % of rho0 g H low (5.5 % at H/15: the bias shrinks with dx) and 1.65 %.
+    speed; measured: every probe 6.5-7.5 % of rho0 g H low (4.94 % at H/18, 3.56 % at H/24: first order in dx)
+    and 1.65 %.
     alpha = 0.1 damps the start-up sloshing (with 0.01 the top speed is still 15.6 % at t = 1.5 s; the pressure
     bias is the same)."""
     scene, record = tank_run(tmp_path_factory, "still-tank-3d", "none", t_end=1.5, alpha=0.1)
@@ -138,7 +143,7 @@ def test_still_tank_3d_hydrostatic_pressure(tmp_path_factory):
 # ---- the wedge tank ------------------------------------------------------------------------------------------
 #: Upper bounds over the measured values (bulk, near-wall, speed); the issue's target is 2 % in the bulk for
 #: the hydrostatic filter and delta-SPH.
-TREATMENTS_WEDGE = {"none": (0.02, 0.025, 0.025), "hydrostatic": (0.045, 0.04, 0.12), "delta": (0.065, 0.085, 0.16)}
+TREATMENTS_WEDGE = {"none": (0.02, 0.025, 0.025), "hydrostatic": (0.03, 0.07, 0.025), "delta": (0.03, 0.02, 0.02)}
 
 
 @pytest.mark.parametrize("treatment", sorted(TREATMENTS_WEDGE))
@@ -151,6 +156,20 @@ def test_wedge_tank(tmp_path_factory, treatment):
     assert v["max_error_wall"] < wall
     assert v["speed_max_over_sqrt_gH"] < speed
     assert {p["band"] for p in v["probes"].values()} == {"bulk", "wall"}
+
+
+def test_wall_band_keeps_the_wall_pressure(tmp_path_factory):
+    """delta-SPH over all the fluid diffuses the near-wall density excess that carries the wall's pressure into
+    the bulk: the fluid settles onto the walls and keeps moving (wedge: bulk 5.48 %, top speed 13.7 % of sqrt(gH));
+    leaving the wall band alone (the default) gives 2.36 % and 1.32 %."""
+    _, banded = tank_run(tmp_path_factory, "wedge-tank-2d", "delta", t_end=3.0)
+    scene, everywhere = tank_run(tmp_path_factory, "wedge-tank-2d", "delta", t_end=3.0, wall_band=False)
+    assert scene.params["wall_band"] is False
+    a, b = banded["validation"], everywhere["validation"]
+    print(summary("wedge-tank-2d", "delta wall_band=false", b))
+    assert b["max_error_bulk"] > 0.045 and b["speed_max_over_sqrt_gH"] > 0.1
+    assert a["max_error_bulk"] < 0.5 * b["max_error_bulk"]
+    assert a["speed_max_over_sqrt_gH"] < 0.2 * b["speed_max_over_sqrt_gH"]
 
 
 def test_wedge_global_filter_caps_the_deep_pressures(tmp_path_factory):
