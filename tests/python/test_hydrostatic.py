@@ -24,7 +24,7 @@ alpha = 0.1). Bulk / near-wall band: largest |error|; speed: max |v| / sqrt(g H)
 The issue's targets (2 % in the bulk for the still tanks in 2D and 3D; 2 % for the hydrostatic filter and
 delta-SPH in the wedge; top speed under 1 % of sqrt(g H)) are met in the 2D rectangular tank by none, the
 hydrostatic filter and delta-SPH (bulk; the top speed only by none); the wedge's filters miss by 0.3-0.4 % (none:
-1.78 %); 3D misses at the coarse CI dx (4.94 % at H/18, 3.56 % at H/24: first order in dx). The other numbers
+1.78 %) because the surface settles 0.46-0.48 dx low (against it: 0.99 % and 0.53 %); 3D misses at the coarse CI dx (4.94 % at H/18, 3.56 % at H/24: first order in dx). The other numbers
 are asserted as measured. docs/physics.md says why: walls are not in the SPH sums, the near-wall density excess
 that holds the fluid off them is part of the wall model, and the hydrostatic filter and delta-SPH leave that wall
 band (fluid within 2 dx of a wall particle) alone (`wall_band`; without it they clip or diffuse the excess away).
@@ -155,6 +155,11 @@ def test_wedge_tank(tmp_path_factory, treatment):
     assert v["max_error_bulk"] < bulk
     assert v["max_error_wall"] < wall
     assert v["speed_max_over_sqrt_gH"] < speed
+    # the surface settles about half a dx low (measured 0.46-0.48 dx), as in 3D; against it the bulk under the
+    # hydrostatic filter and delta-SPH is within 1 % (measured 0.99 % and 0.53 %; none: 3.07 %, its deep probe)
+    assert 0.3 < v["surface_drop_over_dx"] < 0.7
+    if treatment != "none":
+        assert v["max_error_bulk_vs_surface"] < 0.015
     assert {p["band"] for p in v["probes"].values()} == {"bulk", "wall"}
 
 
