@@ -17,6 +17,37 @@ def lattice_box(lo, hi, dx: float) -> np.ndarray:
     return np.stack([m.ravel() for m in mesh], axis=1) if counts.prod() > 0 else np.zeros((0, lo.size))
 
 
+def bcc_box(lo, hi, dx: float, count: int, gap: float) -> np.ndarray:
+    """`count` particle centres on a body-centred cubic lattice of number density 1/dx^3 (3D), the first and
+    last points `gap` from the box's sides and floor, filled layer by layer from lo[2] up (the last layer takes an
+    evenly spread subset). Why: a simple cubic lattice is not a stable packing in 3D; next to walls it collapses
+    into a denser, disordered one whose kernel sums match the lattice's, so the water settles about 0.8 dx low
+    (docs/physics.md). The body-centred lattice starts near the packing the particles keep."""
+    lo = np.asarray(lo, dtype=float)
+    hi = np.asarray(hi, dtype=float)
+    a0 = 2.0 ** (1.0 / 3.0) * dx  # cube side of a bcc cell holding 2 points at density 1/dx^3
+    inner = hi[:2] - lo[:2] - 2 * gap
+    if np.any(inner <= 0):
+        raise ValueError(f"bcc_box: the box is narrower than twice the gap {gap:g} m")
+    # sublattices A at gap + i a and B at gap + (i + 1/2) a: B's last point is `gap` from the far side
+    n = np.maximum(1, np.round(inner / a0 + 0.5)).astype(int)
+    a = inner / np.maximum(n - 0.5, 0.5)
+    az = 2.0 * dx**3 / (a[0] * a[1])  # keeps 2 points per a_x a_y a_z cell: density exactly 1/dx^3
+    layers, left, k = [], int(count), 0
+    while left > 0:
+        shift = 0.5 * (k % 2)
+        xs = lo[0] + gap + (np.arange(n[0]) + shift) * a[0]
+        ys = lo[1] + gap + (np.arange(n[1]) + shift) * a[1]
+        X, Y = np.meshgrid(xs, ys, indexing="ij")
+        layer = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, lo[2] + gap + k * az / 2)])
+        if len(layer) > left:
+            layer = layer[np.round(np.linspace(0, len(layer) - 1, left)).astype(int)]
+        layers.append(layer)
+        left -= len(layer)
+        k += 1
+    return np.concatenate(layers) if layers else np.zeros((0, 3))
+
+
 def wall_segment(p0, p1, spacing: float) -> np.ndarray:
     """Wall particles along the 2D segment p0 -> p1, ends included, at most `spacing` apart."""
     p0 = np.asarray(p0, dtype=float)

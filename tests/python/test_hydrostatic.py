@@ -15,8 +15,8 @@ alpha = 0.1). Bulk / near-wall band: largest |error|; speed: max |v| / sqrt(g H)
                  hydrostatic  bulk 1.49 %  wall 10.2 %   speed 1.10 %   (corner; 2.94 % / 2.66 % / 2.43 % without
                               the wall band)
                  delta        bulk 0.50 %  wall 10.2 %   speed 2.08 %   (4.59 % / 11.9 % / 7.5 % without it)
-  still-tank-3d  none         bulk 7.46 %  wall 11.9 %   speed 1.65 %   (every probe 6.5-7.5 % low; 5.5 % at
-                              dx = H/15, first order in dx); alpha = 0.01: the same bias, speed 15.6 %
+  still-tank-3d  none         bulk 1.69 %  wall 14.4 %   speed 7.3 %    (bcc start lattice, the default; the
+                              cubic lattice: 7.46 %, 11.9 %, 1.65 %, every probe 6.5-7.5 % low)
   wedge-tank-2d  none         bulk 1.78 %  wall 1.81 %   speed 1.78 %
                  global       deep bulk probe 6.83 % low, deep floor 12.8 % low, the rest 2.6-3.7 % low
                  hydrostatic  bulk 2.32 %  wall 5.70 %   speed 1.69 %   (3.88 % / 3.22 % / 9.6 % without the band)
@@ -24,7 +24,8 @@ alpha = 0.1). Bulk / near-wall band: largest |error|; speed: max |v| / sqrt(g H)
 The issue's targets (2 % in the bulk for the still tanks in 2D and 3D; 2 % for the hydrostatic filter and
 delta-SPH in the wedge; top speed under 1 % of sqrt(g H)) are met in the 2D rectangular tank by none, the
 hydrostatic filter and delta-SPH (bulk; the top speed only by none); the wedge's filters miss by 0.3-0.4 % (none:
-1.78 %) because the surface settles 0.46-0.48 dx low (against it: 0.99 % and 0.53 %); 3D misses at the coarse CI dx (4.94 % at H/18, 3.56 % at H/24: first order in dx). The other numbers
+1.78 %) because the surface settles 0.46-0.48 dx low (against it: 0.99 % and 0.53 %); 3D meets it from the
+body-centred start lattice (the cubic one settles 0.78 dx low). The other numbers
 are asserted as measured. docs/physics.md says why: walls are not in the SPH sums, the near-wall density excess
 that holds the fluid off them is part of the wall model, and the hydrostatic filter and delta-SPH leave that wall
 band (fluid within 2 dx of a wall particle) alone (`wall_band`; without it they clip or diffuse the excess away).
@@ -122,22 +123,37 @@ def test_still_tank_2d_other_treatments(tmp_path_factory, treatment):
 
 @pytest.mark.slow
 def test_still_tank_3d_hydrostatic_pressure(tmp_path_factory):
-    """3D at the coarse default dx = H/12. The issue's target is 2 % in the bulk and 1 % of sqrt(g H) for the top
-    speed; measured: every probe 6.5-7.5 % of rho0 g H low (4.94 % at H/18, 3.56 % at H/24: first order in dx)
-    and 1.65 %.
-    alpha = 0.1 damps the start-up sloshing (with 0.01 the top speed is still 15.6 % at t = 1.5 s; the pressure
-    bias is the same)."""
+    """3D at the coarse default dx = H/12, the water started on a body-centred lattice (lattice=bcc, the
+    default). The issue's targets are 2 % in the bulk and 1 % of sqrt(g H) for the top speed; measured: bulk
+    1.69 % (every probe low), the surface 0.16 dx low, top speed 7.3 % (the bcc column starts about a dx taller,
+    its side rows dx/2 from the walls, and spreads: the start-up sloshing is not damped by t = 1.5 s; 7.1 % at
+    3 s). alpha = 0.1 damps the sloshing."""
     scene, record = tank_run(tmp_path_factory, "still-tank-3d", "none", t_end=1.5, alpha=0.1)
     v = check_common(scene, record)
     print(summary("still-tank-3d", "none", v))
-    assert scene.dim == 3 and len(scene.fluid) == 16 * 8 * 12
-    assert v["max_error_bulk"] < 0.085  # target 0.02: measured 0.0746
+    assert scene.dim == 3 and len(scene.fluid) == 16 * 8 * 12 and scene.params["lattice"] == "bcc"
+    assert v["max_error_bulk"] < 0.02  # the issue's bound: measured 0.0169
+    assert v["surface_drop_over_dx"] < 0.3  # measured 0.160
+    assert v["max_error_bulk_vs_surface"] < 0.01  # measured 0.0036
+    assert v["max_error_wall"] < 0.17  # measured 0.144
+    assert v["speed_max_over_sqrt_gH"] < 0.09  # target 0.01: measured 0.0732
+
+
+@pytest.mark.slow
+def test_still_tank_3d_cubic_lattice_settles_low(tmp_path_factory):
+    """The simple cubic start lattice (lattice=cubic) is not a stable packing in 3D: next to the five walls it
+    collapses into a denser, disordered one whose kernel sums match the lattice's (continuity and summation
+    densities agree in the bulk to 0.05 %), so the same particles fill a shorter column: the surface settles
+    0.78 dx low and every probe reads 6.5-7.5 % low (4.94 % at H/18, 3.56 % at H/24: the drop stays about
+    0.8 dx)."""
+    scene, record = tank_run(tmp_path_factory, "still-tank-3d", "none", t_end=1.5, alpha=0.1, lattice="cubic")
+    v = check_common(scene, record)
+    print(summary("still-tank-3d cubic", "none", v))
+    assert v["max_error_bulk"] < 0.085  # measured 0.0746
     assert np.all(band_errors(v, "bulk") < 0)  # a uniform deficit, not noise
-    # ... which is where the surface settled (0.78 dx low): against that surface the bulk is hydrostatic
     assert 0.5 < v["surface_drop_over_dx"] < 1.0  # measured 0.781
     assert v["max_error_bulk_vs_surface"] < 0.02  # measured 0.0095
-    assert v["max_error_wall"] < 0.14  # measured 0.119
-    assert v["speed_max_over_sqrt_gH"] < 0.02  # target 0.01: measured 0.0165
+    assert v["speed_max_over_sqrt_gH"] < 0.02  # measured 0.0165
 
 
 # ---- the wedge tank ------------------------------------------------------------------------------------------

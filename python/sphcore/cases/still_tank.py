@@ -41,6 +41,9 @@ def parameters(variant: str) -> dict[str, Parameter]:
         p["tank_width"] = Parameter(0.2, "tank width along y (m)", positive)
         p["dx"] = Parameter(0.025, "initial particle spacing (m); H/12 by default (coarse)", positive)
         p["t_end"] = Parameter(1.5, "simulated time (s); about 2 periods of the first sloshing mode (0.72 s)", positive)
+        p["lattice"] = Parameter("bcc", "start lattice of the water: bcc (body-centred, number density 1/dx^3, dx/2 "
+                                        "from the walls) or cubic (the (i + 1/2) dx lattice, which repacks and "
+                                        "settles about 0.8 dx low)", choices=("bcc", "cubic"))
     else:
         p["depth"] = Parameter(0.5, "water depth H (m) (wedge-tank-2d: still-water level above the deepest floor)",
                                positive)
@@ -117,7 +120,9 @@ def build(params: dict, variant: str) -> Scene:
     if variant == "3d":
         W = params["tank_width"]
         fluid = geometry.lattice_box([0.0, 0.0, 0.0], [L, W, H], dx)
-        fluid = np.clip(fluid, r0, [L - r0, W - r0, H])
+        if params["lattice"] == "bcc":  # as many particles as the cubic lattice, so the same mass
+            fluid = geometry.bcc_box([0.0, 0.0, 0.0], [L, W, H], dx, len(fluid), 0.5 * dx)
+        fluid = np.clip(fluid, r0, [L - r0, W - r0, np.inf])
         panels = [
             geometry.wall_rectangle([0, 0, 0], [L, 0, 0], [0, W, 0], ws),         # floor
             geometry.wall_rectangle([0, 0, 0], [0, W, 0], [0, 0, wall_top], ws),  # x = 0
