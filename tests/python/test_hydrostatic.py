@@ -223,6 +223,33 @@ def test_wedge_global_filter_caps_the_deep_pressures(tmp_path_factory):
     assert (pp["dfloor"]["p_Pa"] - pp["d1"]["p_Pa"]) / scale == pytest.approx(0.06, abs=0.015)
 
 
+def test_bcc_box():
+    """geometry.bcc_box: exactly `count` points, none closer than `gap` to the sides and floor, two sublattices
+    whose bulk number density is 1/dx^3 and whose nearest neighbours are sqrt(3)/2 a apart (a = 2^(1/3) dx)."""
+    from sphcore import geometry
+
+    dx, L, W = 0.025, 0.4, 0.2
+    pts = geometry.bcc_box([0, 0, 0], [L, W, 0.3], dx, 1536, 0.5 * dx)
+    assert pts.shape == (1536, 3)
+    assert len(np.unique(np.round(pts / dx, 6), axis=0)) == 1536
+    assert pts[:, 0].min() == pytest.approx(0.5 * dx) and pts[:, 0].max() == pytest.approx(L - 0.5 * dx)
+    assert pts[:, 1].min() == pytest.approx(0.5 * dx) and pts[:, 1].max() == pytest.approx(W - 0.5 * dx)
+    assert pts[:, 2].min() == pytest.approx(0.5 * dx)
+    # bulk density: each sublattice's n_x n_y points per layer repeat every a_x, a_y, a_z
+    xs, ys, zs = (np.unique(np.round(pts[:, d], 9)) for d in range(3))
+    ax, ay, az = 2 * np.diff(xs).mean(), 2 * np.diff(ys).mean(), 2 * np.diff(zs[:10]).mean()
+    per_layer = np.sum(np.isclose(pts[:, 2], zs[3]))
+    assert per_layer == (len(xs) // 2) * (len(ys) // 2)
+    assert 2 / (ax * ay * az) * dx**3 == pytest.approx(1.0, rel=1e-6)
+    assert ax / dx == pytest.approx(2 ** (1 / 3), rel=0.05) and ay / dx == pytest.approx(2 ** (1 / 3), rel=0.05)
+    # nearest neighbours (sample) at the body diagonal's half, sqrt(3)/2 a
+    sample = pts[(pts[:, 2] > 3 * dx) & (pts[:, 2] < 6 * dx)][::7]
+    nearest = np.array([np.sort(np.linalg.norm(pts - q, axis=1))[1] for q in sample])
+    assert np.median(nearest) / dx == pytest.approx(np.sqrt(3) / 2 * 2 ** (1 / 3), rel=0.05)
+    with pytest.raises(ValueError, match="narrower"):
+        geometry.bcc_box([0, 0, 0], [dx, W, 0.3], dx, 10, 0.5 * dx)
+
+
 def test_tank_geometry():
     """The cases' geometry and defaults (module docstring of sphcore.cases.still_tank)."""
     s2 = load_scene("still-tank-2d")
