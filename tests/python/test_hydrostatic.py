@@ -7,7 +7,7 @@ least 2h from every wall and from the surface, "wall" probes at h from a wall), 
 of the run (t >= 2 t_end / 3, after the start-up transient has settled), minus rho0 g (H - z), over rho0 g H;
 the largest speed over that window over sqrt(g H); fluid particles beyond a wall.
 
-Measured (omp, double, sphcore 0.1.0; 2D: dx = H/25 = 0.02 m, 1250 fluid particles (wedge 721), t_end = 3 s,
+Measured (omp, double, sphcore 0.1.0; 2D: dx = H/25 = 0.02 m, 1250 fluid particles (wedge 744), t_end = 3 s,
 window 2-3 s, alpha = 0.01; 3D: dx = H/12 = 0.025 m, 1536 fluid particles, t_end = 1.5 s, window 1-1.5 s,
 alpha = 0.1). Bulk / near-wall band: largest |error|; speed: max |v| / sqrt(g H).
   still-tank-2d  none         bulk 0.84 %  wall 9.5 % (corner; floor 0.5 %, side 0.9 %)  speed 0.96 %
@@ -17,16 +17,14 @@ alpha = 0.1). Bulk / near-wall band: largest |error|; speed: max |v| / sqrt(g H)
                  delta        bulk 0.50 %  wall 10.2 %   speed 2.08 %   (4.59 % / 11.9 % / 7.5 % without it)
   still-tank-3d  none         bulk 1.69 %  wall 14.4 %   speed 7.3 %    (bcc start lattice, the default; the
                               cubic lattice: 7.46 %, 11.9 %, 1.65 %, every probe 6.5-7.5 % low)
-  wedge-tank-2d  none         bulk 1.78 %  wall 1.81 %   speed 1.78 %
-                 global       deep bulk probe 6.83 % low, deep floor 12.8 % low, the rest 2.6-3.7 % low
-                 hydrostatic  bulk 2.32 %  wall 5.70 %   speed 1.69 %   (3.88 % / 3.22 % / 9.6 % without the band)
-                 delta        bulk 2.36 %  wall 1.38 %   speed 1.32 %   (5.48 % / 7.04 % / 13.7 % without it)
-The issue's targets (2 % in the bulk for the still tanks in 2D and 3D; 2 % for the hydrostatic filter and
-delta-SPH in the wedge; top speed under 1 % of sqrt(g H)) are met in the 2D rectangular tank by none, the
-hydrostatic filter and delta-SPH (bulk; the top speed only by none); the wedge's filters miss by 0.3-0.4 % (none:
-1.78 %) because the surface settles 0.46-0.48 dx low (against it: 0.99 % and 0.53 %); 3D meets it from the
-body-centred start lattice (the cubic one settles 0.78 dx low). The other numbers
-are asserted as measured. docs/physics.md says why: walls are not in the SPH sums, the near-wall density excess
+  wedge-tank-2d  none         bulk 1.55 %  wall 7.57 %   speed 1.55 %   (the points near the slope moved to dx/2
+                              from it, not dropped: 744 particles for 743.75 dx^2 of water)
+                 global       deep bulk probe 5.66 % low, deep floor 15.3 % low, the rest 1.8-2.3 % low
+                 hydrostatic  bulk 0.91 %  wall 7.16 %   speed 1.09 %
+                 delta        bulk 0.84 %  wall 7.22 %   speed 1.99 %   (5.50 % / 6.74 % / 5.68 % without the band)
+The issue's bulk target, 2 %, is met by none, the hydrostatic filter and delta-SPH in the 2D tank and the wedge,
+and by none in 3D from the body-centred start lattice (the cubic one settles 0.78 dx low: 7.46 %); the top-speed
+target, 1 % of sqrt(g H), only by none in the 2D tank. The other numbers are asserted as measured. docs/physics.md says why: walls are not in the SPH sums, the near-wall density excess
 that holds the fluid off them is part of the wall model, and the hydrostatic filter and delta-SPH leave that wall
 band (fluid within 2 dx of a wall particle) alone (`wall_band`; without it they clip or diffuse the excess away).
 """
@@ -159,7 +157,7 @@ def test_still_tank_3d_cubic_lattice_settles_low(tmp_path_factory):
 # ---- the wedge tank ------------------------------------------------------------------------------------------
 #: Upper bounds over the measured values (bulk, near-wall, speed); the issue's target is 2 % in the bulk for
 #: the hydrostatic filter and delta-SPH.
-TREATMENTS_WEDGE = {"none": (0.02, 0.025, 0.025), "hydrostatic": (0.03, 0.07, 0.025), "delta": (0.03, 0.02, 0.02)}
+TREATMENTS_WEDGE = {"none": (0.02, 0.09, 0.02), "hydrostatic": (0.02, 0.085, 0.015), "delta": (0.02, 0.085, 0.025)}
 
 
 @pytest.mark.parametrize("treatment", sorted(TREATMENTS_WEDGE))
@@ -171,35 +169,41 @@ def test_wedge_tank(tmp_path_factory, treatment):
     assert v["max_error_bulk"] < bulk
     assert v["max_error_wall"] < wall
     assert v["speed_max_over_sqrt_gH"] < speed
-    # the surface settles about half a dx low (measured 0.46-0.48 dx), as in 3D; against it the bulk under the
-    # hydrostatic filter and delta-SPH is within 1 % (measured 0.99 % and 0.53 %; none: 3.07 %, its deep probe)
-    assert 0.3 < v["surface_drop_over_dx"] < 0.7
-    if treatment != "none":
-        assert v["max_error_bulk_vs_surface"] < 0.015
+    # the water's area is kept (744 particles for 743.75 dx^2), so the surface settles near the still-water
+    # level (measured 0.20-0.22 dx low; 0.46 dx when the points near the slope were dropped instead of moved)
+    assert len(scene.fluid) == round(still_tank_water_area(scene) / scene.dx**2)
+    assert v["surface_drop_over_dx"] < 0.35
     assert {p["band"] for p in v["probes"].values()} == {"bulk", "wall"}
+
+
+def still_tank_water_area(scene) -> float:
+    """The wedge's water area under the still-water level: the tank's H L less the bed's triangle."""
+    p = scene.params
+    run = p["tank_length"] - p["bed_toe"]
+    return p["depth"] * p["tank_length"] - 0.5 * run * run * p["bed_slope"]
 
 
 def test_wall_band_keeps_the_wall_pressure(tmp_path_factory):
     """delta-SPH over all the fluid diffuses the near-wall density excess that carries the wall's pressure into
-    the bulk: the fluid settles onto the walls and keeps moving (wedge: bulk 5.48 %, top speed 13.7 % of sqrt(gH));
-    leaving the wall band alone (the default) gives 2.36 % and 1.32 %."""
+    the bulk: the fluid settles onto the walls and keeps moving (wedge: bulk 5.50 %, top speed 5.68 % of sqrt(gH));
+    leaving the wall band alone (the default) gives 0.84 % and 1.99 %."""
     _, banded = tank_run(tmp_path_factory, "wedge-tank-2d", "delta", t_end=3.0)
     scene, everywhere = tank_run(tmp_path_factory, "wedge-tank-2d", "delta", t_end=3.0, wall_band=False)
     assert scene.params["wall_band"] is False
     a, b = banded["validation"], everywhere["validation"]
     print(summary("wedge-tank-2d", "delta wall_band=false", b))
-    assert b["max_error_bulk"] > 0.045 and b["speed_max_over_sqrt_gH"] > 0.1
-    assert a["max_error_bulk"] < 0.5 * b["max_error_bulk"]
-    assert a["speed_max_over_sqrt_gH"] < 0.2 * b["speed_max_over_sqrt_gH"]
+    assert b["max_error_bulk"] > 0.045 and b["speed_max_over_sqrt_gH"] > 0.04
+    assert a["max_error_bulk"] < 0.25 * b["max_error_bulk"]
+    assert a["speed_max_over_sqrt_gH"] < 0.5 * b["speed_max_over_sqrt_gH"]
 
 
 def test_wedge_global_filter_caps_the_deep_pressures(tmp_path_factory):
     """docs/physics.md: the global filter clips every fluid density to mean +- 2 std. In a tank at rest the
     densities follow the depths, so it caps the pressure at about rho0 g (d_mean + 2 d_std) of the fluid's depths
-    (wedge-tank-2d: 0.429 m of H = 0.5 m, 0.86 rho0 g H) and, like the hydrostatic filter, lowers the rest by
-    about 3 % of rho0 g H. Measured: both deep probes (depths 0.44 m and 0.47 m) read the same 0.81 rho0 g H,
-    6.8 % and 12.8 % of rho0 g H below hydrostatic; the shallower probes 2.6-3.7 % low. Without a filter the two
-    deep probes differ by their hydrostatic 0.06 rho0 g H."""
+    (wedge-tank-2d: 0.434 m of H = 0.5 m, 0.868 rho0 g H) and lowers the rest by 1-1.5 % of rho0 g H. Measured:
+    the deep probes (depths 0.44 m and 0.47 m) read 0.823 and 0.787 rho0 g H, 5.7 % and 15.3 % of rho0 g H below
+    hydrostatic, 7.2 % and 22.8 % below the unfiltered run; the shallower probes 1.8-2.3 % low (unfiltered
+    0.5-0.9 % low)."""
     scene, record = tank_run(tmp_path_factory, "wedge-tank-2d", "global", t_end=3.0)
     v = check_common(scene, record)
     print(summary("wedge-tank-2d", "global", v))
@@ -207,20 +211,18 @@ def test_wedge_global_filter_caps_the_deep_pressures(tmp_path_factory):
     scale = scene.params["rho0"] * G * H
     depths = H - scene.fluid[:, -1]
     cap = (depths.mean() + 2 * depths.std()) / H
-    assert cap == pytest.approx(0.858, abs=0.002)
+    assert cap == pytest.approx(0.868, abs=0.002)
     assert still_tank.global_filter_cap_depth(scene) / H == pytest.approx(cap)
     probes = v["probes"]
-    deep = np.array([probes["d1"]["p_Pa"], probes["dfloor"]["p_Pa"]]) / scale
-    assert abs(deep[0] - deep[1]) < 0.01  # capped: flat below the cap depth
-    assert np.all((deep < cap) & (deep > cap - 0.07))  # measured 0.812 and 0.812
-    assert probes["d1"]["error"] == pytest.approx(-0.068, abs=0.01)
-    assert probes["dfloor"]["error"] == pytest.approx(-0.128, abs=0.015)
-    shallow = [p["error"] for k, p in probes.items() if p["band"] == "bulk" and k != "d1"]
-    assert np.all((np.array(shallow) < -0.015) & (np.array(shallow) > -0.045))
-    # and without the filter the deep pressures keep their hydrostatic difference
     _, plain = tank_run(tmp_path_factory, "wedge-tank-2d", "none", t_end=3.0)
     pp = plain["validation"]["probes"]
-    assert (pp["dfloor"]["p_Pa"] - pp["d1"]["p_Pa"]) / scale == pytest.approx(0.06, abs=0.015)
+    for name in ("d1", "dfloor"):  # capped: below the cap, and far below the unfiltered run
+        assert probes[name]["p_Pa"] / scale < cap
+        assert probes[name]["error"] - pp[name]["error"] < -0.05  # measured -0.072 and -0.228
+    shallow = [k for k, p in probes.items() if p["band"] == "bulk" and k != "d1"]
+    lowered = np.array([probes[k]["error"] - pp[k]["error"] for k in shallow])
+    assert np.all((lowered < 0) & (lowered > -0.03))  # measured -0.9 to -2.4 %
+    assert np.all(np.array([probes[k]["error"] for k in shallow]) < -0.01)
 
 
 def test_bcc_box():

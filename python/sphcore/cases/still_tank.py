@@ -88,6 +88,22 @@ def distance_to_polyline(points: np.ndarray, polyline) -> np.ndarray:
     return out
 
 
+def clear_of_polyline(points: np.ndarray, polyline, clearance: float) -> np.ndarray:
+    """The 2D points, each one nearer than `clearance` to a segment of the polyline moved straight away from it
+    to that distance."""
+    out = np.array(points, dtype=float)
+    pts = np.asarray(polyline, dtype=float)
+    for a, b in zip(pts[:-1], pts[1:]):
+        ab = b - a
+        t = np.clip(((out - a) @ ab) / (ab @ ab), 0.0, 1.0)
+        foot = a + t[:, None] * ab
+        away = out - foot
+        d = np.sqrt((away**2).sum(axis=1))
+        near = (d < clearance) & (d > 0)
+        out[near] = foot[near] + away[near] * (clearance / d[near])[:, None]
+    return out
+
+
 def wall_distance(points: np.ndarray, params: dict, variant: str) -> np.ndarray:
     """Distance from points to the nearest wall (floor/bed and side walls; not the open top)."""
     H = params["depth"]
@@ -137,10 +153,12 @@ def build(params: dict, variant: str) -> Scene:
     else:
         box = geometry.lattice_box([0.0, 0.0], [L, H], dx)
         if variant == "wedge":
-            # keep the lattice points at least dx/2 from the bed (the flat walls' clearance)
-            keep = wall_distance(box, params, variant) >= 0.5 * dx - 1e-12
-            keep &= box[:, 1] > bed_height(box[:, 0], params, variant)
-            box = box[keep]
+            # Each lattice point whose dx^2 cell's centre lies in the water stands for that cell, so the water's
+            # area is kept to the staircase's midpoint error (dropping the points nearer than dx/2 to the slope
+            # instead loses 3 % of the water and its surface settles 0.46 dx low); the points nearer than dx/2 to
+            # the bed move out to dx/2, the flat walls' clearance.
+            box = box[box[:, 1] > bed_height(box[:, 0], params, variant)]
+            box = clear_of_polyline(box, bed_polyline(params, variant), 0.5 * dx)
         fluid = np.column_stack([np.clip(box[:, 0], r0, L - r0), np.maximum(box[:, 1], r0)])
         bed = bed_polyline(params, variant)
         walls = geometry.wall_polyline([(0.0, wall_top)] + bed + [(L, max(wall_top, bed[-1][1] + 0.2 * H))], ws)
