@@ -8,7 +8,10 @@ wedge-tank-2d: tank 1 m long, still-water level H = 0.5 m, bed flat over the fir
     then rising 1:2 (1 up, 2 along) to z = 0.45 m at the right wall (0.05 m of water there).
 
 Coordinates: x along the tank from the left wall, z up from the (deepest) floor, y across (3D). The fluid starts
-on the lattice (i + 1/2) dx, at least dx/2 from every wall, with the hydrostatic density of its depth.
+at least dx/2 from every wall with the hydrostatic density of its depth: in 2D on the lattice (i + 1/2) dx (the
+wedge keeps every point whose cell centre is in the water and moves the ones nearer than dx/2 to the bed out to
+dx/2, so the water's area is kept); in 3D on a body-centred lattice of the same number of particles (lattice=bcc;
+the cubic lattice repacks and settles 0.8 dx low, docs/physics.md).
 
 Gauges: p_<probe>_Pa, the Shepard-interpolated pressure at each probe (scene.probes: name -> position, depth
 and band: "bulk" at least 2h from walls and the free surface, "wall" within 2h of a wall); speed_max_m_s;
