@@ -277,13 +277,26 @@ class SceneBuilder:
                              f"wall_box and wall_polyline")
 
     # ---- fluid ----------------------------------------------------------------------------------------------
-    def fluid_box(self, lo, hi) -> np.ndarray:
-        """Fluid on the lattice lo + (i + 1/2) dx filling the box (its volume is exact for whole multiples of dx)."""
+    def fluid_box(self, lo, hi, lattice: str = "cubic") -> np.ndarray:
+        """Fluid on the lattice lo + (i + 1/2) dx filling the box (its volume is exact for whole multiples of dx).
+        lattice="bcc" (3D): as many particles on a body-centred lattice of the same number density, dx/2 from the
+        box's sides and floor, filled from the floor up; a cubic lattice repacks in 3D and a block of water at rest
+        settles about 0.8 dx low (docs/physics.md), the bcc one about 0.1 dx."""
         lo, hi = self._vector(lo, "fluid_box lo"), self._vector(hi, "fluid_box hi")
+        if lattice not in ("cubic", "bcc"):
+            raise InputError(f"scene {self.case}: fluid_box lattice must be 'cubic' or 'bcc' (got {lattice!r})")
         pts = geometry.lattice_box(lo, hi, self.dx)
         if len(pts) == 0:
             raise InputError(f"scene {self.case}: fluid_box {lo.tolist()} to {hi.tolist()} holds no particle: it is "
                              f"thinner than dx = {self.dx} m along some axis")
+        if lattice == "bcc":
+            if self.dim != 3:
+                raise InputError(f"scene {self.case}: fluid_box(lattice='bcc') is 3D only (the square lattice is "
+                                 f"stable in 2D): leave lattice at 'cubic'")
+            if np.any(hi[:2] - lo[:2] < 2 * self.dx):
+                raise InputError(f"scene {self.case}: fluid_box(lattice='bcc') needs a box at least 2 dx wide "
+                                 f"along x and y (got {(hi - lo)[:2].tolist()} m at dx = {self.dx} m)")
+            pts = geometry.bcc_box(lo, hi, self.dx, len(pts), 0.5 * self.dx)
         self._fluid.append(pts)
         return pts
 

@@ -147,6 +147,22 @@ def test_bad_scene_input_messages():
         SceneBuilder(2, 0.02, (0, 0), (1, 1), no_such_key=1)
 
 
+def test_fluid_box_bcc_lattice():
+    """fluid_box(lattice="bcc") keeps the cubic box's particle count (so its mass), dx/2 from the box's sides and
+    floor; 2D and unknown lattices are refused."""
+    b = SceneBuilder(3, 0.02, (-0.1, -0.1, -0.1), (0.5, 0.5, 0.5))
+    cubic = b.fluid_box((0, 0, 0), (0.2, 0.1, 0.16))
+    bcc = b.fluid_box((0.2, 0, 0), (0.4, 0.1, 0.16), lattice="bcc")
+    assert len(bcc) == len(cubic) == 10 * 5 * 8
+    assert bcc[:, 0].min() == pytest.approx(0.21) and bcc[:, 0].max() == pytest.approx(0.39)
+    assert bcc[:, 1].min() == pytest.approx(0.01) and bcc[:, 2].min() == pytest.approx(0.01)
+    assert len(np.unique(np.round(bcc, 9), axis=0)) == len(bcc)
+    with pytest.raises(InputError, match="'cubic' or 'bcc'"):
+        b.fluid_box((0, 0, 0), (0.2, 0.1, 0.1), lattice="fcc")
+    with pytest.raises(InputError, match="3D only"):
+        SceneBuilder(2, 0.02, (0, 0), (1, 1)).fluid_box((0, 0), (0.2, 0.2), lattice="bcc")
+
+
 def _front(scene):
     dx, support = scene.dx, 2 * scene.h
     scene.gauges[:] = [lambda state: {"front_x_m": surge_front(state["fluid_pos"][:, 0], 0.0, dx, support)}]
