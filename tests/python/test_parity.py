@@ -36,7 +36,12 @@ def state_after(case: str, backend: str, precision: str, steps: int, overrides: 
 
 
 @pytest.mark.parametrize("precision", ["double", "float"])
-@pytest.mark.parametrize("case,overrides", [("dam-break-2d", {"dx": 0.0028575})])
+@pytest.mark.parametrize("case,overrides", [
+    ("dam-break-2d", {"dx": 0.0028575}),
+    # the wall band (physics/wall_band.hpp): its marking, delta-SPH without it and the filter's selection
+    ("wedge-tank-2d", {"density_treatment": "delta"}),
+    ("wedge-tank-2d", {"density_treatment": "hydrostatic"}),
+])
 def test_cpu_gpu_parity(case, overrides, precision):
     scene, cpu, a, ids_a = state_after(case, "omp", precision, 100, overrides)
     _, gpu, b, ids_b = state_after(case, "cuda", precision, 100, overrides)
