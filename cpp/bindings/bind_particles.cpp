@@ -62,7 +62,7 @@ template <class Real, int Dim> void bind_store(py::module_& m, const char* name)
                     require(k.ndim() == 1 && k.shape(0) == n, "kinds must have shape (n,)");
                     for (Index i = 0; i < n; ++i)
                     {
-                        require(k.data()[i] <= 1, "kind must be 0 (fluid) or 1 (wall)");
+                        require(k.data()[i] <= 2, "kind must be 0 (fluid), 1 (wall) or 2 (halo)");
                         kinds[i] = static_cast<Kind>(k.data()[i]);
                     }
                 }

@@ -139,6 +139,14 @@ void bind_solver(py::module_& m)
             },
             py::arg("pos"), py::arg("vel"), py::arg("rho"), py::arg("kind"))
         .def(
+            "evaluate_derivatives",
+            [](Solver& s) {
+                py::gil_scoped_release release;
+                s.evaluate_derivatives();
+            },
+            "One derivative pass on the current state: fields 'acc' and 'drho' (zero for walls and halos); "
+            "nothing moves.")
+        .def(
             "advance",
             [](Solver& s, double t_target, std::int64_t max_steps) {
                 py::gil_scoped_release release;
@@ -161,8 +169,10 @@ void bind_solver(py::module_& m)
             "set_field",
             [](Solver& s, const std::string& name, py::array values) {
                 const auto n = static_cast<py::ssize_t>(s.size());
-                require(values.ndim() == 1 && values.shape(0) == n,
-                        "set_field: " + name + " needs one value per particle (" + std::to_string(n) + ")");
+                const bool vector = name == "pos" || name == "vel";
+                require(values.shape(0) == n && values.ndim() == (vector ? 2 : 1),
+                        "set_field: " + name + " needs one " + (vector ? "row" : "value") + " per particle (" +
+                            std::to_string(n) + ")");
                 if (name == "id")
                 {
                     auto ids = py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>::ensure(values);
@@ -174,7 +184,21 @@ void bind_solver(py::module_& m)
                     s.set_field(name, d.data());
                 }
             },
-            py::arg("name"), py::arg("values"), "Overwrites id or alpha after add_particles (restart).")
+            py::arg("name"), py::arg("values"),
+            "Overwrites id or alpha after add_particles (restart), or pos, vel, rho in the current (binned) order "
+            "(a driver of domains refreshing its halos).")
+        .def("clear_particles", &Solver::clear_particles, "Removes every particle (ids keep counting).")
+        .def("begin_step", &Solver::begin_step, py::call_guard<py::gil_scoped_release>(),
+             "A step in pieces (docs/decomposition.md): bin and keep the stage-start state; false if a position "
+             "is not finite.")
+        .def("derivative_pass", &Solver::pass, py::call_guard<py::gil_scoped_release>(),
+             "One derivative pass on the current state.")
+        .def("local_dt", &Solver::local_dt, py::call_guard<py::gil_scoped_release>(),
+             "This domain's time step after the first pass (0 when it diverged: see divergence()).")
+        .def("update_stage", &Solver::update_stage, py::arg("stage"), py::arg("dt"),
+             py::call_guard<py::gil_scoped_release>(), "Runge-Kutta stage 0, 1 or 2 with the step dt.")
+        .def("end_step", &Solver::end_step, py::arg("dt"), py::call_guard<py::gil_scoped_release>(),
+             "Density filter if on; the clock and the step count advance by dt and 1.")
         .def(
             "set_wall_normals",
             [](Solver& s, ParticleId first_id, py::array_t<double, py::array::c_style | py::array::forcecast> normals) {

@@ -38,5 +38,8 @@ enum class Kind : std::uint8_t
 {
     Fluid = 0,
     Wall = 1,
+    /// A copy of another domain's fluid particle (domain decomposition, docs/decomposition.md): it enters the
+    /// neighbour sums as fluid but is not integrated, counted, filtered or gauged; its owner does all that.
+    Halo = 2,
 };
 } // namespace sphcore

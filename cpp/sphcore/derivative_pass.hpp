@@ -86,7 +86,7 @@ template <class Real, int Dim, class Effects> struct DerivativePass
         grid.for_each_neighbour(xa, [&](Index b, const Vec<Real, Dim>& r_ab, Real r2) {
             if (b == a)
                 return;
-            const bool fluid_b = p.kind[b] == Kind::Fluid;
+            const bool fluid_b = p.kind[b] != Kind::Wall; // fluid or a halo copy of another domain's fluid
             if (fluid_b || Visc::laminar)
             {
                 const Real r = sqrt(r2);

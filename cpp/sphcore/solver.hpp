@@ -84,6 +84,17 @@ class Solver
     /// Runs whole steps until time() >= t_target or max_steps steps have run; stops at a divergence.
     /// Returns the number of steps run.
     virtual std::int64_t advance(double t_target, std::int64_t max_steps) = 0;
+    /// One derivative pass on the current state (fields "acc" and "drho"), nothing integrated: for tests.
+    virtual void evaluate_derivatives() = 0;
+    /// A step in pieces, for a driver of several domains (SolverImpl::step says the order). begin_step() bins
+    /// and is false when a position is not finite; local_dt() is this domain's time step (0 if it diverged).
+    virtual bool begin_step() = 0;
+    virtual void pass() = 0;
+    virtual double local_dt() = 0;
+    virtual void update_stage(int stage, double dt) = 0;
+    virtual void end_step(double dt) = 0;
+    /// Removes every particle (ids keep counting); a driver of domains reloads them each step.
+    virtual void clear_particles() = 0;
 
     virtual Index size() const = 0;
     virtual double time() const = 0;

@@ -99,12 +99,20 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
                 v[i][d] = vel ? Real(vel[i * Dim + d]) : Real(0);
             }
             r[i] = rho ? Real(rho[i]) : Real(m_config.rho0);
-            require(kind[i] <= 1, "particle kind must be 0 (fluid) or 1 (wall)");
+            require(kind[i] <= 2, "particle kind must be 0 (fluid), 1 (wall) or 2 (halo)");
             k[i] = static_cast<Kind>(kind[i]);
         }
         m_store.append(n, p.data(), v.data(), r.data(), k.data());
         ensure_work(m_store.capacity());
         m_binned = false;
+    }
+
+    void evaluate_derivatives() override
+    {
+        if (!ensure_binned())
+            return;
+        derivatives(m_store.view());
+        synchronize(Backend{});
     }
 
     std::int64_t advance(double t_target, std::int64_t max_steps) override
@@ -165,8 +173,29 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             std::vector<Real> tmp(d, d + n);
             m_alpha.copy_from_host(tmp.data(), n);
         }
+        else if (name == "pos" || name == "vel")
+        {
+            const auto* d = static_cast<const double*>(in);
+            std::vector<VecT> tmp(n);
+            for (std::size_t i = 0; i < n; ++i)
+                for (int k = 0; k < Dim; ++k)
+                    tmp[i][k] = Real(d[i * Dim + k]);
+            (name == "pos" ? m_store.pos() : m_store.vel()).copy_from_host(tmp.data(), n);
+        }
+        else if (name == "rho")
+        {
+            const auto* d = static_cast<const double*>(in);
+            std::vector<Real> tmp(d, d + n);
+            m_store.rho().copy_from_host(tmp.data(), n);
+        }
         else
-            throw InputError("set_field: field '" + name + "' cannot be set (use id or alpha)");
+            throw InputError("set_field: field '" + name + "' cannot be set (use id, alpha, pos, vel or rho)");
+    }
+
+    void clear_particles() override
+    {
+        m_store.truncate(0);
+        m_binned = false;
     }
     ParticleId next_id() const override { return m_store.next_id(); }
 
@@ -260,11 +289,30 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         return true;
     }
 
+    // One RK3 step: begin_step(), then [pass(), dt from local_dt(), update_stage(0)], [pass(), update_stage(1)],
+    // [pass(), update_stage(2)], end_step(). A driver of several domains calls the same pieces, refreshing the
+    // halos before each pass and taking the smallest local_dt() of all domains (docs/decomposition.md).
     void step()
+    {
+        if (!begin_step())
+            return;
+        pass();
+        const double dt = local_dt();
+        if (m_divergence.diverged)
+            return;
+        update_stage(0, dt);
+        pass();
+        update_stage(1, dt);
+        pass();
+        update_stage(2, dt);
+        end_step(dt);
+    }
+
+    bool begin_step() override
     {
         auto t0 = now();
         if (!bin(t0))
-            return;
+            return false;
 
         ParticleView<Real, Dim> p = m_store.view();
         const Index n = p.n;
@@ -280,29 +328,41 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             p.rho0[i] = p.rho[i];
         });
         mark(m_phase.integrate, t0);
+        return true;
+    }
 
-        derivatives(p);
+    void pass() override
+    {
+        auto t0 = now();
+        derivatives(m_store.view());
         mark(m_phase.derivatives, t0);
-        const double dt = choose_dt(p);
+    }
+
+    double local_dt() override
+    {
+        auto t0 = now();
+        const double dt = choose_dt(m_store.view());
         mark(m_phase.reductions, t0);
-        if (m_divergence.diverged)
-            return;
-        stage_update(p, Real(0), Real(1), Real(dt));
-        mark(m_phase.integrate, t0);
+        return dt;
+    }
 
-        derivatives(p);
-        mark(m_phase.derivatives, t0);
-        stage_update(p, Real(0.75), Real(0.25), Real(dt));
+    void update_stage(int stage, double dt) override
+    {
+        // u = a u0 + b (u + dt L(u)): the three stages of the third-order TVD Runge-Kutta scheme
+        static constexpr Real a[3] = {Real(0), Real(0.75), Real(1.0 / 3.0)};
+        static constexpr Real b[3] = {Real(1), Real(0.25), Real(2.0 / 3.0)};
+        require(stage >= 0 && stage < 3, "update_stage: the stage must be 0, 1 or 2");
+        auto t0 = now();
+        stage_update(m_store.view(), a[stage], b[stage], Real(dt));
         mark(m_phase.integrate, t0);
+    }
 
-        derivatives(p);
-        mark(m_phase.derivatives, t0);
-        stage_update(p, Real(1.0 / 3.0), Real(2.0 / 3.0), Real(dt));
-        mark(m_phase.integrate, t0);
-
+    void end_step(double dt) override
+    {
+        auto t0 = now();
         if (m_config.density_filter != "none")
         {
-            density_filter(p);
+            density_filter(m_store.view());
             mark(m_phase.reductions, t0);
         }
         m_time += dt;
@@ -391,7 +451,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             Index nearest = -1;
             VecT r_nearest = VecT::zero();
             grid.for_each_neighbour(p.pos[a], [&](Index b, const VecT& r_ab, Real r2) {
-                if (p.kind[b] == Kind::Fluid)
+                if (p.kind[b] != Kind::Wall)
                     return;
                 phi += lj.potential(double(r2));
                 if (double(r2) < nearest2)
@@ -572,6 +632,8 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         const Real* drho = m_drho.data();
         parallel_for(Backend{}, p.n, SPHCORE_LAMBDA(Index i) {
             const VecT v = p.vel[i];
+            if (p.kind[i] == Kind::Halo)
+                return; // its owner integrates it; the halo exchange brings the new state
             if (p.kind[i] != Kind::Fluid)
             {
                 // Walls keep their velocity; a moving wall (e.g. Couette's lid) is carried along exactly.

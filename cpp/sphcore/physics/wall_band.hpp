@@ -25,7 +25,7 @@ template <class Real, int Dim> struct WallBandMarker
     SPHCORE_INLINE void operator()(Index i) const
     {
         bool wall = false;
-        if (p.kind[i] == Kind::Fluid)
+        if (p.kind[i] != Kind::Wall) // fluid and halo copies alike, so a domain marks its halos as their owner does
             grid.for_each_neighbour(p.pos[i], [&](Index j, const Vec<Real, Dim>&, Real r2) {
                 wall = wall || (p.kind[j] == Kind::Wall && r2 < radius2);
             });
