@@ -1,17 +1,20 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""Slab domain decomposition, driven in one process (issue 13, docs/decomposition.md).
+"""Slab domain decomposition (issue 13, docs/decomposition.md), over MPI or in one process.
 
-`DomainSet` splits a scene into slabs along one axis (the longest by default) and runs one solver per slab:
-each holds the fluid it owns, halo copies (kind 2) of the fluid of other slabs within a halo width of its own
-slab, and the walls. Every step it recomputes the owners (particles migrate with their ids), rebuilds the
-halos, moves the cuts to the fluid's quantiles every `rebalance_every` steps (load balance by particle count),
-then runs the step in pieces: before each of the three derivative passes the halos take their owners' current
-state, and the time step is the smallest of all domains'. With the grid's deterministic order (each cell by id)
-the result is bitwise the undivided run's (tests/python/test_domains.py).
+The scene is cut into slabs along one axis (the longest by default), one solver per slab: each holds the fluid it
+owns, halo copies (kind 2) of the other slabs' fluid within a halo width of its own slab, and the walls. Every
+step the owners are recomputed (particles migrate with their ids), the halos rebuilt and, every
+`rebalance_every` steps, the cuts moved to the fluid's quantiles (load balance by particle count); then the step
+runs in pieces: before each of the three derivative passes the halos take their owners' current state, and the
+time step is the smallest of all domains'. With the grid's deterministic order (each cell by id) the result is
+bitwise the undivided run's (tests/python/test_domains.py, tests/mpi/).
 
-This is the algorithm with a copy for transport: the MPI driver sends the same particle sets between ranks
-(mpi4py) instead. Not yet supported here: density filters (they need global statistics), inlets and outlets,
-the vorticity viscosity's per-particle alpha, gauges and output (gather `state()` and write it).
+The algorithm is written once over the domains this process holds and a transport between all domains:
+`DomainSet(scene, n)` holds all n in one process (the transport is a copy); `MpiDomains(scene)` holds one per MPI
+rank (mpi4py: all-to-all sends of the particle sets, all-reduce of the time step). Not yet supported: density
+filters (they need global statistics), inlets and outlets, the vorticity viscosity's per-particle alpha, gauges
+and output (gather `state()` and write it), and exchanges inside C++ (today each domain is reloaded every step
+and its halos refreshed through whole-field copies).
 """
 
 from __future__ import annotations
@@ -26,22 +29,67 @@ from .runner import check_backend
 from .scene import Scene, initial_arrays
 
 FLUID, WALL, HALO = 0, 1, 2
+FIELDS = ("pos", "vel", "rho", "id")
 
 
-class DomainSet:
-    """`n` slab domains of `scene` on one backend; `state()` gathers all particles in id order."""
+class LocalTransport:
+    """All domains in this process: a send to another domain is a copy."""
 
-    def __init__(self, scene: Scene, n: int, backend: str = "omp", precision: str = "double", axis: int | None = None,
-                 rebalance_every: int = 10):
-        if n < 1:
-            raise InputError(f"DomainSet: the number of domains must be at least 1 (got {n})")
+    def __init__(self, n: int):
+        self.size, self.local = n, list(range(n))
+
+    def exchange(self, sends: list[list]) -> list[list]:
+        """sends[i][d]: what local domain i sends to domain d; returns recv[i][s] from domain s."""
+        return [[sends[s][d] for s in range(self.size)] for d in range(self.size)]
+
+    def min(self, values: list[float]) -> float:
+        return min(values)
+
+    def gather(self, arrays: list[np.ndarray]) -> list[np.ndarray]:
+        return list(arrays)
+
+
+class MpiTransport:
+    """One domain per MPI rank (mpi4py)."""
+
+    def __init__(self, comm=None):
+        from mpi4py import MPI
+
+        self.comm = comm if comm is not None else MPI.COMM_WORLD
+        self.size, self.local = self.comm.Get_size(), [self.comm.Get_rank()]
+        self._min = MPI.MIN
+
+    def exchange(self, sends: list[list]) -> list[list]:
+        return [self.comm.alltoall(sends[0])]
+
+    def min(self, values: list[float]) -> float:
+        return self.comm.allreduce(min(values), op=self._min)
+
+    def gather(self, arrays: list[np.ndarray]) -> list[np.ndarray]:
+        return self.comm.allgather(arrays[0])
+
+
+def _take(fields: dict, mask: np.ndarray) -> dict:
+    return {k: v[mask] for k, v in fields.items()}
+
+
+def _concat(parts: list[dict]) -> dict:
+    return {k: np.concatenate([p[k] for p in parts]) for k in FIELDS}
+
+
+class Domains:
+    """The decomposition over a transport; see the module docstring."""
+
+    def __init__(self, scene: Scene, transport, backend: str = "omp", precision: str = "double",
+                 axis: int | None = None, rebalance_every: int = 10):
         if scene.density_filter != "none":
-            raise InputError("DomainSet: density filters need statistics over all domains, not supported yet: run "
+            raise InputError("domains: density filters need statistics over all domains, not supported yet: run "
                              "with density_treatment=none or delta")
         if scene.viscosity == "vorticity" or getattr(scene, "inlets", None) or getattr(scene, "outlets", None):
-            raise InputError("DomainSet: the vorticity viscosity, inlets and outlets are not supported yet")
+            raise InputError("domains: the vorticity viscosity, inlets and outlets are not supported yet")
         check_backend(backend, precision)
-        self.scene, self.n, self.dim = scene, int(n), scene.dim
+        self.scene, self.dim, self.transport = scene, scene.dim, transport
+        self.n = transport.size
         extent = np.asarray(scene.hi, float) - np.asarray(scene.lo, float)
         self.axis = int(np.argmax(extent)) if axis is None else int(axis)
         # one kernel support plus what a particle can move in a step (far below dx/2): a particle that enters
@@ -49,20 +97,19 @@ class DomainSet:
         self.halo_width = 2.0 * scene.h + 0.5 * scene.dx
         self.rebalance_every = max(1, int(rebalance_every))
         pos, vel, rho, kind = initial_arrays(scene)
-        ids = np.arange(len(pos), dtype=np.uint64)
+        everything = {"pos": pos, "vel": vel, "rho": rho, "id": np.arange(len(pos), dtype=np.uint64)}
         wall = kind == WALL
-        self._walls = {"pos": pos[wall], "vel": vel[wall], "rho": rho[wall], "id": ids[wall]}
-        self._fluid = {"pos": pos[~wall], "vel": vel[~wall], "rho": rho[~wall], "id": ids[~wall]}
-        self.solvers = []
-        for _ in range(self.n):
-            solver = _core.make_solver(scene.solver_config(backend, precision))
-            self.solvers.append(solver)
-        self.cuts = self._balanced_cuts(self._fluid["pos"][:, self.axis])
-        self.steps = 0
-        self.time = 0.0
-        self.migrated = 0  # fluid particles that changed domain, over the run
+        self._walls = _take(everything, wall)
+        fluid = _take(everything, ~wall)
+        self.cuts = self._balanced_cuts(fluid["pos"][:, self.axis])
+        owner = self.owners(fluid["pos"][:, self.axis])
+        self.local = list(transport.local)
+        self._fluid = [_take(fluid, owner == d) for d in self.local]  # what each local domain owns
+        self.solvers = [_core.make_solver(scene.solver_config(backend, precision)) for _ in self.local]
+        self.steps, self.time = 0, 0.0
+        self.migrated = 0  # fluid particles this process's domains received from others, over the run
 
-    # ---- decomposition ------------------------------------------------------------------------------------
+    # ---- the slabs ------------------------------------------------------------------------------------------
     def _balanced_cuts(self, x: np.ndarray) -> np.ndarray:
         """n - 1 cuts at the fluid's quantiles (equal counts), kept at least a halo width apart."""
         if self.n == 1 or len(x) == 0:
@@ -75,87 +122,101 @@ class DomainSet:
     def owners(self, x: np.ndarray) -> np.ndarray:
         return np.searchsorted(self.cuts, x, side="right")
 
-    def _load(self, owner: np.ndarray) -> None:
-        """Each domain gets its fluid, the halo copies it needs and the walls, in id order."""
-        x = self._fluid["pos"][:, self.axis]
+    def _halo_of(self, x: np.ndarray, d: int) -> np.ndarray:
+        """Which of these coordinates lie within a halo width of domain d's slab (inside it or not)."""
         edges = np.concatenate([[-np.inf], self.cuts, [np.inf]])
-        for d, solver in enumerate(self.solvers):
-            own = owner == d
-            near = ~own & (x >= edges[d] - self.halo_width) & (x < edges[d + 1] + self.halo_width)
-            take = own | near
-            kind = np.concatenate([np.where(own[take], FLUID, HALO), np.full(len(self._walls["id"]), WALL)])
-            parts = {k: np.concatenate([self._fluid[k][take], self._walls[k]]) for k in ("pos", "vel", "rho", "id")}
+        return (x >= edges[d] - self.halo_width) & (x < edges[d + 1] + self.halo_width)
+
+    # ---- one step -------------------------------------------------------------------------------------------
+    def _migrate(self) -> None:
+        if self.steps % self.rebalance_every == 0 and self.n > 1:
+            xs = self.transport.gather([np.concatenate([f["pos"][:, self.axis] for f in self._fluid])])
+            self.cuts = self._balanced_cuts(np.concatenate(xs))
+        sends = []
+        for f in self._fluid:
+            owner = self.owners(f["pos"][:, self.axis])
+            sends.append([_take(f, owner == d) for d in range(self.n)])
+        received = self.transport.exchange(sends)
+        for i, d in enumerate(self.local):
+            self.migrated += sum(len(part["id"]) for s, part in enumerate(received[i]) if s != d)
+            self._fluid[i] = _concat(received[i])
+
+    def _load(self) -> None:
+        """Each local domain gets its fluid, the halos it needs and the walls, in id order."""
+        sends = []
+        for i, d in enumerate(self.local):
+            x = self._fluid[i]["pos"][:, self.axis]
+            sends.append([_take(self._fluid[i], self._halo_of(x, r)) if r != d else None for r in range(self.n)])
+        received = self.transport.exchange(sends)
+        self._halo_ids = []  # per local domain, per source domain: the ids it holds as halos
+        for i, (d, solver) in enumerate(zip(self.local, self.solvers)):
+            halos = [part for s, part in enumerate(received[i]) if s != d and part is not None]
+            self._halo_ids.append({s: part["id"] for s, part in enumerate(received[i]) if s != d and part is not None})
+            own, halo = self._fluid[i], _concat(halos) if halos else _take(self._fluid[i], slice(0, 0))
+            parts = _concat([own, halo, self._walls])
+            kind = np.concatenate([np.full(len(own["id"]), FLUID), np.full(len(halo["id"]), HALO),
+                                   np.full(len(self._walls["id"]), WALL)]).astype(np.uint8)
             order = np.argsort(parts["id"], kind="stable")
             solver.clear_particles()
-            solver.add_particles(parts["pos"][order], parts["vel"][order], parts["rho"][order],
-                                 kind[order].astype(np.uint8))
+            solver.add_particles(parts["pos"][order], parts["vel"][order], parts["rho"][order], kind[order])
             solver.set_field("id", parts["id"][order])
+        self._sent = [[None if s is None else s["id"] for s in row] for row in sends]
 
-    def _gather_fluid(self) -> None:
-        """The owned fluid of every domain, in id order, as the next step's starting state."""
-        parts = {k: [] for k in ("pos", "vel", "rho", "id")}
-        for solver in self.solvers:
-            kind = solver.field("kind", self.dim)
-            own = kind == FLUID
-            for k in ("pos", "vel", "rho"):
-                parts[k].append(solver.field(k, self.dim)[own])
-            parts["id"].append(solver.field("id", self.dim)[own])
-        ids = np.concatenate(parts["id"])
-        order = np.argsort(ids, kind="stable")
-        if len(np.unique(ids)) != len(ids):
-            raise RuntimeError("DomainSet: a fluid particle is owned by two domains")
-        self._fluid = {k: np.concatenate(v)[order] for k, v in parts.items()}
+    def _fields(self, solver) -> dict:
+        return {k: solver.field(k, self.dim) for k in ("pos", "vel", "rho", "id", "kind")}
 
     def _refresh_halos(self) -> None:
         """Every halo copy takes its owner's current position, velocity and density."""
-        state = []
-        for solver in self.solvers:
-            f = {k: solver.field(k, self.dim) for k in ("pos", "vel", "rho", "id", "kind")}
-            state.append(f)
-        own_ids = np.concatenate([f["id"][f["kind"] == FLUID] for f in state])
-        own = {k: np.concatenate([f[k][f["kind"] == FLUID] for f in state]) for k in ("pos", "vel", "rho")}
-        order = np.argsort(own_ids)
-        sorted_ids = own_ids[order]
-        for solver, f in zip(self.solvers, state):
-            halo = np.flatnonzero(f["kind"] == HALO)
-            if len(halo) == 0:
+        current = [self._fields(s) for s in self.solvers]
+        sends = []
+        for i, f in enumerate(current):
+            order = np.argsort(f["id"])
+            row = []
+            for ids in self._sent[i]:
+                if ids is None or len(ids) == 0:
+                    row.append(None)
+                    continue
+                at = order[np.searchsorted(f["id"], ids, sorter=order)]
+                row.append({k: f[k][at] for k in ("pos", "vel", "rho")} | {"id": ids})
+            sends.append(row)
+        received = self.transport.exchange(sends)
+        for i, (solver, f) in enumerate(zip(self.solvers, current)):
+            parts = [p for p in received[i] if p is not None]
+            if not parts:
                 continue
-            at = np.searchsorted(sorted_ids, f["id"][halo])
-            if np.any(at >= len(sorted_ids)) or np.any(sorted_ids[np.minimum(at, len(sorted_ids) - 1)] != f["id"][halo]):
-                raise RuntimeError("DomainSet: a halo particle has no owner")
-            src = order[at]
+            new = _concat(parts)
+            order = np.argsort(f["id"])
+            at = order[np.searchsorted(f["id"], new["id"], sorter=order)]
+            if not np.array_equal(f["id"][at], new["id"]) or np.any(f["kind"][at] != HALO):
+                raise RuntimeError("domains: a refreshed halo particle is not a halo of this domain")
             for k in ("pos", "vel", "rho"):
-                f[k][halo] = own[k][src]
+                f[k][at] = new[k]
                 solver.set_field(k, f[k])
 
-    # ---- stepping -----------------------------------------------------------------------------------------
     def step(self) -> None:
-        x = self._fluid["pos"][:, self.axis]
-        if self.steps % self.rebalance_every == 0:
-            self.cuts = self._balanced_cuts(x)
-        owner = self.owners(x)
-        if self.steps > 0:
-            self.migrated += int(np.sum(owner != self._owner))
-        self._owner = owner
-        self._load(owner)
+        self._migrate()
+        self._load()
         if not all(s.begin_step() for s in self.solvers):
-            raise RuntimeError(f"DomainSet: a position is not finite at step {self.steps}")
+            raise RuntimeError(f"domains: a position is not finite at step {self.steps}")
+        dt = 0.0
         for stage in range(3):
             if stage > 0:
                 self._refresh_halos()
             for s in self.solvers:
                 s.derivative_pass()
             if stage == 0:
-                dt = min(s.local_dt() for s in self.solvers)  # a domain without fluid has no limit but sound
+                dt = self.transport.min([s.local_dt() for s in self.solvers])
                 if not dt > 0 or not math.isfinite(dt):
-                    raise RuntimeError(f"DomainSet: the run diverged at step {self.steps} (time step {dt})")
+                    raise RuntimeError(f"domains: the run diverged at step {self.steps} (time step {dt})")
             for s in self.solvers:
                 s.update_stage(stage, dt)
         for s in self.solvers:
             s.end_step(dt)
         self.time += dt
         self.steps += 1
-        self._gather_fluid()
+        for i, s in enumerate(self.solvers):
+            f = self._fields(s)
+            self._fluid[i] = _take({k: f[k] for k in FIELDS}, f["kind"] == FLUID)
 
     def advance(self, t_target: float, max_steps: int) -> int:
         done = 0
@@ -165,15 +226,34 @@ class DomainSet:
         return done
 
     def counts(self) -> list[int]:
-        """Fluid particles owned by each domain now."""
-        owner = self.owners(self._fluid["pos"][:, self.axis])
-        return [int(np.sum(owner == d)) for d in range(self.n)]
+        """Fluid particles owned by each domain (all domains, gathered)."""
+        mine = np.array([len(f["id"]) for f in self._fluid])
+        return [int(c) for part in self.transport.gather([mine]) for c in np.atleast_1d(part)]
 
     def state(self) -> dict:
-        """All particles in id order: the fluid (owned copies only) and the walls."""
-        parts = {k: np.concatenate([self._fluid[k], self._walls[k]]) for k in ("pos", "vel", "rho", "id")}
-        kind = np.concatenate([np.zeros(len(self._fluid["id"]), np.uint8), np.ones(len(self._walls["id"]), np.uint8)])
+        """All particles in id order, gathered: the fluid (the owners' copies) and the walls."""
+        fluid = _concat(self._fluid)
+        gathered = self.transport.gather([fluid])
+        fluid = _concat(gathered)
+        if len(np.unique(fluid["id"])) != len(fluid["id"]):
+            raise RuntimeError("domains: a fluid particle is owned by two domains")
+        parts = _concat([fluid, self._walls])
+        kind = np.concatenate([np.zeros(len(fluid["id"]), np.uint8), np.ones(len(self._walls["id"]), np.uint8)])
         order = np.argsort(parts["id"], kind="stable")
         out = {k: v[order] for k, v in parts.items()}
         out["kind"] = kind[order]
         return out
+
+
+def DomainSet(scene: Scene, n: int, backend: str = "omp", precision: str = "double", axis: int | None = None,
+              rebalance_every: int = 10) -> Domains:
+    """All n domains in this process."""
+    if n < 1:
+        raise InputError(f"domains: the number of domains must be at least 1 (got {n})")
+    return Domains(scene, LocalTransport(int(n)), backend, precision, axis, rebalance_every)
+
+
+def MpiDomains(scene: Scene, comm=None, backend: str = "omp", precision: str = "double", axis: int | None = None,
+               rebalance_every: int = 10) -> Domains:
+    """One domain per MPI rank of comm (default MPI.COMM_WORLD); run under mpirun."""
+    return Domains(scene, MpiTransport(comm), backend, precision, axis, rebalance_every)

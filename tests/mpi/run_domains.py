@@ -1,0 +1,51 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Run under mpirun (tests/python/test_mpi.py): the dam break on one domain per rank (sphcore.domains.MpiDomains)
+against the undivided solver, which rank 0 also runs. Rank 0 prints one JSON line: the ranks, steps, fluid
+particles owned by each rank, particles migrated, and whether ids, kinds, positions, velocities, densities and
+the clock are bitwise equal. Exit status 0 when they are."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+from mpi4py import MPI
+
+from sphcore.cases_loader import load_scene
+from sphcore.domains import MpiDomains
+from sphcore.runner import make_solver
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--steps", type=int, default=300)
+    ap.add_argument("--treatment", default="none")
+    args = ap.parse_args()
+    comm = MPI.COMM_WORLD
+    params = {"deterministic": True, "output_interval": 0.0, "density_treatment": args.treatment}
+    domains = MpiDomains(load_scene("dam-break-2d", params), comm, rebalance_every=10)
+    domains.advance(1e30, args.steps)
+    state = domains.state()
+    counts = domains.counts()
+    migrated = comm.allreduce(domains.migrated)
+    if comm.Get_rank() != 0:
+        return 0
+    scene = load_scene("dam-break-2d", params)
+    solver = make_solver(scene)
+    solver.advance(1e30, args.steps)
+    ids = solver.field("id", scene.dim)
+    order = np.argsort(ids)
+    equal = {"id": bool(np.array_equal(state["id"], ids[order])),
+             "kind": bool(np.array_equal(state["kind"], solver.field("kind", scene.dim)[order])),
+             "time": domains.time == solver.time}
+    for k in ("pos", "vel", "rho"):
+        equal[k] = bool(np.array_equal(state[k], solver.field(k, scene.dim)[order]))
+    print(json.dumps({"ranks": comm.Get_size(), "steps": domains.steps, "counts": counts, "migrated": migrated,
+                      "n_fluid": len(scene.fluid), "equal": equal}), flush=True)
+    return 0 if all(equal.values()) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

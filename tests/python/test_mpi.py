@@ -1,0 +1,49 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""The decomposition over MPI (issue 13): tests/mpi/run_domains.py under `mpirun --oversubscribe` on 1, 2, 4 ranks
+(and 3 with delta-SPH), one domain per rank through mpi4py, against the undivided solver: bitwise equal ids,
+kinds, positions, velocities, densities and clock; every fluid particle owned once; the ranks' counts within 10
+of an even share. Needs Open MPI's mpirun and mpi4py (.ci/run installs both); skipped where either is missing."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("mpi4py")
+MPIRUN = shutil.which("mpirun")
+pytestmark = pytest.mark.skipif(MPIRUN is None, reason="no mpirun (Open MPI) on this machine")
+SCRIPT = Path(__file__).resolve().parents[1] / "mpi" / "run_domains.py"
+
+
+def run_ranks(n: int, steps: int, treatment: str = "none") -> dict:
+    cmd = [MPIRUN, "--oversubscribe", "-n", str(n)]
+    if hasattr(os, "geteuid") and os.geteuid() == 0:
+        cmd.append("--allow-run-as-root")  # CI runs as root
+    cmd += [sys.executable, str(SCRIPT), "--steps", str(steps), "--treatment", treatment]
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=env)
+    lines = [line for line in done.stdout.splitlines() if line.startswith("{")]
+    assert lines, f"no result from {' '.join(cmd)}:\n{done.stdout}\n{done.stderr}"
+    result = json.loads(lines[-1])
+    result["returncode"] = done.returncode
+    return result
+
+
+@pytest.mark.parametrize("ranks,steps,treatment", [(1, 300, "none"), (2, 600, "none"), (4, 600, "none"),
+                                                   (3, 300, "delta")])
+def test_ranks_match_the_undivided_run(ranks, steps, treatment):
+    r = run_ranks(ranks, steps, treatment)
+    print(f"\n{ranks} ranks, {treatment}: {r}")
+    assert r["ranks"] == ranks and r["steps"] == steps
+    assert all(r["equal"].values()), r["equal"]
+    assert r["returncode"] == 0
+    assert sum(r["counts"]) == r["n_fluid"] and len(r["counts"]) == ranks
+    assert max(r["counts"]) - min(r["counts"]) <= 10
+    if ranks == 4:
+        assert r["migrated"] > 0  # measured 257: the collapsing column carries particles across the cuts
