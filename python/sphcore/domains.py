@@ -19,11 +19,15 @@ and its halos refreshed through whole-field copies).
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
 
-from . import _core
+from pathlib import Path
+
+from . import __version__, _core
+from .checkpoint import read_checkpoint, write_checkpoint
 from .errors import InputError
 from .runner import check_backend
 from .scene import Scene, initial_arrays
@@ -81,7 +85,7 @@ class Domains:
     """The decomposition over a transport; see the module docstring."""
 
     def __init__(self, scene: Scene, transport, backend: str = "omp", precision: str = "double",
-                 axis: int | None = None, rebalance_every: int = 10):
+                 axis: int | None = None, rebalance_every: int = 10, checkpoint: str | Path | None = None):
         if scene.density_filter != "none":
             raise InputError("domains: density filters need statistics over all domains, not supported yet: run "
                              "with density_treatment=none or delta")
@@ -96,8 +100,13 @@ class Domains:
         # another domain's support during the step is already its halo
         self.halo_width = 2.0 * scene.h + 0.5 * scene.dx
         self.rebalance_every = max(1, int(rebalance_every))
-        pos, vel, rho, kind = initial_arrays(scene)
-        everything = {"pos": pos, "vel": vel, "rho": rho, "id": np.arange(len(pos), dtype=np.uint64)}
+        self.steps, self.time = 0, 0.0
+        if checkpoint is None:
+            pos, vel, rho, kind = initial_arrays(scene)
+            everything = {"pos": pos, "vel": vel, "rho": rho, "id": np.arange(len(pos), dtype=np.uint64)}
+        else:  # written by any number of domains: the particles in id order
+            kind, everything = self._read_checkpoint(Path(checkpoint))
+        self.backend, self.precision = backend, precision
         wall = kind == WALL
         self._walls = _take(everything, wall)
         fluid = _take(everything, ~wall)
@@ -106,7 +115,6 @@ class Domains:
         self.local = list(transport.local)
         self._fluid = [_take(fluid, owner == d) for d in self.local]  # what each local domain owns
         self.solvers = [_core.make_solver(scene.solver_config(backend, precision)) for _ in self.local]
-        self.steps, self.time = 0, 0.0
         self.migrated = 0  # fluid particles this process's domains received from others, over the run
 
     # ---- the slabs ------------------------------------------------------------------------------------------
@@ -245,15 +253,39 @@ class Domains:
         return out
 
 
+    # ---- checkpoints ----------------------------------------------------------------------------------------
+    def write_checkpoint(self, path: str | Path) -> None:
+        """All particles in id order, the clock and the step count, written atomically by the first domain's
+        process; a restart may use any number of domains (Domains(..., checkpoint=path))."""
+        state = self.state()
+        if self.local[0] != 0:
+            return
+        meta = {"case": self.scene.case, "domains": self.n, "backend": self.backend, "precision": self.precision,
+                "dim": self.dim, "parameters": json.loads(json.dumps(self.scene.params, default=str)),
+                "sphcore_version": __version__}
+        counters = {"time": self.time, "steps": self.steps, "domains": self.n}
+        write_checkpoint(Path(path), meta, counters, {}, state, [])
+
+    def _read_checkpoint(self, path: Path):
+        cp = read_checkpoint(path, __version__)
+        if cp.meta.get("case") != self.scene.case or "domains" not in cp.meta:
+            raise InputError(f"{path} is not a checkpoint of a domain run of {self.scene.case} (it is of "
+                             f"{cp.meta.get('case')}): restart from one that Domains.write_checkpoint wrote")
+        self.time, self.steps = float(cp.counters["time"]), int(cp.counters["steps"])
+        f = cp.fields
+        order = np.argsort(f["id"], kind="stable")
+        return f["kind"][order], {k: f[k][order] for k in FIELDS}
+
+
 def DomainSet(scene: Scene, n: int, backend: str = "omp", precision: str = "double", axis: int | None = None,
-              rebalance_every: int = 10) -> Domains:
+              rebalance_every: int = 10, checkpoint: str | Path | None = None) -> Domains:
     """All n domains in this process."""
     if n < 1:
         raise InputError(f"domains: the number of domains must be at least 1 (got {n})")
-    return Domains(scene, LocalTransport(int(n)), backend, precision, axis, rebalance_every)
+    return Domains(scene, LocalTransport(int(n)), backend, precision, axis, rebalance_every, checkpoint)
 
 
 def MpiDomains(scene: Scene, comm=None, backend: str = "omp", precision: str = "double", axis: int | None = None,
-               rebalance_every: int = 10) -> Domains:
+               rebalance_every: int = 10, checkpoint: str | Path | None = None) -> Domains:
     """One domain per MPI rank of comm (default MPI.COMM_WORLD); run under mpirun."""
-    return Domains(scene, MpiTransport(comm), backend, precision, axis, rebalance_every)
+    return Domains(scene, MpiTransport(comm), backend, precision, axis, rebalance_every, checkpoint)

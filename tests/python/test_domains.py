@@ -86,3 +86,23 @@ def test_delta_sph_with_its_wall_band_across_domains():
     assert domains.migrated > 0
     for k in ("pos", "vel", "rho"):
         assert np.array_equal(state[k], solver.field(k, 2)[order]), k
+
+
+def test_restart_on_another_number_of_domains(undivided, tmp_path):
+    """A checkpoint written by 2 domains after 300 steps, resumed on 3 and on 1 for 300 more: bitwise the
+    undivided 600-step run (the checkpoint holds the particles in id order, so any number of domains can read it)."""
+    scene, time, whole = undivided
+    first = DomainSet(scene_of(), 2)
+    first.advance(1e30, STEPS // 2)
+    path = tmp_path / "checkpoint.h5"
+    first.write_checkpoint(path)
+    for n in (3, 1):
+        again = DomainSet(scene_of(), n, checkpoint=path)
+        assert again.steps == STEPS // 2 and again.time == first.time
+        again.advance(1e30, STEPS - STEPS // 2)
+        state = again.state()
+        assert again.steps == STEPS and again.time == time
+        for k in ("id", "kind", "pos", "vel", "rho"):
+            assert np.array_equal(state[k], whole[k]), (n, k)
+    with pytest.raises(InputError, match=r"not a checkpoint of a domain run of still-tank-2d \(it is of dam-break-2d\)"):
+        DomainSet(load_scene("still-tank-2d", {}), 2, checkpoint=path)

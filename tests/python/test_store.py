@@ -214,7 +214,7 @@ def test_bad_shapes_raise(store_type):
     with pytest.raises(ValueError):
         s.append(np.zeros((2, dim)), kind=np.zeros(1, dtype=np.uint8))
     with pytest.raises(ValueError):
-        s.append(np.zeros((2, dim)), kind=np.array([0, 2], dtype=np.uint8))
+        s.append(np.zeros((2, dim)), kind=np.array([0, 3], dtype=np.uint8))  # 0 fluid, 1 wall, 2 halo
     with pytest.raises(ValueError):
         s.remove(np.zeros(3, dtype=bool))
     with pytest.raises(ValueError):
