@@ -7,14 +7,16 @@ step the owners are recomputed (particles migrate with their ids), the halos reb
 `rebalance_every` steps, the cuts moved to the fluid's quantiles (load balance by particle count); then the step
 runs in pieces: before each of the three derivative passes the halos take their owners' current state, and the
 time step is the smallest of all domains'. With the grid's deterministic order (each cell by id) the result is
-bitwise the undivided run's (tests/python/test_domains.py, tests/mpi/).
+bitwise the undivided run's (tests/python/test_domains.py, tests/mpi/). `run(out)` writes one snapshot series
+(particles.h5 + particles.xdmf, gathered in id order by the first rank) and a checkpoint that any number of domains
+can resume.
 
 The algorithm is written once over the domains this process holds and a transport between all domains:
 `DomainSet(scene, n)` holds all n in one process (the transport is a copy); `MpiDomains(scene)` holds one per MPI
 rank (mpi4py: all-to-all sends of the particle sets, all-reduce of the time step). Not yet supported: density
-filters (they need global statistics), inlets and outlets, the vorticity viscosity's per-particle alpha, gauges
-and output (gather `state()` and write it), and exchanges inside C++ (today each domain is reloaded every step
-and its halos refreshed through whole-field copies).
+filters (they need global statistics), inlets and outlets, the vorticity viscosity's per-particle alpha, gauges,
+monitors and `sphcore run` over ranks, and exchanges inside C++ (today each domain is reloaded every step and its
+halos refreshed through whole-field copies).
 """
 
 from __future__ import annotations
@@ -115,6 +117,7 @@ class Domains:
         self.local = list(transport.local)
         self._fluid = [_take(fluid, owner == d) for d in self.local]  # what each local domain owns
         self.solvers = [_core.make_solver(scene.solver_config(backend, precision)) for _ in self.local]
+        self._load()  # so that the state before the first step can be read (output_state)
         self.migrated = 0  # fluid particles this process's domains received from others, over the run
 
     # ---- the slabs ------------------------------------------------------------------------------------------
@@ -252,6 +255,60 @@ class Domains:
         out["kind"] = kind[order]
         return out
 
+
+    # ---- output -------------------------------------------------------------------------------------------
+    def output_state(self) -> dict:
+        """What a snapshot holds (pos, vel, rho, pressure, id, kind), all particles in id order, gathered."""
+        parts = []
+        for i, solver in enumerate(self.solvers):
+            f = {k: solver.field(k, self.dim) for k in ("pos", "vel", "rho", "pressure", "id", "kind")}
+            keep = f["kind"] == FLUID
+            if i == 0 and self.local[0] == 0:
+                keep |= f["kind"] == WALL  # the walls once, from the first domain
+            parts.append({k: v[keep] for k, v in f.items()})
+        names = ("pos", "vel", "rho", "pressure", "id", "kind")
+        mine = {k: np.concatenate([p[k] for p in parts]) for k in names}
+        every = self.transport.gather([mine])
+        out = {k: np.concatenate([e[k] for e in every]) for k in names}
+        order = np.argsort(out["id"], kind="stable")
+        return {k: v[order] for k, v in out.items()}
+
+    def run(self, out: str | Path, t_end: float | None = None) -> dict:
+        """Runs to t_end (the scene's by default) writing a snapshot every output_interval, t = 0 included, as one
+        series (out/particles.h5, out/particles.xdmf; CONTRACT.md) gathered in id order and written by the first
+        rank, and a checkpoint at the end (out/checkpoint.h5, resumable on any number of domains)."""
+        from .snapshots import SnapshotWriter
+
+        p = self.scene.params
+        t_end = float(p["t_end"] if t_end is None else t_end)
+        out = Path(out)
+        first = self.local[0] == 0
+        if first:
+            out.mkdir(parents=True, exist_ok=True)
+        output_dt = float(p.get("output_interval", 0.0))
+        writer = SnapshotWriter(out, self.dim, self.precision) if output_dt > 0 else None
+        next_output = self.time
+
+        def snapshot() -> None:
+            state = self.output_state()  # every rank takes part in the gather
+            if first:
+                writer.write(self.time, self.steps, state)
+
+        if writer is not None and self.steps == 0:
+            snapshot()
+            next_output = output_dt
+        elif writer is not None:
+            next_output = (math.floor(self.time / output_dt) + 1) * output_dt
+        while self.time < t_end:
+            target = min(next_output, t_end) if writer is not None else t_end
+            self.advance(target, 1 << 62)
+            if writer is not None and self.time >= next_output:
+                snapshot()
+                while next_output <= self.time:
+                    next_output += output_dt
+        self.write_checkpoint(out / "checkpoint.h5")
+        return {"domains": self.n, "steps": self.steps, "time": self.time, "counts": self.counts(),
+                "migrated": self.migrated, "snapshots": len(writer.entries) if writer is not None and first else 0}
 
     # ---- checkpoints ----------------------------------------------------------------------------------------
     def write_checkpoint(self, path: str | Path) -> None:

@@ -2,7 +2,8 @@
 """Run under mpirun (tests/python/test_mpi.py): the dam break on one domain per rank (sphcore.domains.MpiDomains)
 against the undivided solver, which rank 0 also runs. Rank 0 prints one JSON line: the ranks, steps, fluid
 particles owned by each rank, particles migrated, and whether ids, kinds, positions, velocities, densities and
-the clock are bitwise equal. Exit status 0 when they are."""
+the clock are bitwise equal. Exit status 0 when they are. With --out DIR: Domains.run writes its snapshot series
+and checkpoint there, and rank 0 prints the run's summary."""
 
 from __future__ import annotations
 
@@ -22,10 +23,19 @@ def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--steps", type=int, default=300)
     ap.add_argument("--treatment", default="none")
+    ap.add_argument("--out", default="", help="run to t_end with snapshots into this folder instead (Domains.run)")
+    ap.add_argument("--t-end", type=float, default=0.02)
     args = ap.parse_args()
     comm = MPI.COMM_WORLD
     params = {"deterministic": True, "output_interval": 0.0, "density_treatment": args.treatment}
+    if args.out:
+        params.update(t_end=args.t_end, output_interval=args.t_end / 4)
     domains = MpiDomains(load_scene("dam-break-2d", params), comm, rebalance_every=10)
+    if args.out:
+        summary = domains.run(args.out)
+        if comm.Get_rank() == 0:
+            print(json.dumps(summary), flush=True)
+        return 0
     domains.advance(1e30, args.steps)
     state = domains.state()
     counts = domains.counts()

@@ -106,3 +106,25 @@ def test_restart_on_another_number_of_domains(undivided, tmp_path):
             assert np.array_equal(state[k], whole[k]), (n, k)
     with pytest.raises(InputError, match=r"not a checkpoint of a domain run of still-tank-2d \(it is of dam-break-2d\)"):
         DomainSet(load_scene("still-tank-2d", {}), 2, checkpoint=path)
+
+
+def test_run_writes_one_series_like_the_undivided_run(tmp_path):
+    """DomainSet.run writes the same snapshots as sphcore's single-solver run (times, steps, and every field of
+    every particle, compared in id order) as one series, particles.h5 + particles.xdmf, and a checkpoint."""
+    import h5py
+
+    from sphcore.runner import run_scene
+
+    params = {"t_end": 0.02, "output_interval": 0.005}
+    run_scene(scene_of(**params), tmp_path / "one", progress=False, checkpoints=False)
+    summary = DomainSet(scene_of(**params), 3).run(tmp_path / "three")
+    assert summary["snapshots"] == 5 and (tmp_path / "three" / "particles.xdmf").is_file()
+    assert (tmp_path / "three" / "checkpoint.h5").is_file()
+    with h5py.File(tmp_path / "one" / "particles.h5") as a, h5py.File(tmp_path / "three" / "particles.h5") as b:
+        assert sorted(a) == sorted(b) and len(a) == 5
+        for group in a:
+            assert a[group].attrs["time_s"] == b[group].attrs["time_s"]
+            assert a[group].attrs["step"] == b[group].attrs["step"]
+            order = np.argsort(a[group]["id"][()])
+            for name in ("pos", "vel", "rho", "pressure", "id", "kind"):
+                assert np.array_equal(a[group][name][()][order], b[group][name][()]), (group, name)

@@ -21,11 +21,13 @@ pytestmark = pytest.mark.skipif(MPIRUN is None, reason="no mpirun (Open MPI) on 
 SCRIPT = Path(__file__).resolve().parents[1] / "mpi" / "run_domains.py"
 
 
-def run_ranks(n: int, steps: int, treatment: str = "none") -> dict:
+def run_ranks(n: int, steps: int, treatment: str = "none", out: str = "") -> dict:
     cmd = [MPIRUN, "--oversubscribe", "-n", str(n)]
     if hasattr(os, "geteuid") and os.geteuid() == 0:
         cmd.append("--allow-run-as-root")  # CI runs as root
     cmd += [sys.executable, str(SCRIPT), "--steps", str(steps), "--treatment", treatment]
+    if out:
+        cmd += ["--out", out]
     env = dict(os.environ, OMP_NUM_THREADS="1")
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=env)
     lines = [line for line in done.stdout.splitlines() if line.startswith("{")]
@@ -47,3 +49,25 @@ def test_ranks_match_the_undivided_run(ranks, steps, treatment):
     assert max(r["counts"]) - min(r["counts"]) <= 10
     if ranks == 4:
         assert r["migrated"] > 0  # measured 257: the collapsing column carries particles across the cuts
+
+
+def test_ranks_write_one_series_like_the_undivided_run(tmp_path):
+    """2 ranks write one snapshot series (rank 0 gathers) equal to the single-solver run's, field by field."""
+    import h5py
+    import numpy as np
+
+    from sphcore.cases_loader import load_scene
+    from sphcore.runner import run_scene
+
+    r = run_ranks(2, 0, out=str(tmp_path / "ranks"))
+    assert r["returncode"] == 0 and r["domains"] == 2 and r["snapshots"] == 5
+    scene = load_scene("dam-break-2d", {"deterministic": True, "t_end": 0.02, "output_interval": 0.005})
+    run_scene(scene, tmp_path / "one", progress=False, checkpoints=False)
+    with h5py.File(tmp_path / "one" / "particles.h5") as a, h5py.File(tmp_path / "ranks" / "particles.h5") as b:
+        assert sorted(a) == sorted(b)
+        for group in a:
+            assert a[group].attrs["time_s"] == b[group].attrs["time_s"]
+            order = np.argsort(a[group]["id"][()])
+            for name in ("pos", "vel", "rho", "pressure", "id"):
+                assert np.array_equal(a[group][name][()][order], b[group][name][()]), (group, name)
+    assert (tmp_path / "ranks" / "checkpoint.h5").is_file() and (tmp_path / "ranks" / "particles.xdmf").is_file()
