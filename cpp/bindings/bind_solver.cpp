@@ -46,7 +46,7 @@ SolverConfig config_from_dict(const py::dict& d)
         {"alpha_max", [&](const py::handle& v) { c.alpha_max = v.cast<double>(); }},
         {"c_vorticity", [&](const py::handle& v) { c.c_vorticity = v.cast<double>(); }},
         {"density_filter", [&](const py::handle& v) { c.density_filter = v.cast<std::string>(); }},
-        {"wall_band_width", [&](const py::handle& v) { c.wall_band_width = v.cast<double>(); }},
+        {"wall_band_over_dx", [&](const py::handle& v) { c.wall_band_over_dx = v.cast<double>(); }},
         {"wall_band", [&](const py::handle& v) { c.wall_band = v.cast<bool>(); }},
         {"filter_level", [&](const py::handle& v) { c.filter_level = v.cast<double>(); }},
         {"lo", [&](const py::handle&) { read_array(d, "lo", c.lo, c.dim); }},

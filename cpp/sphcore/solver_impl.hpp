@@ -318,8 +318,9 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         const Index n = p.n;
         if (m_uses_wall_band)
         {
+            const double width = m_config.wall_band_over_dx * m_config.dx;
             parallel_for(Backend{}, n, WallBandMarker<Real, Dim>{p, m_grid.view(m_store), m_wall_band.data(),
-                                                                 Real(m_config.wall_band_width * m_config.wall_band_width)});
+                                                                 Real(width * width)});
             mark(m_phase.binning, t0);
         }
         parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) {

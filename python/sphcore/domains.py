@@ -79,6 +79,12 @@ def _take(fields: dict, mask: np.ndarray) -> dict:
     return {k: v[mask] for k, v in fields.items()}
 
 
+def _rows_of(ids: np.ndarray, wanted: np.ndarray) -> np.ndarray:
+    """The rows of `ids` (unique, any order) that hold each of `wanted`."""
+    order = np.argsort(ids)
+    return order[np.searchsorted(ids, wanted, sorter=order)]
+
+
 def _concat(parts: list[dict]) -> dict:
     return {k: np.concatenate([p[k] for p in parts]) for k in FIELDS}
 
@@ -159,10 +165,8 @@ class Domains:
             x = self._fluid[i]["pos"][:, self.axis]
             sends.append([_take(self._fluid[i], self._halo_of(x, r)) if r != d else None for r in range(self.n)])
         received = self.transport.exchange(sends)
-        self._halo_ids = []  # per local domain, per source domain: the ids it holds as halos
         for i, (d, solver) in enumerate(zip(self.local, self.solvers)):
             halos = [part for s, part in enumerate(received[i]) if s != d and part is not None]
-            self._halo_ids.append({s: part["id"] for s, part in enumerate(received[i]) if s != d and part is not None})
             own, halo = self._fluid[i], _concat(halos) if halos else _take(self._fluid[i], slice(0, 0))
             parts = _concat([own, halo, self._walls])
             kind = np.concatenate([np.full(len(own["id"]), FLUID), np.full(len(halo["id"]), HALO),
@@ -181,13 +185,12 @@ class Domains:
         current = [self._fields(s) for s in self.solvers]
         sends = []
         for i, f in enumerate(current):
-            order = np.argsort(f["id"])
             row = []
             for ids in self._sent[i]:
                 if ids is None or len(ids) == 0:
                     row.append(None)
                     continue
-                at = order[np.searchsorted(f["id"], ids, sorter=order)]
+                at = _rows_of(f["id"], ids)
                 row.append({k: f[k][at] for k in ("pos", "vel", "rho")} | {"id": ids})
             sends.append(row)
         received = self.transport.exchange(sends)
@@ -196,8 +199,7 @@ class Domains:
             if not parts:
                 continue
             new = _concat(parts)
-            order = np.argsort(f["id"])
-            at = order[np.searchsorted(f["id"], new["id"], sorter=order)]
+            at = _rows_of(f["id"], new["id"])
             if not np.array_equal(f["id"][at], new["id"]) or np.any(f["kind"][at] != HALO):
                 raise RuntimeError("domains: a refreshed halo particle is not a halo of this domain")
             for k in ("pos", "vel", "rho"):

@@ -428,7 +428,7 @@ class Scene:
             "delta": float(p.get("delta", 0.1)),
             "density_filter": self.density_filter,
             "wall_band": bool(p.get("wall_band", True)),
-            "wall_band_width": float(p.get("wall_band_over_dx", 2.0)) * self.dx,
+            "wall_band_over_dx": float(p.get("wall_band_over_dx", 2.0)),
             "filter_level": float(self.still_water_level) if self.still_water_level is not None else 0.0,
             "lj_d0": p["lj_d0_over_gH"] * self.energy_scale,
             "lj_r0": p["lj_r0_over_dx"] * self.dx,

@@ -79,15 +79,19 @@ def bed_height(x: np.ndarray, params: dict, variant: str) -> np.ndarray:
     return np.interp(x, pts[:, 0], pts[:, 1])
 
 
+def _foot_on_segment(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The nearest point of the segment a-b to each of the 2D points."""
+    ab = b - a
+    t = np.clip(((points - a) @ ab) / (ab @ ab), 0.0, 1.0)
+    return a + t[:, None] * ab
+
+
 def distance_to_polyline(points: np.ndarray, polyline) -> np.ndarray:
     """Distance from 2D points to a polyline (the union of its segments)."""
     pts = np.asarray(polyline, dtype=float)
     out = np.full(len(points), np.inf)
     for a, b in zip(pts[:-1], pts[1:]):
-        ab = b - a
-        t = np.clip(((points - a) @ ab) / (ab @ ab), 0.0, 1.0)
-        d = np.sqrt(((points - (a + t[:, None] * ab)) ** 2).sum(axis=1))
-        out = np.minimum(out, d)
+        out = np.minimum(out, np.sqrt(((points - _foot_on_segment(points, a, b)) ** 2).sum(axis=1)))
     return out
 
 
@@ -97,9 +101,7 @@ def clear_of_polyline(points: np.ndarray, polyline, clearance: float) -> np.ndar
     out = np.array(points, dtype=float)
     pts = np.asarray(polyline, dtype=float)
     for a, b in zip(pts[:-1], pts[1:]):
-        ab = b - a
-        t = np.clip(((out - a) @ ab) / (ab @ ab), 0.0, 1.0)
-        foot = a + t[:, None] * ab
+        foot = _foot_on_segment(out, a, b)
         away = out - foot
         d = np.sqrt((away**2).sum(axis=1))
         near = (d < clearance) & (d > 0)
