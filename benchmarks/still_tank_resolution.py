@@ -14,20 +14,10 @@ import platform
 import tempfile
 
 from sphcore.cases_loader import load_scene
+from sphcore.parameters import parse_overrides
 from sphcore.runner import run_scene
 
 DEPTH_M = {"still-tank-2d": 0.5, "still-tank-3d": 0.3, "wedge-tank-2d": 0.5}
-
-
-def parse_sets(items: list[str]) -> dict:
-    out = {}
-    for item in items:
-        key, _, value = item.partition("=")
-        try:
-            out[key] = float(value)
-        except ValueError:
-            out[key] = value
-    return out
 
 
 def run_one(case: str, n: int, t_end: float, backend: str, precision: str, extra: dict) -> dict:
@@ -53,7 +43,7 @@ def main() -> None:
     ap.add_argument("--t-end", type=float, default=1.5)
     ap.add_argument("--set", nargs="*", default=["alpha=0.1"], help="case parameters, key=value")
     args = ap.parse_args()
-    extra = parse_sets(args.set)
+    extra = parse_overrides(args.set)
     print(f"# {args.case}: resolution against error ({args.backend}, {args.precision}, t_end {args.t_end} s, "
           f"{' '.join(args.set)}; {platform.node()})\n")
     print("| H/dx | particles | steps | wall s | particle-steps/s | bulk error | bulk vs settled surface "
