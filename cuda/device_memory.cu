@@ -64,6 +64,17 @@ std::vector<std::string> visible_devices()
     }
     return names;
 }
+void select_device(int device)
+{
+    int count = 0;
+    if (cudaGetDeviceCount(&count) != cudaSuccess)
+        cudaGetLastError();
+    if (device < 0 || device >= count)
+        throw InputError("GPU " + std::to_string(device) + " does not exist (" + std::to_string(count) +
+                         " visible): give a device between 0 and " + std::to_string(count - 1) +
+                         ", or check CUDA_VISIBLE_DEVICES");
+    SPHCORE_CUDA_CHECK(cudaSetDevice(device));
+}
 std::string runtime_version()
 {
     return std::to_string(CUDART_VERSION / 1000) + "." + std::to_string((CUDART_VERSION % 1000) / 10);

@@ -3,12 +3,15 @@
 /// \file solver_cuda.cu
 /// \brief The CUDA solvers: the same SolverImpl as the host, instantiated for the Cuda tag.
 #include "cuda/backend_cuda.cuh"
+#include "sphcore/device_memory.hpp"
 #include "sphcore/solver_impl.hpp"
 
 namespace sphcore
 {
 std::unique_ptr<Solver> make_cuda_solver(const SolverConfig& c, void* pass, const std::string& name)
 {
+    if (c.device >= 0)
+        cuda::select_device(c.device); // before any allocation: the solver's memory lives on that GPU
     return make_solver_for<Cuda>(c, pass, name);
 }
 } // namespace sphcore

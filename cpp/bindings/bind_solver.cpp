@@ -46,6 +46,7 @@ SolverConfig config_from_dict(const py::dict& d)
         {"alpha_max", [&](const py::handle& v) { c.alpha_max = v.cast<double>(); }},
         {"c_vorticity", [&](const py::handle& v) { c.c_vorticity = v.cast<double>(); }},
         {"density_filter", [&](const py::handle& v) { c.density_filter = v.cast<std::string>(); }},
+        {"device", [&](const py::handle& v) { c.device = v.cast<int>(); }},
         {"wall_band_over_dx", [&](const py::handle& v) { c.wall_band_over_dx = v.cast<double>(); }},
         {"wall_band", [&](const py::handle& v) { c.wall_band = v.cast<bool>(); }},
         {"filter_level", [&](const py::handle& v) { c.filter_level = v.cast<double>(); }},
@@ -199,6 +200,27 @@ void bind_solver(py::module_& m)
              py::call_guard<py::gil_scoped_release>(), "Runge-Kutta stage 0, 1 or 2 with the step dt.")
         .def("end_step", &Solver::end_step, py::arg("dt"), py::call_guard<py::gil_scoped_release>(),
              "Density filter if on; the clock and the step count advance by dt and 1.")
+        .def("advance_clock", &Solver::advance_clock, py::arg("dt"),
+             "The clock and the step count advance by dt and 1 (end_step without the density filter).")
+        .def(
+            "density_filter_moments",
+            [](Solver& s) {
+                FilterMoments m;
+                {
+                    py::gil_scoped_release release;
+                    m = s.density_filter_moments();
+                }
+                return std::vector<double>{m.count, m.sum, m.sum2};
+            },
+            "The density filter's (count, sum, sum of squares) over this domain's filtered fluid (zeros when off).")
+        .def(
+            "apply_density_filter",
+            [](Solver& s, const std::vector<double>& m) {
+                require(m.size() == 3, "apply_density_filter takes (count, sum, sum of squares)");
+                py::gil_scoped_release release;
+                s.apply_density_filter(FilterMoments{m[0], m[1], m[2]});
+            },
+            py::arg("moments"), "Clips the filtered densities to mean +- 2 std of the given (summed) moments.")
         .def(
             "set_wall_normals",
             [](Solver& s, ParticleId first_id, py::array_t<double, py::array::c_style | py::array::forcecast> normals) {
@@ -410,6 +432,15 @@ void bind_solver(py::module_& m)
             return out;
         });
 
+    m.def(
+        "dt_criteria",
+        [] {
+            std::vector<std::string> names;
+            for (int c = 0; c < dt_criterion_count; ++c)
+                names.push_back(dt_criterion_name(c));
+            return names;
+        },
+        "The time-step criteria in the order of counters()' dt_limited_by and dt_last_criterion.");
     m.def("bytes_per_particle", &solver_bytes_per_particle, py::arg("dim"), py::arg("precision"),
           "Backend bytes per particle of capacity (particle store, grid scratch, derivatives).");
     m.def(

@@ -22,6 +22,8 @@ void synchronize();
 void memory_info(std::size_t& free_bytes, std::size_t& total_bytes);
 /// Names of the visible GPUs; empty (never an exception) when there is no driver or no device.
 std::vector<std::string> visible_devices();
+/// Makes GPU `device` this thread's current one (one GPU per MPI rank); a clear error when it does not exist.
+void select_device(int device);
 /// Version of the CUDA runtime the library was built with, e.g. "13.0".
 std::string runtime_version();
 } // namespace sphcore::cuda

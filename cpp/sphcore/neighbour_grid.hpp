@@ -100,7 +100,8 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
                 x = g.wrap(x);
                 p.pos[i] = x;
             }
-            key[i] = outlets.count > 0 && p.kind[i] == Kind::Fluid && outlets.beyond(x) ? g.total_cells : g.cell_of(x);
+            // halo copies beyond an outlet go too (their owner drops the original), but only fluid is counted out
+            key[i] = outlets.count > 0 && p.kind[i] != Kind::Wall && outlets.beyond(x) ? g.total_cells : g.cell_of(x);
         });
         if (outlets.count > 0 && stats.nan == 0)
             stats.out = reduce(Backend{}, n, Index(0), SumOp<Index>{}, SPHCORE_LAMBDA(Index i)->Index {

@@ -48,6 +48,7 @@ struct SolverConfig
     double alpha_max = 1.0, c_vorticity = 0.15;            ///< vorticity-dependent alpha (vorticity)
 
     std::string density_filter = "none"; ///< "none", "global" (mean +- 2 std) or "hydrostatic"
+    int device = -1;                   ///< CUDA: the GPU this solver runs on (-1: the current one)
     double wall_band_over_dx = 2.0;    ///< fluid within this many dx of a wall particle is in the band
     bool wall_band = true; ///< the hydrostatic filter and delta-SPH leave fluid with a wall in its support alone
     double filter_level = 0;             ///< still-water level for the hydrostatic filter (m)

@@ -60,6 +60,12 @@ struct RunCounters
     DtStats dt;
 };
 
+/// The density filter's moments over the fluid it filters: count, sum and sum of squares of the deviations.
+struct FilterMoments
+{
+    double count = 0, sum = 0, sum2 = 0;
+};
+
 /// Where and why a run stopped early.
 struct Divergence
 {
@@ -92,7 +98,12 @@ class Solver
     virtual void pass() = 0;
     virtual double local_dt() = 0;
     virtual void update_stage(int stage, double dt) = 0;
+    /// The density filter (if on) and advance_clock(dt). A driver of domains instead sums
+    /// density_filter_moments() over all domains, gives the sum to apply_density_filter() and calls advance_clock().
     virtual void end_step(double dt) = 0;
+    virtual void advance_clock(double dt) = 0;
+    virtual FilterMoments density_filter_moments() = 0;
+    virtual void apply_density_filter(const FilterMoments& moments) = 0;
     /// Removes every particle (ids keep counting); a driver of domains reloads them each step.
     virtual void clear_particles() = 0;
 

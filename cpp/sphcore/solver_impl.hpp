@@ -282,8 +282,14 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
                 return false;
             }
             // Particles that left the grid or crossed an outlet were moved to the end by the binning: drop them.
+            // Halo copies among them are dropped uncounted: their owners count the originals.
+            const ParticleView<Real, Dim> p = m_store.view();
+            const Index first = stats.inside;
+            const Index halos = reduce(Backend{}, stats.outside, Index(0), SumOp<Index>{}, SPHCORE_LAMBDA(Index j)->Index {
+                return p.kind[first + j] == Kind::Halo ? 1 : 0;
+            });
             m_out += stats.out;
-            m_lost += stats.outside - stats.out;
+            m_lost += stats.outside - stats.out - halos;
             m_store.truncate(stats.inside);
         }
         return true;
@@ -360,14 +366,32 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     void end_step(double dt) override
     {
-        auto t0 = now();
         if (m_config.density_filter != "none")
-        {
-            density_filter(m_store.view());
-            mark(m_phase.reductions, t0);
-        }
+            apply_density_filter(density_filter_moments());
+        advance_clock(dt);
+    }
+
+    void advance_clock(double dt) override
+    {
         m_time += dt;
         ++m_steps;
+    }
+
+    FilterMoments density_filter_moments() override
+    {
+        auto t0 = now();
+        const FilterMoments m = m_config.density_filter == "none" ? FilterMoments{} : filter_moments(m_store.view());
+        mark(m_phase.reductions, t0);
+        return m;
+    }
+
+    void apply_density_filter(const FilterMoments& m) override
+    {
+        if (m_config.density_filter == "none")
+            return;
+        auto t0 = now();
+        clip_densities(m_store.view(), m);
+        mark(m_phase.reductions, t0);
     }
 
     void set_wall_normals(ParticleId first_id, Index n, const double* normals) override
@@ -572,20 +596,27 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     /// The method's statistical density filter: fluid densities (or, for "hydrostatic", their deviations from
     /// the hydrostatic density rho_h(z) under the still-water level) are clipped to mean +- 2 std, every step.
-    void density_filter(const ParticleView<Real, Dim>& p)
+    /// In two halves so that a driver of domains can sum the moments of all domains before clipping.
+    FilterReference<Real, Dim> filter_reference() const
     {
-        const FilterReference<Real, Dim> reference{m_config.density_filter == "hydrostatic",
-                                                   Real(m_config.filter_level), m_params.eos.rho0,
-                                                   Real(m_params.eos.rho0 * std::sqrt(double(norm2(m_params.gravity))) /
-                                                        double(m_params.eos.B))};
-        // The hydrostatic filter leaves the wall band alone (physics/wall_band.hpp); the global one is the paper's.
-        const std::uint8_t* band =
-            m_config.density_filter == "hydrostatic" && m_uses_wall_band ? m_wall_band.data() : nullptr;
-        auto filtered = SPHCORE_LAMBDA(Index i) { return p.kind[i] == Kind::Fluid && (band == nullptr || band[i] == 0); };
+        return {m_config.density_filter == "hydrostatic", Real(m_config.filter_level), m_params.eos.rho0,
+                Real(m_params.eos.rho0 * std::sqrt(double(norm2(m_params.gravity))) / double(m_params.eos.B))};
+    }
+
+    /// The hydrostatic filter leaves the wall band alone (physics/wall_band.hpp); the global one is the paper's.
+    const std::uint8_t* filter_band() const
+    {
+        return m_config.density_filter == "hydrostatic" && m_uses_wall_band ? m_wall_band.data() : nullptr;
+    }
+
+    FilterMoments filter_moments(const ParticleView<Real, Dim>& p)
+    {
+        const FilterReference<Real, Dim> reference = filter_reference();
+        const std::uint8_t* band = filter_band();
         using Moments = Vec<double, 3>;
         const Moments m = reduce(Backend{}, p.n, Moments::zero(), SumOp<Moments>{}, SPHCORE_LAMBDA(Index i) {
             Moments s = Moments::zero();
-            if (filtered(i))
+            if (p.kind[i] == Kind::Fluid && (band == nullptr || band[i] == 0))
             {
                 const double d = double(p.rho[i] - reference(p.pos[i]));
                 s[0] = 1;
@@ -594,13 +625,20 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             }
             return s;
         });
-        if (m[0] < 2)
+        return FilterMoments{m[0], m[1], m[2]};
+    }
+
+    void clip_densities(const ParticleView<Real, Dim>& p, const FilterMoments& m)
+    {
+        if (m.count < 2)
             return;
-        const double mean = m[1] / m[0];
-        const double stdev = std::sqrt(std::max(0.0, m[2] / m[0] - mean * mean));
+        const FilterReference<Real, Dim> reference = filter_reference();
+        const std::uint8_t* band = filter_band();
+        const double mean = m.sum / m.count;
+        const double stdev = std::sqrt(std::max(0.0, m.sum2 / m.count - mean * mean));
         const Real lo = Real(mean - 2 * stdev), hi = Real(mean + 2 * stdev);
         parallel_for(Backend{}, p.n, SPHCORE_LAMBDA(Index i) {
-            if (!filtered(i))
+            if (p.kind[i] != Kind::Fluid || (band != nullptr && band[i] != 0))
                 return;
             const Real ref = reference(p.pos[i]);
             const Real d = p.rho[i] - ref;

@@ -28,6 +28,10 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a case parameter")
     run.add_argument("--overwrite", action="store_true", help="write into an existing --out folder")
     run.add_argument("--quiet", action="store_true", help="no progress output")
+    run.add_argument("--domains", type=int, metavar="N", help="split the run into N slab domains in this process "
+                     "(docs/decomposition.md; the result is the undivided run's)")
+    run.add_argument("--mpi", action="store_true", help="one slab domain per MPI rank: launch as `mpirun -n N "
+                     "python -m sphcore run CASE --mpi` (needs mpi4py)")
     info = sub.add_parser("info", help="what this build contains; with a case, its size and cost")
     info.add_argument("case", nargs="?")
     info.add_argument("--set", action="append", metavar="KEY=VALUE")
@@ -83,8 +87,9 @@ def _cmd_resume(args) -> int:
             raise InputError(f"--set t_end={overrides['t_end']}: expected a number of seconds") from None
     case = str(Path(args.case).resolve()) if args.case and args.case.endswith(".py") else args.case
     record = resume_run(args.resume, t_end=t_end, progress=not args.quiet, case=case, backend=args.backend,
-                        precision=args.precision)
-    _print_summary(record, Path(args.resume))
+                        precision=args.precision, domains=args.domains, mpi=args.mpi)
+    if _is_root(args):
+        _print_summary(record, Path(args.resume))
     return 0
 
 
@@ -97,6 +102,36 @@ def _print_summary(record: dict, out: Path) -> None:
         summary += (f"\nfront vs {front['reference']}: RMS error {front['rms_rel_error'] * 100:.1f} % after a shift "
                     f"dT = {front['shift_T']:+.3f} ({front['rms_rel_error_unshifted'] * 100:.1f} % unshifted)")
     print(summary)
+
+
+def _is_root(args) -> bool:
+    if not args.mpi:
+        return True
+    from mpi4py import MPI
+
+    return MPI.COMM_WORLD.Get_rank() == 0
+
+
+def _on_root(args, action):
+    """action() on the first MPI rank only (the others get its result, or its InputError), or here without --mpi."""
+    if not args.mpi:
+        return action()
+    try:
+        from mpi4py import MPI
+    except ImportError:
+        raise InputError("--mpi needs mpi4py (pip install mpi4py, with an MPI such as Open MPI) and a launch under "
+                         "mpirun") from None
+    comm = MPI.COMM_WORLD
+    result = None
+    if comm.Get_rank() == 0:
+        try:
+            result = ("ok", action())
+        except InputError as e:
+            result = ("error", str(e))
+    result = comm.bcast(result, root=0)
+    if result[0] == "error":
+        raise InputError(result[1])
+    return result[1]
 
 
 def _cmd_run(args) -> int:
@@ -117,29 +152,39 @@ def _cmd_run(args) -> int:
     for w in caught:
         print(f"sphcore: warning: {w.message}", file=sys.stderr)
     check_backend(args.backend, args.precision)
-    if args.out:
-        out = Path(args.out)
-    else:
-        stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-        out = Path("runs") / f"{Path(args.case).stem if args.case.endswith('.py') else args.case}-{stamp}"
-    if out.exists() and not out.is_dir():
-        raise InputError(f"--out {out} is a file, not a folder: choose another --out")
-    if out.exists() and not args.overwrite:
-        hint = f", or continue it with --resume {out}" if (out / "checkpoint.h5").exists() else ""
-        raise InputError(f"the output folder {out} exists: choose another --out or add --overwrite{hint}")
-    created = [d for d in (out, *out.parents) if not d.exists()]  # what mkdir makes, innermost first
-    make_writable_folder(out)
+    if args.domains is not None and args.domains < 1:
+        raise InputError(f"--domains {args.domains}: give at least 1")
+    if args.domains is not None and args.mpi:
+        raise InputError("--domains and --mpi: give one (under mpirun, --mpi makes one domain per rank)")
+
+    def prepare_folder():
+        if args.out:
+            out = Path(args.out)
+        else:
+            stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+            out = Path("runs") / f"{Path(args.case).stem if args.case.endswith('.py') else args.case}-{stamp}"
+        if out.exists() and not out.is_dir():
+            raise InputError(f"--out {out} is a file, not a folder: choose another --out")
+        if out.exists() and not args.overwrite:
+            hint = f", or continue it with --resume {out}" if (out / "checkpoint.h5").exists() else ""
+            raise InputError(f"the output folder {out} exists: choose another --out or add --overwrite{hint}")
+        created = [d for d in (out, *out.parents) if not d.exists()]  # what mkdir makes, innermost first
+        make_writable_folder(out)
+        return out, created
+
+    out, created = _on_root(args, prepare_folder)  # over MPI: one folder, made by the first rank
     source = str(Path(args.case).resolve()) if args.case.endswith(".py") else args.case
     try:
         record = run_scene(scene, out, backend=args.backend, precision=args.precision, progress=not args.quiet,
-                           source=source)
+                           source=source, domains=args.domains, mpi=args.mpi)
     except ValueError:  # the C++ core refused the scene before it ran: leave no empty folders behind
-        for d in created:
+        for d in created if _is_root(args) else []:
             if not d.is_dir() or any(d.iterdir()):
                 break
             d.rmdir()
         raise
-    _print_summary(record, out)
+    if _is_root(args):
+        _print_summary(record, out)
     return 0
 
 

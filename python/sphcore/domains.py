@@ -54,6 +54,10 @@ class LocalTransport:
     def gather(self, arrays: list[np.ndarray]) -> list[np.ndarray]:
         return list(arrays)
 
+    def devices(self, gpus: int) -> list[int]:
+        """The GPU of each local domain: round robin over the visible ones."""
+        return [d % max(1, gpus) for d in self.local]
+
 
 class MpiTransport:
     """One domain per MPI rank (mpi4py)."""
@@ -74,6 +78,15 @@ class MpiTransport:
     def gather(self, arrays: list[np.ndarray]) -> list[np.ndarray]:
         return self.comm.allgather(arrays[0])
 
+    def devices(self, gpus: int) -> list[int]:
+        """One GPU per rank: the rank's index among the ranks of its node, round robin over the node's GPUs."""
+        from mpi4py import MPI
+
+        node = self.comm.Split_type(MPI.COMM_TYPE_SHARED)
+        local_rank = node.Get_rank()
+        node.Free()
+        return [local_rank % max(1, gpus)]
+
 
 def _take(fields: dict, mask: np.ndarray) -> dict:
     return {k: v[mask] for k, v in fields.items()}
@@ -93,12 +106,11 @@ class Domains:
     """The decomposition over a transport; see the module docstring."""
 
     def __init__(self, scene: Scene, transport, backend: str = "omp", precision: str = "double",
-                 axis: int | None = None, rebalance_every: int = 10, checkpoint: str | Path | None = None):
-        if scene.density_filter != "none":
-            raise InputError("domains: density filters need statistics over all domains, not supported yet: run "
-                             "with density_treatment=none or delta")
-        if scene.viscosity == "vorticity" or getattr(scene, "inlets", None) or getattr(scene, "outlets", None):
-            raise InputError("domains: the vorticity viscosity, inlets and outlets are not supported yet")
+                 axis: int | None = None, rebalance_every: int = 10, checkpoint: str | Path | None = None,
+                 particles: dict | None = None):
+        if scene.viscosity == "vorticity":
+            raise InputError("domains: the vorticity viscosity's per-particle alpha is not exchanged between domains "
+                             "yet: run it on one domain, or with viscosity=artificial")
         check_backend(backend, precision)
         self.scene, self.dim, self.transport = scene, scene.dim, transport
         self.n = transport.size
@@ -109,11 +121,19 @@ class Domains:
         self.halo_width = 2.0 * scene.h + 0.5 * scene.dx
         self.rebalance_every = max(1, int(rebalance_every))
         self.steps, self.time = 0, 0.0
-        if checkpoint is None:
+        self.diverged: dict | None = None  # what stopped the run, as Solver.divergence() says it
+        self.dt_history: list[tuple[float, str]] = []  # the last step's (dt, criterion); see dt_record
+        if particles is not None:  # a runner checkpoint's fields (DomainSolver), any order
+            order = np.argsort(particles["id"], kind="stable")
+            kind = np.asarray(particles["kind"])[order]
+            everything = {k: np.asarray(particles[k])[order] for k in FIELDS}
+        elif checkpoint is None:
             pos, vel, rho, kind = initial_arrays(scene)
             everything = {"pos": pos, "vel": vel, "rho": rho, "id": np.arange(len(pos), dtype=np.uint64)}
         else:  # written by any number of domains: the particles in id order
             kind, everything = self._read_checkpoint(Path(checkpoint))
+        #: the id the next inserted particle gets: as the undivided solver counts (walls and fluid, then inflow)
+        self.next_id = int(everything["id"].max()) + 1 if len(everything["id"]) else 0
         self.backend, self.precision = backend, precision
         wall = kind == WALL
         self._walls = _take(everything, wall)
@@ -122,7 +142,11 @@ class Domains:
         owner = self.owners(fluid["pos"][:, self.axis])
         self.local = list(transport.local)
         self._fluid = [_take(fluid, owner == d) for d in self.local]  # what each local domain owns
-        self.solvers = [_core.make_solver(scene.solver_config(backend, precision)) for _ in self.local]
+        configs = [scene.solver_config(backend, precision) for _ in self.local]
+        if backend == "cuda":  # one GPU per domain (per rank under MPI)
+            for config, device in zip(configs, transport.devices(len(_core.build_info()["gpus"]))):
+                config["device"] = int(device)
+        self.solvers = [_core.make_solver(config) for config in configs]
         self._load()  # so that the state before the first step can be read (output_state)
         self.migrated = 0  # fluid particles this process's domains received from others, over the run
 
@@ -187,6 +211,10 @@ class Domains:
         for i, f in enumerate(current):
             row = []
             for ids in self._sent[i]:
+                if ids is not None and len(ids):
+                    # the binning dropped what crossed an outlet or left the box, here and (the same particles,
+                    # the same positions) as halos on the receiving side
+                    ids = ids[np.isin(ids, f["id"])]
                 if ids is None or len(ids) == 0:
                     row.append(None)
                     continue
@@ -206,11 +234,20 @@ class Domains:
                 f[k][at] = new[k]
                 solver.set_field(k, f[k])
 
-    def step(self) -> None:
+    def _first_divergence(self) -> dict | None:
+        """The first domain's divergence report of all domains (every rank gets the same), or None."""
+        mine = next((d for d in (s.divergence() for s in self.solvers) if d is not None), None)
+        return next((d for d in self.transport.gather([mine]) if d is not None), None)
+
+    def step(self) -> bool:
+        """One step of every domain; False (and self.diverged set) when a domain diverged, the state then as it
+        was before the step's last pieces."""
         self._migrate()
         self._load()
-        if not all(s.begin_step() for s in self.solvers):
-            raise RuntimeError(f"domains: a position is not finite at step {self.steps}")
+        began = [s.begin_step() for s in self.solvers]
+        if not all(self.transport.gather([all(began)])):
+            self.diverged = self._first_divergence()
+            return False
         dt = 0.0
         for stage in range(3):
             if stage > 0:
@@ -218,23 +255,57 @@ class Domains:
             for s in self.solvers:
                 s.derivative_pass()
             if stage == 0:
-                dt = self.transport.min([s.local_dt() for s in self.solvers])
+                local = [(s.local_dt(), s.dt_stats()["last_criterion"]) for s in self.solvers]
+                every = [x for part in self.transport.gather([local]) for x in part]
+                dt, criterion = min(every, key=lambda x: x[0])
                 if not dt > 0 or not math.isfinite(dt):
-                    raise RuntimeError(f"domains: the run diverged at step {self.steps} (time step {dt})")
+                    self.diverged = self._first_divergence() or {
+                        "field": "time step", "particle_id": None, "position_m": [0.0, 0.0, 0.0], "value": dt,
+                        "step": self.steps, "time_s": self.time}
+                    return False
+                self.dt_history.append((dt, criterion))
             for s in self.solvers:
                 s.update_stage(stage, dt)
+        if self.scene.density_filter != "none":
+            # the filter's mean and spread over all domains' fluid (its halos are not counted)
+            mine = np.sum([s.density_filter_moments() for s in self.solvers], axis=0)
+            moments = [float(v) for v in np.sum(self.transport.gather([mine]), axis=0)]
+            for s in self.solvers:
+                s.apply_density_filter(moments)
         for s in self.solvers:
-            s.end_step(dt)
+            s.advance_clock(dt)
         self.time += dt
         self.steps += 1
+        self._keep_fluid()
+        return True
+
+    def _keep_fluid(self) -> None:
         for i, s in enumerate(self.solvers):
             f = self._fields(s)
             self._fluid[i] = _take({k: f[k] for k in FIELDS}, f["kind"] == FLUID)
 
+    def add_fluid(self, pos: np.ndarray, vel: np.ndarray, rho: np.ndarray) -> None:
+        """New fluid (an inlet's layer), given alike on every rank: ids counted on as the undivided solver
+        does, each particle to the domain whose slab holds it, then every domain reloaded."""
+        n = len(pos)
+        ids = np.arange(self.next_id, self.next_id + n, dtype=np.uint64)
+        self.next_id += n
+        new = {"pos": np.asarray(pos, float), "vel": np.asarray(vel, float), "rho": np.asarray(rho, float), "id": ids}
+        owner = self.owners(new["pos"][:, self.axis])
+        for i, d in enumerate(self.local):
+            self._fluid[i] = _concat([self._fluid[i], _take(new, owner == d)])
+        self._load()
+
+    def refresh_halos(self) -> None:
+        """After a step the halo copies hold the state before its last stage: the owners' current one, for
+        reading gauges."""
+        self._refresh_halos()
+
     def advance(self, t_target: float, max_steps: int) -> int:
         done = 0
-        while self.time < t_target and done < max_steps:
-            self.step()
+        while self.time < t_target and done < max_steps and self.diverged is None:
+            if not self.step():
+                break
             done += 1
         return done
 

@@ -48,10 +48,19 @@ def check_backend(backend: str, precision: str) -> None:
         raise InputError(f"precision must be one of {', '.join(info['precisions'])}, not {precision!r}")
 
 
-def make_solver(scene: Scene, backend: str = "omp", precision: str = "double", particles: dict | None = None):
+def make_solver(scene: Scene, backend: str = "omp", precision: str = "double", particles: dict | None = None,
+                domains: int | None = None, mpi: bool = False):
     """The solver of the scene with its particles: the scene's initial ones, or `particles` (a checkpoint's
-    fields: pos, vel, rho, kind, id, and alpha if the run has it) in the order given."""
+    fields: pos, vel, rho, kind, id, and alpha if the run has it) in the order given. With `domains` (> 1) or
+    `mpi`, the same interface over a slab decomposition (domain_solver.py): that many domains in this process,
+    or one per MPI rank."""
     check_backend(backend, precision)
+    if mpi or (domains is not None and int(domains) > 1):
+        from .domain_solver import make_domain_solver
+
+        solver = make_domain_solver(scene, backend, precision, domains, mpi, particles)
+        set_wall_normals(solver, scene)
+        return solver
     solver = _core.make_solver(scene.solver_config(backend, precision))
     if particles is None:
         solver.add_particles(*initial_arrays(scene))
@@ -141,20 +150,24 @@ def fluid_volume(scene: Scene, state: dict) -> float:
 
 def run_scene(scene: Scene, out_dir: str | os.PathLike, backend: str = "omp", precision: str = "double",
               progress: bool = True, snapshots: bool = True, checkpoints: bool = True,
-              source: str | None = None) -> dict:
+              source: str | None = None, domains: int | None = None, mpi: bool = False) -> dict:
     """Runs the scene to params['t_end'], writing the run folder. Returns run.json's content. Raises
     DivergedError (after writing run.json with status "diverged") when the run diverges. `source` is the case
-    name or scene file the scene came from (default scene.case); a checkpoint records it for `--resume`."""
+    name or scene file the scene came from (default scene.case); a checkpoint records it for `--resume`.
+    `domains` / `mpi`: run over that many slab domains in this process, or one per MPI rank (every rank calls
+    this alike; the first writes the folder)."""
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    solver = make_solver(scene, backend, precision)
+    solver = make_solver(scene, backend, precision, domains=domains, mpi=mpi)
+    if getattr(solver, "is_root", True):
+        out.mkdir(parents=True, exist_ok=True)
     run = _Run(scene, out, solver, backend, precision, snapshots, checkpoints, source or scene.case)
     run.start()
     return run.go(progress)
 
 
 def resume_run(out_dir: str | os.PathLike, t_end: float | None = None, progress: bool = True,
-               case: str | None = None, backend: str | None = None, precision: str | None = None) -> dict:
+               case: str | None = None, backend: str | None = None, precision: str | None = None,
+               domains: int | None = None, mpi: bool = False) -> dict:
     """Continues the run in out_dir from its checkpoint.h5 to its t_end (or a larger t_end). On the CPU the
     result is bitwise that of the uninterrupted run. CheckpointError (an InputError) when it cannot."""
     from .cases_loader import load_scene
@@ -191,7 +204,7 @@ def resume_run(out_dir: str | os.PathLike, t_end: float | None = None, progress:
     if changed:
         raise CheckpointError(f"{where}: the case now resolves {', '.join(changed)} differently; resume with the "
                               f"sphcore and scene that wrote it")
-    solver = make_solver(scene, meta["backend"], meta["precision"], particles=ck.fields)
+    solver = make_solver(scene, meta["backend"], meta["precision"], particles=ck.fields, domains=domains, mpi=mpi)
     solver.restore_counters(ck.counters)
     if solver.kernel_name != meta["kernel"]:
         raise CheckpointError(f"{where} ran the effect set {meta['kernel']}, this build would run {solver.kernel_name}")
@@ -207,6 +220,8 @@ class _Run:
                  checkpoints: bool, source: str):
         self.scene, self.out, self.solver = scene, out, solver
         self.backend, self.precision, self.source = backend, precision, source
+        # over MPI every rank runs this loop alike (the solver's gathers are collective); only the first writes
+        self.root = getattr(solver, "is_root", True)
         p = scene.params
         self.snapshots_on = bool(snapshots) and p["output_interval"] > 0
         self.checkpoints = checkpoints
@@ -246,13 +261,15 @@ class _Run:
     def start(self) -> None:
         p = self.scene.params
         # a fresh run into a used folder (--overwrite) must not leave the old run's snapshots or checkpoint behind
-        for old in [self.out / CHECKPOINT, self.out / "particles.pvd", *(self.out / "particles").glob("snapshot_*")]:
-            old.unlink(missing_ok=True)
+        if self.root:
+            for old in [self.out / CHECKPOINT, self.out / "particles.pvd",
+                        *(self.out / "particles").glob("snapshot_*")]:
+                old.unlink(missing_ok=True)
         state = self.state()
         self.volume_initial = fluid_volume(self.scene, state)
         self.monitors.first(self.solver.monitor())
         self.sample(state)
-        if self.writer:
+        if self.writer and self.root:
             self.writer.write(0.0, 0, state)
         self.next_gauge = p["gauge_interval"]
         self.next_output = p["output_interval"] if self.writer else math.inf
@@ -261,7 +278,8 @@ class _Run:
     def restore(self, ck) -> None:
         loop = ck.loop
         for stale in list(self.out.glob(".*.tmp")) + list((self.out / "particles").glob(".*.tmp")):
-            stale.unlink(missing_ok=True)  # temporaries of writes a kill interrupted
+            if self.root:
+                stale.unlink(missing_ok=True)  # temporaries of writes a kill interrupted
         self.rows = list(ck.gauge_rows)
         if loop["end_sample"] and self.rows:
             self.rows.pop()  # taken only because that run ended there; the schedule resumes
@@ -275,7 +293,8 @@ class _Run:
         self.resumes = loop["resumes"] + [{"t_s": float(self.solver.time), "step": int(self.solver.steps)}]
         if self.writer:
             self.writer.entries = [list(e) for e in loop["snapshot_entries"]]
-            self.writer.truncate(int(self.solver.steps))
+            if self.root:
+                self.writer.truncate(int(self.solver.steps))
 
     # ---- the loop ---------------------------------------------------------------------------------------
     def sample(self, state: dict | None = None) -> tuple[dict | None, dict | None]:
@@ -304,7 +323,7 @@ class _Run:
         solver, p = self.solver, self.scene.params
         t_end = p["t_end"]
         gauge_dt, output_dt, checkpoint_dt = p["gauge_interval"], p["output_interval"], p["checkpoint_interval"]
-        bar = Progress(t_end, progress, t_start=float(solver.time), steps_start=int(solver.steps))
+        bar = Progress(t_end, progress and self.root, t_start=float(solver.time), steps_start=int(solver.steps))
         wall_start = _time.perf_counter()
         wall_every = float(p.get("checkpoint_wall_interval", 0.0))
         last_checkpoint = wall_start
@@ -329,7 +348,8 @@ class _Run:
             checkpoint_due = solver.time >= self.next_checkpoint
             if self.writer and solver.time >= self.next_output:
                 state = state or self.state()
-                self.writer.write(float(solver.time), int(solver.steps), state)
+                if self.root:
+                    self.writer.write(float(solver.time), int(solver.steps), state)
                 while self.next_output <= solver.time:
                     self.next_output += output_dt
                 checkpoint_due = checkpoint_due or checkpoint_dt == 0
@@ -363,6 +383,7 @@ class _Run:
             "sound_speed_m_s": scene.sound_speed,
             "h_m": scene.h,
             "bytes_per_particle": int(solver.bytes_per_particle),
+            "domains": int(getattr(solver, "n_domains", 1)),
             "sphcore_version": self.version,
             "git_commit": self.commit,
             "steps": int(solver.steps),
@@ -393,6 +414,10 @@ class _Run:
         """gauges.csv, checkpoint.h5 and run.json (status "running"), each replaced atomically."""
         solver, scene = self.solver, self.scene
         wall = self.wall_before + _time.perf_counter() - wall_start
+        record = self.record("running", wall, state)  # every rank: it reads the solver's (collective) counts
+        counters = solver.counters()
+        if not self.root:
+            return
         self.write_gauges(self.out)
         real = np.float32 if self.precision == "float" else np.float64
         fields = {"pos": state["pos"].astype(real), "vel": state["vel"].astype(real),
@@ -409,8 +434,8 @@ class _Run:
                 "snapshot_entries": self.writer.entries if self.writer else []}
         if self.inflow:
             loop["inflow"] = self.inflow.state()
-        write_checkpoint(self.out / CHECKPOINT, meta, solver.counters(), loop, fields, self.rows)
-        write_json(self.out / "run.json", self.record("running", wall, state))
+        write_checkpoint(self.out / CHECKPOINT, meta, counters, loop, fields, self.rows)
+        write_json(self.out / "run.json", record)
 
     def finish(self, wall_start: float, diagnosis: dict | None) -> dict:
         scene, out = self.scene, self.out
@@ -420,17 +445,20 @@ class _Run:
         record = self.record(status, wall, final)
         if diagnosis:
             record["diagnosis"] = diagnosis
-        self.write_gauges(out)
+        if self.root:
+            self.write_gauges(out)
         rows = self.rows
         gauges = {k: np.array([r[k] for r in rows]) for k in rows[0]} if rows else {}
         plots = []
         if not diagnosis:
-            for report in scene.reports:
-                plots += report(scene, out, gauges)
+            if self.root:
+                for report in scene.reports:
+                    plots += report(scene, out, gauges)
             if hasattr(scene, "validate_run"):
                 record["validation"] = scene.validate_run(gauges)
         record["plots"] = plots
-        write_json(out / "run.json", record)
+        if self.root:
+            write_json(out / "run.json", record)
         if diagnosis and "monitor" in diagnosis:
             d = diagnosis
             at = f"particle {d['particle_id']} at {d['position_m'][:scene.dim]}: " if d["particle_id"] is not None else ""

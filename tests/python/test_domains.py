@@ -67,8 +67,8 @@ def test_a_halo_too_narrow_differs(undivided):
 
 
 def test_unsupported_scenes_are_refused():
-    with pytest.raises(InputError, match="density filters"):
-        DomainSet(scene_of(density_treatment="global"), 2)
+    with pytest.raises(InputError, match="vorticity"):
+        DomainSet(scene_of(viscosity="vorticity"), 2)
     with pytest.raises(InputError, match="at least 1"):
         DomainSet(scene_of(), 0)
 

@@ -71,3 +71,36 @@ def test_ranks_write_one_series_like_the_undivided_run(tmp_path):
             for name in ("pos", "vel", "rho", "pressure", "id"):
                 assert np.array_equal(a[group][name][()][order], b[group][name][()]), (group, name)
     assert (tmp_path / "ranks" / "checkpoint.h5").is_file() and (tmp_path / "ranks" / "particles.xdmf").is_file()
+
+
+def test_sphcore_run_over_mpi_ranks_is_the_undivided_run(tmp_path):
+    """`mpirun -n 2 python -m sphcore run channel-inflow --mpi`: the whole run folder (inlet, outlet, discharge
+    and level gauges, checkpoint) from 2 ranks equals the single-process run's, gauges and particles bitwise;
+    rank 0 alone prints the summary."""
+    import h5py
+    import numpy as np
+
+    sets = ["--set", "t_end=0.3", "--set", "deterministic=true", "--set", "output_interval=0.1"]
+    cmd = [MPIRUN, "--oversubscribe", "-n", "2"]
+    if hasattr(os, "geteuid") and os.geteuid() == 0:
+        cmd.append("--allow-run-as-root")
+    env = dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg")
+    done = subprocess.run(cmd + [sys.executable, "-m", "sphcore", "run", "channel-inflow", "--mpi", "--quiet",
+                                 "--out", str(tmp_path / "ranks"), *sets], capture_output=True, text=True,
+                          timeout=600, env=env)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.count("channel-inflow:") == 1  # one summary, from rank 0
+    one = subprocess.run([sys.executable, "-m", "sphcore", "run", "channel-inflow", "--quiet", "--out",
+                          str(tmp_path / "one"), *sets], capture_output=True, text=True, timeout=600, env=env)
+    assert one.returncode == 0, one.stderr
+    a, b = ((tmp_path / d / "gauges.csv").read_text() for d in ("one", "ranks"))
+    assert a == b and "q_section_m2s" in a
+    fields = []
+    for d in ("one", "ranks"):
+        with h5py.File(tmp_path / d / "checkpoint.h5") as f:
+            order = np.argsort(f["fields"]["id"][()])
+            fields.append({k: f["fields"][k][()][order] for k in ("pos", "vel", "rho", "id")})
+    for k in fields[0]:
+        assert np.array_equal(fields[0][k], fields[1][k]), k
+    record = json.loads((tmp_path / "ranks" / "run.json").read_text())
+    assert record["domains"] == 2 and record["status"] == "ok" and record["particles_in"] == 300

@@ -98,7 +98,7 @@ def test_gauges_cpu_gpu_parity(precision):
         scene, solver, _, _ = state_after("dam-break-2d", backend, precision, 50, {"dx": 0.0028575})
         scene.device_gauges = [PointGauge("p", (0.1, 0.05)), LevelGauge("l", (0.2,)),
                                LevelLineGauge("line", (0.05,), (0.5,), 4),
-                               DischargeGauge("q", [(0.3, 0.0), (0.3, 0.3)], (1.0, 0.0)),
+                               DischargeGauge("q", [(0.3, 0.0), (0.3, 0.2)], (1.0, 0.0)),
                                ForceGauge("floor", (-0.1, -0.1), (2.0, 1e-9))]
         gauges = GaugeSet(scene)
         gauges.attach(solver)

@@ -1,0 +1,219 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""The solver interface over domains (issue 13), so that `sphcore run --domains N` and `--mpi` run the runner's
+loop unchanged: gauges, snapshots, checkpoints, monitors, inlets and outlets, run.json (runner._Run).
+
+DomainSolver wraps a `Domains` (domains.py) and answers what the runner asks a `_core` solver, for all domains
+together and alike on every rank: fields are gathered in id order; the monitors' sums and extremes are combined;
+a probe is read by the domain whose slab holds it (its halos hold every particle within a support of it), a
+discharge section and a force patch are summed over the domains' own fluid; the fluid balance counts each
+domain's outlet and lost particles. Only the first rank writes files (`is_root`); every rank runs the same loop,
+so every collective call is made by all of them in the same order.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .domains import FLUID, Domains, LocalTransport, MpiTransport
+from .errors import InputError
+from .scene import Scene
+
+#: how the monitors of several domains combine: sums, and extremes carrying their particle's id (and position)
+_SUMS = ("kinetic_J", "potential_J", "internal_J", "wall_J", "energy_J", "volume_m3", "nonfinite", "near_wall",
+         "fluid_count")
+_EXTREMES = {"density_min": (min, ("density_min_id",)), "density_max": (max, ("density_max_id",)),
+             "wall_distance_min_m": (min, ("wall_distance_id", "wall_distance_position_m")),
+             "speed_max_m_s": (max, ("speed_max_id", "speed_max_position_m"))}
+
+
+def combine_monitors(samples: list[dict]) -> dict:
+    """One monitor sample of several domains' samples (each over its own fluid)."""
+    live = [m for m in samples if m["fluid_count"] > 0] or samples[:1]
+    out = {k: sum(m[k] for m in samples) for k in _SUMS}
+    for key, (pick, carried) in _EXTREMES.items():
+        best = pick(live, key=lambda m: m[key])
+        out[key] = best[key]
+        for c in carried:
+            out[c] = best[c]
+    return out
+
+
+class DomainSolver:
+    """A `_core` solver's interface over domains; see the module docstring."""
+
+    def __init__(self, domains: Domains):
+        self.d = domains
+        self.dim = domains.dim
+        first = domains.solvers[0]
+        self.kernel_name = first.kernel_name
+        self.bytes_per_particle = first.bytes_per_particle
+        self.is_root = domains.local[0] == 0
+        self.n_domains = domains.n
+        self._base = {"out": 0, "lost": 0, "force_passes": 0}
+        self._dt = {"min": np.inf, "max": 0.0, "sum": 0.0, "count": 0, "last": 0.0, "last_criterion": "acoustic",
+                    "limited_by": {}}
+        self._cache: tuple | None = None
+        self._gauges = None
+
+    # ---- the clock ----------------------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return self.d.time
+
+    @property
+    def steps(self) -> int:
+        return self.d.steps
+
+    @property
+    def size(self) -> int:
+        return self._all_counts()[0] + len(self.d._walls["id"])
+
+    def advance(self, t_target: float, max_steps: int = 1 << 62) -> int:
+        done = 0
+        while self.d.time < t_target and done < max_steps and self.d.diverged is None:
+            if not self.d.step():
+                break
+            dt, criterion = self.d.dt_history.pop()
+            s = self._dt
+            s["min"], s["max"] = min(s["min"], dt), max(s["max"], dt)
+            s["sum"] += dt
+            s["count"] += 1
+            s["last"], s["last_criterion"] = dt, criterion
+            s["limited_by"][criterion] = s["limited_by"].get(criterion, 0) + 1
+            done += 1
+        return done
+
+    def divergence(self) -> dict | None:
+        return self.d.diverged
+
+    def dt_stats(self) -> dict:
+        s = self._dt
+        return {"min_s": s["min"] if s["count"] else 0.0, "max_s": s["max"],
+                "mean_s": s["sum"] / s["count"] if s["count"] else 0.0, "count": s["count"],
+                "limited_by": dict(s["limited_by"]), "last_s": s["last"], "last_criterion": s["last_criterion"]}
+
+    def phase_times(self) -> dict:
+        """This process's domains' phase times, summed (the halo exchanges are not in them)."""
+        times = [s.phase_times() for s in self.d.solvers]
+        return {k: sum(t[k] for t in times) for k in times[0]}
+
+    def set_profiling(self, on: bool) -> None:
+        for s in self.d.solvers:
+            s.set_profiling(on)
+
+    # ---- counters (restart) -------------------------------------------------------------------------------
+    def _all_counts(self) -> tuple[int, int, int]:
+        """(fluid particles, out, lost) over all domains."""
+        mine = np.array([sum(len(f["id"]) for f in self.d._fluid), sum(s.particles_out for s in self.d.solvers),
+                         sum(s.particles_lost for s in self.d.solvers)], dtype=np.int64)
+        total = np.sum(self.d.transport.gather([mine]), axis=0)
+        return int(total[0]), int(total[1]), int(total[2])
+
+    @property
+    def particles_out(self) -> int:
+        return self._base["out"] + self._all_counts()[1]
+
+    @property
+    def particles_lost(self) -> int:
+        return self._base["lost"] + self._all_counts()[2]
+
+    @property
+    def force_passes(self) -> int:
+        return self._base["force_passes"] + 3 * self.d.steps
+
+    def counters(self) -> dict:
+        _, out, lost = self._all_counts()
+        s = self._dt
+        criteria = list(_core_criteria())
+        return {"time": self.d.time, "steps": self.d.steps, "force_passes": self.force_passes,
+                "next_id": self.d.next_id, "lost": self._base["lost"] + lost, "out": self._base["out"] + out,
+                "dt_min": s["min"] if s["count"] else 0.0, "dt_max": s["max"], "dt_sum": s["sum"],
+                "dt_count": s["count"], "dt_last": s["last"],
+                "dt_last_criterion": criteria.index(s["last_criterion"]) if s["last_criterion"] in criteria else 0,
+                "dt_limited_by": [int(s["limited_by"].get(c, 0)) for c in criteria]}
+
+    def restore_counters(self, c: dict) -> None:
+        self.d.time, self.d.steps = float(c["time"]), int(c["steps"])
+        self.d.next_id = int(c["next_id"])
+        self._base = {"out": int(c.get("out", 0)), "lost": int(c["lost"]),
+                      "force_passes": int(c["force_passes"]) - 3 * int(c["steps"])}
+        criteria = list(_core_criteria())
+        limited = {name: int(n) for name, n in zip(criteria, c["dt_limited_by"]) if n}
+        self._dt = {"min": float(c["dt_min"]) if c["dt_count"] else np.inf, "max": float(c["dt_max"]),
+                    "sum": float(c["dt_sum"]), "count": int(c["dt_count"]), "last": float(c["dt_last"]),
+                    "last_criterion": criteria[int(c["dt_last_criterion"])], "limited_by": limited}
+
+    # ---- fields -------------------------------------------------------------------------------------------
+    def field(self, name: str, dim: int) -> np.ndarray:
+        """A field of all particles in id order, gathered (one gather per step for all fields)."""
+        key = (self.d.steps, self.d.next_id)
+        if self._cache is None or self._cache[0] != key:
+            self._cache = (key, self.d.output_state())
+        state = self._cache[1]
+        if name not in state:
+            raise InputError(f"field {name!r} is not available over domains (pos, vel, rho, pressure, id, kind)")
+        return state[name]
+
+    def add_particles(self, pos, vel, rho, kind) -> None:
+        if np.any(np.asarray(kind) != FLUID):
+            raise InputError("over domains only fluid particles can be added (an inlet's layers)")
+        self.d.add_fluid(np.asarray(pos, float), np.asarray(vel, float), np.asarray(rho, float))
+        self._cache = None
+
+    def set_wall_normals(self, first_id: int, normals: np.ndarray) -> None:
+        for s in self.d.solvers:
+            s.set_wall_normals(first_id, normals)
+
+    def set_inflow_buffers(self, rows: list[float]) -> None:
+        for s in self.d.solvers:
+            s.set_inflow_buffers(rows)
+
+    # ---- monitors and gauges ------------------------------------------------------------------------------
+    def monitor(self) -> dict:
+        mine = [s.monitor() for s in self.d.solvers]
+        return combine_monitors([m for part in self.d.transport.gather([mine]) for m in part])
+
+    def set_gauges(self, probes: np.ndarray, sections: list, patches: list) -> None:
+        self._gauges = np.asarray(probes, float).reshape(-1, self.dim)
+        for s in self.d.solvers:
+            s.set_gauges(probes, sections, patches)
+
+    def sample_gauges(self) -> dict:
+        """Probes from the domain whose slab holds them; discharge and force summed over the domains."""
+        self.d.refresh_halos()
+        mine = [(d, s.sample_gauges()) for d, s in zip(self.d.local, self.d.solvers)]
+        every = dict(x for part in self.d.transport.gather([mine]) for x in part)
+        per = self.dim + 2
+        probes = np.zeros(len(self._gauges) * per) if self._gauges is not None else np.zeros(0)
+        if self._gauges is not None and len(self._gauges):
+            owner = self.d.owners(self._gauges[:, self.d.axis])
+            for k, o in enumerate(owner):
+                probes[k * per:(k + 1) * per] = every[int(o)]["probes"][k * per:(k + 1) * per]
+        first = every[0]
+        return {"probes": probes,
+                "discharge": np.sum([every[o]["discharge"] for o in sorted(every)], axis=0) if len(first["discharge"])
+                else first["discharge"],
+                "force": np.sum([every[o]["force"] for o in sorted(every)], axis=0) if len(first["force"])
+                else first["force"]}
+
+
+def _core_criteria() -> tuple[str, ...]:
+    from . import _core
+
+    return tuple(_core.dt_criteria())
+
+
+def make_domain_solver(scene: Scene, backend: str, precision: str, domains: int | None = None, mpi: bool = False,
+                       particles: dict | None = None) -> DomainSolver:
+    """`domains` domains in this process, or (mpi) one per MPI rank; from the scene's particles or a checkpoint's."""
+    if mpi:
+        try:
+            transport = MpiTransport()
+        except ImportError:
+            raise InputError("--mpi needs mpi4py (pip install mpi4py, with an MPI such as Open MPI installed) and "
+                             "a launch under mpirun") from None
+    else:
+        if domains is None or int(domains) < 1:
+            raise InputError(f"--domains must be at least 1 (got {domains})")
+        transport = LocalTransport(int(domains))
+    return DomainSolver(Domains(scene, transport, backend, precision, particles=particles))
