@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import datetime as _dt
 import json
+import math
 import sys
 import warnings
 from pathlib import Path
@@ -30,6 +31,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--quiet", action="store_true", help="no progress output")
     run.add_argument("--domains", type=int, metavar="N", help="split the run into N slab domains in this process "
                      "(docs/decomposition.md; the result is the undivided run's)")
+    run.add_argument("--boxes", metavar="NXxNY[xNZ]", help="cut boxes instead of slabs, e.g. 2x2 (4 domains; "
+                     "with --mpi as many ranks)")
     run.add_argument("--mpi", action="store_true", help="one slab domain per MPI rank: launch as `mpirun -n N "
                      "python -m sphcore run CASE --mpi` (needs mpi4py)")
     info = sub.add_parser("info", help="what this build contains; with a case, its size and cost")
@@ -87,7 +90,7 @@ def _cmd_resume(args) -> int:
             raise InputError(f"--set t_end={overrides['t_end']}: expected a number of seconds") from None
     case = str(Path(args.case).resolve()) if args.case and args.case.endswith(".py") else args.case
     record = resume_run(args.resume, t_end=t_end, progress=not args.quiet, case=case, backend=args.backend,
-                        precision=args.precision, domains=args.domains, mpi=args.mpi)
+                        precision=args.precision, domains=args.domains, mpi=args.mpi, boxes=_boxes(args))
     if _is_root(args):
         _print_summary(record, Path(args.resume))
     return 0
@@ -102,6 +105,16 @@ def _print_summary(record: dict, out: Path) -> None:
         summary += (f"\nfront vs {front['reference']}: RMS error {front['rms_rel_error'] * 100:.1f} % after a shift "
                     f"dT = {front['shift_T']:+.3f} ({front['rms_rel_error_unshifted'] * 100:.1f} % unshifted)")
     print(summary)
+
+
+def _boxes(args):
+    from .layout import parse_boxes
+
+    boxes = parse_boxes(args.boxes) if args.boxes else None
+    if boxes is not None and args.domains is not None and args.domains != int(math.prod(boxes)):
+        raise InputError(f"--boxes {args.boxes} makes {math.prod(boxes)} domains, --domains says {args.domains}: "
+                         f"give one of them")
+    return boxes
 
 
 def _is_root(args) -> bool:
@@ -156,6 +169,7 @@ def _cmd_run(args) -> int:
         raise InputError(f"--domains {args.domains}: give at least 1")
     if args.domains is not None and args.mpi:
         raise InputError("--domains and --mpi: give one (under mpirun, --mpi makes one domain per rank)")
+    boxes = _boxes(args)
 
     def prepare_folder():
         if args.out:
@@ -176,7 +190,7 @@ def _cmd_run(args) -> int:
     source = str(Path(args.case).resolve()) if args.case.endswith(".py") else args.case
     try:
         record = run_scene(scene, out, backend=args.backend, precision=args.precision, progress=not args.quiet,
-                           source=source, domains=args.domains, mpi=args.mpi)
+                           source=source, domains=args.domains, mpi=args.mpi, boxes=boxes)
     except ValueError:  # the C++ core refused the scene before it ran: leave no empty folders behind
         for d in created if _is_root(args) else []:
             if not d.is_dir() or any(d.iterdir()):

@@ -186,7 +186,7 @@ class DomainSolver:
         per = self.dim + 2
         probes = np.zeros(len(self._gauges) * per) if self._gauges is not None else np.zeros(0)
         if self._gauges is not None and len(self._gauges):
-            owner = self.d.owners(self._gauges[:, self.d.axis])
+            owner = self.d.owners(self._gauges)
             for k, o in enumerate(owner):
                 probes[k * per:(k + 1) * per] = every[int(o)]["probes"][k * per:(k + 1) * per]
         first = every[0]
@@ -204,8 +204,9 @@ def _core_criteria() -> tuple[str, ...]:
 
 
 def make_domain_solver(scene: Scene, backend: str, precision: str, domains: int | None = None, mpi: bool = False,
-                       particles: dict | None = None) -> DomainSolver:
-    """`domains` domains in this process, or (mpi) one per MPI rank; from the scene's particles or a checkpoint's."""
+                       particles: dict | None = None, boxes: tuple[int, ...] | None = None) -> DomainSolver:
+    """`domains` domains in this process, or (mpi) one per MPI rank; slabs, or boxes of that shape
+    (layout.py); from the scene's particles or a checkpoint's."""
     if mpi:
         try:
             transport = MpiTransport()
@@ -213,7 +214,9 @@ def make_domain_solver(scene: Scene, backend: str, precision: str, domains: int 
             raise InputError("--mpi needs mpi4py (pip install mpi4py, with an MPI such as Open MPI installed) and "
                              "a launch under mpirun") from None
     else:
+        if domains is None and boxes is not None:
+            domains = int(np.prod(boxes))
         if domains is None or int(domains) < 1:
             raise InputError(f"--domains must be at least 1 (got {domains})")
         transport = LocalTransport(int(domains))
-    return DomainSolver(Domains(scene, transport, backend, precision, particles=particles))
+    return DomainSolver(Domains(scene, transport, backend, precision, particles=particles, boxes=boxes))

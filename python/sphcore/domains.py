@@ -31,6 +31,7 @@ from pathlib import Path
 from . import __version__, _core
 from .checkpoint import read_checkpoint, write_checkpoint
 from .errors import InputError
+from .layout import BoxLayout, default_axes
 from .runner import check_backend
 from .scene import Scene, initial_arrays
 
@@ -107,18 +108,27 @@ class Domains:
 
     def __init__(self, scene: Scene, transport, backend: str = "omp", precision: str = "double",
                  axis: int | None = None, rebalance_every: int = 10, checkpoint: str | Path | None = None,
-                 particles: dict | None = None):
+                 particles: dict | None = None, boxes: tuple[int, ...] | None = None):
         if scene.viscosity == "vorticity":
             raise InputError("domains: the vorticity viscosity's per-particle alpha is not exchanged between domains "
                              "yet: run it on one domain, or with viscosity=artificial")
         check_backend(backend, precision)
         self.scene, self.dim, self.transport = scene, scene.dim, transport
         self.n = transport.size
+        shape = (self.n,) if boxes is None else tuple(int(b) for b in boxes)
+        if int(np.prod(shape)) != self.n:
+            raise InputError(f"domains: boxes {'x'.join(map(str, shape))} make {int(np.prod(shape))} domains, not "
+                             f"{self.n}: give as many domains (MPI ranks) as boxes")
         extent = np.asarray(scene.hi, float) - np.asarray(scene.lo, float)
-        self.axis = int(np.argmax(extent)) if axis is None else int(axis)
+        periodic = list(scene.periodic[:self.dim])
+        axes = default_axes(extent, periodic, len(shape)) if axis is None else [int(axis)]
+        if any(periodic[a] for a in axes):
+            raise InputError(f"domains: axis {'xyz'[axes[0]]} is periodic and cannot be cut (its halos would have to "
+                             f"wrap round): cut another axis")
+        self.axis = axes[0]
         # one kernel support plus what a particle can move in a step (far below dx/2): a particle that enters
         # another domain's support during the step is already its halo
-        self.halo_width = 2.0 * scene.h + 0.5 * scene.dx
+        self.layout = BoxLayout(shape, axes, self.dim, 2.0 * scene.h + 0.5 * scene.dx)
         self.rebalance_every = max(1, int(rebalance_every))
         self.steps, self.time = 0, 0.0
         self.diverged: dict | None = None  # what stopped the run, as Solver.divergence() says it
@@ -136,10 +146,13 @@ class Domains:
         self.next_id = int(everything["id"].max()) + 1 if len(everything["id"]) else 0
         self.backend, self.precision = backend, precision
         wall = kind == WALL
+        if np.any(everything["vel"][wall] != 0):
+            raise InputError("domains: moving walls (a wall particle with a velocity, e.g. couette-2d's lid) are not "
+                             "supported over domains yet: run the case on one domain")
         self._walls = _take(everything, wall)
         fluid = _take(everything, ~wall)
-        self.cuts = self._balanced_cuts(fluid["pos"][:, self.axis])
-        owner = self.owners(fluid["pos"][:, self.axis])
+        self._rebalance(fluid["pos"])
+        owner = self.owners(fluid["pos"])
         self.local = list(transport.local)
         self._fluid = [_take(fluid, owner == d) for d in self.local]  # what each local domain owns
         configs = [scene.solver_config(backend, precision) for _ in self.local]
@@ -150,32 +163,39 @@ class Domains:
         self._load()  # so that the state before the first step can be read (output_state)
         self.migrated = 0  # fluid particles this process's domains received from others, over the run
 
-    # ---- the slabs ------------------------------------------------------------------------------------------
-    def _balanced_cuts(self, x: np.ndarray) -> np.ndarray:
-        """n - 1 cuts at the fluid's quantiles (equal counts), kept at least a halo width apart."""
-        if self.n == 1 or len(x) == 0:
-            return np.zeros(0)
-        cuts = np.quantile(x, np.arange(1, self.n) / self.n)
-        for k in range(1, len(cuts)):
-            cuts[k] = max(cuts[k], cuts[k - 1] + self.halo_width)
-        return cuts
+    # ---- the boxes ------------------------------------------------------------------------------------------
+    @property
+    def halo_width(self) -> float:
+        return self.layout.halo_width
 
-    def owners(self, x: np.ndarray) -> np.ndarray:
-        return np.searchsorted(self.cuts, x, side="right")
+    @halo_width.setter
+    def halo_width(self, width: float) -> None:  # a test narrows it to show that too narrow a halo differs
+        self.layout.halo_width = float(width)
 
-    def _halo_of(self, x: np.ndarray, d: int) -> np.ndarray:
-        """Which of these coordinates lie within a halo width of domain d's slab (inside it or not)."""
-        edges = np.concatenate([[-np.inf], self.cuts, [np.inf]])
-        return (x >= edges[d] - self.halo_width) & (x < edges[d + 1] + self.halo_width)
+    def _rebalance(self, fluid_pos: np.ndarray) -> None:
+        """New boxes at the quantiles of all domains' fluid (layout.py), and the walls each domain needs."""
+        self.layout.balance(fluid_pos)
+        w = self._walls["pos"]
+        # the walls a domain's fluid and halos can reach: its halos' wall-band marks (delta-SPH reads them) look
+        # a band width beyond the halo
+        reach = float(self.scene.params.get("wall_band_over_dx", 2.0)) * self.scene.dx + self.scene.dx
+        self._near_walls = {d: _take(self._walls, self.layout.near(w, d, reach)) for d in self.transport.local}
+        # each wall particle is written out once, by the domain whose box holds it
+        owner = self.layout.owners(w)
+        self._own_walls = {d: self._walls["id"][owner == d] for d in self.transport.local}
+
+    def owners(self, pos: np.ndarray) -> np.ndarray:
+        """The domain whose box holds each position (n x dim)."""
+        return self.layout.owners(pos)
 
     # ---- one step -------------------------------------------------------------------------------------------
     def _migrate(self) -> None:
         if self.steps % self.rebalance_every == 0 and self.n > 1:
-            xs = self.transport.gather([np.concatenate([f["pos"][:, self.axis] for f in self._fluid])])
-            self.cuts = self._balanced_cuts(np.concatenate(xs))
+            xs = self.transport.gather([np.concatenate([f["pos"] for f in self._fluid])])
+            self._rebalance(np.concatenate(xs))
         sends = []
         for f in self._fluid:
-            owner = self.owners(f["pos"][:, self.axis])
+            owner = self.owners(f["pos"])
             sends.append([_take(f, owner == d) for d in range(self.n)])
         received = self.transport.exchange(sends)
         for i, d in enumerate(self.local):
@@ -186,15 +206,16 @@ class Domains:
         """Each local domain gets its fluid, the halos it needs and the walls, in id order."""
         sends = []
         for i, d in enumerate(self.local):
-            x = self._fluid[i]["pos"][:, self.axis]
-            sends.append([_take(self._fluid[i], self._halo_of(x, r)) if r != d else None for r in range(self.n)])
+            x = self._fluid[i]["pos"]
+            sends.append([_take(self._fluid[i], self.layout.near(x, r)) if r != d else None for r in range(self.n)])
         received = self.transport.exchange(sends)
         for i, (d, solver) in enumerate(zip(self.local, self.solvers)):
             halos = [part for s, part in enumerate(received[i]) if s != d and part is not None]
             own, halo = self._fluid[i], _concat(halos) if halos else _take(self._fluid[i], slice(0, 0))
-            parts = _concat([own, halo, self._walls])
+            walls = self._near_walls[d]  # the walls within reach of the box: all its fluid and halos can touch
+            parts = _concat([own, halo, walls])
             kind = np.concatenate([np.full(len(own["id"]), FLUID), np.full(len(halo["id"]), HALO),
-                                   np.full(len(self._walls["id"]), WALL)]).astype(np.uint8)
+                                   np.full(len(walls["id"]), WALL)]).astype(np.uint8)
             order = np.argsort(parts["id"], kind="stable")
             solver.clear_particles()
             solver.add_particles(parts["pos"][order], parts["vel"][order], parts["rho"][order], kind[order])
@@ -291,7 +312,7 @@ class Domains:
         ids = np.arange(self.next_id, self.next_id + n, dtype=np.uint64)
         self.next_id += n
         new = {"pos": np.asarray(pos, float), "vel": np.asarray(vel, float), "rho": np.asarray(rho, float), "id": ids}
-        owner = self.owners(new["pos"][:, self.axis])
+        owner = self.owners(new["pos"])
         for i, d in enumerate(self.local):
             self._fluid[i] = _concat([self._fluid[i], _take(new, owner == d)])
         self._load()
@@ -333,11 +354,11 @@ class Domains:
     def output_state(self) -> dict:
         """What a snapshot holds (pos, vel, rho, pressure, id, kind), all particles in id order, gathered."""
         parts = []
-        for i, solver in enumerate(self.solvers):
+        for d, solver in zip(self.local, self.solvers):
             f = {k: solver.field(k, self.dim) for k in ("pos", "vel", "rho", "pressure", "id", "kind")}
             keep = f["kind"] == FLUID
-            if i == 0 and self.local[0] == 0:
-                keep |= f["kind"] == WALL  # the walls once, from the first domain
+            # each wall particle once, from the domain whose box holds it
+            keep |= (f["kind"] == WALL) & np.isin(f["id"], self._own_walls[d])
             parts.append({k: v[keep] for k, v in f.items()})
         names = ("pos", "vel", "rho", "pressure", "id", "kind")
         mine = {k: np.concatenate([p[k] for p in parts]) for k in names}
@@ -408,14 +429,16 @@ class Domains:
 
 
 def DomainSet(scene: Scene, n: int, backend: str = "omp", precision: str = "double", axis: int | None = None,
-              rebalance_every: int = 10, checkpoint: str | Path | None = None) -> Domains:
-    """All n domains in this process."""
+              rebalance_every: int = 10, checkpoint: str | Path | None = None,
+              boxes: tuple[int, ...] | None = None) -> Domains:
+    """All n domains in this process (slabs, or boxes of that shape: prod(boxes) == n)."""
     if n < 1:
         raise InputError(f"domains: the number of domains must be at least 1 (got {n})")
-    return Domains(scene, LocalTransport(int(n)), backend, precision, axis, rebalance_every, checkpoint)
+    return Domains(scene, LocalTransport(int(n)), backend, precision, axis, rebalance_every, checkpoint, boxes=boxes)
 
 
 def MpiDomains(scene: Scene, comm=None, backend: str = "omp", precision: str = "double", axis: int | None = None,
-               rebalance_every: int = 10, checkpoint: str | Path | None = None) -> Domains:
+               rebalance_every: int = 10, checkpoint: str | Path | None = None,
+               boxes: tuple[int, ...] | None = None) -> Domains:
     """One domain per MPI rank of comm (default MPI.COMM_WORLD); run under mpirun."""
-    return Domains(scene, MpiTransport(comm), backend, precision, axis, rebalance_every, checkpoint)
+    return Domains(scene, MpiTransport(comm), backend, precision, axis, rebalance_every, checkpoint, boxes=boxes)

@@ -49,16 +49,16 @@ def check_backend(backend: str, precision: str) -> None:
 
 
 def make_solver(scene: Scene, backend: str = "omp", precision: str = "double", particles: dict | None = None,
-                domains: int | None = None, mpi: bool = False):
+                domains: int | None = None, mpi: bool = False, boxes: tuple[int, ...] | None = None):
     """The solver of the scene with its particles: the scene's initial ones, or `particles` (a checkpoint's
     fields: pos, vel, rho, kind, id, and alpha if the run has it) in the order given. With `domains` (> 1) or
     `mpi`, the same interface over a slab decomposition (domain_solver.py): that many domains in this process,
-    or one per MPI rank."""
+    or one per MPI rank; `boxes` (e.g. (2, 2)) cuts boxes instead of slabs (layout.py)."""
     check_backend(backend, precision)
-    if mpi or (domains is not None and int(domains) > 1):
+    if mpi or boxes is not None or (domains is not None and int(domains) > 1):
         from .domain_solver import make_domain_solver
 
-        solver = make_domain_solver(scene, backend, precision, domains, mpi, particles)
+        solver = make_domain_solver(scene, backend, precision, domains, mpi, particles, boxes)
         set_wall_normals(solver, scene)
         return solver
     solver = _core.make_solver(scene.solver_config(backend, precision))
@@ -150,14 +150,15 @@ def fluid_volume(scene: Scene, state: dict) -> float:
 
 def run_scene(scene: Scene, out_dir: str | os.PathLike, backend: str = "omp", precision: str = "double",
               progress: bool = True, snapshots: bool = True, checkpoints: bool = True,
-              source: str | None = None, domains: int | None = None, mpi: bool = False) -> dict:
+              source: str | None = None, domains: int | None = None, mpi: bool = False,
+              boxes: tuple[int, ...] | None = None) -> dict:
     """Runs the scene to params['t_end'], writing the run folder. Returns run.json's content. Raises
     DivergedError (after writing run.json with status "diverged") when the run diverges. `source` is the case
     name or scene file the scene came from (default scene.case); a checkpoint records it for `--resume`.
     `domains` / `mpi`: run over that many slab domains in this process, or one per MPI rank (every rank calls
     this alike; the first writes the folder)."""
     out = Path(out_dir)
-    solver = make_solver(scene, backend, precision, domains=domains, mpi=mpi)
+    solver = make_solver(scene, backend, precision, domains=domains, mpi=mpi, boxes=boxes)
     if getattr(solver, "is_root", True):
         out.mkdir(parents=True, exist_ok=True)
     run = _Run(scene, out, solver, backend, precision, snapshots, checkpoints, source or scene.case)
@@ -167,7 +168,7 @@ def run_scene(scene: Scene, out_dir: str | os.PathLike, backend: str = "omp", pr
 
 def resume_run(out_dir: str | os.PathLike, t_end: float | None = None, progress: bool = True,
                case: str | None = None, backend: str | None = None, precision: str | None = None,
-               domains: int | None = None, mpi: bool = False) -> dict:
+               domains: int | None = None, mpi: bool = False, boxes: tuple[int, ...] | None = None) -> dict:
     """Continues the run in out_dir from its checkpoint.h5 to its t_end (or a larger t_end). On the CPU the
     result is bitwise that of the uninterrupted run. CheckpointError (an InputError) when it cannot."""
     from .cases_loader import load_scene
@@ -204,7 +205,8 @@ def resume_run(out_dir: str | os.PathLike, t_end: float | None = None, progress:
     if changed:
         raise CheckpointError(f"{where}: the case now resolves {', '.join(changed)} differently; resume with the "
                               f"sphcore and scene that wrote it")
-    solver = make_solver(scene, meta["backend"], meta["precision"], particles=ck.fields, domains=domains, mpi=mpi)
+    solver = make_solver(scene, meta["backend"], meta["precision"], particles=ck.fields, domains=domains, mpi=mpi,
+                         boxes=boxes)
     solver.restore_counters(ck.counters)
     if solver.kernel_name != meta["kernel"]:
         raise CheckpointError(f"{where} ran the effect set {meta['kernel']}, this build would run {solver.kernel_name}")
