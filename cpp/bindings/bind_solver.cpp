@@ -189,6 +189,60 @@ void bind_solver(py::module_& m)
             "Overwrites id or alpha after add_particles (restart), or pos, vel, rho in the current (binned) order "
             "(a driver of domains refreshing its halos).")
         .def("clear_particles", &Solver::clear_particles, "Removes every particle (ids keep counting).")
+        .def("drop_mobile", &Solver::drop_mobile, py::call_guard<py::gil_scoped_release>(),
+             "Removes the fluid and halo particles; the walls stay, in their order (a driver of domains).")
+        .def(
+            "add_particles_with_ids",
+            [](Solver& s, py::array_t<double, py::array::c_style | py::array::forcecast> pos,
+               py::array_t<double, py::array::c_style | py::array::forcecast> vel,
+               py::array_t<double, py::array::c_style | py::array::forcecast> rho,
+               py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast> kind,
+               py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast> ids) {
+                const auto n = static_cast<Index>(rho.size());
+                require(pos.ndim() == 2 && vel.ndim() == 2 && pos.shape(0) == n && vel.shape(0) == n &&
+                            kind.size() == n && ids.size() == n,
+                        "add_particles_with_ids: pos and vel (n x dim), rho, kind and ids (n) for the same n");
+                py::gil_scoped_release release;
+                s.add_particles_with_ids(n, pos.data(), vel.data(), rho.data(), kind.data(), ids.data());
+            },
+            py::arg("pos"), py::arg("vel"), py::arg("rho"), py::arg("kind"), py::arg("ids"),
+            "Appends particles with the given ids (a driver of domains; ids unique over all domains).")
+        .def(
+            "mobile_field",
+            [](Solver& s, const std::string& name, int dim) -> py::array {
+                const auto m = static_cast<py::ssize_t>(s.mobile_count());
+                if (name == "id")
+                {
+                    py::array_t<std::uint64_t> a(m);
+                    s.copy_mobile_field(name, a.mutable_data());
+                    return a;
+                }
+                if (name == "kind")
+                {
+                    py::array_t<std::uint8_t> a(m);
+                    s.copy_mobile_field(name, a.mutable_data());
+                    return a;
+                }
+                const bool vector = name == "pos" || name == "vel";
+                py::array_t<double> a(vector ? std::vector<py::ssize_t>{m, dim} : std::vector<py::ssize_t>{m});
+                s.copy_mobile_field(name, a.mutable_data());
+                return a;
+            },
+            py::arg("name"), py::arg("dim"),
+            "pos, vel, rho, id or kind of the fluid and halo particles only, in store order.")
+        .def(
+            "set_mobile_field",
+            [](Solver& s, const std::string& name, py::array_t<double, py::array::c_style | py::array::forcecast> v) {
+                const bool vector = name == "pos" || name == "vel";
+                require(v.ndim() == (vector ? 2 : 1) && v.shape(0) == static_cast<py::ssize_t>(s.mobile_count()) &&
+                            (!vector || v.shape(1) == s.dimension()),
+                        "set_mobile_field: " + name + " needs one " + (vector ? "row" : "value") +
+                            " per fluid or halo particle (" + std::to_string(s.mobile_count()) + ")");
+                py::gil_scoped_release release;
+                s.set_mobile_field(name, v.data());
+            },
+            py::arg("name"), py::arg("values"),
+            "Overwrites pos, vel or rho of the fluid and halo particles, in the order mobile_field gives them.")
         .def("begin_step", &Solver::begin_step, py::call_guard<py::gil_scoped_release>(),
              "A step in pieces (docs/decomposition.md): bin and keep the stage-start state; false if a position "
              "is not finite.")

@@ -197,6 +197,129 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         m_store.truncate(0);
         m_binned = false;
     }
+
+    void drop_mobile() override
+    {
+        const Index n = m_store.size();
+        if (n == 0)
+            return;
+        Buffer<Index, Backend> flag(static_cast<std::size_t>(n));
+        Index* f = flag.data();
+        const Kind* kind = m_store.view().kind;
+        parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) { f[i] = kind[i] != Kind::Wall ? 1 : 0; });
+        m_store.remove_flagged(f);
+        m_binned = false;
+    }
+
+    void add_particles_with_ids(Index n, const double* pos, const double* vel, const double* rho,
+                                const std::uint8_t* kind, const ParticleId* ids) override
+    {
+        const Index first = m_store.size();
+        const ParticleId next = m_store.next_id();
+        add_particles(n, pos, vel, rho, kind);
+        m_store.id().copy_from_host(ids, static_cast<std::size_t>(n), static_cast<std::size_t>(first));
+        m_store.set_next_id(next); // the given ids are the driver's; this store's counter is not used up
+    }
+
+    /// The rows of the fluid and halo particles, in store order, into m_mobile_rows; returns their count.
+    Index find_mobile_rows()
+    {
+        const Index n = m_store.size();
+        const auto need = static_cast<std::size_t>(std::max<Index>(n, 1));
+        if (m_mobile_rows.size() < need) // grow only: the count changes every step
+        {
+            m_mobile_rows.resize(need + need / 2);
+            m_mobile_slot.resize(need + need / 2);
+        }
+        Index* s = m_mobile_slot.data();
+        Index* rows = m_mobile_rows.data();
+        const Kind* kind = m_store.view().kind;
+        parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) { s[i] = kind[i] != Kind::Wall ? 1 : 0; });
+        const Index count = exclusive_scan(Backend{}, s, s, n);
+        parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) {
+            if (kind[i] != Kind::Wall)
+                rows[s[i]] = i;
+        });
+        return count;
+    }
+
+    Index mobile_count() override { return find_mobile_rows(); }
+    int dimension() const override { return Dim; }
+
+    /// Host copy of src[rows[j]] for the mobile rows.
+    template <class T> std::vector<T> gather_mobile(const Buffer<T, Backend>& src)
+    {
+        const Index m = find_mobile_rows();
+        Buffer<T, Backend> tmp(static_cast<std::size_t>(std::max<Index>(m, 1)));
+        T* out = tmp.data();
+        const T* in = src.data();
+        const Index* rows = m_mobile_rows.data();
+        parallel_for(Backend{}, m, SPHCORE_LAMBDA(Index j) { out[j] = in[rows[j]]; });
+        std::vector<T> host(static_cast<std::size_t>(m));
+        tmp.copy_to_host(host.data(), host.size());
+        return host;
+    }
+
+    /// dst[rows[j]] = host[j] for the mobile rows.
+    template <class T> void scatter_mobile(Buffer<T, Backend>& dst, const std::vector<T>& host)
+    {
+        const Index m = find_mobile_rows();
+        require(Index(host.size()) == m, "set_mobile_field: one value per fluid or halo particle (" +
+                                             std::to_string(m) + ")");
+        Buffer<T, Backend> tmp(static_cast<std::size_t>(std::max<Index>(m, 1)));
+        tmp.copy_from_host(host.data(), host.size());
+        const T* in = tmp.data();
+        T* out = dst.data();
+        const Index* rows = m_mobile_rows.data();
+        parallel_for(Backend{}, m, SPHCORE_LAMBDA(Index j) { out[rows[j]] = in[j]; });
+    }
+
+    void copy_mobile_field(const std::string& name, void* out) override
+    {
+        if (name == "pos" || name == "vel")
+        {
+            const std::vector<VecT> v = gather_mobile(name == "pos" ? m_store.pos() : m_store.vel());
+            auto* d = static_cast<double*>(out);
+            for (std::size_t i = 0; i < v.size(); ++i)
+                for (int k = 0; k < Dim; ++k)
+                    d[i * Dim + k] = double(v[i][k]);
+        }
+        else if (name == "rho")
+        {
+            const std::vector<Real> v = gather_mobile(m_store.rho());
+            std::copy(v.begin(), v.end(), static_cast<double*>(out));
+        }
+        else if (name == "id")
+        {
+            const std::vector<ParticleId> v = gather_mobile(m_store.id());
+            std::copy(v.begin(), v.end(), static_cast<ParticleId*>(out));
+        }
+        else if (name == "kind")
+        {
+            const std::vector<Kind> v = gather_mobile(m_store.kind());
+            std::copy(v.begin(), v.end(), static_cast<Kind*>(out));
+        }
+        else
+            throw InputError("mobile field '" + name + "': use pos, vel, rho, id or kind");
+    }
+
+    void set_mobile_field(const std::string& name, const void* in) override
+    {
+        const auto m = static_cast<std::size_t>(find_mobile_rows());
+        const auto* d = static_cast<const double*>(in);
+        if (name == "pos" || name == "vel")
+        {
+            std::vector<VecT> v(m);
+            for (std::size_t i = 0; i < m; ++i)
+                for (int k = 0; k < Dim; ++k)
+                    v[i][k] = Real(d[i * Dim + k]);
+            scatter_mobile(name == "pos" ? m_store.pos() : m_store.vel(), v);
+        }
+        else if (name == "rho")
+            scatter_mobile(m_store.rho(), std::vector<Real>(d, d + m));
+        else
+            throw InputError("set_mobile_field: field '" + name + "' cannot be set (use pos, vel or rho)");
+    }
     ParticleId next_id() const override { return m_store.next_id(); }
 
     std::size_t bytes_per_particle() const override { return bytes(); }
@@ -898,6 +1021,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     bool m_vorticity_alpha = false;
     Buffer<Real, Backend> m_alpha, m_alpha_next; ///< per-particle alpha (vorticity viscosity only)
     bool m_uses_wall_band = false;
+    Buffer<Index, Backend> m_mobile_rows, m_mobile_slot; ///< the fluid and halo rows (find_mobile_rows) and scratch
     Buffer<std::uint8_t, Backend> m_wall_band;   ///< 1: fluid with a wall in its support (set after each binning)
     bool m_binned = false;                       ///< the grid describes the store (a step or monitor() built it)
     Buffer<VecT, Backend> m_wall_normals;        ///< by wall id - m_wall_id_base (monitors only)

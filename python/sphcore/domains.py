@@ -160,6 +160,7 @@ class Domains:
             for config, device in zip(configs, transport.devices(len(_core.build_info()["gpus"]))):
                 config["device"] = int(device)
         self.solvers = [_core.make_solver(config) for config in configs]
+        self._loaded_walls: list[dict | None] = [None] * len(self.solvers)  # what each solver holds resident
         self._load()  # so that the state before the first step can be read (output_state)
         self.migrated = 0  # fluid particles this process's domains received from others, over the run
 
@@ -183,6 +184,11 @@ class Domains:
         # each wall particle is written out once, by the domain whose box holds it
         owner = self.layout.owners(w)
         self._own_walls = {d: self._walls["id"][owner == d] for d in self.transport.local}
+        loaded = getattr(self, "_loaded_walls", None)
+        if loaded is not None:  # keep a domain's resident walls where the new box reaches the same ones
+            for i, d in enumerate(self.transport.local):
+                if loaded[i] is not None and np.array_equal(loaded[i]["id"], self._near_walls[d]["id"]):
+                    self._near_walls[d] = loaded[i]
 
     def owners(self, pos: np.ndarray) -> np.ndarray:
         """The domain whose box holds each position (n x dim)."""
@@ -212,18 +218,24 @@ class Domains:
         for i, (d, solver) in enumerate(zip(self.local, self.solvers)):
             halos = [part for s, part in enumerate(received[i]) if s != d and part is not None]
             own, halo = self._fluid[i], _concat(halos) if halos else _take(self._fluid[i], slice(0, 0))
+            # The walls stay resident (reloaded only when the box changed which walls it reaches); only the fluid and
+            # the halos are replaced. With the grid's deterministic order the store's order does not matter.
             walls = self._near_walls[d]  # the walls within reach of the box: all its fluid and halos can touch
-            parts = _concat([own, halo, walls])
-            kind = np.concatenate([np.full(len(own["id"]), FLUID), np.full(len(halo["id"]), HALO),
-                                   np.full(len(walls["id"]), WALL)]).astype(np.uint8)
-            order = np.argsort(parts["id"], kind="stable")
-            solver.clear_particles()
-            solver.add_particles(parts["pos"][order], parts["vel"][order], parts["rho"][order], kind[order])
-            solver.set_field("id", parts["id"][order])
+            if self._loaded_walls[i] is not walls:
+                solver.clear_particles()
+                solver.add_particles_with_ids(walls["pos"], walls["vel"], walls["rho"],
+                                              np.full(len(walls["id"]), WALL, np.uint8), walls["id"])
+                self._loaded_walls[i] = walls
+            else:
+                solver.drop_mobile()
+            parts = _concat([own, halo])
+            kind = np.concatenate([np.full(len(own["id"]), FLUID), np.full(len(halo["id"]), HALO)]).astype(np.uint8)
+            solver.add_particles_with_ids(parts["pos"], parts["vel"], parts["rho"], kind, parts["id"])
         self._sent = [[None if s is None else s["id"] for s in row] for row in sends]
 
     def _fields(self, solver) -> dict:
-        return {k: solver.field(k, self.dim) for k in ("pos", "vel", "rho", "id", "kind")}
+        """pos, vel, rho, id, kind of a domain's fluid and halos (not its walls), in store order."""
+        return {k: solver.mobile_field(k, self.dim) for k in ("pos", "vel", "rho", "id", "kind")}
 
     def _refresh_halos(self) -> None:
         """Every halo copy takes its owner's current position, velocity and density."""
@@ -253,7 +265,7 @@ class Domains:
                 raise RuntimeError("domains: a refreshed halo particle is not a halo of this domain")
             for k in ("pos", "vel", "rho"):
                 f[k][at] = new[k]
-                solver.set_field(k, f[k])
+                solver.set_mobile_field(k, f[k])
 
     def _first_divergence(self) -> dict | None:
         """The first domain's divergence report of all domains (every rank gets the same), or None."""
