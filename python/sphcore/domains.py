@@ -145,6 +145,9 @@ class Domains:
         #: the id the next inserted particle gets: as the undivided solver counts (walls and fluid, then inflow)
         self.next_id = int(everything["id"].max()) + 1 if len(everything["id"]) else 0
         self.backend, self.precision = backend, precision
+        if precision == "float":  # hold what a float solver holds, so that the walls (kept here) read as its do
+            for k in ("pos", "vel", "rho"):
+                everything[k] = everything[k].astype(np.float32).astype(np.float64)
         wall = kind == WALL
         if np.any(everything["vel"][wall] != 0):
             raise InputError("domains: moving walls (a wall particle with a velocity, e.g. couette-2d's lid) are not "

@@ -128,3 +128,15 @@ def test_run_writes_one_series_like_the_undivided_run(tmp_path):
             order = np.argsort(a[group]["id"][()])
             for name in ("pos", "vel", "rho", "pressure", "id", "kind"):
                 assert np.array_equal(a[group][name][()][order], b[group][name][()]), (group, name)
+
+
+def test_float_domains_match_the_undivided_float_run():
+    """In float the driver holds every field as a float solver does (the walls it keeps read as the solver's)."""
+    solver = make_solver(scene_of(), "omp", "float")
+    solver.advance(1e30, 100)
+    order = np.argsort(solver.field("id", 2))
+    domains = DomainSet(scene_of(), 2, "omp", "float")
+    domains.advance(1e30, 100)
+    state = domains.state()
+    for k in ("pos", "vel", "rho"):
+        assert np.array_equal(state[k], solver.field(k, 2)[order]), k
