@@ -102,8 +102,14 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             require(kind[i] <= 2, "particle kind must be 0 (fluid), 1 (wall) or 2 (halo)");
             k[i] = static_cast<Kind>(kind[i]);
         }
+        const Index first = m_store.size();
         m_store.append(n, p.data(), v.data(), r.data(), k.data());
         ensure_work(m_store.capacity());
+        if (m_vorticity_alpha && n > 0) // new particles start at the base alpha, not at what a removed one left
+        {
+            std::vector<Real> base(static_cast<std::size_t>(n), Real(m_config.alpha));
+            m_alpha.copy_from_host(base.data(), base.size(), static_cast<std::size_t>(first));
+        }
         m_binned = false;
     }
 
@@ -299,8 +305,14 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             const std::vector<Kind> v = gather_mobile(m_store.kind());
             std::copy(v.begin(), v.end(), static_cast<Kind*>(out));
         }
+        else if (name == "alpha" && m_vorticity_alpha)
+        {
+            const std::vector<Real> v = gather_mobile(m_alpha);
+            std::copy(v.begin(), v.end(), static_cast<double*>(out));
+        }
         else
-            throw InputError("mobile field '" + name + "': use pos, vel, rho, id or kind");
+            throw InputError("mobile field '" + name + "': use pos, vel, rho, id or kind (alpha with the vorticity "
+                             "viscosity)");
     }
 
     void set_mobile_field(const std::string& name, const void* in) override
@@ -317,8 +329,11 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         }
         else if (name == "rho")
             scatter_mobile(m_store.rho(), std::vector<Real>(d, d + m));
+        else if (name == "alpha" && m_vorticity_alpha)
+            scatter_mobile(m_alpha, std::vector<Real>(d, d + m));
         else
-            throw InputError("set_mobile_field: field '" + name + "' cannot be set (use pos, vel or rho)");
+            throw InputError("set_mobile_field: field '" + name + "' cannot be set (use pos, vel or rho; alpha with "
+                             "the vorticity viscosity)");
     }
     ParticleId next_id() const override { return m_store.next_id(); }
 

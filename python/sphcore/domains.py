@@ -100,7 +100,7 @@ def _rows_of(ids: np.ndarray, wanted: np.ndarray) -> np.ndarray:
 
 
 def _concat(parts: list[dict]) -> dict:
-    return {k: np.concatenate([p[k] for p in parts]) for k in FIELDS}
+    return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
 
 
 class Domains:
@@ -109,10 +109,11 @@ class Domains:
     def __init__(self, scene: Scene, transport, backend: str = "omp", precision: str = "double",
                  axis: int | None = None, rebalance_every: int = 10, checkpoint: str | Path | None = None,
                  particles: dict | None = None, boxes: tuple[int, ...] | None = None):
-        if scene.viscosity == "vorticity":
-            raise InputError("domains: the vorticity viscosity's per-particle alpha is not exchanged between domains "
-                             "yet: run it on one domain, or with viscosity=artificial")
         check_backend(backend, precision)
+        # the vorticity viscosity's per-particle alpha travels with its particle and its halo copies
+        self.vorticity = scene.viscosity == "vorticity"
+        self.fields = FIELDS + (("alpha",) if self.vorticity else ())
+        base_alpha = float(scene.params["alpha"])
         self.scene, self.dim, self.transport = scene, scene.dim, transport
         self.n = transport.size
         shape = (self.n,) if boxes is None else tuple(int(b) for b in boxes)
@@ -137,16 +138,22 @@ class Domains:
             order = np.argsort(particles["id"], kind="stable")
             kind = np.asarray(particles["kind"])[order]
             everything = {k: np.asarray(particles[k])[order] for k in FIELDS}
+            if self.vorticity and "alpha" in particles:
+                everything["alpha"] = np.asarray(particles["alpha"], float)[order]
         elif checkpoint is None:
             pos, vel, rho, kind = initial_arrays(scene)
             everything = {"pos": pos, "vel": vel, "rho": rho, "id": np.arange(len(pos), dtype=np.uint64)}
         else:  # written by any number of domains: the particles in id order
             kind, everything = self._read_checkpoint(Path(checkpoint))
+        if self.vorticity and "alpha" not in everything:
+            everything["alpha"] = np.full(len(everything["id"]), base_alpha)
+        self._base_alpha = base_alpha
+        self._refreshed = ("pos", "vel", "rho") + (("alpha",) if self.vorticity else ())  # what halos take
         #: the id the next inserted particle gets: as the undivided solver counts (walls and fluid, then inflow)
         self.next_id = int(everything["id"].max()) + 1 if len(everything["id"]) else 0
         self.backend, self.precision = backend, precision
         if precision == "float":  # hold what a float solver holds, so that the walls (kept here) read as its do
-            for k in ("pos", "vel", "rho"):
+            for k in ("pos", "vel", "rho") + (("alpha",) if self.vorticity else ()):
                 everything[k] = everything[k].astype(np.float32).astype(np.float64)
         wall = kind == WALL
         if np.any(everything["vel"][wall] != 0):
@@ -234,11 +241,13 @@ class Domains:
             parts = _concat([own, halo])
             kind = np.concatenate([np.full(len(own["id"]), FLUID), np.full(len(halo["id"]), HALO)]).astype(np.uint8)
             solver.add_particles_with_ids(parts["pos"], parts["vel"], parts["rho"], kind, parts["id"])
+            if self.vorticity:  # the mobile rows are the ones just appended, in this order
+                solver.set_mobile_field("alpha", parts["alpha"])
         self._sent = [[None if s is None else s["id"] for s in row] for row in sends]
 
     def _fields(self, solver) -> dict:
         """pos, vel, rho, id, kind of a domain's fluid and halos (not its walls), in store order."""
-        return {k: solver.mobile_field(k, self.dim) for k in ("pos", "vel", "rho", "id", "kind")}
+        return {k: solver.mobile_field(k, self.dim) for k in self.fields + ("kind",)}
 
     def _refresh_halos(self) -> None:
         """Every halo copy takes its owner's current position, velocity and density."""
@@ -255,7 +264,7 @@ class Domains:
                     row.append(None)
                     continue
                 at = _rows_of(f["id"], ids)
-                row.append({k: f[k][at] for k in ("pos", "vel", "rho")} | {"id": ids})
+                row.append({k: f[k][at] for k in self._refreshed} | {"id": ids})
             sends.append(row)
         received = self.transport.exchange(sends)
         for i, (solver, f) in enumerate(zip(self.solvers, current)):
@@ -266,7 +275,7 @@ class Domains:
             at = _rows_of(f["id"], new["id"])
             if not np.array_equal(f["id"][at], new["id"]) or np.any(f["kind"][at] != HALO):
                 raise RuntimeError("domains: a refreshed halo particle is not a halo of this domain")
-            for k in ("pos", "vel", "rho"):
+            for k in self._refreshed:
                 f[k][at] = new[k]
                 solver.set_mobile_field(k, f[k])
 
@@ -318,7 +327,7 @@ class Domains:
     def _keep_fluid(self) -> None:
         for i, s in enumerate(self.solvers):
             f = self._fields(s)
-            self._fluid[i] = _take({k: f[k] for k in FIELDS}, f["kind"] == FLUID)
+            self._fluid[i] = _take({k: f[k] for k in self.fields}, f["kind"] == FLUID)
 
     def add_fluid(self, pos: np.ndarray, vel: np.ndarray, rho: np.ndarray) -> None:
         """New fluid (an inlet's layer), given alike on every rank: ids counted on as the undivided solver
@@ -327,6 +336,8 @@ class Domains:
         ids = np.arange(self.next_id, self.next_id + n, dtype=np.uint64)
         self.next_id += n
         new = {"pos": np.asarray(pos, float), "vel": np.asarray(vel, float), "rho": np.asarray(rho, float), "id": ids}
+        if self.vorticity:
+            new["alpha"] = np.full(n, self._base_alpha)
         owner = self.owners(new["pos"])
         for i, d in enumerate(self.local):
             self._fluid[i] = _concat([self._fluid[i], _take(new, owner == d)])
@@ -369,13 +380,13 @@ class Domains:
     def output_state(self) -> dict:
         """What a snapshot holds (pos, vel, rho, pressure, id, kind), all particles in id order, gathered."""
         parts = []
+        names = ("pos", "vel", "rho", "pressure", "id", "kind") + (("alpha",) if self.vorticity else ())
         for d, solver in zip(self.local, self.solvers):
-            f = {k: solver.field(k, self.dim) for k in ("pos", "vel", "rho", "pressure", "id", "kind")}
+            f = {k: solver.field(k, self.dim) for k in names}
             keep = f["kind"] == FLUID
             # each wall particle once, from the domain whose box holds it
             keep |= (f["kind"] == WALL) & np.isin(f["id"], self._own_walls[d])
             parts.append({k: v[keep] for k, v in f.items()})
-        names = ("pos", "vel", "rho", "pressure", "id", "kind")
         mine = {k: np.concatenate([p[k] for p in parts]) for k in names}
         every = self.transport.gather([mine])
         out = {k: np.concatenate([e[k] for e in every]) for k in names}

@@ -127,8 +127,8 @@ def test_monitors_of_several_domains_combine_into_the_whole():
 
 
 def test_domains_refuse_what_they_cannot_run():
-    with pytest.raises(InputError, match="vorticity"):
-        make_solver(load_scene("dam-break-2d", {"viscosity": "vorticity"}), domains=2)
+    with pytest.raises(InputError, match="moving walls"):
+        make_solver(load_scene("couette-2d"), domains=2)
     split = make_solver(still_tank(), domains=2)
     with pytest.raises(InputError, match="only fluid"):
         split.add_particles(np.zeros((1, 2)), np.zeros((1, 2)), np.ones(1) * 1000, np.ones(1, np.uint8))

@@ -66,9 +66,25 @@ def test_a_halo_too_narrow_differs(undivided):
     assert not np.array_equal(domains.state()["pos"], solver.field("pos", scene.dim)[order])
 
 
+def test_vorticity_alpha_travels_with_its_particles():
+    """The vorticity viscosity's per-particle alpha migrates with its particle and its halos take the owner's
+    value before every pass: 3 domains for 300 steps are bitwise the undivided run, alpha included."""
+    solver = make_solver(scene_of(viscosity="vorticity"))
+    solver.advance(1e30, 300)
+    order = np.argsort(solver.field("id", 2))
+    fluid = solver.field("kind", 2)[order] == 0
+    domains = DomainSet(scene_of(viscosity="vorticity"), 3)
+    domains.advance(1e30, 300)
+    state = domains.output_state()
+    mine = state["kind"] == 0
+    alpha = solver.field("alpha", 2)[order][fluid]
+    assert alpha.max() > 1.1 * alpha.min()  # alpha has risen somewhere: the test exchanges real values
+    for k in ("pos", "vel", "rho", "alpha"):
+        assert np.array_equal(state[k][mine], solver.field(k, 2)[order][fluid]), k
+    assert domains.migrated > 0
+
+
 def test_unsupported_scenes_are_refused():
-    with pytest.raises(InputError, match="vorticity"):
-        DomainSet(scene_of(viscosity="vorticity"), 2)
     with pytest.raises(InputError, match="at least 1"):
         DomainSet(scene_of(), 0)
 

@@ -233,6 +233,23 @@ def alpha_after(scene: Scene, steps: int = 2):
     return solver, solver.field("alpha", scene.dim)[kind == 0], interior
 
 
+def test_a_new_particle_starts_at_the_base_alpha():
+    """A particle added where a removed one's slot was (inflow after outflow) starts at alpha0, not at the alpha
+    the removed particle left in its slot."""
+    scene = patch(rotation(10.0), 2, 20)
+    solver, alpha, _ = alpha_after(scene)
+    base = scene.params["alpha"]
+    assert alpha.max() > 1.3 * base  # the rotation raised alpha in the slots (measured 1.54 alpha0)
+    pos, vel = solver.field("pos", 2), solver.field("vel", 2)
+    solver.clear_particles()
+    solver.add_particles(pos, vel, solver_density(scene, len(pos)), np.zeros(len(pos), np.uint8))
+    assert np.all(solver.field("alpha", 2) == np.float64(base))
+
+
+def solver_density(scene, n):
+    return np.full(n, float(scene.params["rho0"]))
+
+
 def rotation(omega):
     return lambda x: np.column_stack([-omega * x[:, 1], omega * x[:, 0]] + [np.zeros(len(x))] * (x.shape[1] - 2))
 
