@@ -2,7 +2,9 @@
 """The decomposition over MPI (issue 13): tests/mpi/run_domains.py under `mpirun --oversubscribe` on 1, 2, 4 ranks
 (and 3 with delta-SPH), one domain per rank through mpi4py, against the undivided solver: bitwise equal ids,
 kinds, positions, velocities, densities and clock; every fluid particle owned once; the ranks' counts within 10
-of an even share. Needs Open MPI's mpirun and mpi4py (.ci/run installs both); skipped where either is missing."""
+of an even share. Then `sphcore run --mpi` itself: the channel (inlet, outlet, gauges) on 2 ranks and still-tank-3d
+on 2 x 2 boxes over 4 ranks, bitwise the single-process runs. Needs Open MPI's mpirun and mpi4py (.ci/run installs
+both); skipped where either is missing."""
 
 from __future__ import annotations
 
@@ -104,3 +106,32 @@ def test_sphcore_run_over_mpi_ranks_is_the_undivided_run(tmp_path):
         assert np.array_equal(fields[0][k], fields[1][k]), k
     record = json.loads((tmp_path / "ranks" / "run.json").read_text())
     assert record["domains"] == 2 and record["status"] == "ok" and record["particles_in"] == 300
+
+
+def test_boxes_over_four_ranks_in_3d(tmp_path):
+    """`mpirun -n 4 python -m sphcore run still-tank-3d --mpi --boxes 2x2`: 3D on 2 x 2 boxes over 4 ranks, its
+    level gauge and particles bitwise the single-process run's."""
+    import h5py
+    import numpy as np
+
+    sets = ["--set", "t_end=0.05", "--set", "deterministic=true", "--set", "output_interval=0"]
+    cmd = [MPIRUN, "--oversubscribe", "-n", "4"]
+    if hasattr(os, "geteuid") and os.geteuid() == 0:
+        cmd.append("--allow-run-as-root")
+    env = dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg")
+    runs = {"ranks": cmd + [sys.executable, "-m", "sphcore", "run", "still-tank-3d", "--mpi", "--boxes", "2x2"],
+            "one": [sys.executable, "-m", "sphcore", "run", "still-tank-3d"]}
+    for name, argv in runs.items():
+        done = subprocess.run(argv + ["--quiet", "--out", str(tmp_path / name), *sets], capture_output=True,
+                              text=True, timeout=600, env=env)
+        assert done.returncode == 0, done.stderr
+    a, b = ((tmp_path / d / "gauges.csv").read_text() for d in ("one", "ranks"))
+    assert a == b and "level_surface_m" in a
+    fields = []
+    for d in ("one", "ranks"):
+        with h5py.File(tmp_path / d / "checkpoint.h5") as f:
+            order = np.argsort(f["fields"]["id"][()])
+            fields.append({k: f["fields"][k][()][order] for k in ("pos", "vel", "rho", "id")})
+    for k in fields[0]:
+        assert np.array_equal(fields[0][k], fields[1][k]), k
+    assert json.loads((tmp_path / "ranks" / "run.json").read_text())["domains"] == 4
