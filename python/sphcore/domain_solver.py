@@ -145,10 +145,11 @@ class DomainSolver:
 
     # ---- fields -------------------------------------------------------------------------------------------
     def field(self, name: str, dim: int) -> np.ndarray:
-        """A field of all particles in id order, gathered (one gather per step for all fields)."""
+        """A field of all particles in id order, gathered on the first rank (one gather per step for all fields);
+        empty on the others, which write nothing."""
         key = (self.d.steps, self.d.next_id)
         if self._cache is None or self._cache[0] != key:
-            self._cache = (key, self.d.output_state())
+            self._cache = (key, self.d.output_state(root_only=True))
         state = self._cache[1]
         if name not in state:
             raise InputError(f"field {name!r} is not available over domains (pos, vel, rho, pressure, id, kind)")

@@ -55,6 +55,10 @@ class LocalTransport:
     def gather(self, arrays: list[np.ndarray]) -> list[np.ndarray]:
         return list(arrays)
 
+    def gather_to_root(self, arrays: list) -> list | None:
+        """Every domain's item on the first domain's process (here: this one), None elsewhere."""
+        return list(arrays)
+
     def devices(self, gpus: int) -> list[int]:
         """The GPU of each local domain: round robin over the visible ones."""
         return [d % max(1, gpus) for d in self.local]
@@ -78,6 +82,9 @@ class MpiTransport:
 
     def gather(self, arrays: list[np.ndarray]) -> list[np.ndarray]:
         return self.comm.allgather(arrays[0])
+
+    def gather_to_root(self, arrays: list) -> list | None:
+        return self.comm.gather(arrays[0], root=0)
 
     def devices(self, gpus: int) -> list[int]:
         """One GPU per rank: the rank's index among the ranks of its node, round robin over the node's GPUs."""
@@ -377,8 +384,10 @@ class Domains:
 
 
     # ---- output -------------------------------------------------------------------------------------------
-    def output_state(self) -> dict:
-        """What a snapshot holds (pos, vel, rho, pressure, id, kind), all particles in id order, gathered."""
+    def output_state(self, root_only: bool = False) -> dict:
+        """What a snapshot holds (pos, vel, rho, pressure, id, kind; alpha with the vorticity viscosity), all
+        particles in id order, gathered on every rank, or (root_only) on the first only: the others get empty
+        arrays, so no rank but the one that writes holds the whole state."""
         parts = []
         names = ("pos", "vel", "rho", "pressure", "id", "kind") + (("alpha",) if self.vorticity else ())
         for d, solver in zip(self.local, self.solvers):
@@ -388,7 +397,9 @@ class Domains:
             keep |= (f["kind"] == WALL) & np.isin(f["id"], self._own_walls[d])
             parts.append({k: v[keep] for k, v in f.items()})
         mine = {k: np.concatenate([p[k] for p in parts]) for k in names}
-        every = self.transport.gather([mine])
+        every = self.transport.gather_to_root([mine]) if root_only else self.transport.gather([mine])
+        if every is None:
+            return {k: v[:0] for k, v in mine.items()}
         out = {k: np.concatenate([e[k] for e in every]) for k in names}
         order = np.argsort(out["id"], kind="stable")
         return {k: v[order] for k, v in out.items()}

@@ -309,9 +309,10 @@ class _Run:
         if self.gauge_set:
             row.update(self.gauge_set.sample(solver))
         if self.scene.gauges:
-            state = state or self.state()
-            for gauge in self.scene.gauges:
-                row.update(gauge(state))
+            state = state or self.state()  # every rank: over MPI the gather is collective
+            if self.root:  # and only the first holds the gathered fields
+                for gauge in self.scene.gauges:
+                    row.update(gauge(state))
         if self.inflow or self.scene.outlets:
             self.check_balance(int(m["fluid_count"]))
             row["in_n"] = int(self.inflow.particles_in)
@@ -456,7 +457,7 @@ class _Run:
             if self.root:
                 for report in scene.reports:
                     plots += report(scene, out, gauges)
-            if hasattr(scene, "validate_run"):
+            if hasattr(scene, "validate_run") and self.root:
                 record["validation"] = scene.validate_run(gauges)
         record["plots"] = plots
         if self.root:

@@ -135,3 +135,24 @@ def test_boxes_over_four_ranks_in_3d(tmp_path):
     for k in fields[0]:
         assert np.array_equal(fields[0][k], fields[1][k]), k
     assert json.loads((tmp_path / "ranks" / "run.json").read_text())["domains"] == 4
+
+
+def test_python_gauges_over_mpi_ranks(tmp_path):
+    """The dam break's Python gauges (front, column height) read the state only the first rank gathers: over 2
+    ranks its gauges.csv and run.json's fluid count and volume are the single-process run's."""
+    sets = ["--set", "t_end=0.02", "--set", "deterministic=true", "--set", "output_interval=0"]
+    cmd = [MPIRUN, "--oversubscribe", "-n", "2"]
+    if hasattr(os, "geteuid") and os.geteuid() == 0:
+        cmd.append("--allow-run-as-root")
+    env = dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg")
+    runs = {"ranks": cmd + [sys.executable, "-m", "sphcore", "run", "dam-break-2d", "--mpi"],
+            "one": [sys.executable, "-m", "sphcore", "run", "dam-break-2d"]}
+    for name, argv in runs.items():
+        done = subprocess.run(argv + ["--quiet", "--out", str(tmp_path / name), *sets], capture_output=True,
+                              text=True, timeout=600, env=env)
+        assert done.returncode == 0, done.stderr
+    a, b = ((tmp_path / d / "gauges.csv").read_text() for d in ("one", "ranks"))
+    assert a == b and "front_x_m" in a
+    one, ranks = (json.loads((tmp_path / d / "run.json").read_text()) for d in ("one", "ranks"))
+    for k in ("n_fluid_final", "volume_final_m3", "steps"):
+        assert one[k] == ranks[k], k
