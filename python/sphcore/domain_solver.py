@@ -73,7 +73,7 @@ class DomainSolver:
         while self.d.time < t_target and done < max_steps and self.d.diverged is None:
             if not self.d.step():
                 break
-            dt, criterion = self.d.dt_history.pop()
+            dt, criterion = self.d.last_dt
             s = self._dt
             s["min"], s["max"] = min(s["min"], dt), max(s["max"], dt)
             s["sum"] += dt

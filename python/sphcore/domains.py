@@ -1,22 +1,23 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""Slab domain decomposition (issue 13, docs/decomposition.md), over MPI or in one process.
+"""Domain decomposition (issue 13, docs/decomposition.md), over MPI or in one process.
 
-The scene is cut into slabs along one axis (the longest by default), one solver per slab: each holds the fluid it
-owns, halo copies (kind 2) of the other slabs' fluid within a halo width of its own slab, and the walls. Every
-step the owners are recomputed (particles migrate with their ids), the halos rebuilt and, every
-`rebalance_every` steps, the cuts moved to the fluid's quantiles (load balance by particle count); then the step
-runs in pieces: before each of the three derivative passes the halos take their owners' current state, and the
-time step is the smallest of all domains'. With the grid's deterministic order (each cell by id) the result is
-bitwise the undivided run's (tests/python/test_domains.py, tests/mpi/). `run(out)` writes one snapshot series
-(particles.h5 + particles.xdmf, gathered in id order by the first rank) and a checkpoint that any number of domains
-can resume.
+The scene is cut into slabs along the longest axis that is not periodic, or into boxes level by level
+(layout.py), one solver per domain: each holds the fluid it owns, halo copies (kind 2) of the other domains'
+fluid within a halo width of its box, and, resident on its device, the walls within reach of its box. Every
+step the owners are recomputed (particles migrate with their ids, and their alpha with the vorticity
+viscosity), the halos rebuilt and, every `rebalance_every` steps, the boxes moved to the fluid's quantiles (load
+balance by particle count); then the step runs in pieces: before each of the three derivative passes the halos
+take their owners' current state, the time step is the smallest of all domains', and a density filter's moments
+are summed over all domains. With the grid's deterministic order (each cell by id) the result is bitwise the
+undivided run's (tests/python/test_domains.py, test_boxes.py, test_domain_runs.py, tests/mpi/). `run(out)` writes
+one snapshot series and a checkpoint that any number of domains can resume; `sphcore run --domains/--mpi` runs
+the runner's whole loop over domains instead (domain_solver.py).
 
 The algorithm is written once over the domains this process holds and a transport between all domains:
 `DomainSet(scene, n)` holds all n in one process (the transport is a copy); `MpiDomains(scene)` holds one per MPI
-rank (mpi4py: all-to-all sends of the particle sets, all-reduce of the time step). Not yet supported: density
-filters (they need global statistics), inlets and outlets, the vorticity viscosity's per-particle alpha, gauges,
-monitors and `sphcore run` over ranks, and exchanges inside C++ (today each domain is reloaded every step and its
-halos refreshed through whole-field copies).
+rank (mpi4py: all-to-all sends of the particle sets, all-reduce of the time step, gathers). Not yet: exchanges
+inside C++ (today the fluid and halo rows of each domain cross the host through Python three times a step),
+cutting periodic axes, moving walls.
 """
 
 from __future__ import annotations
@@ -140,7 +141,7 @@ class Domains:
         self.rebalance_every = max(1, int(rebalance_every))
         self.steps, self.time = 0, 0.0
         self.diverged: dict | None = None  # what stopped the run, as Solver.divergence() says it
-        self.dt_history: list[tuple[float, str]] = []  # the last step's (dt, criterion); see dt_record
+        self.last_dt: tuple[float, str] = (0.0, "acoustic")  # the last step's dt and the criterion that set it
         if particles is not None:  # a runner checkpoint's fields (DomainSolver), any order
             order = np.argsort(particles["id"], kind="stable")
             kind = np.asarray(particles["kind"])[order]
@@ -315,7 +316,7 @@ class Domains:
                         "field": "time step", "particle_id": None, "position_m": [0.0, 0.0, 0.0], "value": dt,
                         "step": self.steps, "time_s": self.time}
                     return False
-                self.dt_history.append((dt, criterion))
+                self.last_dt = (dt, criterion)
             for s in self.solvers:
                 s.update_stage(stage, dt)
         if self.scene.density_filter != "none":
