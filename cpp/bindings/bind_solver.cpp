@@ -28,6 +28,28 @@ template <class T> void read_array(const py::dict& d, const char* key, T* out, i
         out[i] = v[i];
 }
 
+/// A host array for the field `name` of n particles, filled by fill(data): ids as uint64, kinds as uint8, pos,
+/// vel and acc as n x dim doubles, the rest as n doubles.
+template <class Fill> py::array field_array(const std::string& name, py::ssize_t n, int dim, Fill fill)
+{
+    if (name == "id")
+    {
+        py::array_t<std::uint64_t> a(n);
+        fill(a.mutable_data());
+        return a;
+    }
+    if (name == "kind")
+    {
+        py::array_t<std::uint8_t> a(n);
+        fill(a.mutable_data());
+        return a;
+    }
+    const bool vector = name == "pos" || name == "vel" || name == "acc";
+    py::array_t<double> a(vector ? std::vector<py::ssize_t>{n, dim} : std::vector<py::ssize_t>{n});
+    fill(a.mutable_data());
+    return a;
+}
+
 SolverConfig config_from_dict(const py::dict& d)
 {
     SolverConfig c;
@@ -209,24 +231,9 @@ void bind_solver(py::module_& m)
             "Appends particles with the given ids (a driver of domains; ids unique over all domains).")
         .def(
             "mobile_field",
-            [](Solver& s, const std::string& name, int dim) -> py::array {
-                const auto m = static_cast<py::ssize_t>(s.mobile_count());
-                if (name == "id")
-                {
-                    py::array_t<std::uint64_t> a(m);
-                    s.copy_mobile_field(name, a.mutable_data());
-                    return a;
-                }
-                if (name == "kind")
-                {
-                    py::array_t<std::uint8_t> a(m);
-                    s.copy_mobile_field(name, a.mutable_data());
-                    return a;
-                }
-                const bool vector = name == "pos" || name == "vel";
-                py::array_t<double> a(vector ? std::vector<py::ssize_t>{m, dim} : std::vector<py::ssize_t>{m});
-                s.copy_mobile_field(name, a.mutable_data());
-                return a;
+            [](Solver& s, const std::string& name, int dim) {
+                return field_array(name, static_cast<py::ssize_t>(s.mobile_count()), dim,
+                                   [&](void* out) { s.copy_mobile_field(name, out); });
             },
             py::arg("name"), py::arg("dim"),
             "pos, vel, rho, id or kind of the fluid and halo particles only, in store order.")
@@ -234,10 +241,11 @@ void bind_solver(py::module_& m)
             "set_mobile_field",
             [](Solver& s, const std::string& name, py::array_t<double, py::array::c_style | py::array::forcecast> v) {
                 const bool vector = name == "pos" || name == "vel";
-                require(v.ndim() == (vector ? 2 : 1) && v.shape(0) == static_cast<py::ssize_t>(s.mobile_count()) &&
+                const Index m = s.mobile_count();
+                require(v.ndim() == (vector ? 2 : 1) && v.shape(0) == static_cast<py::ssize_t>(m) &&
                             (!vector || v.shape(1) == s.dimension()),
                         "set_mobile_field: " + name + " needs one " + (vector ? "row" : "value") +
-                            " per fluid or halo particle (" + std::to_string(s.mobile_count()) + ")");
+                            " per fluid or halo particle (" + std::to_string(m) + ")");
                 py::gil_scoped_release release;
                 s.set_mobile_field(name, v.data());
             },
@@ -425,24 +433,9 @@ void bind_solver(py::module_& m)
             py::arg("counters"), "Restores what counters() returned (restart).")
         .def(
             "field",
-            [](const Solver& s, const std::string& name, int dim) -> py::array {
-                const auto n = static_cast<py::ssize_t>(s.size());
-                if (name == "id")
-                {
-                    py::array_t<std::uint64_t> a(n);
-                    s.copy_field(name, a.mutable_data());
-                    return a;
-                }
-                if (name == "kind")
-                {
-                    py::array_t<std::uint8_t> a(n);
-                    s.copy_field(name, a.mutable_data());
-                    return a;
-                }
-                const bool vector = name == "pos" || name == "vel" || name == "acc";
-                py::array_t<double> a(vector ? std::vector<py::ssize_t>{n, dim} : std::vector<py::ssize_t>{n});
-                s.copy_field(name, a.mutable_data());
-                return a;
+            [](const Solver& s, const std::string& name, int dim) {
+                return field_array(name, static_cast<py::ssize_t>(s.size()), dim,
+                                   [&](void* out) { s.copy_field(name, out); });
             },
             py::arg("name"), py::arg("dim"), "A copy of a field in store order (see field names in solver.hpp).")
         .def("dt_stats",

@@ -111,6 +111,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             m_alpha.copy_from_host(base.data(), base.size(), static_cast<std::size_t>(first));
         }
         m_binned = false;
+        m_mobile_count = -1;
     }
 
     void evaluate_derivatives() override
@@ -181,11 +182,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         }
         else if (name == "pos" || name == "vel")
         {
-            const auto* d = static_cast<const double*>(in);
-            std::vector<VecT> tmp(n);
-            for (std::size_t i = 0; i < n; ++i)
-                for (int k = 0; k < Dim; ++k)
-                    tmp[i][k] = Real(d[i * Dim + k]);
+            const std::vector<VecT> tmp = doubles_to_vectors(static_cast<const double*>(in), n);
             (name == "pos" ? m_store.pos() : m_store.vel()).copy_from_host(tmp.data(), n);
         }
         else if (name == "rho")
@@ -202,6 +199,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     {
         m_store.truncate(0);
         m_binned = false;
+        m_mobile_count = -1;
     }
 
     void drop_mobile() override
@@ -215,6 +213,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) { f[i] = kind[i] != Kind::Wall ? 1 : 0; });
         m_store.remove_flagged(f);
         m_binned = false;
+        m_mobile_count = -1;
     }
 
     void add_particles_with_ids(Index n, const double* pos, const double* vel, const double* rho,
@@ -227,9 +226,13 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         m_store.set_next_id(next); // the given ids are the driver's; this store's counter is not used up
     }
 
-    /// The rows of the fluid and halo particles, in store order, into m_mobile_rows; returns their count.
-    Index find_mobile_rows()
+    /// The rows of the fluid and halo particles, in store order, in m_mobile_rows; returns their count. Found
+    /// once after each change of the store's order or content (binning, adding, removing: they reset
+    /// m_mobile_count) and reused by every mobile-field call until the next.
+    Index mobile_rows()
     {
+        if (m_mobile_count >= 0)
+            return m_mobile_count;
         const Index n = m_store.size();
         const auto need = static_cast<std::size_t>(std::max<Index>(n, 1));
         if (m_mobile_rows.size() < need) // grow only: the count changes every step
@@ -246,30 +249,29 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             if (kind[i] != Kind::Wall)
                 rows[s[i]] = i;
         });
+        m_mobile_count = count;
         return count;
     }
 
-    Index mobile_count() override { return find_mobile_rows(); }
+    Index mobile_count() override { return mobile_rows(); }
     int dimension() const override { return Dim; }
 
-    /// Host copy of src[rows[j]] for the mobile rows.
-    template <class T> std::vector<T> gather_mobile(const Buffer<T, Backend>& src)
+    /// src[rows[j]] for the mobile rows, in a backend buffer.
+    template <class T> Buffer<T, Backend> gather_mobile(const Buffer<T, Backend>& src)
     {
-        const Index m = find_mobile_rows();
-        Buffer<T, Backend> tmp(static_cast<std::size_t>(std::max<Index>(m, 1)));
-        T* out = tmp.data();
+        const Index m = mobile_rows();
+        Buffer<T, Backend> out_buffer(static_cast<std::size_t>(std::max<Index>(m, 1)));
+        T* out = out_buffer.data();
         const T* in = src.data();
         const Index* rows = m_mobile_rows.data();
         parallel_for(Backend{}, m, SPHCORE_LAMBDA(Index j) { out[j] = in[rows[j]]; });
-        std::vector<T> host(static_cast<std::size_t>(m));
-        tmp.copy_to_host(host.data(), host.size());
-        return host;
+        return out_buffer;
     }
 
     /// dst[rows[j]] = host[j] for the mobile rows.
     template <class T> void scatter_mobile(Buffer<T, Backend>& dst, const std::vector<T>& host)
     {
-        const Index m = find_mobile_rows();
+        const Index m = mobile_rows();
         require(Index(host.size()) == m, "set_mobile_field: one value per fluid or halo particle (" +
                                              std::to_string(m) + ")");
         Buffer<T, Backend> tmp(static_cast<std::size_t>(std::max<Index>(m, 1)));
@@ -282,34 +284,19 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     void copy_mobile_field(const std::string& name, void* out) override
     {
+        const auto m = static_cast<std::size_t>(mobile_rows());
+        auto* d = static_cast<double*>(out);
+        const auto same = [](Real r) { return r; };
         if (name == "pos" || name == "vel")
-        {
-            const std::vector<VecT> v = gather_mobile(name == "pos" ? m_store.pos() : m_store.vel());
-            auto* d = static_cast<double*>(out);
-            for (std::size_t i = 0; i < v.size(); ++i)
-                for (int k = 0; k < Dim; ++k)
-                    d[i * Dim + k] = double(v[i][k]);
-        }
+            vectors_to_doubles(gather_mobile(name == "pos" ? m_store.pos() : m_store.vel()), m, d);
         else if (name == "rho")
-        {
-            const std::vector<Real> v = gather_mobile(m_store.rho());
-            std::copy(v.begin(), v.end(), static_cast<double*>(out));
-        }
-        else if (name == "id")
-        {
-            const std::vector<ParticleId> v = gather_mobile(m_store.id());
-            std::copy(v.begin(), v.end(), static_cast<ParticleId*>(out));
-        }
-        else if (name == "kind")
-        {
-            const std::vector<Kind> v = gather_mobile(m_store.kind());
-            std::copy(v.begin(), v.end(), static_cast<Kind*>(out));
-        }
+            scalars_to_doubles(gather_mobile(m_store.rho()), m, d, same);
         else if (name == "alpha" && m_vorticity_alpha)
-        {
-            const std::vector<Real> v = gather_mobile(m_alpha);
-            std::copy(v.begin(), v.end(), static_cast<double*>(out));
-        }
+            scalars_to_doubles(gather_mobile(m_alpha), m, d, same);
+        else if (name == "id")
+            gather_mobile(m_store.id()).copy_to_host(static_cast<ParticleId*>(out), m);
+        else if (name == "kind")
+            gather_mobile(m_store.kind()).copy_to_host(static_cast<Kind*>(out), m);
         else
             throw InputError("mobile field '" + name + "': use pos, vel, rho, id or kind (alpha with the vorticity "
                              "viscosity)");
@@ -317,16 +304,10 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     void set_mobile_field(const std::string& name, const void* in) override
     {
-        const auto m = static_cast<std::size_t>(find_mobile_rows());
+        const auto m = static_cast<std::size_t>(mobile_rows());
         const auto* d = static_cast<const double*>(in);
         if (name == "pos" || name == "vel")
-        {
-            std::vector<VecT> v(m);
-            for (std::size_t i = 0; i < m; ++i)
-                for (int k = 0; k < Dim; ++k)
-                    v[i][k] = Real(d[i * Dim + k]);
-            scatter_mobile(name == "pos" ? m_store.pos() : m_store.vel(), v);
-        }
+            scatter_mobile(name == "pos" ? m_store.pos() : m_store.vel(), doubles_to_vectors(d, m));
         else if (name == "rho")
             scatter_mobile(m_store.rho(), std::vector<Real>(d, d + m));
         else if (name == "alpha" && m_vorticity_alpha)
@@ -384,6 +365,16 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
                 out[i * Dim + k] = double(tmp[i][k]);
     }
 
+    /// n x Dim doubles as n vectors of this precision.
+    static std::vector<VecT> doubles_to_vectors(const double* d, std::size_t n)
+    {
+        std::vector<VecT> v(n);
+        for (std::size_t i = 0; i < n; ++i)
+            for (int k = 0; k < Dim; ++k)
+                v[i][k] = Real(d[i * Dim + k]);
+        return v;
+    }
+
     /// Host copy of the first n values of a backend buffer, each mapped through f, as doubles.
     template <class F> static void scalars_to_doubles(const Buffer<Real, Backend>& buffer, std::size_t n, double* out, F f)
     {
@@ -399,6 +390,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     /// left the grid. False when a position is not finite (the divergence is reported).
     bool bin(Clock::time_point& t0)
     {
+        m_mobile_count = -1; // the order changes and what left the grid is dropped
         const BinningStats stats = m_grid.sort(m_store, m_outlets);
         mark(m_phase.binning, t0);
         m_grid.reorder(m_store);
@@ -741,20 +733,31 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
                 Real(m_params.eos.rho0 * std::sqrt(double(norm2(m_params.gravity))) / double(m_params.eos.B))};
     }
 
-    /// The hydrostatic filter leaves the wall band alone (physics/wall_band.hpp); the global one is the paper's.
-    const std::uint8_t* filter_band() const
+    /// Which particles the filter reads and clips: fluid, and for "hydrostatic" only outside the wall band
+    /// (physics/wall_band.hpp); the global filter is the paper's and takes all fluid.
+    struct FilterSelection
     {
-        return m_config.density_filter == "hydrostatic" && m_uses_wall_band ? m_wall_band.data() : nullptr;
+        const Kind* kind;
+        const std::uint8_t* band; ///< null: no band
+        SPHCORE_INLINE bool operator()(Index i) const
+        {
+            return kind[i] == Kind::Fluid && (band == nullptr || band[i] == 0);
+        }
+    };
+
+    FilterSelection filter_selection(const ParticleView<Real, Dim>& p) const
+    {
+        return {p.kind, m_config.density_filter == "hydrostatic" && m_uses_wall_band ? m_wall_band.data() : nullptr};
     }
 
     FilterMoments filter_moments(const ParticleView<Real, Dim>& p)
     {
         const FilterReference<Real, Dim> reference = filter_reference();
-        const std::uint8_t* band = filter_band();
+        const FilterSelection filtered = filter_selection(p);
         using Moments = Vec<double, 3>;
         const Moments m = reduce(Backend{}, p.n, Moments::zero(), SumOp<Moments>{}, SPHCORE_LAMBDA(Index i) {
             Moments s = Moments::zero();
-            if (p.kind[i] == Kind::Fluid && (band == nullptr || band[i] == 0))
+            if (filtered(i))
             {
                 const double d = double(p.rho[i] - reference(p.pos[i]));
                 s[0] = 1;
@@ -771,12 +774,12 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         if (m.count < 2)
             return;
         const FilterReference<Real, Dim> reference = filter_reference();
-        const std::uint8_t* band = filter_band();
+        const FilterSelection filtered = filter_selection(p);
         const double mean = m.sum / m.count;
         const double stdev = std::sqrt(std::max(0.0, m.sum2 / m.count - mean * mean));
         const Real lo = Real(mean - 2 * stdev), hi = Real(mean + 2 * stdev);
         parallel_for(Backend{}, p.n, SPHCORE_LAMBDA(Index i) {
-            if (p.kind[i] != Kind::Fluid || (band != nullptr && band[i] != 0))
+            if (!filtered(i))
                 return;
             const Real ref = reference(p.pos[i]);
             const Real d = p.rho[i] - ref;
@@ -1036,7 +1039,8 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     bool m_vorticity_alpha = false;
     Buffer<Real, Backend> m_alpha, m_alpha_next; ///< per-particle alpha (vorticity viscosity only)
     bool m_uses_wall_band = false;
-    Buffer<Index, Backend> m_mobile_rows, m_mobile_slot; ///< the fluid and halo rows (find_mobile_rows) and scratch
+    Buffer<Index, Backend> m_mobile_rows, m_mobile_slot; ///< the fluid and halo rows (mobile_rows) and scratch
+    Index m_mobile_count = -1;                           ///< their count; -1: the store changed since they were found
     Buffer<std::uint8_t, Backend> m_wall_band;   ///< 1: fluid with a wall in its support (set after each binning)
     bool m_binned = false;                       ///< the grid describes the store (a step or monitor() built it)
     Buffer<VecT, Backend> m_wall_normals;        ///< by wall id - m_wall_id_base (monitors only)
