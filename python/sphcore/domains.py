@@ -156,12 +156,12 @@ class Domains:
         if self.vorticity and "alpha" not in everything:
             everything["alpha"] = np.full(len(everything["id"]), base_alpha)
         self._base_alpha = base_alpha
-        self._refreshed = ("pos", "vel", "rho") + (("alpha",) if self.vorticity else ())  # what halos take
+        self._refreshed = tuple(k for k in self.fields if k != "id")  # what halos take from their owners
         #: the id the next inserted particle gets: as the undivided solver counts (walls and fluid, then inflow)
         self.next_id = int(everything["id"].max()) + 1 if len(everything["id"]) else 0
         self.backend, self.precision = backend, precision
         if precision == "float":  # hold what a float solver holds, so that the walls (kept here) read as its do
-            for k in ("pos", "vel", "rho") + (("alpha",) if self.vorticity else ()):
+            for k in self._refreshed:
                 everything[k] = everything[k].astype(np.float32).astype(np.float64)
         wall = kind == WALL
         if np.any(everything["vel"][wall] != 0):
@@ -169,6 +169,7 @@ class Domains:
                              "supported over domains yet: run the case on one domain")
         self._walls = _take(everything, wall)
         fluid = _take(everything, ~wall)
+        self._loaded_walls: list[dict | None] = [None] * len(transport.local)  # what each solver holds resident
         self._rebalance(fluid["pos"])
         owner = self.owners(fluid["pos"])
         self.local = list(transport.local)
@@ -178,7 +179,6 @@ class Domains:
             for config, device in zip(configs, transport.devices(len(_core.build_info()["gpus"]))):
                 config["device"] = int(device)
         self.solvers = [_core.make_solver(config) for config in configs]
-        self._loaded_walls: list[dict | None] = [None] * len(self.solvers)  # what each solver holds resident
         self._load()  # so that the state before the first step can be read (output_state)
         self.migrated = 0  # fluid particles this process's domains received from others, over the run
 
@@ -202,11 +202,10 @@ class Domains:
         # each wall particle is written out once, by the domain whose box holds it
         owner = self.layout.owners(w)
         self._own_walls = {d: self._walls["id"][owner == d] for d in self.transport.local}
-        loaded = getattr(self, "_loaded_walls", None)
-        if loaded is not None:  # keep a domain's resident walls where the new box reaches the same ones
-            for i, d in enumerate(self.transport.local):
-                if loaded[i] is not None and np.array_equal(loaded[i]["id"], self._near_walls[d]["id"]):
-                    self._near_walls[d] = loaded[i]
+        for i, d in enumerate(self.transport.local):  # keep resident walls where the new box reaches the same ones
+            loaded = self._loaded_walls[i]
+            if loaded is not None and np.array_equal(loaded["id"], self._near_walls[d]["id"]):
+                self._near_walls[d] = loaded
 
     def owners(self, pos: np.ndarray) -> np.ndarray:
         """The domain whose box holds each position (n x dim)."""
