@@ -23,11 +23,15 @@ pytestmark = pytest.mark.skipif(MPIRUN is None, reason="no mpirun (Open MPI) on 
 SCRIPT = Path(__file__).resolve().parents[1] / "mpi" / "run_domains.py"
 
 
-def run_ranks(n: int, steps: int, treatment: str = "none", out: str = "") -> dict:
+def mpirun(n: int) -> list[str]:
     cmd = [MPIRUN, "--oversubscribe", "-n", str(n)]
     if hasattr(os, "geteuid") and os.geteuid() == 0:
         cmd.append("--allow-run-as-root")  # CI runs as root
-    cmd += [sys.executable, str(SCRIPT), "--steps", str(steps), "--treatment", treatment]
+    return cmd
+
+
+def run_ranks(n: int, steps: int, treatment: str = "none", out: str = "") -> dict:
+    cmd = mpirun(n) + [sys.executable, str(SCRIPT), "--steps", str(steps), "--treatment", treatment]
     if out:
         cmd += ["--out", out]
     env = dict(os.environ, OMP_NUM_THREADS="1")
@@ -75,35 +79,49 @@ def test_ranks_write_one_series_like_the_undivided_run(tmp_path):
     assert (tmp_path / "ranks" / "checkpoint.h5").is_file() and (tmp_path / "ranks" / "particles.xdmf").is_file()
 
 
+def run_both(tmp_path, case: str, ranks: int, sets: list[str], options: tuple = ()):
+    """`sphcore run CASE --mpi` over `ranks` ranks into tmp_path/ranks and in one process into tmp_path/one;
+    returns the ranks' completed process."""
+    env = dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg")
+    runs = {"ranks": mpirun(ranks) + [sys.executable, "-m", "sphcore", "run", case, "--mpi", *options],
+            "one": [sys.executable, "-m", "sphcore", "run", case]}
+    done = {}
+    for name, argv in runs.items():
+        done[name] = subprocess.run(argv + ["--quiet", "--out", str(tmp_path / name), *sets], capture_output=True,
+                                    text=True, timeout=600, env=env)
+        assert done[name].returncode == 0, done[name].stderr
+    return done["ranks"]
+
+
+def checkpoint_fields(folder) -> dict:
+    """pos, vel, rho, id of a run folder's checkpoint, in id order."""
+    import h5py
+    import numpy as np
+
+    with h5py.File(folder / "checkpoint.h5") as f:
+        order = np.argsort(f["fields"]["id"][()])
+        return {k: f["fields"][k][()][order] for k in ("pos", "vel", "rho", "id")}
+
+
+def assert_same_run(tmp_path, column: str) -> None:
+    """gauges.csv (with this column) and the checkpoint's particles bitwise equal between the two runs."""
+    import numpy as np
+
+    a, b = ((tmp_path / d / "gauges.csv").read_text() for d in ("one", "ranks"))
+    assert a == b and column in a
+    one, ranks = checkpoint_fields(tmp_path / "one"), checkpoint_fields(tmp_path / "ranks")
+    for k in one:
+        assert np.array_equal(one[k], ranks[k]), k
+
+
 def test_sphcore_run_over_mpi_ranks_is_the_undivided_run(tmp_path):
     """`mpirun -n 2 python -m sphcore run channel-inflow --mpi`: the whole run folder (inlet, outlet, discharge
     and level gauges, checkpoint) from 2 ranks equals the single-process run's, gauges and particles bitwise;
     rank 0 alone prints the summary."""
-    import h5py
-    import numpy as np
-
     sets = ["--set", "t_end=0.3", "--set", "deterministic=true", "--set", "output_interval=0.1"]
-    cmd = [MPIRUN, "--oversubscribe", "-n", "2"]
-    if hasattr(os, "geteuid") and os.geteuid() == 0:
-        cmd.append("--allow-run-as-root")
-    env = dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg")
-    done = subprocess.run(cmd + [sys.executable, "-m", "sphcore", "run", "channel-inflow", "--mpi", "--quiet",
-                                 "--out", str(tmp_path / "ranks"), *sets], capture_output=True, text=True,
-                          timeout=600, env=env)
-    assert done.returncode == 0, done.stderr
+    done = run_both(tmp_path, "channel-inflow", 2, sets)
     assert done.stdout.count("channel-inflow:") == 1  # one summary, from rank 0
-    one = subprocess.run([sys.executable, "-m", "sphcore", "run", "channel-inflow", "--quiet", "--out",
-                          str(tmp_path / "one"), *sets], capture_output=True, text=True, timeout=600, env=env)
-    assert one.returncode == 0, one.stderr
-    a, b = ((tmp_path / d / "gauges.csv").read_text() for d in ("one", "ranks"))
-    assert a == b and "q_section_m2s" in a
-    fields = []
-    for d in ("one", "ranks"):
-        with h5py.File(tmp_path / d / "checkpoint.h5") as f:
-            order = np.argsort(f["fields"]["id"][()])
-            fields.append({k: f["fields"][k][()][order] for k in ("pos", "vel", "rho", "id")})
-    for k in fields[0]:
-        assert np.array_equal(fields[0][k], fields[1][k]), k
+    assert_same_run(tmp_path, "q_section_m2s")
     record = json.loads((tmp_path / "ranks" / "run.json").read_text())
     assert record["domains"] == 2 and record["status"] == "ok" and record["particles_in"] == 300
 
@@ -111,29 +129,9 @@ def test_sphcore_run_over_mpi_ranks_is_the_undivided_run(tmp_path):
 def test_boxes_over_four_ranks_in_3d(tmp_path):
     """`mpirun -n 4 python -m sphcore run still-tank-3d --mpi --boxes 2x2`: 3D on 2 x 2 boxes over 4 ranks, its
     level gauge and particles bitwise the single-process run's."""
-    import h5py
-    import numpy as np
-
     sets = ["--set", "t_end=0.05", "--set", "deterministic=true", "--set", "output_interval=0"]
-    cmd = [MPIRUN, "--oversubscribe", "-n", "4"]
-    if hasattr(os, "geteuid") and os.geteuid() == 0:
-        cmd.append("--allow-run-as-root")
-    env = dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg")
-    runs = {"ranks": cmd + [sys.executable, "-m", "sphcore", "run", "still-tank-3d", "--mpi", "--boxes", "2x2"],
-            "one": [sys.executable, "-m", "sphcore", "run", "still-tank-3d"]}
-    for name, argv in runs.items():
-        done = subprocess.run(argv + ["--quiet", "--out", str(tmp_path / name), *sets], capture_output=True,
-                              text=True, timeout=600, env=env)
-        assert done.returncode == 0, done.stderr
-    a, b = ((tmp_path / d / "gauges.csv").read_text() for d in ("one", "ranks"))
-    assert a == b and "level_surface_m" in a
-    fields = []
-    for d in ("one", "ranks"):
-        with h5py.File(tmp_path / d / "checkpoint.h5") as f:
-            order = np.argsort(f["fields"]["id"][()])
-            fields.append({k: f["fields"][k][()][order] for k in ("pos", "vel", "rho", "id")})
-    for k in fields[0]:
-        assert np.array_equal(fields[0][k], fields[1][k]), k
+    run_both(tmp_path, "still-tank-3d", 4, sets, ("--boxes", "2x2"))
+    assert_same_run(tmp_path, "level_surface_m")
     assert json.loads((tmp_path / "ranks" / "run.json").read_text())["domains"] == 4
 
 
@@ -141,18 +139,8 @@ def test_python_gauges_over_mpi_ranks(tmp_path):
     """The dam break's Python gauges (front, column height) read the state only the first rank gathers: over 2
     ranks its gauges.csv and run.json's fluid count and volume are the single-process run's."""
     sets = ["--set", "t_end=0.02", "--set", "deterministic=true", "--set", "output_interval=0"]
-    cmd = [MPIRUN, "--oversubscribe", "-n", "2"]
-    if hasattr(os, "geteuid") and os.geteuid() == 0:
-        cmd.append("--allow-run-as-root")
-    env = dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg")
-    runs = {"ranks": cmd + [sys.executable, "-m", "sphcore", "run", "dam-break-2d", "--mpi"],
-            "one": [sys.executable, "-m", "sphcore", "run", "dam-break-2d"]}
-    for name, argv in runs.items():
-        done = subprocess.run(argv + ["--quiet", "--out", str(tmp_path / name), *sets], capture_output=True,
-                              text=True, timeout=600, env=env)
-        assert done.returncode == 0, done.stderr
-    a, b = ((tmp_path / d / "gauges.csv").read_text() for d in ("one", "ranks"))
-    assert a == b and "front_x_m" in a
+    run_both(tmp_path, "dam-break-2d", 2, sets)
+    assert_same_run(tmp_path, "front_x_m")
     one, ranks = (json.loads((tmp_path / d / "run.json").read_text()) for d in ("one", "ranks"))
     for k in ("n_fluid_final", "volume_final_m3", "steps"):
         assert one[k] == ranks[k], k
