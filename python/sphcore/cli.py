@@ -108,8 +108,13 @@ def _print_summary(record: dict, out: Path) -> None:
 
 
 def _boxes(args):
+    """--domains, --boxes and --mpi checked together (a new run and a resumed one alike); the boxes, or None."""
     from .layout import parse_boxes
 
+    if args.domains is not None and args.domains < 1:
+        raise InputError(f"--domains {args.domains}: give at least 1")
+    if args.domains is not None and args.mpi:
+        raise InputError("--domains and --mpi: give one (under mpirun, --mpi makes one domain per rank)")
     boxes = parse_boxes(args.boxes) if args.boxes else None
     if boxes is not None and args.domains is not None and args.domains != int(math.prod(boxes)):
         raise InputError(f"--boxes {args.boxes} makes {math.prod(boxes)} domains, --domains says {args.domains}: "
@@ -165,10 +170,6 @@ def _cmd_run(args) -> int:
     for w in caught:
         print(f"sphcore: warning: {w.message}", file=sys.stderr)
     check_backend(args.backend, args.precision)
-    if args.domains is not None and args.domains < 1:
-        raise InputError(f"--domains {args.domains}: give at least 1")
-    if args.domains is not None and args.mpi:
-        raise InputError("--domains and --mpi: give one (under mpirun, --mpi makes one domain per rank)")
     boxes = _boxes(args)
 
     def prepare_folder():
