@@ -53,7 +53,7 @@ class DomainSolver:
         self._dt = {"min": np.inf, "max": 0.0, "sum": 0.0, "count": 0, "last": 0.0, "last_criterion": "acoustic",
                     "limited_by": {}}
         self._cache: tuple | None = None
-        self._gauges = None
+        self._gauges = np.zeros((0, domains.dim))  # the probe points (set_gauges)
 
     # ---- the clock ----------------------------------------------------------------------------------------
     @property
@@ -180,22 +180,16 @@ class DomainSolver:
             s.set_gauges(probes, sections, patches)
 
     def sample_gauges(self) -> dict:
-        """Probes from the domain whose slab holds them; discharge and force summed over the domains."""
+        """Probes from the domain whose box holds them; discharge and force summed over the domains."""
         self.d.refresh_halos()
         mine = [(d, s.sample_gauges()) for d, s in zip(self.d.local, self.d.solvers)]
         every = dict(x for part in self.d.transport.gather([mine]) for x in part)
-        per = self.dim + 2
-        probes = np.zeros(len(self._gauges) * per) if self._gauges is not None else np.zeros(0)
-        if self._gauges is not None and len(self._gauges):
-            owner = self.d.owners(self._gauges)
-            for k, o in enumerate(owner):
-                probes[k * per:(k + 1) * per] = every[int(o)]["probes"][k * per:(k + 1) * per]
-        first = every[0]
-        return {"probes": probes,
-                "discharge": np.sum([every[o]["discharge"] for o in sorted(every)], axis=0) if len(first["discharge"])
-                else first["discharge"],
-                "force": np.sum([every[o]["force"] for o in sorted(every)], axis=0) if len(first["force"])
-                else first["force"]}
+        domains = sorted(every)
+        per_domain = np.stack([every[d]["probes"].reshape(-1, self.dim + 2) for d in domains])
+        owner = self.d.owners(self._gauges)
+        return {"probes": per_domain[owner, np.arange(len(owner))].reshape(-1),
+                "discharge": np.sum([every[d]["discharge"] for d in domains], axis=0),
+                "force": np.sum([every[d]["force"] for d in domains], axis=0)}
 
 
 def _core_criteria() -> tuple[str, ...]:

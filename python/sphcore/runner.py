@@ -453,11 +453,10 @@ class _Run:
         rows = self.rows
         gauges = {k: np.array([r[k] for r in rows]) for k in rows[0]} if rows else {}
         plots = []
-        if not diagnosis:
-            if self.root:
-                for report in scene.reports:
-                    plots += report(scene, out, gauges)
-            if hasattr(scene, "validate_run") and self.root:
+        if not diagnosis and self.root:  # over MPI only the first holds the Python gauges
+            for report in scene.reports:
+                plots += report(scene, out, gauges)
+            if hasattr(scene, "validate_run"):
                 record["validation"] = scene.validate_run(gauges)
         record["plots"] = plots
         if self.root:
