@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # One call on the GPU machine: build the CUDA backend, run every C++ test (OpenMP and CUDA), the Python
 # tests (the CUDA parity tests among them) and the benchmarks. Results and logs go to $OUT (or ./device-out).
-# Usage: bash scripts/device_run.sh [full|quick|lean|physics]
+# Usage: bash scripts/device_run.sh [full|quick|lean|physics|domains]
 #   full: everything; quick: smaller benchmarks; lean: also compiles only two effect sets (a short lease);
 #   physics: (re)build, then issue 8's GPU runs (still-tank-3d for 20 s, the time-step edge, double and float)
-#   the still-tank-3d resolution sweep (issue 5) and the device gauges' cost (issue 12).
+#   the still-tank-3d resolution sweep (issue 5) and the device gauges' cost (issue 12);
+#   domains: only the Python module with two effect sets, then issue 13's one-GPU runs: the domain tests on CUDA,
+#   the cost of domains against the undivided run, and (with Open MPI and mpi4py wheels in wheels/, the
+#   machine has none) two MPI ranks sharing the GPU against the undivided run.
 set -uo pipefail
 OUT=${OUT:-$PWD/device-out}
 mkdir -p "$OUT"
@@ -19,12 +22,42 @@ export OMP_NUM_THREADS=${OMP_NUM_THREADS:-$JOBS}
 PYBIND=$(python3 -c "import pybind11; print(pybind11.get_cmake_dir())")
 SETS=()
 [ "$MODE" = lean ] && SETS=("-DSPHCORE_EFFECT_SETS=wendland:artificial:lj;cubic:artificial:lj")
+[ "$MODE" = domains ] && SETS=("-DSPHCORE_EFFECT_SETS=wendland:artificial:lj;wendland:vorticity:lj")
+TARGET=()
+[ "$MODE" = domains ] && TARGET=(_core)
 t0=$(date +%s)
 cmake -S . -B build/device -G Ninja -DSPHCORE_ENABLE_CUDA=ON -DSPHCORE_BUILD_BENCHMARKS=ON \
   -DSPHCORE_BUILD_TESTS=ON -DSPHCORE_BUILD_PYTHON=ON -Dpybind11_DIR="$PYBIND" "${SETS[@]}" > "$OUT/build.log" 2>&1 \
   || { tail -30 "$OUT/build.log"; exit 1; }
-ninja -C build/device -j"$JOBS" >> "$OUT/build.log" 2>&1 || { grep -E "error" -A3 "$OUT/build.log" | head -60; exit 1; }
+ninja -C build/device -j"$JOBS" "${TARGET[@]}" >> "$OUT/build.log" 2>&1 \
+  || { grep -E "error" -A3 "$OUT/build.log" | head -60; exit 1; }
 echo "== build $(( $(date +%s) - t0 )) s"
+
+if [ "$MODE" = domains ]; then
+  cp build/device/_core*.so python/sphcore/
+  export PYTHONPATH=$PWD/python PYTHONUNBUFFERED=1
+  echo "== domain tests on CUDA"
+  python3 -m pytest -q -p no:cacheprovider tests/python/test_domains.py -k cuda 2>&1 \
+    | tee "$OUT/pytest_domains.log" | grep -E "passed|failed|Error" | tail -8
+  for precision in double float; do
+    python3 benchmarks/domains_cost.py --case dam-break-3d --backend cuda --precision $precision --steps 100 \
+      --domains 2 4 2>&1 | tee "$OUT/domains_cost_cuda_$precision.md"
+  done
+  if ls wheels/*.whl > /dev/null 2>&1; then
+    echo "== two MPI ranks on one GPU"
+    python3 -m pip install -q --no-index --prefix /tmp/mpi wheels/*.whl > "$OUT/mpi_install.log" 2>&1
+    export PATH=/tmp/mpi/bin:$PATH LD_LIBRARY_PATH=/tmp/mpi/lib:${LD_LIBRARY_PATH:-}
+    export PYTHONPATH=$(echo /tmp/mpi/lib/python3*/site-packages):$PYTHONPATH
+    ompi_info --parsable --all 2>/dev/null | grep -i "with_cuda_support\|accelerator" | head -5 | tee "$OUT/mpi_cuda.txt"
+    for precision in double float; do
+      mpirun --allow-run-as-root --oversubscribe -n 2 python3 tests/mpi/run_domains.py --backend cuda \
+        --precision $precision --steps 300 2>&1 | tail -3 | tee -a "$OUT/mpi_cuda_parity.txt"
+    done
+    python3 benchmarks/scaling.py --ranks 1 2 --mode strong --fluid 2.7e4 --backend cuda --precision double \
+      --steps 50 2>&1 | tee "$OUT/scaling_one_gpu.md"
+  fi
+  echo "== done $(( $(date +%s) - t0 )) s"; exit 0
+fi
 
 if [ "$MODE" = physics ]; then
   cp build/device/_core*.so python/sphcore/

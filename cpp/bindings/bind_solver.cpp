@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <functional>
 #include <map>
+#include <optional>
 
 namespace py = pybind11;
 
@@ -251,6 +252,39 @@ void bind_solver(py::module_& m)
             },
             py::arg("name"), py::arg("values"),
             "Overwrites pos, vel or rho of the fluid and halo particles, in the order mobile_field gives them.")
+        .def_property_readonly("packed_width", &Solver::packed_width,
+                               "Doubles per packed mobile row: pos, vel, rho (and alpha with the vorticity viscosity).")
+        .def(
+            "pack_mobile",
+            [](Solver& s, std::optional<py::array_t<Index, py::array::c_style | py::array::forcecast>> at) {
+                const Index k = at ? static_cast<Index>(at->size()) : s.mobile_count();
+                py::array_t<double> out({static_cast<py::ssize_t>(k), static_cast<py::ssize_t>(s.packed_width())});
+                const Index* rows = at ? at->data() : nullptr;
+                double* data = out.mutable_data();
+                {
+                    py::gil_scoped_release release;
+                    s.pack_mobile(k, rows, data);
+                }
+                return out;
+            },
+            py::arg("at") = py::none(),
+            "The fluid and halo rows `at` (positions in mobile_field's order; all when None) as one k x "
+            "packed_width array: pos, vel, rho (and alpha), copied from the device in one transfer.")
+        .def(
+            "unpack_mobile",
+            [](Solver& s, py::array_t<Index, py::array::c_style | py::array::forcecast> at,
+               py::array_t<double, py::array::c_style | py::array::forcecast> values) {
+                const auto k = static_cast<Index>(at.size());
+                require(values.ndim() == 2 && values.shape(0) == static_cast<py::ssize_t>(k) &&
+                            values.shape(1) == static_cast<py::ssize_t>(s.packed_width()),
+                        "unpack_mobile: values need one row of " + std::to_string(s.packed_width()) +
+                            " doubles (pos, vel, rho, alpha as pack_mobile gives them) per entry of at (" +
+                            std::to_string(k) + ")");
+                py::gil_scoped_release release;
+                s.unpack_mobile(k, at.data(), values.data());
+            },
+            py::arg("at"), py::arg("values"),
+            "Writes rows packed as pack_mobile gives them into the fluid and halo rows `at`, in one transfer.")
         .def("begin_step", &Solver::begin_step, py::call_guard<py::gil_scoped_release>(),
              "A step in pieces (docs/decomposition.md): bin and keep the stage-start state; false if a position "
              "is not finite.")

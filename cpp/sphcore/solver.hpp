@@ -117,6 +117,12 @@ class Solver
     virtual int dimension() const = 0;
     virtual void copy_mobile_field(const std::string& name, void* out) = 0;
     virtual void set_mobile_field(const std::string& name, const void* in) = 0;
+    /// A halo refresh in one transfer each way: the mobile rows at[0..k) (positions in the mobile order; every
+    /// mobile row when at is null) as packed_width() doubles per row, pos, vel, rho, then alpha with the
+    /// vorticity viscosity; unpack_mobile() writes such rows back.
+    virtual int packed_width() const = 0;
+    virtual void pack_mobile(Index k, const Index* at, double* out) = 0;
+    virtual void unpack_mobile(Index k, const Index* at, const double* in) = 0;
 
     virtual Index size() const = 0;
     virtual double time() const = 0;

@@ -316,6 +316,80 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             throw InputError("set_mobile_field: field '" + name + "' cannot be set (use pos, vel or rho; alpha with "
                              "the vorticity viscosity)");
     }
+
+    int packed_width() const override { return 2 * Dim + 1 + (m_vorticity_alpha ? 1 : 0); }
+
+    /// The mobile rows at[0..k) (positions in the mobile order; every mobile row when at is null) packed on the
+    /// backend, pos, vel, rho (and alpha) per row as doubles, then copied out in one transfer: a halo refresh
+    /// moves only the halo rows, in one copy each way.
+    void pack_mobile(Index k, const Index* at, double* out) override
+    {
+        const Index count = at != nullptr ? k : mobile_rows();
+        const Buffer<Index, Backend> picked = mobile_picks(count, at, "pack_mobile");
+        const int w = packed_width();
+        const std::size_t values = static_cast<std::size_t>(count) * static_cast<std::size_t>(w);
+        Buffer<double, Backend> packed(std::max<std::size_t>(values, 1));
+        double* p = packed.data();
+        const Index* rows = m_mobile_rows.data();
+        const Index* pick = at != nullptr ? picked.data() : nullptr;
+        const auto view = m_store.view();
+        const Real* alpha = m_vorticity_alpha ? m_alpha.data() : nullptr;
+        parallel_for(Backend{}, count, SPHCORE_LAMBDA(Index j) {
+            const Index i = rows[pick != nullptr ? pick[j] : j];
+            double* o = p + static_cast<std::size_t>(j) * w;
+            for (int c = 0; c < Dim; ++c)
+            {
+                o[c] = static_cast<double>(view.pos[i][c]);
+                o[Dim + c] = static_cast<double>(view.vel[i][c]);
+            }
+            o[2 * Dim] = static_cast<double>(view.rho[i]);
+            if (alpha != nullptr)
+                o[2 * Dim + 1] = static_cast<double>(alpha[i]);
+        });
+        packed.copy_to_host(out, values);
+    }
+
+    /// Writes rows packed as pack_mobile gives them into the mobile rows at[0..k), in one transfer.
+    void unpack_mobile(Index k, const Index* at, const double* in) override
+    {
+        const Buffer<Index, Backend> picked = mobile_picks(k, at, "unpack_mobile");
+        const int w = packed_width();
+        const std::size_t values = static_cast<std::size_t>(k) * static_cast<std::size_t>(w);
+        Buffer<double, Backend> packed(std::max<std::size_t>(values, 1));
+        packed.copy_from_host(in, values);
+        const double* p = packed.data();
+        const Index* rows = m_mobile_rows.data();
+        const Index* pick = picked.data();
+        const auto view = m_store.view();
+        Real* alpha = m_vorticity_alpha ? m_alpha.data() : nullptr;
+        parallel_for(Backend{}, k, SPHCORE_LAMBDA(Index j) {
+            const Index i = rows[pick[j]];
+            const double* o = p + static_cast<std::size_t>(j) * w;
+            for (int c = 0; c < Dim; ++c)
+            {
+                view.pos[i][c] = static_cast<Real>(o[c]);
+                view.vel[i][c] = static_cast<Real>(o[Dim + c]);
+            }
+            view.rho[i] = static_cast<Real>(o[2 * Dim]);
+            if (alpha != nullptr)
+                alpha[i] = static_cast<Real>(o[2 * Dim + 1]);
+        });
+    }
+
+    /// The positions at[0..k) in the mobile order on the backend, each checked to be one (null: none needed).
+    Buffer<Index, Backend> mobile_picks(Index k, const Index* at, const char* who)
+    {
+        const Index m = mobile_rows();
+        Buffer<Index, Backend> picked(static_cast<std::size_t>(std::max<Index>(at != nullptr ? k : 0, 1)));
+        if (at == nullptr)
+            return picked;
+        for (Index j = 0; j < k; ++j)
+            require(at[j] >= 0 && at[j] < m, std::string(who) + ": row " + std::to_string(at[j]) +
+                                                 " is not one of the " + std::to_string(m) + " fluid and halo rows");
+        picked.copy_from_host(at, static_cast<std::size_t>(k));
+        return picked;
+    }
+
     ParticleId next_id() const override { return m_store.next_id(); }
 
     std::size_t bytes_per_particle() const override { return bytes(); }

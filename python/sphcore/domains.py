@@ -50,6 +50,20 @@ class LocalTransport:
         """sends[i][d]: what local domain i sends to domain d; returns recv[i][s] from domain s."""
         return [[sends[s][d] for s in range(self.size)] for d in range(self.size)]
 
+    def exchange_rows(self, packed: list[np.ndarray], send_counts: list[list[int]],
+                      recv_counts: list[list[int]]) -> list[np.ndarray]:
+        """packed[i]: local domain i's rows for every domain in turn (send_counts[i][d] rows for domain d); returns
+        for each local domain the rows every domain sent it, in the order of the senders (recv_counts[i][s])."""
+        starts = [np.concatenate([[0], np.cumsum(c)]) for c in send_counts]
+        out = []
+        for d in range(self.size):
+            parts = [packed[s][starts[s][d]:starts[s][d + 1]] for s in range(self.size)]
+            if [len(p) for p in parts] != list(recv_counts[d]):
+                raise RuntimeError(f"domains: domain {d} expects {list(recv_counts[d])} halo rows from the domains, "
+                                   f"which send {[len(p) for p in parts]}")
+            out.append(np.concatenate(parts))
+        return out
+
     def min(self, values: list[float]) -> float:
         return min(values)
 
@@ -73,10 +87,21 @@ class MpiTransport:
 
         self.comm = comm if comm is not None else MPI.COMM_WORLD
         self.size, self.local = self.comm.Get_size(), [self.comm.Get_rank()]
-        self._min = MPI.MIN
+        self._min, self._double = MPI.MIN, MPI.DOUBLE
 
     def exchange(self, sends: list[list]) -> list[list]:
         return [self.comm.alltoall(sends[0])]
+
+    def exchange_rows(self, packed: list[np.ndarray], send_counts: list[list[int]],
+                      recv_counts: list[list[int]]) -> list[np.ndarray]:
+        """One MPI_Alltoallv of the packed rows (doubles, no pickling): the counts are known on both sides."""
+        send = np.ascontiguousarray(packed[0], dtype=np.float64)
+        width = send.shape[1]
+        recv = np.empty((int(sum(recv_counts[0])), width))
+        sends = np.asarray(send_counts[0], np.int64) * width
+        recvs = np.asarray(recv_counts[0], np.int64) * width
+        self.comm.Alltoallv([send, (sends, None), self._double], [recv, (recvs, None), self._double])
+        return [recv]
 
     def min(self, values: list[float]) -> float:
         return self.comm.allreduce(min(values), op=self._min)
@@ -99,12 +124,6 @@ class MpiTransport:
 
 def _take(fields: dict, mask: np.ndarray) -> dict:
     return {k: v[mask] for k, v in fields.items()}
-
-
-def _rows_of(ids: np.ndarray, wanted: np.ndarray) -> np.ndarray:
-    """The rows of `ids` (unique, any order) that hold each of `wanted`."""
-    order = np.argsort(ids)
-    return order[np.searchsorted(ids, wanted, sorter=order)]
 
 
 def _concat(parts: list[dict]) -> dict:
@@ -156,12 +175,11 @@ class Domains:
         if self.vorticity and "alpha" not in everything:
             everything["alpha"] = np.full(len(everything["id"]), base_alpha)
         self._base_alpha = base_alpha
-        self._refreshed = tuple(k for k in self.fields if k != "id")  # what halos take from their owners
         #: the id the next inserted particle gets: as the undivided solver counts (walls and fluid, then inflow)
         self.next_id = int(everything["id"].max()) + 1 if len(everything["id"]) else 0
         self.backend, self.precision = backend, precision
         if precision == "float":  # hold what a float solver holds, so that the walls (kept here) read as its do
-            for k in self._refreshed:
+            for k in (k for k in self.fields if k != "id"):
                 everything[k] = everything[k].astype(np.float32).astype(np.float64)
         wall = kind == WALL
         if np.any(everything["vel"][wall] != 0):
@@ -251,40 +269,62 @@ class Domains:
             if self.vorticity:  # the mobile rows are the ones just appended, in this order
                 solver.set_mobile_field("alpha", parts["alpha"])
         self._sent = [[None if s is None else s["id"] for s in row] for row in sends]
+        self._halo_ids = [[None if s == d or part is None else part["id"] for s, part in enumerate(received[i])]
+                          for i, d in enumerate(self.local)]
+        self._halo_plan = None  # the store changed: rows are found again at the next refresh
 
-    def _fields(self, solver) -> dict:
-        """pos, vel, rho, id, kind of a domain's fluid and halos (not its walls), in store order."""
-        return {k: solver.mobile_field(k, self.dim) for k in self.fields + ("kind",)}
+    def _plan(self) -> list[dict]:
+        """For each local domain, its mobile rows' ids and kinds in store order and, per other domain, the rows of
+        the fluid it sends there as halos and of the halos it receives from there. Found once per order of the
+        store (after each binning or reload) and used by every halo refresh until the next: a refresh then moves
+        only the halo rows, packed on the device (Solver.pack_mobile / unpack_mobile), one transfer each way."""
+        if self._halo_plan is not None:
+            return self._halo_plan
+        plans = []
+        for i, solver in enumerate(self.solvers):
+            ids = solver.mobile_field("id", self.dim)
+            order = np.argsort(ids)
 
-    def _refresh_halos(self) -> None:
-        """Every halo copy takes its owner's current position, velocity and density."""
-        current = [self._fields(s) for s in self.solvers]
-        sends = []
-        for i, f in enumerate(current):
-            row = []
-            for ids in self._sent[i]:
-                if ids is not None and len(ids):
-                    # the binning dropped what crossed an outlet or left the box, here and (the same particles,
-                    # the same positions) as halos on the receiving side
-                    ids = ids[np.isin(ids, f["id"])]
-                if ids is None or len(ids) == 0:
-                    row.append(None)
-                    continue
-                at = _rows_of(f["id"], ids)
-                row.append({k: f[k][at] for k in self._refreshed} | {"id": ids})
-            sends.append(row)
-        received = self.transport.exchange(sends)
-        for i, (solver, f) in enumerate(zip(self.solvers, current)):
-            parts = [p for p in received[i] if p is not None]
-            if not parts:
-                continue
-            new = _concat(parts)
-            at = _rows_of(f["id"], new["id"])
-            if not np.array_equal(f["id"][at], new["id"]) or np.any(f["kind"][at] != HALO):
-                raise RuntimeError("domains: a refreshed halo particle is not a halo of this domain")
-            for k in self._refreshed:
-                f[k][at] = new[k]
-                solver.set_mobile_field(k, f[k])
+            def rows_of(wanted):
+                # the binning dropped what crossed an outlet or left the box: here and, the same particles at the
+                # same positions, as halos on the other side
+                if wanted is None or len(wanted) == 0 or len(ids) == 0:
+                    return np.zeros(0, np.int64)
+                at = np.minimum(np.searchsorted(ids, wanted, sorter=order), len(ids) - 1)
+                return order[at[ids[order[at]] == wanted]]
+
+            send = [rows_of(x) for x in self._sent[i]]
+            recv = [rows_of(x) for x in self._halo_ids[i]]
+            plans.append({"id": ids, "kind": solver.mobile_field("kind", self.dim),
+                          "send_rows": np.concatenate(send), "send_counts": [len(r) for r in send],
+                          "recv_rows": np.concatenate(recv), "recv_counts": [len(r) for r in recv]})
+        self._halo_plan = plans
+        return plans
+
+    def _refresh_halos(self, check: bool = False) -> None:
+        """Every halo copy takes its owner's current position, velocity and density (and alpha): each domain packs
+        the rows it sends on its device, one exchange of doubles, each unpacks what it received. `check` first
+        sends the ids and verifies that every row will land on the halo of the same particle."""
+        plans = self._plan()
+        if check:
+            sends = []
+            for plan in plans:
+                ids = plan["id"][plan["send_rows"]]
+                starts = np.concatenate([[0], np.cumsum(plan["send_counts"])])
+                sends.append([ids[starts[d]:starts[d + 1]] for d in range(self.n)])
+            for i, (plan, got) in enumerate(zip(plans, self.transport.exchange(sends))):
+                rows = plan["recv_rows"]
+                if [len(g) for g in got] != plan["recv_counts"] or not np.array_equal(
+                        plan["id"][rows], np.concatenate(got)) or np.any(plan["kind"][rows] != HALO):
+                    raise RuntimeError(f"domains: the halos domain {self.local[i]} holds are not the particles the "
+                                       f"other domains send it (rows {plan['recv_counts']}, sent "
+                                       f"{[len(g) for g in got]})")
+        packed = [solver.pack_mobile(plan["send_rows"]) for solver, plan in zip(self.solvers, plans)]
+        received = self.transport.exchange_rows(packed, [p["send_counts"] for p in plans],
+                                                [p["recv_counts"] for p in plans])
+        for solver, plan, rows in zip(self.solvers, plans, received):
+            if len(rows):
+                solver.unpack_mobile(plan["recv_rows"], rows)
 
     def _first_divergence(self) -> dict | None:
         """The first domain's divergence report of all domains (every rank gets the same), or None."""
@@ -297,13 +337,14 @@ class Domains:
         self._migrate()
         self._load()
         began = [s.begin_step() for s in self.solvers]
+        self._halo_plan = None  # the binning reordered the stores
         if not all(self.transport.gather([all(began)])):
             self.diverged = self._first_divergence()
             return False
         dt = 0.0
         for stage in range(3):
-            if stage > 0:
-                self._refresh_halos()
+            if stage > 0:  # the step's first refresh checks that every row lands where it belongs
+                self._refresh_halos(check=stage == 1)
             for s in self.solvers:
                 s.derivative_pass()
             if stage == 0:
@@ -332,9 +373,18 @@ class Domains:
         return True
 
     def _keep_fluid(self) -> None:
-        for i, s in enumerate(self.solvers):
-            f = self._fields(s)
-            self._fluid[i] = _take({k: f[k] for k in self.fields}, f["kind"] == FLUID)
+        """Each domain's fluid as it stands after the step, read in one packed transfer per domain."""
+        w = self.dim
+        for i, (solver, plan) in enumerate(zip(self.solvers, self._plan())):
+            packed = solver.pack_mobile()
+            fluid = plan["kind"] == FLUID
+            if len(packed) != len(fluid):
+                raise RuntimeError("domains: the store changed between binning and the end of the step")
+            rows = packed[fluid]
+            f = {"pos": rows[:, :w], "vel": rows[:, w:2 * w], "rho": rows[:, 2 * w], "id": plan["id"][fluid]}
+            if self.vorticity:
+                f["alpha"] = rows[:, 2 * w + 1]
+            self._fluid[i] = f
 
     def add_fluid(self, pos: np.ndarray, vel: np.ndarray, rho: np.ndarray) -> None:
         """New fluid (an inlet's layer), given alike on every rank: ids counted on as the undivided solver

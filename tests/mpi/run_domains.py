@@ -25,12 +25,14 @@ def main() -> int:
     ap.add_argument("--treatment", default="none")
     ap.add_argument("--out", default="", help="run to t_end with snapshots into this folder instead (Domains.run)")
     ap.add_argument("--t-end", type=float, default=0.02)
+    ap.add_argument("--backend", default="omp", choices=("omp", "cuda"), help="cuda: one GPU per rank, round robin")
+    ap.add_argument("--precision", default="double", choices=("float", "double"))
     args = ap.parse_args()
     comm = MPI.COMM_WORLD
     params = {"deterministic": True, "output_interval": 0.0, "density_treatment": args.treatment}
     if args.out:
         params.update(t_end=args.t_end, output_interval=args.t_end / 4)
-    domains = MpiDomains(load_scene("dam-break-2d", params), comm, rebalance_every=10)
+    domains = MpiDomains(load_scene("dam-break-2d", params), comm, args.backend, args.precision, rebalance_every=10)
     if args.out:
         summary = domains.run(args.out)
         if comm.Get_rank() == 0:
@@ -43,7 +45,7 @@ def main() -> int:
     if comm.Get_rank() != 0:
         return 0
     scene = load_scene("dam-break-2d", params)
-    solver = make_solver(scene)
+    solver = make_solver(scene, args.backend, args.precision)
     solver.advance(1e30, args.steps)
     ids = solver.field("id", scene.dim)
     order = np.argsort(ids)
@@ -52,8 +54,9 @@ def main() -> int:
              "time": domains.time == solver.time}
     for k in ("pos", "vel", "rho"):
         equal[k] = bool(np.array_equal(state[k], solver.field(k, scene.dim)[order]))
-    print(json.dumps({"ranks": comm.Get_size(), "steps": domains.steps, "counts": counts, "migrated": migrated,
-                      "n_fluid": len(scene.fluid), "equal": equal}), flush=True)
+    print(json.dumps({"ranks": comm.Get_size(), "backend": args.backend, "precision": args.precision,
+                      "steps": domains.steps, "counts": counts, "migrated": migrated, "n_fluid": len(scene.fluid),
+                      "equal": equal}), flush=True)
     return 0 if all(equal.values()) else 1
 
 

@@ -66,14 +66,14 @@ def test_a_halo_too_narrow_differs(undivided):
     assert not np.array_equal(domains.state()["pos"], solver.field("pos", scene.dim)[order])
 
 
-def test_vorticity_alpha_travels_with_its_particles():
+def test_vorticity_alpha_travels_with_its_particles(backend):
     """The vorticity viscosity's per-particle alpha migrates with its particle and its halos take the owner's
     value before every pass: 3 domains for 300 steps are bitwise the undivided run, alpha included."""
-    solver = make_solver(scene_of(viscosity="vorticity"))
+    solver = make_solver(scene_of(viscosity="vorticity"), backend)
     solver.advance(1e30, 300)
     order = np.argsort(solver.field("id", 2))
     fluid = solver.field("kind", 2)[order] == 0
-    domains = DomainSet(scene_of(viscosity="vorticity"), 3)
+    domains = DomainSet(scene_of(viscosity="vorticity"), 3, backend)
     domains.advance(1e30, 300)
     state = domains.output_state()
     mine = state["kind"] == 0
@@ -146,13 +146,38 @@ def test_run_writes_one_series_like_the_undivided_run(tmp_path):
                 assert np.array_equal(a[group][name][()][order], b[group][name][()]), (group, name)
 
 
-def test_float_domains_match_the_undivided_float_run():
+def test_float_domains_match_the_undivided_float_run(backend):
     """In float the driver holds every field as a float solver does (the walls it keeps read as the solver's)."""
-    solver = make_solver(scene_of(), "omp", "float")
+    solver = make_solver(scene_of(), backend, "float")
     solver.advance(1e30, 100)
     order = np.argsort(solver.field("id", 2))
-    domains = DomainSet(scene_of(), 2, "omp", "float")
+    domains = DomainSet(scene_of(), 2, backend, "float")
     domains.advance(1e30, 100)
     state = domains.state()
     for k in ("pos", "vel", "rho"):
         assert np.array_equal(state[k], solver.field(k, 2)[order]), k
+
+
+@pytest.mark.parametrize("precision", ["float", "double"])
+def test_packed_rows_are_the_mobile_fields(backend, precision):
+    """A halo refresh moves rows packed on the device (Solver.pack_mobile: pos, vel, rho, alpha per row): the
+    packed rows are the mobile fields, the rows asked for in the order asked, unpack_mobile writes them back
+    exactly, and a row that is not a fluid or halo row is refused."""
+    domains = DomainSet(scene_of(viscosity="vorticity"), 2, backend, precision)
+    domains.advance(1e30, 20)
+    solver = domains.solvers[1]
+    packed = solver.pack_mobile()
+    assert solver.packed_width == 2 * 2 + 2 and packed.shape == (len(solver.mobile_field("id", 2)), 6)
+    expected = np.column_stack([solver.mobile_field("pos", 2), solver.mobile_field("vel", 2),
+                                solver.mobile_field("rho", 2), solver.mobile_field("alpha", 2)])
+    assert np.array_equal(packed, expected)
+    at = np.array([len(packed) - 1, 0, 7])
+    assert np.array_equal(solver.pack_mobile(at), packed[at])
+    changed = packed[at] * 2.0  # a float solver holds these exactly too
+    solver.unpack_mobile(at, changed)
+    assert np.array_equal(solver.pack_mobile(at), changed)
+    assert np.array_equal(np.delete(solver.pack_mobile(), at, axis=0), np.delete(packed, at, axis=0))
+    with pytest.raises(ValueError, match="not one of the"):
+        solver.pack_mobile(np.array([len(packed)]))
+    with pytest.raises(ValueError, match="one row of 6 doubles"):
+        solver.unpack_mobile(at, changed[:, :5])
