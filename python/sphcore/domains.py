@@ -148,15 +148,12 @@ class Domains:
             raise InputError(f"domains: boxes {'x'.join(map(str, shape))} make {int(np.prod(shape))} domains, not "
                              f"{self.n}: give as many domains (MPI ranks) as boxes")
         extent = np.asarray(scene.hi, float) - np.asarray(scene.lo, float)
-        periodic = list(scene.periodic[:self.dim])
-        axes = default_axes(extent, periodic, len(shape)) if axis is None else [int(axis)]
-        if any(periodic[a] for a in axes):
-            raise InputError(f"domains: axis {'xyz'[axes[0]]} is periodic and cannot be cut (its halos would have to "
-                             f"wrap round): cut another axis")
+        axes = default_axes(extent, len(shape)) if axis is None else [int(axis)]
         self.axis = axes[0]
+        periods = {a: (float(scene.lo[a]), float(scene.hi[a])) for a in range(self.dim) if scene.periodic[a]}
         # one kernel support plus what a particle can move in a step (far below dx/2): a particle that enters
         # another domain's support during the step is already its halo
-        self.layout = BoxLayout(shape, axes, self.dim, 2.0 * scene.h + 0.5 * scene.dx)
+        self.layout = BoxLayout(shape, axes, self.dim, 2.0 * scene.h + 0.5 * scene.dx, periods)
         self.rebalance_every = max(1, int(rebalance_every))
         self.steps, self.time = 0, 0.0
         self.diverged: dict | None = None  # what stopped the run, as Solver.divergence() says it

@@ -7,7 +7,9 @@ So every box holds the same number of fluid particles (to one particle per cut),
 break's column is cut where the water is, not where the tank is. Slabs are shape (n,), boxes (nx, ny) or
 (nx, ny, nz). Domain indices run depth first (mixed radix over the levels). A domain owns what lies in its box
 (lo <= x < hi on every cut axis; the outer boxes reach to infinity, so nothing is owned twice or by nobody) and
-needs, as halos, every particle within `halo_width` of its box.
+needs, as halos, every particle within `halo_width` of its box. On a periodic axis the distance to a box is
+measured round the period as well: the first slab's halos include the fluid just below the far end, at its own
+position (each domain's solver wraps its neighbour search round the period, as the undivided solver does).
 """
 
 from __future__ import annotations
@@ -19,14 +21,12 @@ import numpy as np
 from .errors import InputError
 
 
-def default_axes(extent: np.ndarray, periodic, levels: int) -> list[int]:
-    """The longest axes that are not periodic, longest first (a periodic axis cannot be cut: its halos would
-    have to wrap round)."""
-    order = [int(a) for a in np.argsort(-np.asarray(extent), kind="stable") if not periodic[int(a)]]
-    if len(order) < levels:
-        raise InputError(f"domains: {levels} cut axes asked for, but the scene has only {len(order)} axes that are "
-                         f"not periodic: cut fewer axes (fewer box levels)")
-    return order[:levels]
+def default_axes(extent: np.ndarray, levels: int) -> list[int]:
+    """The longest axes, longest first."""
+    if levels > len(extent):
+        raise InputError(f"domains: {levels} cut axes asked for, but the scene has only {len(extent)} axes: cut "
+                         f"fewer axes (fewer box levels)")
+    return [int(a) for a in np.argsort(-np.asarray(extent), kind="stable")[:levels]]
 
 
 def parse_boxes(text: str) -> tuple[int, ...]:
@@ -43,10 +43,13 @@ def parse_boxes(text: str) -> tuple[int, ...]:
 class BoxLayout:
     """The boxes of n = prod(shape) domains; see the module docstring."""
 
-    def __init__(self, shape: tuple[int, ...], axes: list[int], dim: int, halo_width: float):
+    def __init__(self, shape: tuple[int, ...], axes: list[int], dim: int, halo_width: float,
+                 periods: dict[int, tuple[float, float]] | None = None):
+        """periods: {axis: (lo, hi)} of the periodic axes."""
         if len(shape) != len(axes) or len(set(axes)) != len(axes) or any(not 0 <= a < dim for a in axes):
             raise InputError(f"domains: boxes {shape} need as many distinct cut axes (< {dim}), got {axes}")
         self.shape, self.axes, self.dim, self.halo_width = tuple(int(s) for s in shape), list(axes), dim, halo_width
+        self.periods = {int(a): (float(lo), float(hi)) for a, (lo, hi) in (periods or {}).items()}
         self.n = math.prod(self.shape)
         self.lo = np.full((self.n, dim), -np.inf)
         self.hi = np.full((self.n, dim), np.inf)
@@ -95,5 +98,12 @@ class BoxLayout:
         near = np.ones(len(pos), dtype=bool)
         w = self.halo_width + extra
         for a in self.axes:
-            near &= (pos[:, a] >= self.lo[d, a] - w) & (pos[:, a] < self.hi[d, a] + w)
+            x = pos[:, a]
+            hit = (x >= self.lo[d, a] - w) & (x < self.hi[d, a] + w)
+            if a in self.periods:  # and one period further either way, to the box's part of the period
+                p_lo, p_hi = self.periods[a]
+                lo, hi, length = max(self.lo[d, a], p_lo), min(self.hi[d, a], p_hi), p_hi - p_lo
+                for shift in (-length, length):
+                    hit |= (x + shift >= lo - w) & (x + shift < hi + w)
+            near &= hit
         return near

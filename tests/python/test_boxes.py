@@ -3,8 +3,10 @@
 (every particle owned once, equal counts, halos that hold every neighbour of a box's fluid), then whole cases on
 box domains against the undivided run, bitwise: the 2D dam break on 2x2 boxes for 600 steps (the column
 collapsing across both cuts), with delta-SPH (its wall-band marks on halos next to the walls) for 300, and
-still-tank-3d on 2x2 boxes. And what cannot be cut is refused: a periodic axis, moving walls, a box count that
-is not the domain count."""
+still-tank-3d on 2x2 boxes. A periodic axis is cut like any other (its halos reach round the period): the
+Poiseuille channel with a plug flow along x on 2 and 3 slabs of the periodic axis and on 2x2 boxes, particles
+wrapping round and migrating from the last slab to the first, bitwise. And what cannot be cut is refused:
+moving walls, a box count that is not the domain count."""
 
 from __future__ import annotations
 
@@ -75,9 +77,50 @@ def test_boxes_match_the_undivided_run(case, steps, boxes, overrides):
 def test_what_cannot_be_cut_is_refused():
     with pytest.raises(InputError, match="moving walls"):
         DomainSet(load_scene("couette-2d"), 2)
-    with pytest.raises(InputError, match="periodic"):
-        DomainSet(load_scene("poiseuille-2d"), 2, axis=0)
     with pytest.raises(InputError, match="as many domains"):
         DomainSet(load_scene("dam-break-2d"), 3, boxes=(2, 2))
-    with pytest.raises(InputError, match="not periodic"):
-        DomainSet(load_scene("poiseuille-2d"), 4, boxes=(2, 2))
+    with pytest.raises(InputError, match="only 2 axes"):
+        DomainSet(load_scene("poiseuille-2d"), 8, boxes=(2, 2, 2))
+
+
+def test_halos_reach_round_a_periodic_axis():
+    """Against brute force: a point is near a box when its distance to the box, along each cut axis the shorter
+    way round the period, is below the halo width."""
+    rng = np.random.default_rng(5)
+    pos = rng.random((4000, 2)) * [1.0, 0.4]
+    layout = BoxLayout((3, 2), [0, 1], 2, halo_width=0.06, periods={0: (0.0, 1.0)})
+    layout.balance(pos)
+    for d in range(6):
+        lo, hi = np.maximum(layout.lo[d], [0.0, -np.inf]), np.minimum(layout.hi[d], [1.0, np.inf])
+        gap = np.maximum(np.maximum(lo - pos, pos - hi), 0.0)  # per axis, outside the box
+        gap_x = np.minimum.reduce([np.maximum(np.maximum(lo[0] - x, x - hi[0]), 0.0)
+                                   for x in (pos[:, 0], pos[:, 0] - 1.0, pos[:, 0] + 1.0)])
+        expected = (gap_x < 0.06) & (gap[:, 1] < 0.06)
+        assert np.array_equal(layout.near(pos, d), expected), d
+    first = np.argmin(layout.lo[:, 0])  # a box at x = 0 holds halos from the far end
+    assert np.any(layout.near(pos, first) & (pos[:, 0] > 0.95))
+
+
+@pytest.mark.parametrize("n,boxes", [(2, None), (3, None), (4, (2, 2))])
+def test_a_periodic_axis_cut_matches_the_undivided_run(n, boxes):
+    """poiseuille-2d, 48 dx long, with a plug flow of 0.02 m/s along its periodic x for 400 steps: 40 particles
+    wrap round; cut along x (and z for boxes) it is bitwise the undivided run."""
+    params = {"deterministic": True, "output_interval": 0.0, "periodic_length_over_dx": 48, "body_force": 3.0}
+
+    def scene():
+        s = load_scene("poiseuille-2d", params)
+        s.fluid_vel = np.tile([0.02, 0.0], (len(s.fluid), 1))
+        return s
+
+    solver = make_solver(scene())
+    solver.advance(1e30, 400)
+    order = np.argsort(solver.field("id", 2))
+    fluid = solver.field("kind", 2)[order] == 0
+    assert np.sum(solver.field("pos", 2)[order][fluid, 0] < scene().fluid[:, 0] - 1e-9) > 0  # some wrapped round
+    domains = DomainSet(scene(), n, axis=0 if boxes is None else None, boxes=boxes)
+    assert 0 in domains.layout.axes
+    domains.advance(1e30, 400)
+    state = domains.state()
+    assert domains.migrated > 0
+    for k in ("id", "pos", "vel", "rho"):
+        assert np.array_equal(state[k], solver.field(k, 2)[order]), k
