@@ -59,7 +59,8 @@ if(SPHCORE_BUILD_PYTHON)
     cpp/bindings/bind_build_info.cpp
     cpp/bindings/bind_particles.cpp
     cpp/bindings/bind_grid.cpp
-    cpp/bindings/bind_solver.cpp)
+    cpp/bindings/bind_solver.cpp
+    cpp/bindings/bind_domains.cpp)
   target_link_libraries(_core PRIVATE sphcore_host)
   install(TARGETS _core LIBRARY DESTINATION sphcore)
 endif()

@@ -29,6 +29,37 @@ template <class T> void read_array(const py::dict& d, const char* key, T* out, i
         out[i] = v[i];
 }
 
+/// The boxes of a decomposition as the solver takes them, checked against its dimension.
+BoxArgs box_args(const Solver& s, const py::array_t<double, py::array::c_style | py::array::forcecast>& lo,
+                 const py::array_t<double, py::array::c_style | py::array::forcecast>& hi, double width, int self)
+{
+    require(lo.ndim() == 2 && hi.ndim() == 2 && lo.shape(0) == hi.shape(0) && lo.shape(0) >= 1 &&
+                lo.shape(1) == s.dimension() && hi.shape(1) == s.dimension(),
+            "domain boxes: lo and hi need one row of " + std::to_string(s.dimension()) + " corners per domain");
+    require(self >= 0 && self < lo.shape(0), "domain boxes: domain " + std::to_string(self) + " is not one of the " +
+                                                 std::to_string(lo.shape(0)) + " boxes");
+    BoxArgs b;
+    b.count = static_cast<int>(lo.shape(0));
+    b.lo = lo.data();
+    b.hi = hi.data();
+    b.width = width;
+    b.self = self;
+    return b;
+}
+
+/// (counts per domain, k x packed_width rows, k ids) as numpy arrays.
+py::tuple domain_rows(const Solver& s, const DomainRows& rows)
+{
+    const auto k = static_cast<py::ssize_t>(rows.ids.size());
+    py::array_t<std::int64_t> counts(static_cast<py::ssize_t>(rows.counts.size()));
+    std::copy(rows.counts.begin(), rows.counts.end(), counts.mutable_data());
+    py::array_t<double> packed({k, static_cast<py::ssize_t>(s.packed_width())});
+    std::copy(rows.rows.begin(), rows.rows.end(), packed.mutable_data());
+    py::array_t<std::uint64_t> ids(k);
+    std::copy(rows.ids.begin(), rows.ids.end(), ids.mutable_data());
+    return py::make_tuple(counts, packed, ids);
+}
+
 /// A host array for the field `name` of n particles, filled by fill(data): ids as uint64, kinds as uint8, pos,
 /// vel and acc as n x dim doubles, the rest as n doubles.
 template <class Fill> py::array field_array(const std::string& name, py::ssize_t n, int dim, Fill fill)
@@ -285,6 +316,51 @@ void bind_solver(py::module_& m)
             },
             py::arg("at"), py::arg("values"),
             "Writes rows packed as pack_mobile gives them into the fluid and halo rows `at`, in one transfer.")
+        .def(
+            "take_migrants",
+            [](Solver& s, py::array_t<double, py::array::c_style | py::array::forcecast> lo,
+               py::array_t<double, py::array::c_style | py::array::forcecast> hi, int self) {
+                const BoxArgs b = box_args(s, lo, hi, 0.0, self);
+                DomainRows rows;
+                {
+                    py::gil_scoped_release release;
+                    rows = s.take_migrants(b);
+                }
+                return domain_rows(s, rows);
+            },
+            py::arg("lo"), py::arg("hi"), py::arg("domain"),
+            "Removes every halo and every fluid particle that another domain's box (lo, hi: count x dim corners) "
+            "now holds; returns those (counts per domain, packed rows, ids), grouped by their new owner.")
+        .def(
+            "halo_rows",
+            [](Solver& s, py::array_t<double, py::array::c_style | py::array::forcecast> lo,
+               py::array_t<double, py::array::c_style | py::array::forcecast> hi, double width, int self) {
+                const BoxArgs b = box_args(s, lo, hi, width, self);
+                DomainRows rows;
+                {
+                    py::gil_scoped_release release;
+                    rows = s.halo_rows(b);
+                }
+                return domain_rows(s, rows);
+            },
+            py::arg("lo"), py::arg("hi"), py::arg("width"), py::arg("domain"),
+            "The fluid within `width` of every other domain's box (counts per domain, packed rows, ids), grouped "
+            "by that domain; nothing is removed.")
+        .def(
+            "add_mobile",
+            [](Solver& s, py::array_t<double, py::array::c_style | py::array::forcecast> rows,
+               py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast> ids, int kind) {
+                const auto k = static_cast<Index>(ids.size());
+                require(rows.ndim() == 2 && rows.shape(0) == static_cast<py::ssize_t>(k) &&
+                            rows.shape(1) == static_cast<py::ssize_t>(s.packed_width()),
+                        "add_mobile: one packed row of " + std::to_string(s.packed_width()) + " doubles per id (" +
+                            std::to_string(k) + ")");
+                require(kind == 0 || kind == 2, "add_mobile: kind 0 (fluid) or 2 (halo)");
+                py::gil_scoped_release release;
+                s.add_mobile(k, rows.data(), ids.data(), static_cast<Kind>(kind));
+            },
+            py::arg("rows"), py::arg("ids"), py::arg("kind"),
+            "Appends packed rows (as pack_mobile gives them) with their ids as fluid (kind 0) or halos (kind 2).")
         .def("begin_step", &Solver::begin_step, py::call_guard<py::gil_scoped_release>(),
              "A step in pieces (docs/decomposition.md): bin and keep the stage-start state; false if a position "
              "is not finite.")

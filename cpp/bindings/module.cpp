@@ -12,4 +12,5 @@ PYBIND11_MODULE(_core, m)
     sphcore::bindings::bind_particles(m);
     sphcore::bindings::bind_grid(m);
     sphcore::bindings::bind_solver(m);
+    sphcore::bindings::bind_domains(m);
 }

@@ -108,12 +108,13 @@ template <class Backend, class Real, int Dim> class ParticleStore
     }
 
     /// Removes the particles with remove_flag[i] != 0 (a backend array of size()), keeping the order of the
-    /// rest. Rare (outflow goes through truncate()), so it allocates its own scratch.
-    void remove_flagged(const Index* remove_flag)
+    /// rest. Rare (outflow goes through truncate()), so it allocates its own scratch. Returns where each kept
+    /// particle came from (slot j held source[j]), for fields kept outside the store.
+    Buffer<Index, Backend> remove_flagged(const Index* remove_flag)
     {
         const Index n = m_count;
         if (n == 0)
-            return;
+            return Buffer<Index, Backend>(1);
         Buffer<Index, Backend> dest_buffer(static_cast<std::size_t>(n));
         Index* dest = dest_buffer.data();
         parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) { dest[i] = remove_flag[i] ? 0 : 1; });
@@ -126,6 +127,7 @@ template <class Backend, class Real, int Dim> class ParticleStore
         });
         permute(source, kept);
         m_count = kept;
+        return source_buffer;
     }
 
     /// Drops the last n particles (used after binning, which moves particles that left the grid to the end).

@@ -78,6 +78,25 @@ struct Divergence
     double time = 0;
 };
 
+/// The boxes of every domain (count x dim corners, layout.py) and the halo width, as a driver of domains gives
+/// them to the solver of domain `self`.
+struct BoxArgs
+{
+    int count = 1;
+    const double* lo = nullptr;
+    const double* hi = nullptr;
+    double width = 0;
+    int self = 0;
+};
+
+/// Packed rows (Solver::packed_width() doubles each) with their ids, counts[d] of them for domain d in turn.
+struct DomainRows
+{
+    std::vector<Index> counts;
+    std::vector<double> rows;
+    std::vector<ParticleId> ids;
+};
+
 class Solver
 {
   public:
@@ -120,6 +139,13 @@ class Solver
     /// A halo refresh in one transfer each way: the mobile rows at[0..k) (positions in the mobile order; every
     /// mobile row when at is null) as packed_width() doubles per row, pos, vel, rho, then alpha with the
     /// vorticity viscosity; unpack_mobile() writes such rows back.
+    /// The migration and the halos of a decomposition, selected on the device (cpp/sphcore/domain_boxes.hpp):
+    /// take_migrants() removes every halo and every fluid particle another domain's box now holds and returns
+    /// those, grouped by their new owner; halo_rows() returns the fluid within the halo width of every other box,
+    /// grouped by that box's domain; add_mobile() appends packed rows with their ids as fluid or halos.
+    virtual DomainRows take_migrants(const BoxArgs& boxes) = 0;
+    virtual DomainRows halo_rows(const BoxArgs& boxes) = 0;
+    virtual void add_mobile(Index k, const double* rows, const ParticleId* ids, Kind kind) = 0;
     virtual int packed_width() const = 0;
     virtual void pack_mobile(Index k, const Index* at, double* out) = 0;
     virtual void unpack_mobile(Index k, const Index* at, const double* in) = 0;

@@ -11,6 +11,7 @@
 /// (Gottlieb & Shu 1998). dt is chosen after the first pass of the step from max |a| and max |v|.
 
 #include "derivative_pass.hpp"
+#include "domain_boxes.hpp"
 #include "inflow_buffers.hpp"
 #include "neighbour_grid.hpp"
 #include "physics/density_filter.hpp"
@@ -211,9 +212,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         Index* f = flag.data();
         const Kind* kind = m_store.view().kind;
         parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) { f[i] = kind[i] != Kind::Wall ? 1 : 0; });
-        m_store.remove_flagged(f);
-        m_binned = false;
-        m_mobile_count = -1;
+        remove_flagged_rows(f);
     }
 
     void add_particles_with_ids(Index n, const double* pos, const double* vel, const double* rho,
@@ -326,16 +325,24 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     {
         const Index count = at != nullptr ? k : mobile_rows();
         const Buffer<Index, Backend> picked = mobile_picks(count, at, "pack_mobile");
-        const int w = packed_width();
-        const std::size_t values = static_cast<std::size_t>(count) * static_cast<std::size_t>(w);
-        Buffer<double, Backend> packed(std::max<std::size_t>(values, 1));
-        double* p = packed.data();
-        const Index* rows = m_mobile_rows.data();
+        Buffer<Index, Backend> rows_buffer(static_cast<std::size_t>(std::max<Index>(count, 1)));
+        Index* rows = rows_buffer.data();
+        const Index* mobile = m_mobile_rows.data();
         const Index* pick = at != nullptr ? picked.data() : nullptr;
+        parallel_for(Backend{}, count, SPHCORE_LAMBDA(Index j) { rows[j] = mobile[pick != nullptr ? pick[j] : j]; });
+        pack_rows(rows, count).copy_to_host(out, static_cast<std::size_t>(count) * packed_width());
+    }
+
+    /// Store rows rows[0..k) packed on the backend: pos, vel, rho (and alpha) per row, as doubles.
+    Buffer<double, Backend> pack_rows(const Index* rows, Index k)
+    {
+        const int w = packed_width();
+        Buffer<double, Backend> packed(std::max<std::size_t>(static_cast<std::size_t>(k) * w, 1));
+        double* p = packed.data();
         const auto view = m_store.view();
         const Real* alpha = m_vorticity_alpha ? m_alpha.data() : nullptr;
-        parallel_for(Backend{}, count, SPHCORE_LAMBDA(Index j) {
-            const Index i = rows[pick != nullptr ? pick[j] : j];
+        parallel_for(Backend{}, k, SPHCORE_LAMBDA(Index j) {
+            const Index i = rows[j];
             double* o = p + static_cast<std::size_t>(j) * w;
             for (int c = 0; c < Dim; ++c)
             {
@@ -346,7 +353,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             if (alpha != nullptr)
                 o[2 * Dim + 1] = static_cast<double>(alpha[i]);
         });
-        packed.copy_to_host(out, values);
+        return packed;
     }
 
     /// Writes rows packed as pack_mobile gives them into the mobile rows at[0..k), in one transfer.
@@ -374,6 +381,168 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             if (alpha != nullptr)
                 alpha[i] = static_cast<Real>(o[2 * Dim + 1]);
         });
+    }
+
+    /// The boxes on the backend (their corners copied into lo and hi), with this solver's periodic axes.
+    DomainBoxes<Dim> device_boxes(const BoxArgs& b, Buffer<double, Backend>& lo, Buffer<double, Backend>& hi) const
+    {
+        require(b.count >= 1 && b.self >= 0 && b.self < b.count && b.lo != nullptr && b.hi != nullptr,
+                "domain boxes: give the corners of at least one box and this domain's index among them");
+        const auto corners = static_cast<std::size_t>(b.count) * Dim;
+        lo.resize(corners);
+        hi.resize(corners);
+        lo.copy_from_host(b.lo, corners);
+        hi.copy_from_host(b.hi, corners);
+        DomainBoxes<Dim> g;
+        g.lo = lo.data();
+        g.hi = hi.data();
+        g.count = b.count;
+        g.width = b.width;
+        for (int a = 0; a < Dim; ++a)
+        {
+            g.periodic[a] = m_config.periodic[a];
+            g.period_lo[a] = m_config.lo[a];
+            g.period_hi[a] = m_config.hi[a];
+        }
+        return g;
+    }
+
+    /// Appends to `out` the rows i with flag[i] != 0 (flag: n entries, overwritten), packed, and their ids.
+    void append_flagged(Index* flag, Index n, DomainRows& out)
+    {
+        const Index k = exclusive_scan(Backend{}, flag, flag, n);
+        out.counts.push_back(k);
+        if (k == 0)
+            return;
+        // the scan leaves the flags as slots: row i is selected when its slot differs from the next one's
+        Buffer<Index, Backend> rows_buffer(static_cast<std::size_t>(k));
+        Index* rows = rows_buffer.data();
+        const Index* slot = flag;
+        parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) {
+            const Index next = i + 1 < n ? slot[i + 1] : k;
+            if (next != slot[i])
+                rows[slot[i]] = i;
+        });
+        const int w = packed_width();
+        const std::size_t first = out.rows.size(), first_id = out.ids.size();
+        out.rows.resize(first + static_cast<std::size_t>(k) * w);
+        out.ids.resize(first_id + static_cast<std::size_t>(k));
+        pack_rows(rows, k).copy_to_host(out.rows.data() + first, static_cast<std::size_t>(k) * w);
+        Buffer<ParticleId, Backend> ids_buffer(static_cast<std::size_t>(k));
+        ParticleId* ids = ids_buffer.data();
+        const ParticleId* id = m_store.view().id;
+        parallel_for(Backend{}, k, SPHCORE_LAMBDA(Index j) { ids[j] = id[rows[j]]; });
+        ids_buffer.copy_to_host(out.ids.data() + first_id, static_cast<std::size_t>(k));
+    }
+
+    DomainRows take_migrants(const BoxArgs& b) override
+    {
+        DomainRows out;
+        const Index n = m_store.size();
+        Buffer<double, Backend> lo, hi;
+        const DomainBoxes<Dim> g = device_boxes(b, lo, hi);
+        Buffer<Index, Backend> dest_buffer(static_cast<std::size_t>(std::max<Index>(n, 1)));
+        Buffer<Index, Backend> flag_buffer(static_cast<std::size_t>(std::max<Index>(n, 1)));
+        Index* dest = dest_buffer.data();
+        Index* flag = flag_buffer.data();
+        const auto view = m_store.view();
+        const int self = b.self;
+        // -1 stays (walls, own fluid), -2 goes without being sent (halos), d goes to domain d
+        parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) {
+            if (view.kind[i] == Kind::Wall)
+                dest[i] = -1;
+            else if (view.kind[i] == Kind::Halo)
+                dest[i] = -2;
+            else
+            {
+                double x[Dim];
+                for (int a = 0; a < Dim; ++a)
+                    x[a] = static_cast<double>(view.pos[i][a]);
+                const int o = g.owner(x);
+                dest[i] = o == self ? -1 : o;
+            }
+        });
+        for (int d = 0; d < b.count; ++d)
+        {
+            if (d == self)
+            {
+                out.counts.push_back(0);
+                continue;
+            }
+            parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) { flag[i] = dest[i] == d ? 1 : 0; });
+            append_flagged(flag, n, out);
+        }
+        parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) { flag[i] = dest[i] != -1 ? 1 : 0; });
+        remove_flagged_rows(flag);
+        return out;
+    }
+
+    DomainRows halo_rows(const BoxArgs& b) override
+    {
+        DomainRows out;
+        const Index n = m_store.size();
+        Buffer<double, Backend> lo, hi;
+        const DomainBoxes<Dim> g = device_boxes(b, lo, hi);
+        Buffer<Index, Backend> flag_buffer(static_cast<std::size_t>(std::max<Index>(n, 1)));
+        Index* flag = flag_buffer.data();
+        const auto view = m_store.view();
+        for (int d = 0; d < b.count; ++d)
+        {
+            if (d == b.self)
+            {
+                out.counts.push_back(0);
+                continue;
+            }
+            parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) {
+                double x[Dim];
+                for (int a = 0; a < Dim; ++a)
+                    x[a] = static_cast<double>(view.pos[i][a]);
+                flag[i] = view.kind[i] == Kind::Fluid && g.near(d, x) ? 1 : 0;
+            });
+            append_flagged(flag, n, out);
+        }
+        return out;
+    }
+
+    void add_mobile(Index k, const double* rows, const ParticleId* ids, Kind kind) override
+    {
+        require(kind != Kind::Wall, "add_mobile: fluid or halo rows only (walls stay resident)");
+        const int w = packed_width();
+        std::vector<double> pos(static_cast<std::size_t>(k) * Dim), vel(pos.size()), rho(static_cast<std::size_t>(k));
+        std::vector<Real> alpha(m_vorticity_alpha ? static_cast<std::size_t>(k) : 0);
+        for (Index j = 0; j < k; ++j)
+        {
+            const double* o = rows + static_cast<std::size_t>(j) * w;
+            for (int c = 0; c < Dim; ++c)
+            {
+                pos[static_cast<std::size_t>(j) * Dim + c] = o[c];
+                vel[static_cast<std::size_t>(j) * Dim + c] = o[Dim + c];
+            }
+            rho[static_cast<std::size_t>(j)] = o[2 * Dim];
+            if (m_vorticity_alpha)
+                alpha[static_cast<std::size_t>(j)] = static_cast<Real>(o[2 * Dim + 1]);
+        }
+        const Index first = m_store.size();
+        const std::vector<std::uint8_t> kinds(static_cast<std::size_t>(k), static_cast<std::uint8_t>(kind));
+        add_particles_with_ids(k, pos.data(), vel.data(), rho.data(), kinds.data(), ids);
+        if (m_vorticity_alpha && k > 0)
+            m_alpha.copy_from_host(alpha.data(), alpha.size(), static_cast<std::size_t>(first));
+    }
+
+    /// Removes the rows with flag[i] != 0, alpha with them; the walls and the rest keep their order.
+    void remove_flagged_rows(const Index* flag)
+    {
+        const Buffer<Index, Backend> source_buffer = m_store.remove_flagged(flag);
+        if (m_vorticity_alpha && m_store.size() > 0)
+        {
+            const Index* source = source_buffer.data();
+            const Real* from = m_alpha.data();
+            Real* to = m_alpha_next.data();
+            parallel_for(Backend{}, m_store.size(), SPHCORE_LAMBDA(Index j) { to[j] = from[source[j]]; });
+            m_alpha.swap(m_alpha_next);
+        }
+        m_binned = false;
+        m_mobile_count = -1;
     }
 
     /// The positions at[0..k) in the mobile order on the backend, each checked to be one (null: none needed).

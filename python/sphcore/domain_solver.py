@@ -104,7 +104,7 @@ class DomainSolver:
     # ---- counters (restart) -------------------------------------------------------------------------------
     def _all_counts(self) -> tuple[int, int, int]:
         """(fluid particles, out, lost) over all domains."""
-        mine = np.array([sum(len(f["id"]) for f in self.d._fluid), sum(s.particles_out for s in self.d.solvers),
+        mine = np.array([sum(self.d.local_counts()), sum(s.particles_out for s in self.d.solvers),
                          sum(s.particles_lost for s in self.d.solvers)], dtype=np.int64)
         total = np.sum(self.d.transport.gather([mine]), axis=0)
         return int(total[0]), int(total[1]), int(total[2])

@@ -188,14 +188,16 @@ class Domains:
         self._rebalance(fluid["pos"])
         owner = self.owners(fluid["pos"])
         self.local = list(transport.local)
-        self._fluid = [_take(fluid, owner == d) for d in self.local]  # what each local domain owns
         configs = [scene.solver_config(backend, precision) for _ in self.local]
         if backend == "cuda":  # one GPU per domain (per rank under MPI)
             for config, device in zip(configs, transport.devices(len(_core.build_info()["gpus"]))):
                 config["device"] = int(device)
         self.solvers = [_core.make_solver(config) for config in configs]
-        self._load()  # so that the state before the first step can be read (output_state)
+        for i, d in enumerate(self.local):  # each domain its walls and the fluid its box holds
+            self._load_walls(i, d)
+            self.solvers[i].add_mobile(*self._pack(_take(fluid, owner == d)), FLUID)
         self.migrated = 0  # fluid particles this process's domains received from others, over the run
+        self._exchange_halos()  # so that the state before the first step can be read (output_state)
 
     # ---- the boxes ------------------------------------------------------------------------------------------
     @property
@@ -226,48 +228,73 @@ class Domains:
         """The domain whose box holds each position (n x dim)."""
         return self.layout.owners(pos)
 
-    # ---- one step -------------------------------------------------------------------------------------------
-    def _migrate(self) -> None:
-        if self.steps % self.rebalance_every == 0 and self.n > 1:
-            xs = self.transport.gather([np.concatenate([f["pos"] for f in self._fluid])])
-            self._rebalance(np.concatenate(xs))
-        sends = []
-        for f in self._fluid:
-            owner = self.owners(f["pos"])
-            sends.append([_take(f, owner == d) for d in range(self.n)])
-        received = self.transport.exchange(sends)
-        for i, d in enumerate(self.local):
-            self.migrated += sum(len(part["id"]) for s, part in enumerate(received[i]) if s != d)
-            self._fluid[i] = _concat(received[i])
+    def _load_walls(self, i: int, d: int) -> None:
+        """Local domain i (domain d) holds the walls within reach of its box, and nothing else."""
+        walls, solver = self._near_walls[d], self.solvers[i]
+        solver.clear_particles()
+        solver.add_particles_with_ids(walls["pos"], walls["vel"], walls["rho"],
+                                      np.full(len(walls["id"]), WALL, np.uint8), walls["id"])
+        self._loaded_walls[i] = walls
 
-    def _load(self) -> None:
-        """Each local domain gets its fluid, the halos it needs and the walls, in id order."""
-        sends = []
+    # ---- particles as packed rows (Solver.pack_mobile's layout) ---------------------------------------------
+    def _pack(self, f: dict) -> tuple[np.ndarray, np.ndarray]:
+        """(rows, ids) of particles given as fields: pos, vel, rho (and alpha) per row."""
+        columns = [f["pos"], f["vel"], f["rho"][:, None]] + ([f["alpha"][:, None]] if self.vorticity else [])
+        return np.hstack(columns).astype(np.float64), np.asarray(f["id"], np.uint64)
+
+    def _own(self, i: int) -> dict:
+        """The fluid local domain i owns, as fields, read from its solver in one packed transfer."""
+        solver, w = self.solvers[i], self.dim
+        fluid = solver.mobile_field("kind", w) == FLUID
+        rows = solver.pack_mobile()[fluid]
+        f = {"pos": rows[:, :w], "vel": rows[:, w:2 * w], "rho": rows[:, 2 * w],
+             "id": solver.mobile_field("id", w)[fluid]}
+        if self.vorticity:
+            f["alpha"] = rows[:, 2 * w + 1]
+        return f
+
+    def _by_domain(self, counts, rows, ids) -> list:
+        """take_migrants' / halo_rows' answer split into (rows, ids) per domain, None where there are none."""
+        starts = np.concatenate([[0], np.cumsum(counts)])
+        return [(rows[a:b], ids[a:b]) if b > a else None for a, b in zip(starts[:-1], starts[1:])]
+
+    # ---- one step -------------------------------------------------------------------------------------------
+    def _rebalance_now(self) -> None:
+        """Moves the boxes to the quantiles of all domains' fluid; a domain whose box now reaches other walls
+        reloads them (and its fluid)."""
+        own = [self._own(i) for i in range(len(self.local))]
+        xs = self.transport.gather([np.concatenate([f["pos"] for f in own])])
+        self._rebalance(np.concatenate(xs))
         for i, d in enumerate(self.local):
-            x = self._fluid[i]["pos"]
-            sends.append([_take(self._fluid[i], self.layout.near(x, r)) if r != d else None for r in range(self.n)])
+            if self._loaded_walls[i] is not self._near_walls[d]:
+                self._load_walls(i, d)
+                self.solvers[i].add_mobile(*self._pack(own[i]), FLUID)
+
+    def _migrate(self) -> None:
+        """Every domain drops its halos and hands the fluid that another box now holds to that box's domain,
+        selected on its device (Solver.take_migrants); the domains append what they receive."""
+        lo, hi = self.layout.lo, self.layout.hi
+        sends = [self._by_domain(*s.take_migrants(lo, hi, d)) for d, s in zip(self.local, self.solvers)]
+        for solver, parts in zip(self.solvers, self.transport.exchange(sends)):
+            parts = [p for p in parts if p is not None]
+            if parts:
+                ids = np.concatenate([p[1] for p in parts])
+                solver.add_mobile(np.concatenate([p[0] for p in parts]), ids, FLUID)
+                self.migrated += len(ids)
+
+    def _exchange_halos(self) -> None:
+        """Every domain sends the fluid within a halo width of each other box (selected on its device,
+        Solver.halo_rows) and appends what it receives as halos; the ids sent and received are kept for the halo
+        refreshes (_plan)."""
+        lo, hi, width = self.layout.lo, self.layout.hi, self.layout.halo_width
+        sends = [self._by_domain(*s.halo_rows(lo, hi, width, d)) for d, s in zip(self.local, self.solvers)]
         received = self.transport.exchange(sends)
-        for i, (d, solver) in enumerate(zip(self.local, self.solvers)):
-            halos = [part for s, part in enumerate(received[i]) if s != d and part is not None]
-            own, halo = self._fluid[i], _concat(halos) if halos else _take(self._fluid[i], slice(0, 0))
-            # The walls stay resident (reloaded only when the box changed which walls it reaches); only the fluid and
-            # the halos are replaced. With the grid's deterministic order the store's order does not matter.
-            walls = self._near_walls[d]  # the walls within reach of the box: all its fluid and halos can touch
-            if self._loaded_walls[i] is not walls:
-                solver.clear_particles()
-                solver.add_particles_with_ids(walls["pos"], walls["vel"], walls["rho"],
-                                              np.full(len(walls["id"]), WALL, np.uint8), walls["id"])
-                self._loaded_walls[i] = walls
-            else:
-                solver.drop_mobile()
-            parts = _concat([own, halo])
-            kind = np.concatenate([np.full(len(own["id"]), FLUID), np.full(len(halo["id"]), HALO)]).astype(np.uint8)
-            solver.add_particles_with_ids(parts["pos"], parts["vel"], parts["rho"], kind, parts["id"])
-            if self.vorticity:  # the mobile rows are the ones just appended, in this order
-                solver.set_mobile_field("alpha", parts["alpha"])
-        self._sent = [[None if s is None else s["id"] for s in row] for row in sends]
-        self._halo_ids = [[None if s == d or part is None else part["id"] for s, part in enumerate(received[i])]
-                          for i, d in enumerate(self.local)]
+        for solver, parts in zip(self.solvers, received):
+            parts = [p for p in parts if p is not None]
+            if parts:
+                solver.add_mobile(np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts]), HALO)
+        self._sent = [[None if p is None else p[1] for p in row] for row in sends]
+        self._halo_ids = [[None if p is None else p[1] for p in row] for row in received]
         self._halo_plan = None  # the store changed: rows are found again at the next refresh
 
     def _plan(self) -> list[dict]:
@@ -331,8 +358,10 @@ class Domains:
     def step(self) -> bool:
         """One step of every domain; False (and self.diverged set) when a domain diverged, the state then as it
         was before the step's last pieces."""
+        if self.steps % self.rebalance_every == 0 and self.n > 1:
+            self._rebalance_now()
         self._migrate()
-        self._load()
+        self._exchange_halos()
         began = [s.begin_step() for s in self.solvers]
         self._halo_plan = None  # the binning reordered the stores
         if not all(self.transport.gather([all(began)])):
@@ -366,22 +395,7 @@ class Domains:
             s.advance_clock(dt)
         self.time += dt
         self.steps += 1
-        self._keep_fluid()
         return True
-
-    def _keep_fluid(self) -> None:
-        """Each domain's fluid as it stands after the step, read in one packed transfer per domain."""
-        w = self.dim
-        for i, (solver, plan) in enumerate(zip(self.solvers, self._plan())):
-            packed = solver.pack_mobile()
-            fluid = plan["kind"] == FLUID
-            if len(packed) != len(fluid):
-                raise RuntimeError("domains: the store changed between binning and the end of the step")
-            rows = packed[fluid]
-            f = {"pos": rows[:, :w], "vel": rows[:, w:2 * w], "rho": rows[:, 2 * w], "id": plan["id"][fluid]}
-            if self.vorticity:
-                f["alpha"] = rows[:, 2 * w + 1]
-            self._fluid[i] = f
 
     def add_fluid(self, pos: np.ndarray, vel: np.ndarray, rho: np.ndarray) -> None:
         """New fluid (an inlet's layer), given alike on every rank: ids counted on as the undivided solver
@@ -394,8 +408,9 @@ class Domains:
             new["alpha"] = np.full(n, self._base_alpha)
         owner = self.owners(new["pos"])
         for i, d in enumerate(self.local):
-            self._fluid[i] = _concat([self._fluid[i], _take(new, owner == d)])
-        self._load()
+            self.solvers[i].add_mobile(*self._pack(_take(new, owner == d)), FLUID)
+        self._migrate()  # the halos are rebuilt with the new particles (and what moved since the last step began)
+        self._exchange_halos()
 
     def refresh_halos(self) -> None:
         """After a step the halo copies hold the state before its last stage: the owners' current one, for
@@ -410,14 +425,18 @@ class Domains:
             done += 1
         return done
 
+    def local_counts(self) -> list[int]:
+        """Fluid particles owned by each of this process's domains."""
+        return [int(np.count_nonzero(s.mobile_field("kind", self.dim) == FLUID)) for s in self.solvers]
+
     def counts(self) -> list[int]:
         """Fluid particles owned by each domain (all domains, gathered)."""
-        mine = np.array([len(f["id"]) for f in self._fluid])
+        mine = np.array(self.local_counts())
         return [int(c) for part in self.transport.gather([mine]) for c in np.atleast_1d(part)]
 
     def state(self) -> dict:
         """All particles in id order, gathered: the fluid (the owners' copies) and the walls."""
-        fluid = _concat(self._fluid)
+        fluid = _concat([self._own(i) for i in range(len(self.local))])
         gathered = self.transport.gather([fluid])
         fluid = _concat(gathered)
         if len(np.unique(fluid["id"])) != len(fluid["id"]):

@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from . import _core
 from .errors import InputError
 
 
@@ -77,33 +78,21 @@ class BoxLayout:
         self.hi = np.array([b[1] for b in boxes])
 
     def owners(self, pos: np.ndarray) -> np.ndarray:
-        """The domain whose box holds each position."""
+        """The domain whose box holds each position (cpp/sphcore/domain_boxes.hpp, as the solvers decide it)."""
         pos = np.asarray(pos, float).reshape(-1, self.dim)
-        owner = np.full(len(pos), -1, dtype=np.int64)
-        for d in range(self.n):
-            owner[self.contains(pos, d)] = d
-        if np.any(owner < 0):  # only a NaN position falls in no box
-            owner[owner < 0] = 0
-        return owner
+        return _core.domain_owners(pos, self.lo, self.hi, *self._period())
 
     def contains(self, pos: np.ndarray, d: int) -> np.ndarray:
-        inside = np.ones(len(pos), dtype=bool)
-        for a in self.axes:
-            inside &= (pos[:, a] >= self.lo[d, a]) & (pos[:, a] < self.hi[d, a])
-        return inside
+        return self.owners(pos) == d
 
     def near(self, pos: np.ndarray, d: int, extra: float = 0.0) -> np.ndarray:
         """Which positions lie within a halo width (plus `extra`) of domain d's box (inside it or not)."""
         pos = np.asarray(pos, float).reshape(-1, self.dim)
-        near = np.ones(len(pos), dtype=bool)
-        w = self.halo_width + extra
-        for a in self.axes:
-            x = pos[:, a]
-            hit = (x >= self.lo[d, a] - w) & (x < self.hi[d, a] + w)
-            if a in self.periods:  # and one period further either way, to the box's part of the period
-                p_lo, p_hi = self.periods[a]
-                lo, hi, length = max(self.lo[d, a], p_lo), min(self.hi[d, a], p_hi), p_hi - p_lo
-                for shift in (-length, length):
-                    hit |= (x + shift >= lo - w) & (x + shift < hi + w)
-            near &= hit
-        return near
+        return _core.domain_near(pos, self.lo, self.hi, d, self.halo_width + extra, *self._period()).astype(bool)
+
+    def _period(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        lo, hi = np.zeros(self.dim), np.zeros(self.dim)
+        periodic = np.zeros(self.dim, dtype=bool)
+        for a, (p_lo, p_hi) in self.periods.items():
+            lo[a], hi[a], periodic[a] = p_lo, p_hi, True
+        return lo, hi, periodic

@@ -47,7 +47,7 @@ target_include_directories(test_grid_threads PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(test_grid_threads PRIVATE sphcore_host)
 add_test(NAME grid_threads_omp COMMAND test_grid_threads)
 
-# Host only: the slab decomposition's geometry (issue 13).
+# Host only: the domain boxes' geometry (issue 13).
 add_executable(test_decomposition test_decomposition.cpp)
 target_include_directories(test_decomposition PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_decomposition PRIVATE sphcore_host)

@@ -1,97 +1,113 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Copyright (c) 2026 the sphcore developers
 /// \file test_decomposition.cpp
-/// \brief Slab decomposition (issue 13, first part): every particle has exactly one owner, the halo sends reach
-/// every pair of particles closer than the halo width across a cut (against brute force, periodic too), and
-/// rebalancing a dam break's column (all particles in the first quarter) evens the counts.
+/// \brief The domain boxes' geometry (issue 13, cpp/sphcore/domain_boxes.hpp), which every domain's solver runs on
+/// its device to pick migrants and halos: every position has exactly one owner (a NaN goes to domain 0), and a
+/// position is near a box exactly when, on every axis, its distance to the box (the shorter way round on a
+/// periodic axis) is below the halo width, against brute force.
 #include "check.hpp"
-#include "sphcore/decomposition.hpp"
-#include "sphcore/error.hpp"
+#include "sphcore/domain_boxes.hpp"
 
+#include <cmath>
+#include <limits>
 #include <random>
-#include <set>
+#include <vector>
 
 namespace sphcore::test
 {
-void owners_and_halo_against_brute_force(bool periodic)
+namespace
 {
-    std::mt19937 rng(periodic ? 5 : 3);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    const double halo = 0.06;
-    for (int ranks : {1, 2, 3, 5})
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+/// 3 x 2 boxes of [0, 1) x [0, 0.5): three slabs along x, each cut in two along y at its own place.
+struct SixBoxes
+{
+    std::vector<double> lo, hi;
+    SixBoxes()
     {
-        SlabDecomposition slabs(0, 0.0, 1.0, periodic, ranks, halo);
-        std::vector<double> x(3000);
-        for (auto& v : x)
-            v = u(rng);
-        std::vector<int> owned(static_cast<std::size_t>(ranks), 0);
-        for (double v : x)
-        {
-            const int r = slabs.owner(v);
-            SPHCORE_CHECK(r >= 0 && r < ranks);
-            ++owned[static_cast<std::size_t>(r)];
-        }
-        int total = 0;
-        for (int c : owned)
-            total += c;
-        SPHCORE_CHECK(total == int(x.size())); // one owner each: none lost, none twice
-        // every pair closer than the halo with different owners: each is sent to the other's owner
-        bool complete = true, minimal = true;
-        for (std::size_t i = 0; i < x.size(); ++i)
-        {
-            int targets[2];
-            const int n = slabs.halo_targets(x[i], targets);
-            const std::set<int> sent(targets, targets + n);
-            minimal = minimal && !sent.count(slabs.owner(x[i])) && n <= 2;
-            for (std::size_t j = 0; j < x.size(); ++j)
+        const double x_cuts[4] = {-inf, 0.3, 0.55, inf};
+        const double y_cuts[3] = {0.2, 0.25, 0.31};
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 2; ++j)
             {
-                double d = std::fabs(x[i] - x[j]);
-                if (periodic)
-                    d = std::min(d, 1.0 - d);
-                const int rj = slabs.owner(x[j]);
-                if (d < halo && rj != slabs.owner(x[i]))
-                    complete = complete && sent.count(rj) == 1;
+                lo.push_back(x_cuts[i]);
+                lo.push_back(j == 0 ? -inf : y_cuts[i]);
+                hi.push_back(x_cuts[i + 1]);
+                hi.push_back(j == 0 ? y_cuts[i] : inf);
             }
-        }
-        SPHCORE_CHECK(complete);
-        SPHCORE_CHECK(minimal);
     }
-}
-void owners_and_halo() { owners_and_halo_against_brute_force(false); }
-void owners_and_halo_periodic() { owners_and_halo_against_brute_force(true); }
-SPHCORE_TEST("one owner per particle; halo sends complete against brute force", owners_and_halo);
-SPHCORE_TEST("the same through a periodic axis", owners_and_halo_periodic);
+    DomainBoxes<2> boxes(bool periodic_x, double width) const
+    {
+        DomainBoxes<2> g;
+        g.lo = lo.data();
+        g.hi = hi.data();
+        g.count = 6;
+        g.width = width;
+        g.periodic[0] = periodic_x;
+        g.period_lo[0] = 0.0;
+        g.period_hi[0] = 1.0;
+        return g;
+    }
+};
 
-void rebalance_a_dam_break()
+/// The distance from x to [l, h) along one axis, round a period of 1 when periodic.
+double gap(double x, double l, double h, bool periodic)
 {
-    // a column in the first quarter of a 1.6 m tank: equal slabs put all of it on the first of 4 ranks
-    std::mt19937 rng(11);
-    std::uniform_real_distribution<double> u(0.0, 0.4);
-    std::vector<double> x(40000);
-    for (auto& v : x)
-        v = u(rng);
-    SlabDecomposition slabs(0, 0.0, 1.6, false, 4, 0.02);
-    SPHCORE_CHECK(slabs.owner(0.39) == 0);
-    const double balance = slabs.rebalance(x);
-    SPHCORE_CHECK(balance < 1.01);
-    for (int r = 0; r < 4; ++r)
-        SPHCORE_CHECK(slabs.cuts()[r + 1] - slabs.cuts()[r] >= 0.02 - 1e-12); // every slab >= the halo
-    SPHCORE_CHECK(slabs.cuts().front() == 0.0 && slabs.cuts().back() == 1.6);
-    // all particles in one thin sheet: the slabs keep the halo width, the last ones are empty
-    std::vector<double> sheet(1000, 0.1);
-    slabs.rebalance(sheet);
-    for (int r = 0; r < 4; ++r)
-        SPHCORE_CHECK(slabs.cuts()[r + 1] - slabs.cuts()[r] >= 0.02 - 1e-12);
+    const auto outside = [&](double v) { return std::fmax(std::fmax(l - v, v - h), 0.0); };
+    if (!periodic)
+        return outside(x);
+    l = std::fmax(l, 0.0);
+    h = std::fmin(h, 1.0);
+    return std::fmin(outside(x), std::fmin(outside(x - 1.0), outside(x + 1.0)));
 }
-SPHCORE_TEST("rebalancing a dam break's column evens the counts; slabs stay >= the halo wide", rebalance_a_dam_break);
+} // namespace
 
-void refuses_too_many_ranks()
+void one_owner_each()
 {
-    SPHCORE_CHECK_THROWS(SlabDecomposition(0, 0.0, 0.1, false, 8, 0.02), InputError);
-    double lo[3] = {0, 0, 0}, hi[3] = {1.6, 0.6, 0.8};
-    SPHCORE_CHECK(longest_axis(lo, hi, 3) == 0);
+    const SixBoxes six;
+    const DomainBoxes<2> g = six.boxes(false, 0.05);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u(-0.2, 1.2);
+    for (int k = 0; k < 20000; ++k)
+    {
+        const double x[2] = {u(rng), u(rng) * 0.5};
+        int holders = 0;
+        for (int d = 0; d < 6; ++d)
+            holders += g.contains(d, x) ? 1 : 0;
+        SPHCORE_CHECK(holders == 1);
+        SPHCORE_CHECK(g.contains(g.owner(x), x));
+        SPHCORE_CHECK(g.near(g.owner(x), x)); // the owned are among the near
+    }
+    const double nan[2] = {std::nan(""), 0.1};
+    SPHCORE_CHECK(g.owner(nan) == 0);
 }
-SPHCORE_TEST("a domain too short for the ranks is refused; the slab axis is the longest", refuses_too_many_ranks);
+SPHCORE_TEST("every position has one owner, a NaN domain 0", one_owner_each);
+
+void near_against_brute_force(bool periodic)
+{
+    const SixBoxes six;
+    const double width = 0.06;
+    const DomainBoxes<2> g = six.boxes(periodic, width);
+    std::mt19937 rng(periodic ? 7 : 5);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    int round_the_period = 0;
+    for (int k = 0; k < 20000; ++k)
+    {
+        const double x[2] = {u(rng), u(rng) * 0.5};
+        for (int d = 0; d < 6; ++d)
+        {
+            const bool expected = gap(x[0], six.lo[2 * d], six.hi[2 * d], periodic) < width &&
+                                  gap(x[1], six.lo[2 * d + 1], six.hi[2 * d + 1], false) < width;
+            SPHCORE_CHECK(g.near(d, x) == expected);
+            round_the_period += expected && d < 2 && x[0] > 0.94 ? 1 : 0;
+        }
+    }
+    SPHCORE_CHECK((round_the_period > 0) == periodic); // the first slab's halos reach past the far end
+}
+void near_open() { near_against_brute_force(false); }
+void near_periodic() { near_against_brute_force(true); }
+SPHCORE_TEST("near a box exactly within the halo width of it, against brute force", near_open);
+SPHCORE_TEST("the same round a periodic axis", near_periodic);
 } // namespace sphcore::test
 
 int main() { return sphcore::test::run_tests("decomposition/omp"); }
