@@ -47,17 +47,20 @@ BoxArgs box_args(const Solver& s, const py::array_t<double, py::array::c_style |
     return b;
 }
 
+template <class T> py::array_t<T> as_array(const std::vector<T>& v)
+{
+    py::array_t<T> a(static_cast<py::ssize_t>(v.size()));
+    std::copy(v.begin(), v.end(), a.mutable_data());
+    return a;
+}
+
 /// (counts per domain, k x packed_width rows, k ids) as numpy arrays.
 py::tuple domain_rows(const Solver& s, const DomainRows& rows)
 {
     const auto k = static_cast<py::ssize_t>(rows.ids.size());
-    py::array_t<std::int64_t> counts(static_cast<py::ssize_t>(rows.counts.size()));
-    std::copy(rows.counts.begin(), rows.counts.end(), counts.mutable_data());
     py::array_t<double> packed({k, static_cast<py::ssize_t>(s.packed_width())});
     std::copy(rows.rows.begin(), rows.rows.end(), packed.mutable_data());
-    py::array_t<std::uint64_t> ids(k);
-    std::copy(rows.ids.begin(), rows.ids.end(), ids.mutable_data());
-    return py::make_tuple(counts, packed, ids);
+    return py::make_tuple(as_array(rows.counts), packed, as_array(rows.ids));
 }
 
 /// A host array for the field `name` of n particles, filled by fill(data): ids as uint64, kinds as uint8, pos,
@@ -346,6 +349,22 @@ void bind_solver(py::module_& m)
             py::arg("lo"), py::arg("hi"), py::arg("width"), py::arg("domain"),
             "The fluid within `width` of every other domain's box (counts per domain, packed rows, ids), grouped "
             "by that domain; nothing is removed.")
+        .def(
+            "halo_plan",
+            [](Solver& s, py::array_t<double, py::array::c_style | py::array::forcecast> lo,
+               py::array_t<double, py::array::c_style | py::array::forcecast> hi, double width, int self) {
+                const BoxArgs b = box_args(s, lo, hi, width, self);
+                HaloPlanRows plan;
+                {
+                    py::gil_scoped_release release;
+                    plan = s.halo_plan(b);
+                }
+                return py::make_tuple(as_array(plan.counts), as_array(plan.at), as_array(plan.ids),
+                                      as_array(plan.halo_at), as_array(plan.halo_ids));
+            },
+            py::arg("lo"), py::arg("hi"), py::arg("width"), py::arg("domain"),
+            "After binning: (counts per domain, mobile positions, ids) of the fluid within `width` of every other "
+            "box, then (mobile positions, ids) of every halo: what the halo refreshes move.")
         .def(
             "add_mobile",
             [](Solver& s, py::array_t<double, py::array::c_style | py::array::forcecast> rows,

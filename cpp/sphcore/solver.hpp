@@ -97,6 +97,13 @@ struct DomainRows
     std::vector<ParticleId> ids;
 };
 
+/// Rows of the mobile order with their ids: counts[d] for domain d in turn, then every halo (halo_at, halo_ids).
+struct HaloPlanRows
+{
+    std::vector<Index> counts, at, halo_at;
+    std::vector<ParticleId> ids, halo_ids;
+};
+
 class Solver
 {
   public:
@@ -146,6 +153,10 @@ class Solver
     virtual DomainRows take_migrants(const BoxArgs& boxes) = 0;
     virtual DomainRows halo_rows(const BoxArgs& boxes) = 0;
     virtual void add_mobile(Index k, const double* rows, const ParticleId* ids, Kind kind) = 0;
+    /// After binning, for the halo refreshes: where (positions in the mobile order) and which (ids) are the fluid
+    /// particles within the halo width of each other box (counts per domain, as halo_rows() chose them), and
+    /// every halo this domain holds. Only these rows cross to the host, not the whole store.
+    virtual HaloPlanRows halo_plan(const BoxArgs& boxes) = 0;
     virtual int packed_width() const = 0;
     virtual void pack_mobile(Index k, const Index* at, double* out) = 0;
     virtual void unpack_mobile(Index k, const Index* at, const double* in) = 0;

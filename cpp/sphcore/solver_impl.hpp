@@ -504,6 +504,66 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         return out;
     }
 
+    HaloPlanRows halo_plan(const BoxArgs& b) override
+    {
+        HaloPlanRows out;
+        const Index n = m_store.size();
+        mobile_rows(); // fills m_mobile_slot: a mobile row's position in the mobile order
+        Buffer<double, Backend> lo, hi;
+        const DomainBoxes<Dim> g = device_boxes(b, lo, hi);
+        Buffer<Index, Backend> flag_buffer(static_cast<std::size_t>(std::max<Index>(n, 1)));
+        Index* flag = flag_buffer.data();
+        const auto view = m_store.view();
+        for (int d = 0; d < b.count; ++d)
+        {
+            if (d == b.self)
+            {
+                out.counts.push_back(0);
+                continue;
+            }
+            parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) {
+                double x[Dim];
+                for (int a = 0; a < Dim; ++a)
+                    x[a] = static_cast<double>(view.pos[i][a]);
+                flag[i] = view.kind[i] == Kind::Fluid && g.near(d, x) ? 1 : 0;
+            });
+            out.counts.push_back(append_mobile_selection(flag, n, out.at, out.ids));
+        }
+        parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) { flag[i] = view.kind[i] == Kind::Halo ? 1 : 0; });
+        append_mobile_selection(flag, n, out.halo_at, out.halo_ids);
+        return out;
+    }
+
+    /// Appends the mobile positions and ids of the rows i with flag[i] != 0 (flag: n entries, overwritten);
+    /// returns how many. Needs mobile_rows() current.
+    Index append_mobile_selection(Index* flag, Index n, std::vector<Index>& at, std::vector<ParticleId>& ids)
+    {
+        const Index k = exclusive_scan(Backend{}, flag, flag, n);
+        if (k == 0)
+            return 0;
+        Buffer<Index, Backend> at_buffer(static_cast<std::size_t>(k));
+        Buffer<ParticleId, Backend> id_buffer(static_cast<std::size_t>(k));
+        Index* where = at_buffer.data();
+        ParticleId* which = id_buffer.data();
+        const Index* slot = flag;
+        const Index* mobile_slot = m_mobile_slot.data();
+        const ParticleId* id = m_store.view().id;
+        parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) {
+            const Index next = i + 1 < n ? slot[i + 1] : k;
+            if (next != slot[i])
+            {
+                where[slot[i]] = mobile_slot[i];
+                which[slot[i]] = id[i];
+            }
+        });
+        const std::size_t first = at.size();
+        at.resize(first + static_cast<std::size_t>(k));
+        ids.resize(first + static_cast<std::size_t>(k));
+        at_buffer.copy_to_host(at.data() + first, static_cast<std::size_t>(k));
+        id_buffer.copy_to_host(ids.data() + first, static_cast<std::size_t>(k));
+        return k;
+    }
+
     void add_mobile(Index k, const double* rows, const ParticleId* ids, Kind kind) override
     {
         require(kind != Kind::Wall, "add_mobile: fluid or halo rows only (walls stay resident)");

@@ -284,8 +284,8 @@ class Domains:
 
     def _exchange_halos(self) -> None:
         """Every domain sends the fluid within a halo width of each other box (selected on its device,
-        Solver.halo_rows) and appends what it receives as halos; the ids sent and received are kept for the halo
-        refreshes (_plan)."""
+        Solver.halo_rows) and appends what it receives as halos; the ids received from each domain are kept for
+        the halo refreshes (_plan)."""
         lo, hi, width = self.layout.lo, self.layout.hi, self.layout.halo_width
         sends = [self._by_domain(*s.halo_rows(lo, hi, width, d)) for d, s in zip(self.local, self.solvers)]
         received = self.transport.exchange(sends)
@@ -293,35 +293,41 @@ class Domains:
             parts = [p for p in parts if p is not None]
             if parts:
                 solver.add_mobile(np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts]), HALO)
-        self._sent = [[None if p is None else p[1] for p in row] for row in sends]
         self._halo_ids = [[None if p is None else p[1] for p in row] for row in received]
         self._halo_plan = None  # the store changed: rows are found again at the next refresh
 
     def _plan(self) -> list[dict]:
-        """For each local domain, its mobile rows' ids and kinds in store order and, per other domain, the rows of
-        the fluid it sends there as halos and of the halos it receives from there. Found once per order of the
-        store (after each binning or reload) and used by every halo refresh until the next: a refresh then moves
-        only the halo rows, packed on the device (Solver.pack_mobile / unpack_mobile), one transfer each way."""
+        """For each local domain, per other domain, where (positions in the mobile order) and which (ids, in id
+        order) are the fluid particles it sends there as halos and the halos it holds of that domain's fluid.
+        Found on the device once per order of the store, at the positions the halos were chosen at (right after
+        each binning or reload; Solver.halo_plan: only these rows cross to the host) and used by every halo refresh
+        until the next, which then moves only the halo rows, packed on the device (Solver.pack_mobile /
+        unpack_mobile), one transfer each way."""
         if self._halo_plan is not None:
             return self._halo_plan
+        lo, hi, width = self.layout.lo, self.layout.hi, self.layout.halo_width
         plans = []
-        for i, solver in enumerate(self.solvers):
-            ids = solver.mobile_field("id", self.dim)
-            order = np.argsort(ids)
-
-            def rows_of(wanted):
+        for i, (d, solver) in enumerate(zip(self.local, self.solvers)):
+            counts, at, ids, halo_at, halo_ids = solver.halo_plan(lo, hi, width, d)
+            send_rows, send_ids = [], []
+            for a, b in zip(np.concatenate([[0], np.cumsum(counts)[:-1]]), np.cumsum(counts)):
+                order = np.argsort(ids[a:b])  # both sides list a domain's halos in id order
+                send_rows.append(at[a:b][order])
+                send_ids.append(ids[a:b][order])
+            order = np.argsort(halo_ids)
+            recv_rows, recv_ids = [], []
+            for wanted in self._halo_ids[i]:
                 # the binning dropped what crossed an outlet or left the box: here and, the same particles at the
-                # same positions, as halos on the other side
-                if wanted is None or len(wanted) == 0 or len(ids) == 0:
-                    return np.zeros(0, np.int64)
-                at = np.minimum(np.searchsorted(ids, wanted, sorter=order), len(ids) - 1)
-                return order[at[ids[order[at]] == wanted]]
-
-            send = [rows_of(x) for x in self._sent[i]]
-            recv = [rows_of(x) for x in self._halo_ids[i]]
-            plans.append({"id": ids, "kind": solver.mobile_field("kind", self.dim),
-                          "send_rows": np.concatenate(send), "send_counts": [len(r) for r in send],
-                          "recv_rows": np.concatenate(recv), "recv_counts": [len(r) for r in recv]})
+                # same positions, on their owner's side
+                wanted = np.sort(wanted) if wanted is not None else np.zeros(0, np.uint64)
+                where = np.minimum(np.searchsorted(halo_ids, wanted, sorter=order), max(len(halo_ids) - 1, 0))
+                here = halo_ids[order[where]] == wanted if len(halo_ids) else np.zeros(0, bool)
+                recv_rows.append(halo_at[order[where[here]]])
+                recv_ids.append(wanted[here])
+            plans.append({"send_rows": np.concatenate(send_rows), "send_ids": send_ids,
+                          "send_counts": [len(r) for r in send_rows],
+                          "recv_rows": np.concatenate(recv_rows), "recv_ids": recv_ids,
+                          "recv_counts": [len(r) for r in recv_rows]})
         self._halo_plan = plans
         return plans
 
@@ -331,17 +337,11 @@ class Domains:
         sends the ids and verifies that every row will land on the halo of the same particle."""
         plans = self._plan()
         if check:
-            sends = []
-            for plan in plans:
-                ids = plan["id"][plan["send_rows"]]
-                starts = np.concatenate([[0], np.cumsum(plan["send_counts"])])
-                sends.append([ids[starts[d]:starts[d + 1]] for d in range(self.n)])
-            for i, (plan, got) in enumerate(zip(plans, self.transport.exchange(sends))):
-                rows = plan["recv_rows"]
-                if [len(g) for g in got] != plan["recv_counts"] or not np.array_equal(
-                        plan["id"][rows], np.concatenate(got)) or np.any(plan["kind"][rows] != HALO):
+            received = self.transport.exchange([p["send_ids"] for p in plans])
+            for i, (plan, got) in enumerate(zip(plans, received)):
+                if not all(np.array_equal(g, r) for g, r in zip(got, plan["recv_ids"])):
                     raise RuntimeError(f"domains: the halos domain {self.local[i]} holds are not the particles the "
-                                       f"other domains send it (rows {plan['recv_counts']}, sent "
+                                       f"other domains send it (holds {plan['recv_counts']}, sent "
                                        f"{[len(g) for g in got]})")
         packed = [solver.pack_mobile(plan["send_rows"]) for solver, plan in zip(self.solvers, plans)]
         received = self.transport.exchange_rows(packed, [p["send_counts"] for p in plans],
@@ -363,7 +363,9 @@ class Domains:
         self._migrate()
         self._exchange_halos()
         began = [s.begin_step() for s in self.solvers]
-        self._halo_plan = None  # the binning reordered the stores
+        self._halo_plan = None  # the binning reordered the stores: find the rows now, before a stage moves them
+        if all(began):
+            self._plan()
         if not all(self.transport.gather([all(began)])):
             self.diverged = self._first_divergence()
             return False
