@@ -366,6 +366,19 @@ void bind_solver(py::module_& m)
             "After binning: (counts per domain, mobile positions, ids) of the fluid within `width` of every other "
             "box, then (mobile positions, ids) of every halo: what the halo refreshes move.")
         .def(
+            "sample_fluid",
+            [](Solver& s, std::uint64_t stride) {
+                DomainRows rows;
+                {
+                    py::gil_scoped_release release;
+                    rows = s.sample_fluid(stride);
+                }
+                py::tuple t = domain_rows(s, rows);
+                return py::make_tuple(t[1], t[2]);
+            },
+            py::arg("stride"),
+            "About one in `stride` of the fluid particles (packed rows, ids), chosen by a hash of the id.")
+        .def(
             "add_mobile",
             [](Solver& s, py::array_t<double, py::array::c_style | py::array::forcecast> rows,
                py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast> ids, int kind) {

@@ -157,6 +157,9 @@ class Solver
     /// particles within the halo width of each other box (counts per domain, as halo_rows() chose them), and
     /// every halo this domain holds. Only these rows cross to the host, not the whole store.
     virtual HaloPlanRows halo_plan(const BoxArgs& boxes) = 0;
+    /// About one in `stride` of the fluid particles, packed, chosen by a hash of the id (so the same particles
+    /// whatever the decomposition): the sample whose quantiles place the boxes when the whole would be too much.
+    virtual DomainRows sample_fluid(std::uint64_t stride) = 0;
     virtual int packed_width() const = 0;
     virtual void pack_mobile(Index k, const Index* at, double* out) = 0;
     virtual void unpack_mobile(Index k, const Index* at, const double* in) = 0;

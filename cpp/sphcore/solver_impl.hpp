@@ -564,6 +564,26 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         return k;
     }
 
+    DomainRows sample_fluid(std::uint64_t stride) override
+    {
+        DomainRows out;
+        const Index n = m_store.size();
+        Buffer<Index, Backend> flag_buffer(static_cast<std::size_t>(std::max<Index>(n, 1)));
+        Index* flag = flag_buffer.data();
+        const auto view = m_store.view();
+        const std::uint64_t every = stride > 0 ? stride : 1;
+        parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) {
+            // splitmix64's finaliser: ids on a lattice map to well-spread values, so no row or column is favoured
+            std::uint64_t z = static_cast<std::uint64_t>(view.id[i]) + 0x9e3779b97f4a7c15ull;
+            z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+            z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+            z ^= z >> 31;
+            flag[i] = view.kind[i] == Kind::Fluid && z % every == 0 ? 1 : 0;
+        });
+        append_flagged(flag, n, out);
+        return out;
+    }
+
     void add_mobile(Index k, const double* rows, const ParticleId* ids, Kind kind) override
     {
         require(kind != Kind::Wall, "add_mobile: fluid or halo rows only (walls stay resident)");

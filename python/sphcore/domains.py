@@ -37,6 +37,8 @@ from .runner import check_backend
 from .scene import Scene, initial_arrays
 
 FLUID, WALL, HALO = 0, 1, 2
+#: the boxes are placed at the quantiles of all fluid positions up to this many, of a sample this large above
+BALANCE_SAMPLE = 200_000
 FIELDS = ("pos", "vel", "rho", "id")
 
 
@@ -260,15 +262,16 @@ class Domains:
 
     # ---- one step -------------------------------------------------------------------------------------------
     def _rebalance_now(self) -> None:
-        """Moves the boxes to the quantiles of all domains' fluid; a domain whose box now reaches other walls
-        reloads them (and its fluid)."""
-        own = [self._own(i) for i in range(len(self.local))]
-        xs = self.transport.gather([np.concatenate([f["pos"] for f in own])])
+        """Moves the boxes to the quantiles of all domains' fluid (of a sample of it, chosen by id on the devices,
+        above BALANCE_SAMPLE particles); a domain whose box now reaches other walls reloads them (and its fluid)."""
+        stride = max(1, math.ceil(sum(self.counts()) / BALANCE_SAMPLE))
+        xs = self.transport.gather([np.concatenate([s.sample_fluid(stride)[0][:, :self.dim] for s in self.solvers])])
         self._rebalance(np.concatenate(xs))
         for i, d in enumerate(self.local):
             if self._loaded_walls[i] is not self._near_walls[d]:
+                own = self._own(i)
                 self._load_walls(i, d)
-                self.solvers[i].add_mobile(*self._pack(own[i]), FLUID)
+                self.solvers[i].add_mobile(*self._pack(own), FLUID)
 
     def _migrate(self) -> None:
         """Every domain drops its halos and hands the fluid that another box now holds to that box's domain,

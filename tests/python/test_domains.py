@@ -181,3 +181,23 @@ def test_packed_rows_are_the_mobile_fields(backend, precision):
         solver.pack_mobile(np.array([len(packed)]))
     with pytest.raises(ValueError, match="one row of 6 doubles"):
         solver.unpack_mobile(at, changed[:, :5])
+
+
+def test_boxes_placed_by_a_sample_of_the_fluid(undivided, monkeypatch):
+    """Above BALANCE_SAMPLE fluid particles the boxes go to the quantiles of a sample (one in `stride`, chosen on
+    the devices by a hash of the id): here 3,200 particles sampled 802 at a time over 4 domains. Still bitwise
+    the undivided run, and the shares as even as such a sample makes them: a domain's share is off by about
+    sqrt(0.75 / 200) = 6 % (measured 755-860 of 800)."""
+    import sphcore.domains
+
+    monkeypatch.setattr(sphcore.domains, "BALANCE_SAMPLE", 1000)
+    scene, time, whole = undivided
+    domains = DomainSet(scene_of(), 4, rebalance_every=10)
+    domains.advance(1e30, STEPS)
+    state = domains.state()
+    for k in ("id", "pos", "vel", "rho"):
+        assert np.array_equal(state[k], whole[k]), k
+    counts = domains.counts()
+    assert sum(counts) == len(scene.fluid)
+    assert max(counts) - min(counts) <= 0.25 * len(scene.fluid) / 4, counts
+    assert counts != [800] * 4  # a sample placed the boxes, not every particle
