@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """What splitting a run into slab domains in one process costs, and whether it changes the result (issue 13).
 
-    python3 benchmarks/domains_cost.py [--case dam-break-3d] [--backend cuda] [--steps 100] [--domains 1 2 4]
+    python3 benchmarks/domains_cost.py [--case dam-break-3d] [--backend cuda] [--steps 100] [--domains 1 2 4] [--dx 0.004]
 
 Runs the case for --steps steps undivided and on each number of domains (DomainSet, deterministic binning),
 prints a Markdown table: wall time per step, the ratio to the undivided run, the fluid particles migrated and
@@ -26,8 +26,11 @@ def main() -> None:
     ap.add_argument("--precision", default="double", choices=("float", "double"))
     ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--domains", type=int, nargs="+", default=[2, 4])
+    ap.add_argument("--dx", type=float, help="particle spacing (m); the case's default when not given")
     args = ap.parse_args()
     params = {"deterministic": True, "output_interval": 0.0}
+    if args.dx:
+        params["dx"] = args.dx
     scene = load_scene(args.case, params)
     solver = make_solver(scene, args.backend, args.precision)
     solver.advance(1e30, 2)  # warm-up: first binning, allocations

@@ -43,6 +43,8 @@ if [ "$MODE" = domains ]; then
     python3 benchmarks/domains_cost.py --case dam-break-3d --backend cuda --precision $precision --steps 100 \
       --domains 2 4 2>&1 | tee "$OUT/domains_cost_cuda_$precision.md"
   done
+  python3 benchmarks/domains_cost.py --case dam-break-3d --backend cuda --precision float --steps 20 --dx 0.004 \
+    --domains 2 4 2>&1 | tee "$OUT/domains_cost_cuda_float_dx4mm.md"
   if ls wheels/*.whl > /dev/null 2>&1; then
     echo "== two MPI ranks on one GPU"
     python3 -m pip install -q --no-index --prefix /tmp/mpi wheels/*.whl > "$OUT/mpi_install.log" 2>&1
