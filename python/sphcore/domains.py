@@ -1,23 +1,26 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Domain decomposition (issue 13, docs/decomposition.md), over MPI or in one process.
 
-The scene is cut into slabs along the longest axis that is not periodic, or into boxes level by level
-(layout.py), one solver per domain: each holds the fluid it owns, halo copies (kind 2) of the other domains'
-fluid within a halo width of its box, and, resident on its device, the walls within reach of its box. Every
-step the owners are recomputed (particles migrate with their ids, and their alpha with the vorticity
-viscosity), the halos rebuilt and, every `rebalance_every` steps, the boxes moved to the fluid's quantiles (load
-balance by particle count); then the step runs in pieces: before each of the three derivative passes the halos
-take their owners' current state, the time step is the smallest of all domains', and a density filter's moments
-are summed over all domains. With the grid's deterministic order (each cell by id) the result is bitwise the
-undivided run's (tests/python/test_domains.py, test_boxes.py, test_domain_runs.py, tests/mpi/). `run(out)` writes
-one snapshot series and a checkpoint that any number of domains can resume; `sphcore run --domains/--mpi` runs
-the runner's whole loop over domains instead (domain_solver.py).
+The scene is cut into slabs along its longest axis, or into boxes level by level (layout.py), one solver per
+domain: each holds, on its device, the fluid its box holds, halo copies (kind 2) of the other domains' fluid
+within a halo width of its box (round the period on a periodic axis), and the walls within reach of its box. Every
+step each domain selects on its device the fluid another box now holds (Solver.take_migrants: particles migrate
+with their ids, and their alpha with the vorticity viscosity) and the fluid within a halo width of every other
+box (Solver.halo_rows); only those rows cross the host, to the domains that take them (Solver.add_mobile). Every
+`rebalance_every` steps the boxes move to the fluid's quantiles (load balance by particle count; of a sample
+chosen by id above BALANCE_SAMPLE particles). Then the step runs in pieces: before each of the second and third
+derivative passes the halos take their owners' current state (only the halo rows, packed on the device:
+Solver.halo_plan, pack_mobile, unpack_mobile), the time step is the smallest of all domains', and a density
+filter's moments are summed over all domains. With the grid's deterministic order (each cell by id) the result is
+bitwise the undivided run's (tests/python/test_domains.py, test_boxes.py, test_domain_runs.py, tests/mpi/).
+`run(out)` writes one snapshot series and a checkpoint that any number of domains can resume; `sphcore run
+--domains/--mpi` runs the runner's whole loop over domains instead (domain_solver.py).
 
 The algorithm is written once over the domains this process holds and a transport between all domains:
 `DomainSet(scene, n)` holds all n in one process (the transport is a copy); `MpiDomains(scene)` holds one per MPI
-rank (mpi4py: all-to-all sends of the particle sets, all-reduce of the time step, gathers). Not yet: exchanges
-inside C++ (today the fluid and halo rows of each domain cross the host through Python three times a step),
-cutting periodic axes, moving walls.
+rank (mpi4py: all-to-all of the migrants and halos, one Alltoallv of doubles per halo refresh, all-reduce of the
+time step, gathers). Moving walls are held by every domain. Not yet: device-to-device transfers (CUDA-aware MPI or
+NCCL: the rows are staged through the host).
 """
 
 from __future__ import annotations
@@ -181,9 +184,9 @@ class Domains:
             for k in (k for k in self.fields if k != "id"):
                 everything[k] = everything[k].astype(np.float32).astype(np.float64)
         wall = kind == WALL
-        if np.any(everything["vel"][wall] != 0):
-            raise InputError("domains: moving walls (a wall particle with a velocity, e.g. couette-2d's lid) are not "
-                             "supported over domains yet: run the case on one domain")
+        # Moving walls (couette-2d's lid, a gate): every domain holds all walls, since the ones within reach of a
+        # box change as they move; each domain's solver moves them exactly as the undivided one does.
+        self._moving_walls = bool(np.any(everything["vel"][wall] != 0))
         self._walls = _take(everything, wall)
         fluid = _take(everything, ~wall)
         self._loaded_walls: list[dict | None] = [None] * len(transport.local)  # what each solver holds resident
@@ -213,6 +216,10 @@ class Domains:
     def _rebalance(self, fluid_pos: np.ndarray) -> None:
         """New boxes at the quantiles of all domains' fluid (layout.py), and the walls each domain needs."""
         self.layout.balance(fluid_pos)
+        if self._moving_walls:  # all walls everywhere, loaded once; the first domain writes them out
+            self._near_walls = {d: self._walls for d in self.transport.local}
+            self._own_walls = {d: self._walls["id"] if d == 0 else self._walls["id"][:0] for d in self.transport.local}
+            return
         w = self._walls["pos"]
         # the walls a domain's fluid and halos can reach: its halos' wall-band marks (delta-SPH reads them) look
         # a band width beyond the halo
@@ -446,8 +453,15 @@ class Domains:
         fluid = _concat(gathered)
         if len(np.unique(fluid["id"])) != len(fluid["id"]):
             raise RuntimeError("domains: a fluid particle is owned by two domains")
-        parts = _concat([fluid, self._walls])
-        kind = np.concatenate([np.zeros(len(fluid["id"]), np.uint8), np.ones(len(self._walls["id"]), np.uint8)])
+        walls = self._walls
+        if self._moving_walls:  # where they are now, as the first domain's solver holds them
+            mine = None
+            if self.local[0] == 0:
+                f = {k: self.solvers[0].field(k, self.dim) for k in self.fields + ("kind",)}
+                mine = {k: f[k][f["kind"] == WALL] for k in self.fields}
+            walls = next(w for w in self.transport.gather([mine]) if w is not None)
+        parts = _concat([fluid, walls])
+        kind = np.concatenate([np.zeros(len(fluid["id"]), np.uint8), np.ones(len(walls["id"]), np.uint8)])
         order = np.argsort(parts["id"], kind="stable")
         out = {k: v[order] for k, v in parts.items()}
         out["kind"] = kind[order]

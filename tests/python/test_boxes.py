@@ -5,8 +5,9 @@ box domains against the undivided run, bitwise: the 2D dam break on 2x2 boxes fo
 collapsing across both cuts), with delta-SPH (its wall-band marks on halos next to the walls) for 300, and
 still-tank-3d on 2x2 boxes. A periodic axis is cut like any other (its halos reach round the period): the
 Poiseuille channel with a plug flow along x on 2 and 3 slabs of the periodic axis and on 2x2 boxes, particles
-wrapping round and migrating from the last slab to the first, bitwise. And what cannot be cut is refused:
-moving walls, a box count that is not the domain count."""
+wrapping round and migrating from the last slab to the first, bitwise. Moving walls are held by every domain:
+couette-2d's lid over 2 and 3 domains and through a checkpoint, bitwise. And what cannot be cut is refused: a box
+count that is not the domain count, more box levels than axes."""
 
 from __future__ import annotations
 
@@ -75,8 +76,6 @@ def test_boxes_match_the_undivided_run(case, steps, boxes, overrides):
 
 
 def test_what_cannot_be_cut_is_refused():
-    with pytest.raises(InputError, match="moving walls"):
-        DomainSet(load_scene("couette-2d"), 2)
     with pytest.raises(InputError, match="as many domains"):
         DomainSet(load_scene("dam-break-2d"), 3, boxes=(2, 2))
     with pytest.raises(InputError, match="only 2 axes"):
@@ -124,3 +123,31 @@ def test_a_periodic_axis_cut_matches_the_undivided_run(n, boxes):
     assert domains.migrated > 0
     for k in ("id", "pos", "vel", "rho"):
         assert np.array_equal(state[k], solver.field(k, 2)[order]), k
+
+
+def test_moving_walls_over_domains(tmp_path):
+    """couette-2d (its lid moves along the periodic x) for 300 steps on 2 slabs across the plates and 3 along the
+    lid's motion, and 150 steps on 2 resumed from their checkpoint on 3: bitwise the undivided run, the walls
+    where the undivided run moved them."""
+    params = {"deterministic": True, "output_interval": 0.0, "periodic_length_over_dx": 24}
+    solver = make_solver(load_scene("couette-2d", params))
+    solver.advance(1e30, 300)
+    order = np.argsort(solver.field("id", 2))
+    whole = {k: solver.field(k, 2)[order] for k in ("id", "kind", "pos", "vel", "rho")}
+    scene = load_scene("couette-2d", params)
+    start = np.concatenate([scene.fluid, scene.walls])
+    assert np.any(whole["pos"][whole["kind"] == 1] != start[len(scene.fluid):])  # the lid moved
+    for n, axis in ((2, 1), (3, 0)):
+        domains = DomainSet(load_scene("couette-2d", params), n, axis=axis)
+        domains.advance(1e30, 300)
+        state = domains.state()
+        for k in whole:
+            assert np.array_equal(state[k], whole[k]), (n, k)
+    first = DomainSet(load_scene("couette-2d", params), 2)
+    first.advance(1e30, 150)
+    first.write_checkpoint(tmp_path / "checkpoint.h5")
+    again = DomainSet(load_scene("couette-2d", params), 3, axis=0, checkpoint=tmp_path / "checkpoint.h5")
+    again.advance(1e30, 150)
+    state = again.state()
+    for k in whole:
+        assert np.array_equal(state[k], whole[k]), ("resumed", k)

@@ -126,9 +126,19 @@ def test_monitors_of_several_domains_combine_into_the_whole():
     assert combine_monitors([a, b])["density_max_id"] == 7
 
 
+def test_moving_walls_through_the_domain_solver():
+    """The runner's solver over domains takes couette-2d's moving lid (every domain holds it): 200 steps on 2
+    domains give the undivided run's fields, the walls among them."""
+    whole = make_solver(load_scene("couette-2d", {"deterministic": True}))
+    split = make_solver(load_scene("couette-2d", {"deterministic": True}), domains=2)
+    whole.advance(1e30, 200)
+    split.advance(1e30, 200)
+    a, b = np.argsort(whole.field("id", 2)), np.argsort(split.field("id", 2))
+    for k in ("id", "kind", "pos", "vel", "rho"):
+        assert np.array_equal(whole.field(k, 2)[a], split.field(k, 2)[b]), k
+
+
 def test_domains_refuse_what_they_cannot_run():
-    with pytest.raises(InputError, match="moving walls"):
-        make_solver(load_scene("couette-2d"), domains=2)
     split = make_solver(still_tank(), domains=2)
     with pytest.raises(InputError, match="only fluid"):
         split.add_particles(np.zeros((1, 2)), np.zeros((1, 2)), np.ones(1) * 1000, np.ones(1, np.uint8))
