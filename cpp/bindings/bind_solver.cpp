@@ -400,6 +400,19 @@ void bind_solver(py::module_& m)
              "One derivative pass on the current state.")
         .def("local_dt", &Solver::local_dt, py::call_guard<py::gil_scoped_release>(),
              "This domain's time step after the first pass (0 when it diverged: see divergence()).")
+        .def_property_readonly(
+            "local_dt_criterion", [](const Solver& s) { return std::string(dt_criterion_name(s.local_dt_criterion())); },
+            "What set the last local_dt(): acoustic, force, fixed or maximum.")
+        .def(
+            "record_dt",
+            [](Solver& s, double dt, const std::string& criterion) {
+                for (int c = 0; c < dt_criterion_count; ++c)
+                    if (criterion == dt_criterion_name(c))
+                        return s.record_dt(dt, c);
+                throw InputError("record_dt: criterion '" + criterion + "' is not acoustic, force, fixed or maximum");
+            },
+            py::arg("dt"), py::arg("criterion"),
+            "Adds the step's dt (over domains: the smallest of all) and what set it to the history dt_stats() gives.")
         .def("update_stage", &Solver::update_stage, py::arg("stage"), py::arg("dt"),
              py::call_guard<py::gil_scoped_release>(), "Runge-Kutta stage 0, 1 or 2 with the step dt.")
         .def("end_step", &Solver::end_step, py::arg("dt"), py::call_guard<py::gil_scoped_release>(),

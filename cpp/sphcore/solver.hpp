@@ -119,10 +119,14 @@ class Solver
     /// One derivative pass on the current state (fields "acc" and "drho"), nothing integrated: for tests.
     virtual void evaluate_derivatives() = 0;
     /// A step in pieces, for a driver of several domains (SolverImpl::step says the order). begin_step() bins
-    /// and is false when a position is not finite; local_dt() is this domain's time step (0 if it diverged).
+    /// and is false when a position is not finite; local_dt() is this domain's time step (0 if it diverged),
+    /// local_dt_criterion() what set it; record_dt() adds the step's dt (all domains': their smallest) to the
+    /// history dt_stats() reports.
     virtual bool begin_step() = 0;
     virtual void pass() = 0;
     virtual double local_dt() = 0;
+    virtual int local_dt_criterion() const = 0;
+    virtual void record_dt(double dt, int criterion) = 0;
     virtual void update_stage(int stage, double dt) = 0;
     /// The density filter (if on) and advance_clock(dt). A driver of domains instead sums
     /// density_filter_moments() over all domains, gives the sum to apply_density_filter() and calls advance_clock().

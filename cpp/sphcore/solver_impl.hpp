@@ -759,6 +759,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         const double dt = local_dt();
         if (m_divergence.diverged)
             return;
+        record_dt(dt, local_dt_criterion());
         update_stage(0, dt);
         pass();
         update_stage(1, dt);
@@ -1239,13 +1240,22 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             {
                 // The force criterion collapses when accelerations blow up: stop before the run crawls.
                 m_dt.last = dt;
-                m_dt.last_criterion = criterion;
+                m_dt.last_criterion = m_dt_criterion = criterion;
                 report_divergence(ext.acc_at);
                 m_divergence.field = "time step";
                 m_divergence.value = dt;
                 return 0;
             }
         }
+        m_dt_criterion = criterion;
+        return dt;
+    }
+
+    int local_dt_criterion() const override { return m_dt_criterion; }
+
+    void record_dt(double dt, int criterion) override
+    {
+        require(criterion >= 0 && criterion < dt_criterion_count, "record_dt: no such time-step criterion");
         m_dt.min = std::min(m_dt.min, dt);
         m_dt.max = std::max(m_dt.max, dt);
         m_dt.sum += dt;
@@ -1253,7 +1263,6 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         ++m_dt.limited_by[criterion];
         m_dt.last = dt;
         m_dt.last_criterion = criterion;
-        return dt;
     }
 
   private:
@@ -1362,6 +1371,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     bool m_vorticity_alpha = false;
     Buffer<Real, Backend> m_alpha, m_alpha_next; ///< per-particle alpha (vorticity viscosity only)
     bool m_uses_wall_band = false;
+    int m_dt_criterion = 0; ///< what set the last local_dt()
     Buffer<Index, Backend> m_mobile_rows, m_mobile_slot; ///< the fluid and halo rows (mobile_rows) and scratch
     Index m_mobile_count = -1;                           ///< their count; -1: the store changed since they were found
     Buffer<std::uint8_t, Backend> m_wall_band;   ///< 1: fluid with a wall in its support (set after each binning)

@@ -50,8 +50,6 @@ class DomainSolver:
         self.is_root = domains.local[0] == 0
         self.n_domains = domains.n
         self._base = {"out": 0, "lost": 0, "force_passes": 0}
-        self._dt = {"min": np.inf, "max": 0.0, "sum": 0.0, "count": 0, "last": 0.0, "last_criterion": "acoustic",
-                    "limited_by": {}}
         self._cache: tuple | None = None
         self._gauges = np.zeros((0, domains.dim))  # the probe points (set_gauges)
 
@@ -73,13 +71,6 @@ class DomainSolver:
         while self.d.time < t_target and done < max_steps and self.d.diverged is None:
             if not self.d.step():
                 break
-            dt, criterion = self.d.last_dt
-            s = self._dt
-            s["min"], s["max"] = min(s["min"], dt), max(s["max"], dt)
-            s["sum"] += dt
-            s["count"] += 1
-            s["last"], s["last_criterion"] = dt, criterion
-            s["limited_by"][criterion] = s["limited_by"].get(criterion, 0) + 1
             done += 1
         return done
 
@@ -87,10 +78,8 @@ class DomainSolver:
         return self.d.diverged
 
     def dt_stats(self) -> dict:
-        s = self._dt
-        return {"min_s": s["min"] if s["count"] else 0.0, "max_s": s["max"],
-                "mean_s": s["sum"] / s["count"] if s["count"] else 0.0, "count": s["count"],
-                "limited_by": dict(s["limited_by"]), "last_s": s["last"], "last_criterion": s["last_criterion"]}
+        """The run's time-step history: every domain's solver records the smallest dt of all (Domains.step)."""
+        return self.d.solvers[0].dt_stats()
 
     def phase_times(self) -> dict:
         """This process's domains' phase times, summed (the halo exchanges are not in them)."""
@@ -123,25 +112,17 @@ class DomainSolver:
 
     def counters(self) -> dict:
         _, out, lost = self._all_counts()
-        s = self._dt
-        criteria = list(_core_criteria())
+        dt = {k: v for k, v in self.d.solvers[0].counters().items() if k.startswith("dt_")}
         return {"time": self.d.time, "steps": self.d.steps, "force_passes": self.force_passes,
-                "next_id": self.d.next_id, "lost": self._base["lost"] + lost, "out": self._base["out"] + out,
-                "dt_min": s["min"] if s["count"] else 0.0, "dt_max": s["max"], "dt_sum": s["sum"],
-                "dt_count": s["count"], "dt_last": s["last"],
-                "dt_last_criterion": criteria.index(s["last_criterion"]) if s["last_criterion"] in criteria else 0,
-                "dt_limited_by": [int(s["limited_by"].get(c, 0)) for c in criteria]}
+                "next_id": self.d.next_id, "lost": self._base["lost"] + lost, "out": self._base["out"] + out} | dt
 
     def restore_counters(self, c: dict) -> None:
         self.d.time, self.d.steps = float(c["time"]), int(c["steps"])
         self.d.next_id = int(c["next_id"])
         self._base = {"out": int(c.get("out", 0)), "lost": int(c["lost"]),
                       "force_passes": int(c["force_passes"]) - 3 * int(c["steps"])}
-        criteria = list(_core_criteria())
-        limited = {name: int(n) for name, n in zip(criteria, c["dt_limited_by"]) if n}
-        self._dt = {"min": float(c["dt_min"]) if c["dt_count"] else np.inf, "max": float(c["dt_max"]),
-                    "sum": float(c["dt_sum"]), "count": int(c["dt_count"]), "last": float(c["dt_last"]),
-                    "last_criterion": criteria[int(c["dt_last_criterion"])], "limited_by": limited}
+        for s in self.d.solvers:  # the clock and the dt history; the counts of the run so far stay in _base
+            s.restore_counters(dict(c, lost=0, out=0, force_passes=0))
 
     # ---- fields -------------------------------------------------------------------------------------------
     def field(self, name: str, dim: int) -> np.ndarray:
@@ -190,12 +171,6 @@ class DomainSolver:
         return {"probes": per_domain[owner, np.arange(len(owner))].reshape(-1),
                 "discharge": np.sum([every[d]["discharge"] for d in domains], axis=0),
                 "force": np.sum([every[d]["force"] for d in domains], axis=0)}
-
-
-def _core_criteria() -> tuple[str, ...]:
-    from . import _core
-
-    return tuple(_core.dt_criteria())
 
 
 def make_domain_solver(scene: Scene, backend: str, precision: str, domains: int | None = None, mpi: bool = False,

@@ -386,7 +386,7 @@ class Domains:
             for s in self.solvers:
                 s.derivative_pass()
             if stage == 0:
-                local = [(s.local_dt(), s.dt_stats()["last_criterion"]) for s in self.solvers]
+                local = [(s.local_dt(), s.local_dt_criterion) for s in self.solvers]
                 every = [x for part in self.transport.gather([local]) for x in part]
                 dt, criterion = min(every, key=lambda x: x[0])
                 if not dt > 0 or not math.isfinite(dt):
@@ -395,6 +395,8 @@ class Domains:
                         "step": self.steps, "time_s": self.time}
                     return False
                 self.last_dt = (dt, criterion)
+                for s in self.solvers:  # every domain's history is the run's
+                    s.record_dt(dt, criterion)
             for s in self.solvers:
                 s.update_stage(stage, dt)
         if self.scene.density_filter != "none":
