@@ -485,7 +485,6 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         const DomainBoxes<Dim> g = device_boxes(b, lo, hi);
         Buffer<Index, Backend> flag_buffer(static_cast<std::size_t>(std::max<Index>(n, 1)));
         Index* flag = flag_buffer.data();
-        const auto view = m_store.view();
         for (int d = 0; d < b.count; ++d)
         {
             if (d == b.self)
@@ -493,15 +492,22 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
                 out.counts.push_back(0);
                 continue;
             }
-            parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) {
-                double x[Dim];
-                for (int a = 0; a < Dim; ++a)
-                    x[a] = static_cast<double>(view.pos[i][a]);
-                flag[i] = view.kind[i] == Kind::Fluid && g.near(d, x) ? 1 : 0;
-            });
+            flag_fluid_near(flag, g, d);
             append_flagged(flag, n, out);
         }
         return out;
+    }
+
+    /// flag[i] = 1 for the fluid rows within the halo width of box d, else 0.
+    void flag_fluid_near(Index* flag, const DomainBoxes<Dim>& g, int d)
+    {
+        const auto view = m_store.view();
+        parallel_for(Backend{}, view.n, SPHCORE_LAMBDA(Index i) {
+            double x[Dim];
+            for (int a = 0; a < Dim; ++a)
+                x[a] = static_cast<double>(view.pos[i][a]);
+            flag[i] = view.kind[i] == Kind::Fluid && g.near(d, x) ? 1 : 0;
+        });
     }
 
     HaloPlanRows halo_plan(const BoxArgs& b) override
@@ -521,12 +527,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
                 out.counts.push_back(0);
                 continue;
             }
-            parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) {
-                double x[Dim];
-                for (int a = 0; a < Dim; ++a)
-                    x[a] = static_cast<double>(view.pos[i][a]);
-                flag[i] = view.kind[i] == Kind::Fluid && g.near(d, x) ? 1 : 0;
-            });
+            flag_fluid_near(flag, g, d);
             out.counts.push_back(append_mobile_selection(flag, n, out.at, out.ids));
         }
         parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) { flag[i] = view.kind[i] == Kind::Halo ? 1 : 0; });
