@@ -243,11 +243,8 @@ void bind_solver(py::module_& m)
                 }
             },
             py::arg("name"), py::arg("values"),
-            "Overwrites id or alpha after add_particles (restart), or pos, vel, rho in the current (binned) order "
-            "(a driver of domains refreshing its halos).")
+            "Overwrites id or alpha after add_particles (restart), or pos, vel, rho in the current (binned) order.")
         .def("clear_particles", &Solver::clear_particles, "Removes every particle (ids keep counting).")
-        .def("drop_mobile", &Solver::drop_mobile, py::call_guard<py::gil_scoped_release>(),
-             "Removes the fluid and halo particles; the walls stay, in their order (a driver of domains).")
         .def(
             "add_particles_with_ids",
             [](Solver& s, py::array_t<double, py::array::c_style | py::array::forcecast> pos,
@@ -272,20 +269,6 @@ void bind_solver(py::module_& m)
             },
             py::arg("name"), py::arg("dim"),
             "pos, vel, rho, id or kind of the fluid and halo particles only, in store order.")
-        .def(
-            "set_mobile_field",
-            [](Solver& s, const std::string& name, py::array_t<double, py::array::c_style | py::array::forcecast> v) {
-                const bool vector = name == "pos" || name == "vel";
-                const Index m = s.mobile_count();
-                require(v.ndim() == (vector ? 2 : 1) && v.shape(0) == static_cast<py::ssize_t>(m) &&
-                            (!vector || v.shape(1) == s.dimension()),
-                        "set_mobile_field: " + name + " needs one " + (vector ? "row" : "value") +
-                            " per fluid or halo particle (" + std::to_string(m) + ")");
-                py::gil_scoped_release release;
-                s.set_mobile_field(name, v.data());
-            },
-            py::arg("name"), py::arg("values"),
-            "Overwrites pos, vel or rho of the fluid and halo particles, in the order mobile_field gives them.")
         .def_property_readonly("packed_width", &Solver::packed_width,
                                "Doubles per packed mobile row: pos, vel, rho (and alpha with the vorticity viscosity).")
         .def(

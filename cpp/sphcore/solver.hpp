@@ -136,17 +136,14 @@ class Solver
     virtual void apply_density_filter(const FilterMoments& moments) = 0;
     /// Removes every particle (ids keep counting); a driver of domains reloads them each step.
     virtual void clear_particles() = 0;
-    /// A driver of domains keeps the walls resident and exchanges only the "mobile" particles (fluid and halos):
-    /// drop_mobile() removes them (walls keep their order), add_particles_with_ids() appends particles with given
-    /// ids, and copy_mobile_field() / set_mobile_field() read and write pos, vel, rho (and read id, kind) of the
-    /// mobile rows only, in store order (valid until the next binning or change of particles).
-    virtual void drop_mobile() = 0;
+    /// A driver of domains keeps the walls resident and moves only the "mobile" particles (fluid and halos):
+    /// add_particles_with_ids() appends particles with given ids, and copy_mobile_field() reads pos, vel, rho, id,
+    /// kind (alpha) of the mobile rows only, in store order (valid until the next binning or change of particles).
     virtual void add_particles_with_ids(Index n, const double* pos, const double* vel, const double* rho,
                                         const std::uint8_t* kind, const ParticleId* ids) = 0;
     virtual Index mobile_count() = 0;
     virtual int dimension() const = 0;
     virtual void copy_mobile_field(const std::string& name, void* out) = 0;
-    virtual void set_mobile_field(const std::string& name, const void* in) = 0;
     /// A halo refresh in one transfer each way: the mobile rows at[0..k) (positions in the mobile order; every
     /// mobile row when at is null) as packed_width() doubles per row, pos, vel, rho, then alpha with the
     /// vorticity viscosity; unpack_mobile() writes such rows back.

@@ -203,18 +203,6 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         m_mobile_count = -1;
     }
 
-    void drop_mobile() override
-    {
-        const Index n = m_store.size();
-        if (n == 0)
-            return;
-        Buffer<Index, Backend> flag(static_cast<std::size_t>(n));
-        Index* f = flag.data();
-        const Kind* kind = m_store.view().kind;
-        parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) { f[i] = kind[i] != Kind::Wall ? 1 : 0; });
-        remove_flagged_rows(f);
-    }
-
     void add_particles_with_ids(Index n, const double* pos, const double* vel, const double* rho,
                                 const std::uint8_t* kind, const ParticleId* ids) override
     {
@@ -267,20 +255,6 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         return out_buffer;
     }
 
-    /// dst[rows[j]] = host[j] for the mobile rows.
-    template <class T> void scatter_mobile(Buffer<T, Backend>& dst, const std::vector<T>& host)
-    {
-        const Index m = mobile_rows();
-        require(Index(host.size()) == m, "set_mobile_field: one value per fluid or halo particle (" +
-                                             std::to_string(m) + ")");
-        Buffer<T, Backend> tmp(static_cast<std::size_t>(std::max<Index>(m, 1)));
-        tmp.copy_from_host(host.data(), host.size());
-        const T* in = tmp.data();
-        T* out = dst.data();
-        const Index* rows = m_mobile_rows.data();
-        parallel_for(Backend{}, m, SPHCORE_LAMBDA(Index j) { out[rows[j]] = in[j]; });
-    }
-
     void copy_mobile_field(const std::string& name, void* out) override
     {
         const auto m = static_cast<std::size_t>(mobile_rows());
@@ -299,21 +273,6 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         else
             throw InputError("mobile field '" + name + "': use pos, vel, rho, id or kind (alpha with the vorticity "
                              "viscosity)");
-    }
-
-    void set_mobile_field(const std::string& name, const void* in) override
-    {
-        const auto m = static_cast<std::size_t>(mobile_rows());
-        const auto* d = static_cast<const double*>(in);
-        if (name == "pos" || name == "vel")
-            scatter_mobile(name == "pos" ? m_store.pos() : m_store.vel(), doubles_to_vectors(d, m));
-        else if (name == "rho")
-            scatter_mobile(m_store.rho(), std::vector<Real>(d, d + m));
-        else if (name == "alpha" && m_vorticity_alpha)
-            scatter_mobile(m_alpha, std::vector<Real>(d, d + m));
-        else
-            throw InputError("set_mobile_field: field '" + name + "' cannot be set (use pos, vel or rho; alpha with "
-                             "the vorticity viscosity)");
     }
 
     int packed_width() const override { return 2 * Dim + 1 + (m_vorticity_alpha ? 1 : 0); }
