@@ -366,32 +366,47 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         return g;
     }
 
-    /// Appends to `out` the rows i with flag[i] != 0 (flag: n entries, overwritten), packed, and their ids.
-    void append_flagged(Index* flag, Index n, DomainRows& out)
+    /// The rows i < n with flag[i] != 0, in order, on the backend (flag is overwritten); k is how many.
+    Buffer<Index, Backend> flagged_rows(Index* flag, Index n, Index& k)
     {
-        const Index k = exclusive_scan(Backend{}, flag, flag, n);
-        out.counts.push_back(k);
-        if (k == 0)
-            return;
-        // the scan leaves the flags as slots: row i is selected when its slot differs from the next one's
-        Buffer<Index, Backend> rows_buffer(static_cast<std::size_t>(k));
+        k = exclusive_scan(Backend{}, flag, flag, n);
+        Buffer<Index, Backend> rows_buffer(static_cast<std::size_t>(std::max<Index>(k, 1)));
         Index* rows = rows_buffer.data();
         const Index* slot = flag;
+        const Index count = k;
+        // the scan leaves the flags as slots: row i is selected when its slot differs from the next one's
         parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) {
-            const Index next = i + 1 < n ? slot[i + 1] : k;
+            const Index next = i + 1 < n ? slot[i + 1] : count;
             if (next != slot[i])
                 rows[slot[i]] = i;
         });
-        const int w = packed_width();
-        const std::size_t first = out.rows.size(), first_id = out.ids.size();
-        out.rows.resize(first + static_cast<std::size_t>(k) * w);
-        out.ids.resize(first_id + static_cast<std::size_t>(k));
-        pack_rows(rows, k).copy_to_host(out.rows.data() + first, static_cast<std::size_t>(k) * w);
-        Buffer<ParticleId, Backend> ids_buffer(static_cast<std::size_t>(k));
+        return rows_buffer;
+    }
+
+    /// Host copy of ids[rows[j]] for j < k, appended to `out`.
+    void append_ids(const Index* rows, Index k, std::vector<ParticleId>& out)
+    {
+        Buffer<ParticleId, Backend> ids_buffer(static_cast<std::size_t>(std::max<Index>(k, 1)));
         ParticleId* ids = ids_buffer.data();
         const ParticleId* id = m_store.view().id;
         parallel_for(Backend{}, k, SPHCORE_LAMBDA(Index j) { ids[j] = id[rows[j]]; });
-        ids_buffer.copy_to_host(out.ids.data() + first_id, static_cast<std::size_t>(k));
+        const std::size_t first = out.size();
+        out.resize(first + static_cast<std::size_t>(k));
+        ids_buffer.copy_to_host(out.data() + first, static_cast<std::size_t>(k));
+    }
+
+    /// Appends to `out` the rows i with flag[i] != 0 (flag: n entries, overwritten), packed, and their ids.
+    void append_flagged(Index* flag, Index n, DomainRows& out)
+    {
+        Index k = 0;
+        const Buffer<Index, Backend> rows = flagged_rows(flag, n, k);
+        out.counts.push_back(k);
+        if (k == 0)
+            return;
+        const std::size_t values = static_cast<std::size_t>(k) * packed_width(), first = out.rows.size();
+        out.rows.resize(first + values);
+        pack_rows(rows.data(), k).copy_to_host(out.rows.data() + first, values);
+        append_ids(rows.data(), k, out.ids);
     }
 
     DomainRows take_migrants(const BoxArgs& b) override
@@ -498,29 +513,19 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     /// returns how many. Needs mobile_rows() current.
     Index append_mobile_selection(Index* flag, Index n, std::vector<Index>& at, std::vector<ParticleId>& ids)
     {
-        const Index k = exclusive_scan(Backend{}, flag, flag, n);
+        Index k = 0;
+        const Buffer<Index, Backend> rows_buffer = flagged_rows(flag, n, k);
         if (k == 0)
             return 0;
         Buffer<Index, Backend> at_buffer(static_cast<std::size_t>(k));
-        Buffer<ParticleId, Backend> id_buffer(static_cast<std::size_t>(k));
         Index* where = at_buffer.data();
-        ParticleId* which = id_buffer.data();
-        const Index* slot = flag;
+        const Index* rows = rows_buffer.data();
         const Index* mobile_slot = m_mobile_slot.data();
-        const ParticleId* id = m_store.view().id;
-        parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) {
-            const Index next = i + 1 < n ? slot[i + 1] : k;
-            if (next != slot[i])
-            {
-                where[slot[i]] = mobile_slot[i];
-                which[slot[i]] = id[i];
-            }
-        });
+        parallel_for(Backend{}, k, SPHCORE_LAMBDA(Index j) { where[j] = mobile_slot[rows[j]]; });
         const std::size_t first = at.size();
         at.resize(first + static_cast<std::size_t>(k));
-        ids.resize(first + static_cast<std::size_t>(k));
         at_buffer.copy_to_host(at.data() + first, static_cast<std::size_t>(k));
-        id_buffer.copy_to_host(ids.data() + first, static_cast<std::size_t>(k));
+        append_ids(rows, k, ids);
         return k;
     }
 

@@ -59,10 +59,10 @@ class LocalTransport:
                       recv_counts: list[list[int]]) -> list[np.ndarray]:
         """packed[i]: local domain i's rows for every domain in turn (send_counts[i][d] rows for domain d); returns
         for each local domain the rows every domain sent it, in the order of the senders (recv_counts[i][s])."""
-        starts = [np.concatenate([[0], np.cumsum(c)]) for c in send_counts]
+        segments = [_segments(c) for c in send_counts]
         out = []
         for d in range(self.size):
-            parts = [packed[s][starts[s][d]:starts[s][d + 1]] for s in range(self.size)]
+            parts = [packed[s][segments[s][d]] for s in range(self.size)]
             if [len(p) for p in parts] != list(recv_counts[d]):
                 raise RuntimeError(f"domains: domain {d} expects {list(recv_counts[d])} halo rows from the domains, "
                                    f"which send {[len(p) for p in parts]}")
@@ -129,6 +129,12 @@ class MpiTransport:
 
 def _take(fields: dict, mask: np.ndarray) -> dict:
     return {k: v[mask] for k, v in fields.items()}
+
+
+def _segments(counts) -> list[slice]:
+    """The slices of an array that holds counts[0] items, then counts[1], and so on."""
+    ends = np.cumsum(counts, dtype=np.int64)
+    return [slice(int(e - c), int(e)) for c, e in zip(counts, ends)]
 
 
 def _concat(parts: list[dict]) -> dict:
@@ -264,8 +270,7 @@ class Domains:
 
     def _by_domain(self, counts, rows, ids) -> list:
         """take_migrants' / halo_rows' answer split into (rows, ids) per domain, None where there are none."""
-        starts = np.concatenate([[0], np.cumsum(counts)])
-        return [(rows[a:b], ids[a:b]) if b > a else None for a, b in zip(starts[:-1], starts[1:])]
+        return [(rows[part], ids[part]) if part.stop > part.start else None for part in _segments(counts)]
 
     # ---- one step -------------------------------------------------------------------------------------------
     def _rebalance_now(self) -> None:
@@ -320,10 +325,10 @@ class Domains:
         for i, (d, solver) in enumerate(zip(self.local, self.solvers)):
             counts, at, ids, halo_at, halo_ids = solver.halo_plan(lo, hi, width, d)
             send_rows, send_ids = [], []
-            for a, b in zip(np.concatenate([[0], np.cumsum(counts)[:-1]]), np.cumsum(counts)):
-                order = np.argsort(ids[a:b])  # both sides list a domain's halos in id order
-                send_rows.append(at[a:b][order])
-                send_ids.append(ids[a:b][order])
+            for part in _segments(counts):
+                order = np.argsort(ids[part])  # both sides list a domain's halos in id order
+                send_rows.append(at[part][order])
+                send_ids.append(ids[part][order])
             order = np.argsort(halo_ids)
             recv_rows, recv_ids = [], []
             for wanted in self._halo_ids[i]:
