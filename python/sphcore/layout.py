@@ -82,9 +82,6 @@ class BoxLayout:
         pos = np.asarray(pos, float).reshape(-1, self.dim)
         return _core.domain_owners(pos, self.lo, self.hi, *self._period())
 
-    def contains(self, pos: np.ndarray, d: int) -> np.ndarray:
-        return self.owners(pos) == d
-
     def near(self, pos: np.ndarray, d: int, extra: float = 0.0) -> np.ndarray:
         """Which positions lie within a halo width (plus `extra`) of domain d's box (inside it or not)."""
         pos = np.asarray(pos, float).reshape(-1, self.dim)

@@ -31,7 +31,7 @@ def test_layout_owns_every_point_once_in_equal_shares():
     counts = np.bincount(owner, minlength=12)
     assert counts.sum() == len(pos) and counts.min() >= 499 and counts.max() <= 501
     for d in range(12):
-        inside = layout.contains(pos, d)
+        inside = np.all((pos >= layout.lo[d]) & (pos < layout.hi[d]), axis=1)  # the box, from its corners
         assert np.array_equal(inside, owner == d)
         near = layout.near(pos, d)
         assert np.all(near[inside])  # the owned are among the near
