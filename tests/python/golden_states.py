@@ -1,0 +1,112 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""The baseline that refactors keep (tests/data/golden/): for each built-in case a short OpenMP run in double
+precision and deterministic mode, 50 steps at a coarse dx (inlets inserting as the runner inserts them), and a
+SHA-256 of its final state: ids, kinds, positions, velocities, densities (alpha where the case has it) in id
+order as little-endian float64, with the clock and the step count. test_golden.py compares; a change that
+alters results on purpose regenerates the files and says why in its commit:
+
+    python3 tests/python/golden_states.py --write        # all cases
+    python3 tests/python/golden_states.py                # compare only, print what differs
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+GOLDEN_DIR = Path(__file__).resolve().parents[1] / "data" / "golden"
+STEPS = 50
+
+#: The coarse settings of each built-in case (its defaults otherwise): a few thousand particles at most.
+CASES: dict[str, dict] = {
+    "dam-break-2d": {"dx": 0.05715 / 10},
+    "dam-break-2d-ko": {"dx": 0.146 / 10},
+    "dam-break-3d": {"dx": 0.03},
+    "still-tank-2d": {"dx": 0.05},
+    "still-tank-3d": {"dx": 0.05},
+    "wedge-tank-2d": {"dx": 0.05},
+    "poiseuille-2d": {},
+    "couette-2d": {},
+    "channel-inflow": {"dx": 0.01},
+}
+
+
+def run_case(case: str) -> dict:
+    """The case's final state after STEPS steps, and its checksum."""
+    from sphcore.cases_loader import load_scene
+    from sphcore.inflow import Inflow
+    from sphcore.runner import make_solver
+
+    scene = load_scene(case, dict(CASES[case], deterministic=True))
+    solver = make_solver(scene, "omp", "double")
+    inflow = Inflow(scene, solver)
+    while solver.steps < STEPS and solver.divergence() is None:
+        target = inflow.next_time() if inflow else 1e30
+        solver.advance(target, STEPS - solver.steps)
+        if inflow:
+            inflow.insert()
+    assert solver.divergence() is None, f"{case} diverged: {solver.divergence()}"
+    dim = scene.dim
+    ids = solver.field("id", dim)
+    order = np.argsort(ids, kind="stable")
+    fields = {"id": ids[order], "kind": solver.field("kind", dim)[order]}
+    for name in ("pos", "vel", "rho"):
+        fields[name] = solver.field(name, dim)[order]
+    if scene.viscosity == "vorticity":
+        fields["alpha"] = solver.field("alpha", dim)[order]
+    digest = hashlib.sha256()
+    for name, values in fields.items():
+        digest.update(name.encode())
+        digest.update(np.ascontiguousarray(values, dtype="<f8" if values.dtype.kind == "f" else values.dtype).tobytes())
+    digest.update(np.array([solver.time], dtype="<f8").tobytes())
+    digest.update(np.array([solver.steps], dtype="<i8").tobytes())
+    fluid = fields["kind"] == 0
+    return {
+        "case": case,
+        "settings": dict(CASES[case], deterministic=True),
+        "backend": "omp",
+        "precision": "double",
+        "steps": int(solver.steps),
+        "time_s": float(solver.time),
+        "n_particles": int(len(ids)),
+        "n_fluid": int(np.count_nonzero(fluid)),
+        "sha256": digest.hexdigest(),
+        # to say how far a changed state moved (the hash only says that it did)
+        "fluid_mean_pos": fields["pos"][fluid].mean(axis=0).tolist(),
+        "fluid_mean_speed": float(np.linalg.norm(fields["vel"][fluid], axis=1).mean()),
+        "fluid_mean_rho": float(fields["rho"][fluid].mean()),
+    }
+
+
+def path_of(case: str) -> Path:
+    return GOLDEN_DIR / f"{case}.json"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--write", action="store_true", help="regenerate the golden files")
+    ap.add_argument("cases", nargs="*", help="default: every case")
+    args = ap.parse_args(argv)
+    differ = 0
+    for case in args.cases or sorted(CASES):
+        state = run_case(case)
+        if args.write:
+            GOLDEN_DIR.mkdir(parents=True, exist_ok=True)
+            path_of(case).write_text(json.dumps(state, indent=2) + "\n")
+            print(f"{case}: wrote {state['sha256'][:16]}... ({state['n_particles']} particles, t = {state['time_s']:.6g} s)")
+            continue
+        golden = json.loads(path_of(case).read_text())
+        same = golden["sha256"] == state["sha256"]
+        differ += not same
+        print(f"{case}: {'same' if same else 'DIFFERENT'}"
+              + ("" if same else f" (mean fluid position {golden['fluid_mean_pos']} -> {state['fluid_mean_pos']})"))
+    return 1 if differ else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
