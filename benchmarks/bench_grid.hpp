@@ -38,22 +38,15 @@ template <class B> int run_grid_benchmark(int argc, char** argv, std::vector<lon
         for (auto& p : x)
             for (int d = 0; d < Dim; ++d)
                 p[d] = Real(u(rng));
-        std::size_t free_before = 0, total = 0;
-        if constexpr (std::is_same_v<B, Cuda>)
-            cuda::memory_info(free_before, total);
+        auto counter = std::make_shared<MemoryCounter>();
+        MemoryScope counted(counter); // the store, the grid and the binning's scratch below
         ParticleStore<B, Real, Dim> store(n);
         store.append(n, x.data(), nullptr, nullptr, kind.data());
         NeighbourGrid<B, Real, Dim> grid(geometry, Real(3 * dx));
         grid.bin(store); // allocate scratch
         synchronize(B{});
-        double bytes = double(ParticleStore<B, Real, Dim>::bytes_per_particle() +
-                              NeighbourGrid<B, Real, Dim>::bytes_per_particle());
-        if constexpr (std::is_same_v<B, Cuda>)
-        {
-            std::size_t free_after = 0;
-            cuda::memory_info(free_after, total);
-            bytes = double(free_before - free_after) / double(n);
-        }
+        counted.end();
+        const double bytes = double(counter->stats().peak_bytes) / double(n);
         const int repeats = n > 20000000 ? 3 : 7;
         // Shuffle once so every timed bin starts from the same unsorted order.
         ParticleStore<B, Real, Dim> shuffled(n);

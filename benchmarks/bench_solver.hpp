@@ -169,23 +169,12 @@ inline int run_solver_benchmark(const std::string& backend, int argc, char** arg
                 c.precision = precision;
                 c.kernel = kernel;
                 c.cells_per_support = cps;
-                std::size_t free_before = 0, free_after = 0, total = 0;
-#ifdef SPHCORE_HAVE_CUDA
-                if (backend == "cuda")
-                    cuda::memory_info(free_before, total);
-#endif
                 auto solver = make_solver(c);
                 solver->add_particles(static_cast<Index>(scene.kind.size()), scene.pos.data(), nullptr, nullptr,
                                       scene.kind.data());
                 solver->advance(1e30, 3); // warm up: allocations, first (random-order) binning
-                double bytes = double(solver->bytes_per_particle());
-#ifdef SPHCORE_HAVE_CUDA
-                if (backend == "cuda")
-                {
-                    cuda::memory_info(free_after, total);
-                    bytes = double(free_before - free_after) / double(scene.kind.size());
-                }
-#endif
+                // counted: every buffer the solver allocated (store, grid, effects, scratch), at its high-water mark
+                const double bytes = double(solver->memory().peak_bytes) / double(scene.kind.size());
                 const auto t0 = std::chrono::steady_clock::now();
                 solver->advance(1e30, steps);
                 const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

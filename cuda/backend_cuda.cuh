@@ -15,6 +15,10 @@
 #include <cub/device/device_radix_sort.cuh>
 #include <cub/device/device_scan.cuh>
 
+#include <map>
+#include <mutex>
+#include <utility>
+
 namespace sphcore
 {
 namespace detail
@@ -55,14 +59,36 @@ template <class T, class Op> __global__ void reduce_partials_kernel(Index n, T i
         partial[0] = total;
 }
 
-/// Scratch memory for CUB calls, grown on demand and kept between calls.
-inline Buffer<unsigned char, Cuda>& cub_scratch(std::size_t bytes)
+/// What a per-device scratch buffer is for.
+enum class Scratch : int
 {
-    static Buffer<unsigned char, Cuda> scratch;
-    if (scratch.size() < bytes)
-        scratch.resize(bytes + bytes / 2);
-    return scratch;
+    Cub = 0,    ///< temporary storage of CUB's device-wide scans and sorts
+    Reduce = 1, ///< the per-block partial results of reduce()
+};
+
+/// The GPU this thread launches on now.
+inline int current_device()
+{
+    int device = 0;
+    SPHCORE_CUDA_CHECK(cudaGetDevice(&device));
+    return device;
 }
+
+/// Scratch memory of the current device, at least `bytes`, grown on demand and kept between calls: one buffer
+/// per device and use, so solvers on different GPUs of one process never share memory (a launch on one device
+/// may not read another's). Charged to the memory counter of whoever grows it.
+inline Buffer<unsigned char, Cuda>& device_scratch(Scratch use, std::size_t bytes)
+{
+    static std::mutex lock;
+    static std::map<std::pair<int, int>, Buffer<unsigned char, Cuda>> scratch;
+    const std::lock_guard<std::mutex> guard(lock);
+    Buffer<unsigned char, Cuda>& b = scratch[{current_device(), static_cast<int>(use)}];
+    if (b.size() < bytes)
+        b.resize(bytes + bytes / 2);
+    return b;
+}
+
+inline Buffer<unsigned char, Cuda>& cub_scratch(std::size_t bytes) { return device_scratch(Scratch::Cub, bytes); }
 
 __global__ inline void rank_in_bin_kernel(const Index* key, Index n, Index* count, Index* rank)
 {
@@ -95,13 +121,16 @@ template <class T, class Op, class F> T reduce(Cuda, Index n, T identity, Op op,
     if (n <= 0)
         return identity;
     const int blocks = static_cast<int>(std::min<Index>(detail::cuda_reduce_blocks, (n + detail::cuda_block - 1) / detail::cuda_block));
-    Buffer<T, Cuda> partial(static_cast<std::size_t>(blocks));
-    detail::reduce_kernel<<<blocks, detail::cuda_block>>>(n, identity, op, f, partial.data());
+    // the partials live in this device's kept scratch (cudaMalloc aligns it for any T): no allocation per call
+    T* partial = reinterpret_cast<T*>(
+        detail::device_scratch(detail::Scratch::Reduce, sizeof(T) * static_cast<std::size_t>(detail::cuda_reduce_blocks))
+            .data());
+    detail::reduce_kernel<<<blocks, detail::cuda_block>>>(n, identity, op, f, partial);
     SPHCORE_CUDA_CHECK_LAUNCH("reduce");
-    detail::reduce_partials_kernel<<<1, detail::cuda_block>>>(blocks, identity, op, partial.data());
+    detail::reduce_partials_kernel<<<1, detail::cuda_block>>>(blocks, identity, op, partial);
     SPHCORE_CUDA_CHECK_LAUNCH("reduce partials");
     T result;
-    partial.copy_to_host(&result, 1);
+    SPHCORE_CUDA_CHECK(cudaMemcpy(&result, partial, sizeof(T), cudaMemcpyDeviceToHost));
     return result;
 }
 
@@ -161,4 +190,29 @@ inline void radix_sort_pairs(Cuda, Index* key, Index* value, Index n, int key_bi
 }
 
 inline void synchronize(Cuda) { SPHCORE_CUDA_CHECK(cudaDeviceSynchronize()); }
+
+/// Scratch bytes counting_sort() keeps for nkeys bins (CUB's scan storage, grown by half as device_scratch does).
+inline std::size_t sort_scratch_bytes(Cuda, std::size_t, Index nkeys)
+{
+    std::size_t bytes = 0;
+    SPHCORE_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(nullptr, bytes, static_cast<Index*>(nullptr),
+                                                     static_cast<Index*>(nullptr), nkeys + 1));
+    return bytes + bytes / 2;
+}
+/// Scratch bytes reduce() keeps for partial results of `value_bytes` each.
+inline std::size_t reduce_scratch_bytes(Cuda, std::size_t value_bytes)
+{
+    const std::size_t bytes = value_bytes * static_cast<std::size_t>(detail::cuda_reduce_blocks);
+    return bytes + bytes / 2;
+}
+
+/// Makes `device` the GPU of this thread's next launches and allocations (a solver calls it on every entry,
+/// so several solvers on several GPUs of one process each launch on their own).
+inline void activate_device(Cuda, int device)
+{
+    if (device >= 0 && detail::current_device() != device)
+        SPHCORE_CUDA_CHECK(cudaSetDevice(device));
+}
+/// The GPU this thread launches on now.
+inline int active_device(Cuda) { return detail::current_device(); }
 } // namespace sphcore

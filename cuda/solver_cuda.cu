@@ -14,4 +14,9 @@ std::unique_ptr<Solver> make_cuda_solver(const SolverConfig& c, void* pass, cons
         cuda::select_device(c.device); // before any allocation: the solver's memory lives on that GPU
     return make_solver_for<Cuda>(c, pass, name);
 }
+
+std::vector<MemoryItem> cuda_memory_plan(const SolverConfig& c, Index capacity, Index walls)
+{
+    return memory_plan_for<Cuda>(c, capacity, walls);
+}
 } // namespace sphcore

@@ -220,7 +220,20 @@ void bind_solver(py::module_& m)
                                "fluid particles that left the domain box other than through an outlet")
         .def_property_readonly("particles_out", &Solver::particles_out, "fluid particles that crossed an outlet")
         .def_property_readonly("kernel_name", &Solver::kernel_name)
-        .def_property_readonly("bytes_per_particle", &Solver::bytes_per_particle)
+        .def(
+            "memory",
+            [](const Solver& s) {
+                const MemoryStats m = s.memory();
+                py::dict out;
+                out["current_bytes"] = m.current_bytes;
+                out["peak_bytes"] = m.peak_bytes;
+                out["allocations"] = m.allocations;
+                out["capacity"] = s.capacity();
+                return out;
+            },
+            "The backend memory this solver allocated, counted buffer by buffer (store, grid, effects, scratch): "
+            "current_bytes, peak_bytes (the high-water mark), allocations, and the particle capacity.")
+        .def_property_readonly("device", &Solver::device, "The GPU the solver runs on (0 on the host).")
         .def_property_readonly("next_id", &Solver::next_id)
         .def("set_profiling", &Solver::set_profiling)
         .def(
@@ -626,8 +639,23 @@ void bind_solver(py::module_& m)
             return names;
         },
         "The time-step criteria in the order of counters()' dt_limited_by and dt_last_criterion.");
-    m.def("bytes_per_particle", &solver_bytes_per_particle, py::arg("dim"), py::arg("precision"),
-          "Backend bytes per particle of capacity (particle store, grid scratch, derivatives).");
+    m.def(
+        "memory_plan",
+        [](const py::dict& config, Index capacity, Index walls) {
+            py::list out;
+            for (const MemoryItem& item : memory_plan(config_from_dict(config), capacity, walls))
+            {
+                py::dict d;
+                d["part"] = item.part;
+                d["what"] = item.what;
+                d["bytes"] = item.bytes;
+                out.append(d);
+            }
+            return out;
+        },
+        py::arg("config"), py::arg("capacity"), py::arg("walls"),
+        "The buffers the solver of `config` holds for `capacity` particles (`walls` of them wall particles), as "
+        "it allocates them: a list of dicts (part, what, bytes). Nothing is allocated.");
     m.def(
         "make_solver", [](const py::dict& config) { return make_solver(config_from_dict(config)); }, py::arg("config"),
         "Makes a solver from a dict of settings (see SolverConfig in physics_params.hpp).");

@@ -104,12 +104,13 @@ inline void counting_sort(Host, const Index* key, Index n, Index nkeys, Index* b
 {
     const int threads = std::max(1, std::min(detail::host_threads(), static_cast<int>((n + 1023) / 1024)));
     const size_t stride = static_cast<size_t>(nkeys);
-    std::vector<Index> hist(stride * static_cast<size_t>(threads), 0);
+    Buffer<Index, Host> hist_buffer(stride * static_cast<size_t>(threads)); // zeroed; counted as scratch
+    Index* const hist_data = hist_buffer.data();
     auto chunk_begin = [&](int t) { return static_cast<Index>((static_cast<long long>(n) * t) / threads); };
 #pragma omp parallel for schedule(static, 1) num_threads(threads)
     for (int t = 0; t < threads; ++t)
     {
-        Index* h = hist.data() + stride * t;
+        Index* h = hist_data + stride * t;
         for (Index i = chunk_begin(t); i < chunk_begin(t + 1); ++i)
             ++h[key[i]];
     }
@@ -120,7 +121,7 @@ inline void counting_sort(Host, const Index* key, Index n, Index nkeys, Index* b
         bin_start[k] = running;
         for (int t = 0; t < threads; ++t)
         {
-            Index& h = hist[stride * t + k];
+            Index& h = hist_data[stride * t + k];
             const Index count = h;
             h = running;
             running += count;
@@ -130,7 +131,7 @@ inline void counting_sort(Host, const Index* key, Index n, Index nkeys, Index* b
 #pragma omp parallel for schedule(static, 1) num_threads(threads)
     for (int t = 0; t < threads; ++t)
     {
-        Index* h = hist.data() + stride * t;
+        Index* h = hist_data + stride * t;
         for (Index i = chunk_begin(t); i < chunk_begin(t + 1); ++i)
             perm[h[key[i]]++] = i;
     }
@@ -155,4 +156,17 @@ inline void radix_sort_pairs(Host, Index* key, Index* value, Index n, int /*key_
 
 /// Waits for outstanding work (nothing to wait for on the host).
 inline void synchronize(Host) {}
+
+/// Scratch bytes counting_sort() allocates for n keys in [0, nkeys): one histogram per thread that works.
+inline std::size_t sort_scratch_bytes(Host, std::size_t n, Index nkeys)
+{
+    const auto threads = std::max<std::size_t>(1, std::min<std::size_t>(detail::host_threads(), (n + 1023) / 1024));
+    return sizeof(Index) * static_cast<std::size_t>(nkeys) * threads;
+}
+/// Scratch bytes reduce() keeps between calls (none on the host: its chunk partials are a few kB per call).
+inline std::size_t reduce_scratch_bytes(Host, std::size_t) { return 0; }
+
+/// The host is one device: nothing to select.
+inline void activate_device(Host, int) {}
+inline int active_device(Host) { return 0; }
 } // namespace sphcore

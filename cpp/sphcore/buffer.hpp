@@ -4,11 +4,13 @@
 /// \file buffer.hpp
 /// \brief Owning arrays on a backend. Buffer<T, Host> holds its memory through a shared_ptr, so numpy
 /// views given to Python keep it alive after the buffer reallocates; Buffer<T, Cuda> is a move-only RAII
-/// wrapper of cudaMalloc. Copies between host and device are explicit calls.
+/// wrapper of cudaMalloc. Copies between host and device are explicit calls. Every allocation is charged to
+/// the current MemoryCounter (memory.hpp) and credited back when freed.
 
 #include "backend.hpp"
 #include "device_memory.hpp"
 #include "error.hpp"
+#include "memory.hpp"
 
 #include <algorithm>
 #include <cstring>
@@ -73,9 +75,15 @@ template <class T> class Buffer<T, Host>
     {
         if (n == 0)
             return {};
-        void* p = ::operator new(sizeof(T) * n, std::align_val_t(64));
-        std::memset(p, 0, sizeof(T) * n);
-        return std::shared_ptr<T>(static_cast<T*>(p), [](T* q) { ::operator delete(q, std::align_val_t(64)); });
+        const std::size_t bytes = sizeof(T) * n;
+        void* p = ::operator new(bytes, std::align_val_t(64));
+        std::memset(p, 0, bytes);
+        std::shared_ptr<MemoryCounter> counter = current_memory_counter();
+        counter->allocated(bytes);
+        return std::shared_ptr<T>(static_cast<T*>(p), [counter, bytes](T* q) {
+            ::operator delete(q, std::align_val_t(64));
+            counter->released(bytes);
+        });
     }
     std::shared_ptr<T> m_data;
     std::size_t m_size = 0;
@@ -87,20 +95,25 @@ template <class T> class Buffer<T, Cuda>
   public:
     Buffer() = default;
     explicit Buffer(std::size_t n) { resize(n); }
-    Buffer(Buffer&& o) noexcept : m_data(std::exchange(o.m_data, nullptr)), m_size(std::exchange(o.m_size, 0)) {}
+    Buffer(Buffer&& o) noexcept
+        : m_data(std::exchange(o.m_data, nullptr)), m_size(std::exchange(o.m_size, 0)),
+          m_counter(std::move(o.m_counter))
+    {
+    }
     Buffer& operator=(Buffer&& o) noexcept
     {
         if (this != &o)
         {
-            cuda::release(m_data);
+            free();
             m_data = std::exchange(o.m_data, nullptr);
             m_size = std::exchange(o.m_size, 0);
+            m_counter = std::move(o.m_counter);
         }
         return *this;
     }
     Buffer(const Buffer&) = delete;
     Buffer& operator=(const Buffer&) = delete;
-    ~Buffer() { cuda::release(m_data); }
+    ~Buffer() { free(); }
 
     T* data() { return m_data; }
     const T* data() const { return m_data; }
@@ -111,18 +124,25 @@ template <class T> class Buffer<T, Cuda>
         if (n == m_size)
             return;
         T* fresh = n ? static_cast<T*>(cuda::allocate(sizeof(T) * n)) : nullptr;
+        std::shared_ptr<MemoryCounter> counter;
         if (n)
+        {
+            counter = current_memory_counter();
+            counter->allocated(sizeof(T) * n);
             cuda::fill_zero(fresh, sizeof(T) * n);
+        }
         if (m_data && n)
             cuda::copy_on_device(fresh, m_data, sizeof(T) * std::min(n, m_size));
-        cuda::release(m_data);
+        free();
         m_data = fresh;
         m_size = n;
+        m_counter = std::move(counter);
     }
     void swap(Buffer& other) noexcept
     {
         std::swap(m_data, other.m_data);
         std::swap(m_size, other.m_size);
+        std::swap(m_counter, other.m_counter);
     }
     void fill_zero() { if (m_size) cuda::fill_zero(m_data, sizeof(T) * m_size); }
     void copy_from_host(const T* src, std::size_t n, std::size_t offset = 0)
@@ -137,7 +157,19 @@ template <class T> class Buffer<T, Cuda>
     }
 
   private:
+    void free() noexcept
+    {
+        if (m_data)
+        {
+            cuda::release(m_data);
+            m_counter->released(sizeof(T) * m_size);
+        }
+        m_data = nullptr;
+        m_size = 0;
+        m_counter.reset();
+    }
     T* m_data = nullptr;
     std::size_t m_size = 0;
+    std::shared_ptr<MemoryCounter> m_counter; ///< what the allocation was charged to
 };
 } // namespace sphcore

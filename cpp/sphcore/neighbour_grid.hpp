@@ -155,8 +155,6 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
     /// Start index of every cell (total_cells + 2 entries), on the backend.
     const Buffer<Index, Backend>& cell_start() const { return m_cell_start; }
 
-    /// Backend bytes held per particle of capacity (key, rank, permutation).
-    static constexpr std::size_t bytes_per_particle() { return 3 * sizeof(Index); }
 
   private:
     void ensure_scratch(Index n)

@@ -138,25 +138,34 @@ template <class Backend, class Real, int Dim> class ParticleStore
     }
 
     /// Reorders every field so that slot j holds what was in slot perm[j], j < n_out; ids stay with their
-    /// particles. Fields go through the stage-start buffers as scratch.
+    /// particles. Fields go through the stage-start buffers as scratch. Three loops (a parallel region or a
+    /// launch each): the state gathered into the stage-start twins, then ids and kinds through the freed buffers
+    /// and back.
     void permute(const Index* perm, Index n_out)
     {
         ParticleView<Real, Dim> v = view();
-        parallel_for(Backend{}, n_out, SPHCORE_LAMBDA(Index j) { v.pos0[j] = v.pos[perm[j]]; });
+        parallel_for(Backend{}, n_out, SPHCORE_LAMBDA(Index j) {
+            const Index from = perm[j];
+            v.pos0[j] = v.pos[from];
+            v.vel0[j] = v.vel[from];
+            v.rho0[j] = v.rho[from];
+        });
         m_pos.swap(m_pos0);
-        parallel_for(Backend{}, n_out, SPHCORE_LAMBDA(Index j) { v.vel0[j] = v.vel[perm[j]]; });
         m_vel.swap(m_vel0);
-        parallel_for(Backend{}, n_out, SPHCORE_LAMBDA(Index j) { v.rho0[j] = v.rho[perm[j]]; });
         m_rho.swap(m_rho0);
-        // ids and kinds go through the (now free) new pos0 buffer, reinterpreted: it is 64-byte aligned on the
-        // host and 256-byte aligned on the device, and at least 8 bytes per particle.
+        // ids and kinds go through the (now free) new pos0 and vel0 buffers, reinterpreted: they are 64-byte
+        // aligned on the host and 256-byte aligned on the device, and at least 8 bytes per particle.
         v = view();
         auto* id_tmp = reinterpret_cast<ParticleId*>(v.pos0);
-        parallel_for(Backend{}, n_out, SPHCORE_LAMBDA(Index j) { id_tmp[j] = v.id[perm[j]]; });
-        parallel_for(Backend{}, n_out, SPHCORE_LAMBDA(Index j) { v.id[j] = id_tmp[j]; });
-        auto* kind_tmp = reinterpret_cast<Kind*>(v.pos0);
-        parallel_for(Backend{}, n_out, SPHCORE_LAMBDA(Index j) { kind_tmp[j] = v.kind[perm[j]]; });
-        parallel_for(Backend{}, n_out, SPHCORE_LAMBDA(Index j) { v.kind[j] = kind_tmp[j]; });
+        auto* kind_tmp = reinterpret_cast<Kind*>(v.vel0);
+        parallel_for(Backend{}, n_out, SPHCORE_LAMBDA(Index j) {
+            id_tmp[j] = v.id[perm[j]];
+            kind_tmp[j] = v.kind[perm[j]];
+        });
+        parallel_for(Backend{}, n_out, SPHCORE_LAMBDA(Index j) {
+            v.id[j] = id_tmp[j];
+            v.kind[j] = kind_tmp[j];
+        });
     }
 
     ParticleView<Real, Dim> view()
@@ -171,11 +180,6 @@ template <class Backend, class Real, int Dim> class ParticleStore
     Buffer<ParticleId, Backend>& id() { return m_id; }
     Buffer<Kind, Backend>& kind() { return m_kind; }
 
-    /// Bytes of backend memory per particle of capacity.
-    static constexpr std::size_t bytes_per_particle()
-    {
-        return 4 * sizeof(VecT) + 2 * sizeof(Real) + sizeof(ParticleId) + sizeof(Kind);
-    }
 
   private:
     Buffer<VecT, Backend> m_pos, m_vel, m_pos0, m_vel0;

@@ -8,6 +8,7 @@
 
 #include "config.hpp"
 #include "gauges.hpp"
+#include "memory.hpp"
 #include "monitors.hpp"
 #include "physics_params.hpp"
 
@@ -181,8 +182,13 @@ class Solver
     virtual void copy_field(const std::string& name, void* out) const = 0;
     /// Name of the compiled effect set that runs.
     virtual std::string kernel_name() const = 0;
-    /// Backend bytes per particle of capacity (store, grid scratch, derivatives).
-    virtual std::size_t bytes_per_particle() const = 0;
+    /// The backend memory this solver allocated, counted (memory.hpp): every buffer of the store, the grid, the
+    /// effects and the scratch; the high-water mark is what the run needed at most.
+    virtual MemoryStats memory() const = 0;
+    /// Particles the store holds room for (what the buffers are sized to).
+    virtual Index capacity() const = 0;
+    /// The GPU the solver lives on (0 on the host); every call runs there whatever GPU was current before.
+    virtual int device() const = 0;
     /// Synchronise at every phase boundary so phase_times() are exact (slower on the GPU).
     virtual void set_profiling(bool on) = 0;
     /// Overwrites a field from host memory after add_particles (restart): "id" (n uint64, unique) or "alpha"
@@ -209,12 +215,22 @@ class Solver
 /// Makes the solver for the configuration; InputError naming the build option when a set was not compiled.
 std::unique_ptr<Solver> make_solver(const SolverConfig& config);
 
-/// Backend bytes per particle of capacity for a dimension and precision (the same on every backend).
-std::size_t solver_bytes_per_particle(int dim, const std::string& precision);
+/// One buffer (or group of buffers) of a solver and its size.
+struct MemoryItem
+{
+    std::string part;   ///< store, grid, solver, effects, monitors or scratch
+    std::string what;
+    std::size_t bytes = 0;
+};
+
+/// The buffers the solver of `config` holds for `capacity` particles, `walls` of them wall particles, as the
+/// code allocates them: the memory a run will need, known before anything is allocated.
+std::vector<MemoryItem> memory_plan(const SolverConfig& config, Index capacity, Index walls);
 
 /// Solver factories per (backend, dim, precision), defined in the backend translation units.
 std::unique_ptr<Solver> make_host_solver(const SolverConfig& config, void* pass, const std::string& kernel_name);
 #ifdef SPHCORE_HAVE_CUDA
 std::unique_ptr<Solver> make_cuda_solver(const SolverConfig& config, void* pass, const std::string& kernel_name);
+std::vector<MemoryItem> cuda_memory_plan(const SolverConfig& config, Index capacity, Index walls);
 #endif
 } // namespace sphcore

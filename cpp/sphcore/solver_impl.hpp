@@ -13,6 +13,7 @@
 #include "derivative_pass.hpp"
 #include "domain_boxes.hpp"
 #include "inflow_buffers.hpp"
+#include "memory.hpp"
 #include "neighbour_grid.hpp"
 #include "physics/density_filter.hpp"
 #include "physics/wall_band.hpp"
@@ -60,7 +61,8 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     using Clock = std::chrono::steady_clock;
 
     SolverImpl(const SolverConfig& config, DerivativePassFn<Real, Dim> pass, std::string kernel_name)
-        : m_config(config), m_params(PhysicsParams<Real, Dim>::make(config)), m_pass(pass),
+        : m_memory(std::make_shared<MemoryCounter>()), m_device(bind_device(config.device)),
+          m_construction_scope(m_memory), m_config(config), m_params(PhysicsParams<Real, Dim>::make(config)), m_pass(pass),
           m_kernel_name(std::move(kernel_name)),
           m_grid(make_grid_geometry<Real, Dim>(config.lo, config.hi, 2 * config.h / config.cells_per_support,
                                                config.periodic, config.cells_per_support),
@@ -74,7 +76,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
                     config.density_filter == "hydrostatic",
                 "density_filter must be none, global or hydrostatic (got '" + config.density_filter + "')");
         m_vorticity_alpha = config.viscosity == "vorticity";
-        m_uses_wall_band = config.wall_band && (config.density_filter == "hydrostatic" || config.diffusion == "delta");
+        m_uses_wall_band = uses_wall_band(config);
         require(config.outlet_count >= 0 && config.outlet_count <= max_outlets,
                 "at most " + std::to_string(max_outlets) + " outlet planes");
         m_outlets.count = config.outlet_count;
@@ -84,11 +86,67 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
                 m_outlets.point[k][d] = Real(config.outlet_point[k][d]);
                 m_outlets.normal[k][d] = Real(config.outlet_normal[k][d]);
             }
+        m_construction_scope.end();
+    }
+
+    ~SolverImpl() override { activate_device(Backend{}, m_device); } // the members free on this solver's GPU
+
+    /// Opened by every public call that launches or allocates: this solver's GPU becomes the current one (several
+    /// solvers on several GPUs of one process each launch on their own) and every allocation, scratch included,
+    /// is charged to this solver's memory counter.
+    class Entry
+    {
+      public:
+        explicit Entry(const SolverImpl& s) : m_scope(s.m_memory) { activate_device(Backend{}, s.m_device); }
+
+      private:
+        MemoryScope m_scope;
+    };
+    Entry enter() const { return Entry(*this); }
+
+    MemoryStats memory() const override { return m_memory->stats(); }
+    Index capacity() const override { return m_store.capacity(); }
+    int device() const override { return m_device; }
+
+    /// The buffers this solver holds for `capacity` particles of which `walls` are wall particles, as the code
+    /// allocates them (the same sizes, not a model): what `sphcore info CASE` reports before anything is
+    /// allocated. The test compares it with the counted high-water mark of a run.
+    static std::vector<MemoryItem> memory_plan(const SolverConfig& c, Index capacity, Index walls)
+    {
+        const auto n = static_cast<std::size_t>(std::max<Index>(capacity, 16));
+        const auto geometry = make_grid_geometry<Real, Dim>(c.lo, c.hi, 2 * c.h / c.cells_per_support, c.periodic,
+                                                            c.cells_per_support);
+        const auto cells = static_cast<std::size_t>(geometry.total_cells);
+        const std::size_t grid_scratch = n + n / 4 + 16; // NeighbourGrid::ensure_scratch
+        std::vector<MemoryItem> items = {
+            {"store", "state: pos, vel, rho", n * (2 * sizeof(VecT) + sizeof(Real))},
+            {"store", "stage start: pos0, vel0, rho0", n * (2 * sizeof(VecT) + sizeof(Real))},
+            {"store", "id, kind", n * (sizeof(ParticleId) + sizeof(Kind))},
+            {"grid", "cell key, rank, permutation", 3 * sizeof(Index) * grid_scratch},
+            {"grid", "cell starts", sizeof(Index) * (cells + 2)},
+            {"solver", "derivatives: dv/dt, drho/dt", n * (sizeof(VecT) + sizeof(Real))},
+        };
+        if (c.viscosity == "vorticity")
+            items.push_back({"effects", "alpha (vorticity viscosity), two copies", 2 * n * sizeof(Real)});
+        if (uses_wall_band(c))
+            items.push_back({"effects", "wall band flags", n});
+        if (walls > 0)
+            items.push_back({"monitors", "wall normals", static_cast<std::size_t>(walls) * sizeof(VecT)});
+        const std::size_t sort = sort_scratch_bytes(Backend{}, n, static_cast<Index>(cells) + 1);
+        if (sort > 0)
+            items.push_back({"scratch", "binning (histograms or CUB)", sort});
+        const std::size_t reduce = reduce_scratch_bytes(Backend{}, sizeof(ParticleSums) > sizeof(WallSums)
+                                                                       ? sizeof(ParticleSums)
+                                                                       : sizeof(WallSums));
+        if (reduce > 0)
+            items.push_back({"scratch", "reduction partials", reduce});
+        return items;
     }
 
     void add_particles(Index n, const double* pos, const double* vel, const double* rho,
                        const std::uint8_t* kind) override
     {
+        const auto entry = enter();
         std::vector<VecT> p(static_cast<std::size_t>(n)), v(static_cast<std::size_t>(n));
         std::vector<Real> r(static_cast<std::size_t>(n));
         std::vector<Kind> k(static_cast<std::size_t>(n));
@@ -117,6 +175,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     void evaluate_derivatives() override
     {
+        const auto entry = enter();
         if (!ensure_binned())
             return;
         derivatives(m_store.view());
@@ -125,6 +184,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     std::int64_t advance(double t_target, std::int64_t max_steps) override
     {
+        const auto entry = enter();
         std::int64_t done = 0;
         while (m_time < t_target && done < max_steps && !m_divergence.diverged)
         {
@@ -170,6 +230,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     }
     void set_field(const std::string& name, const void* in) override
     {
+        const auto entry = enter();
         const auto n = static_cast<std::size_t>(m_store.size());
         if (name == "id")
             m_store.id().copy_from_host(static_cast<const ParticleId*>(in), n);
@@ -198,6 +259,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     void clear_particles() override
     {
+        const auto entry = enter();
         m_store.truncate(0);
         m_binned = false;
         m_mobile_count = -1;
@@ -240,7 +302,11 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         return count;
     }
 
-    Index mobile_count() override { return mobile_rows(); }
+    Index mobile_count() override
+    {
+        const auto entry = enter();
+        return mobile_rows();
+    }
     int dimension() const override { return Dim; }
 
     /// src[rows[j]] for the mobile rows, in a backend buffer.
@@ -257,6 +323,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     void copy_mobile_field(const std::string& name, void* out) override
     {
+        const auto entry = enter();
         const auto m = static_cast<std::size_t>(mobile_rows());
         auto* d = static_cast<double*>(out);
         const auto same = [](Real r) { return r; };
@@ -282,6 +349,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     /// moves only the halo rows, in one copy each way.
     void pack_mobile(Index k, const Index* at, double* out) override
     {
+        const auto entry = enter();
         const Index count = at != nullptr ? k : mobile_rows();
         const Buffer<Index, Backend> picked = mobile_picks(count, at, "pack_mobile");
         Buffer<Index, Backend> rows_buffer(static_cast<std::size_t>(std::max<Index>(count, 1)));
@@ -318,6 +386,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     /// Writes rows packed as pack_mobile gives them into the mobile rows at[0..k), in one transfer.
     void unpack_mobile(Index k, const Index* at, const double* in) override
     {
+        const auto entry = enter();
         const Buffer<Index, Backend> picked = mobile_picks(k, at, "unpack_mobile");
         const int w = packed_width();
         const std::size_t values = static_cast<std::size_t>(k) * static_cast<std::size_t>(w);
@@ -411,6 +480,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     DomainRows take_migrants(const BoxArgs& b) override
     {
+        const auto entry = enter();
         DomainRows out;
         const Index n = m_store.size();
         Buffer<double, Backend> lo, hi;
@@ -453,6 +523,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     DomainRows halo_rows(const BoxArgs& b) override
     {
+        const auto entry = enter();
         DomainRows out;
         const Index n = m_store.size();
         Buffer<double, Backend> lo, hi;
@@ -486,6 +557,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     HaloPlanRows halo_plan(const BoxArgs& b) override
     {
+        const auto entry = enter();
         HaloPlanRows out;
         const Index n = m_store.size();
         mobile_rows(); // fills m_mobile_slot: a mobile row's position in the mobile order
@@ -531,6 +603,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     DomainRows sample_fluid(std::uint64_t stride) override
     {
+        const auto entry = enter();
         DomainRows out;
         const Index n = m_store.size();
         Buffer<Index, Backend> flag_buffer(static_cast<std::size_t>(std::max<Index>(n, 1)));
@@ -551,6 +624,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     void add_mobile(Index k, const double* rows, const ParticleId* ids, Kind kind) override
     {
+        const auto entry = enter();
         require(kind != Kind::Wall, "add_mobile: fluid or halo rows only (walls stay resident)");
         const int w = packed_width();
         std::vector<double> pos(static_cast<std::size_t>(k) * Dim), vel(pos.size()), rho(static_cast<std::size_t>(k));
@@ -606,16 +680,9 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     ParticleId next_id() const override { return m_store.next_id(); }
 
-    std::size_t bytes_per_particle() const override { return bytes(); }
-    /// Backend bytes per particle of capacity: store, grid scratch, derivatives.
-    static constexpr std::size_t bytes()
-    {
-        return ParticleStore<Backend, Real, Dim>::bytes_per_particle() +
-               NeighbourGrid<Backend, Real, Dim>::bytes_per_particle() + sizeof(VecT) + sizeof(Real);
-    }
-
     void copy_field(const std::string& name, void* out) const override
     {
+        const auto entry = enter();
         auto& store = const_cast<ParticleStore<Backend, Real, Dim>&>(m_store);
         const auto n = static_cast<std::size_t>(store.size());
         auto* d = static_cast<double*>(out);
@@ -735,6 +802,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     bool begin_step() override
     {
+        const auto entry = enter();
         auto t0 = now();
         if (!bin(t0))
             return false;
@@ -759,6 +827,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     void pass() override
     {
+        const auto entry = enter();
         auto t0 = now();
         derivatives(m_store.view());
         mark(m_phase.derivatives, t0);
@@ -766,6 +835,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     double local_dt() override
     {
+        const auto entry = enter();
         auto t0 = now();
         const double dt = choose_dt(m_store.view());
         mark(m_phase.reductions, t0);
@@ -774,6 +844,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     void update_stage(int stage, double dt) override
     {
+        const auto entry = enter();
         // u = a u0 + b (u + dt L(u)): the three stages of the third-order TVD Runge-Kutta scheme
         static constexpr Real a[3] = {Real(0), Real(0.75), Real(1.0 / 3.0)};
         static constexpr Real b[3] = {Real(1), Real(0.25), Real(2.0 / 3.0)};
@@ -785,6 +856,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     void end_step(double dt) override
     {
+        const auto entry = enter();
         if (m_config.density_filter != "none")
             apply_density_filter(density_filter_moments());
         advance_clock(dt);
@@ -798,6 +870,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     FilterMoments density_filter_moments() override
     {
+        const auto entry = enter();
         auto t0 = now();
         const FilterMoments m = m_config.density_filter == "none" ? FilterMoments{} : filter_moments(m_store.view());
         mark(m_phase.reductions, t0);
@@ -806,6 +879,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     void apply_density_filter(const FilterMoments& m) override
     {
+        const auto entry = enter();
         if (m_config.density_filter == "none")
             return;
         auto t0 = now();
@@ -815,6 +889,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     void set_wall_normals(ParticleId first_id, Index n, const double* normals) override
     {
+        const auto entry = enter();
         std::vector<VecT> tmp(static_cast<std::size_t>(n));
         for (Index i = 0; i < n; ++i)
             for (int d = 0; d < Dim; ++d)
@@ -838,6 +913,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     MonitorSample monitor() override
     {
+        const auto entry = enter();
         if (!ensure_binned())
             return MonitorSample{};
         const ParticleView<Real, Dim> p = m_store.view();
@@ -963,6 +1039,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     void set_gauges(const GaugeSpec& spec) override
     {
+        const auto entry = enter();
         const std::size_t n = spec.probes.size() / Dim;
         std::vector<VecT> probes(n);
         for (std::size_t k = 0; k < n; ++k)
@@ -989,6 +1066,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     GaugeSample sample_gauges() override
     {
+        const auto entry = enter();
         GaugeSample out;
         if (!ensure_binned())
             return out;
@@ -1231,6 +1309,16 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     }
 
   private:
+    static int bind_device(int device)
+    {
+        activate_device(Backend{}, device);
+        return device >= 0 ? device : active_device(Backend{});
+    }
+    static bool uses_wall_band(const SolverConfig& c)
+    {
+        return c.wall_band && (c.density_filter == "hydrostatic" || c.diffusion == "delta");
+    }
+
     void ensure_work(Index capacity)
     {
         if (m_acc.size() < static_cast<std::size_t>(capacity))
@@ -1312,6 +1400,9 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         t0 = t1;
     }
 
+    std::shared_ptr<MemoryCounter> m_memory; ///< what this solver's buffers are charged to (first: built first)
+    int m_device;                            ///< the GPU it launches on (0 on the host)
+    MemoryScope m_construction_scope;        ///< charges the members below while they are built
     SolverConfig m_config;
     PhysicsParams<Real, Dim> m_params;
     DerivativePassFn<Real, Dim> m_pass;
@@ -1345,6 +1436,20 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     ParticleId m_wall_id_base = 0;
     Index m_wall_count = 0;
 };
+/// SolverImpl::memory_plan of the configured dimension and precision on Backend.
+template <class Backend> std::vector<MemoryItem> memory_plan_for(const SolverConfig& c, Index capacity, Index walls)
+{
+    if (c.dim == 2 && c.precision == "float")
+        return SolverImpl<Backend, float, 2>::memory_plan(c, capacity, walls);
+    if (c.dim == 2 && c.precision == "double")
+        return SolverImpl<Backend, double, 2>::memory_plan(c, capacity, walls);
+    if (c.dim == 3 && c.precision == "float")
+        return SolverImpl<Backend, float, 3>::memory_plan(c, capacity, walls);
+    if (c.dim == 3 && c.precision == "double")
+        return SolverImpl<Backend, double, 3>::memory_plan(c, capacity, walls);
+    throw InputError("dim must be 2 or 3 and precision 'float' or 'double'");
+}
+
 /// The solver of the configured dimension and precision on Backend, running the given compiled pass.
 template <class Backend>
 std::unique_ptr<Solver> make_solver_for(const SolverConfig& c, void* pass, const std::string& name)

@@ -13,12 +13,14 @@ std::unique_ptr<Solver> make_host_solver(const SolverConfig& c, void* pass, cons
     return make_solver_for<Host>(c, pass, name);
 }
 
-std::size_t solver_bytes_per_particle(int dim, const std::string& precision)
+std::vector<MemoryItem> memory_plan(const SolverConfig& c, Index capacity, Index walls)
 {
-    const bool f = precision == "float";
-    if (dim == 2)
-        return f ? SolverImpl<Host, float, 2>::bytes() : SolverImpl<Host, double, 2>::bytes();
-    return f ? SolverImpl<Host, float, 3>::bytes() : SolverImpl<Host, double, 3>::bytes();
+    require(capacity >= 0 && walls >= 0 && walls <= capacity, "memory_plan: 0 <= walls <= capacity");
+#ifdef SPHCORE_HAVE_CUDA
+    if (c.backend == "cuda")
+        return cuda_memory_plan(c, capacity, walls);
+#endif
+    return memory_plan_for<Host>(c, capacity, walls);
 }
 
 std::unique_ptr<Solver> make_solver(const SolverConfig& c)

@@ -223,6 +223,10 @@ def _cmd_info(args) -> int:
     steps = t_end / dt
     from . import _core
 
+    def plan_bytes(precision: str) -> int:
+        plan = _core.memory_plan(scene.solver_config("omp", precision), n, len(scene.walls))
+        return sum(item["bytes"] for item in plan)
+
     out = {
         "case": scene.case,
         "n_fluid": len(scene.fluid),
@@ -232,7 +236,10 @@ def _cmd_info(args) -> int:
         "h_m": scene.h,
         "estimated_dt_s": dt,
         "estimated_steps": int(steps),
-        "estimated_memory_MiB": {p: round(n * _core.bytes_per_particle(scene.dim, p) / 2**20, 3) for p in ("float", "double")},
+        # the buffers the solver will allocate for these particles, from the same sizes as its allocations
+        # (memory_plan; a run records what it counted as memory_peak_bytes): store, grid, effects, scratch
+        "estimated_memory_MiB": {p: round(plan_bytes(p) / 2**20, 3) for p in ("float", "double")},
+        "estimated_bytes_per_particle": {p: round(plan_bytes(p) / max(n, 1), 1) for p in ("float", "double")},
         "estimated_run_time_s_at_1e7_particle_steps_per_s": n * steps / 1e7,
         "parameters": scene.params,
     }

@@ -46,7 +46,6 @@ class DomainSolver:
         self.dim = domains.dim
         first = domains.solvers[0]
         self.kernel_name = first.kernel_name
-        self.bytes_per_particle = first.bytes_per_particle
         self.is_root = domains.local[0] == 0
         self.n_domains = domains.n
         self._base = {"out": 0, "lost": 0, "force_passes": 0}
@@ -105,6 +104,14 @@ class DomainSolver:
     @property
     def particles_lost(self) -> int:
         return self._base["lost"] + self._all_counts()[2]
+
+    def memory(self) -> dict:
+        """The domains' counted memory, summed over every domain (on every rank): current bytes, the sum of each
+        domain's high-water mark (an upper bound of their simultaneous peak), allocations, capacity."""
+        keys = ("current_bytes", "peak_bytes", "allocations", "capacity")
+        mine = np.array([sum(int(s.memory()[k]) for s in self.d.solvers) for k in keys], dtype=np.int64)
+        total = np.sum(self.d.transport.gather([mine]), axis=0)
+        return {k: int(v) for k, v in zip(keys, total)}
 
     @property
     def force_passes(self) -> int:

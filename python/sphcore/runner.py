@@ -373,6 +373,7 @@ class _Run:
     def record(self, status: str, wall: float, final: dict) -> dict:
         scene, solver = self.scene, self.solver
         n_total = len(scene.fluid) + len(scene.walls)
+        memory = solver.memory()
         return {
             "status": status,
             "case": scene.case,
@@ -385,7 +386,9 @@ class _Run:
             "n_wall": int(len(scene.walls)),
             "sound_speed_m_s": scene.sound_speed,
             "h_m": scene.h,
-            "bytes_per_particle": int(solver.bytes_per_particle),
+            # counted, not estimated: every backend buffer (store, grid, effects, scratch) at its high-water mark
+            "memory_peak_bytes": int(memory["peak_bytes"]),
+            "memory_bytes_per_particle": memory["peak_bytes"] / max(1, memory["capacity"]),
             "domains": int(getattr(solver, "n_domains", 1)),
             "sphcore_version": self.version,
             "git_commit": self.commit,

@@ -3,7 +3,7 @@
 
 A study runs one case (built-in or a scene file) under a set of configurations and collects, per run (a
 "member"): a metric (an error, sphcore.metrics), the wall time, particle-steps per second, force passes, the
-peak host memory, an estimate of the solver's particle memory, and the full parameter set.
+peak host memory, the solver's counted memory, and the full parameter set.
 
 Configurations come from factors, each a parameter (any `--set` key, or `precision` / `backend`) with a list of
 values:
@@ -27,8 +27,8 @@ The study folder:
 - study.csv: one row per member: member, status, the factor values, metric_name, metric, wall_time_s (run.json's,
   the solver loop), member_time_s (the member process: start-up, scene, loop, report), particle_steps_per_s,
   force_passes, steps, n_particles, peak_host_memory_bytes (the member process's peak resident set),
-  device_memory_estimate_bytes (run.json's bytes_per_particle x particles: the solver's particle data, an
-  estimate, not a measurement; on omp it lives in host memory), backend, precision, threads, gpu, pareto,
+  memory_peak_bytes (run.json's: every buffer the solver allocated on its backend, counted at its high-water
+  mark; on omp it lives in host memory), backend, precision, threads, gpu, pareto,
   run_dir, error (empty for ok members), parameters (JSON: every parameter, backend and precision). A number a
   member did not produce is `nan`;
 - study.md: the same as a Markdown table, the plan, the observed orders of convergence, the failed members;
@@ -69,7 +69,7 @@ from .metrics import DEFAULT_METRIC, METRICS, Metric, from_callable, load_metric
 RUN_OPTIONS = {"backend": ("omp", "cuda"), "precision": ("float", "double")}
 STATUSES = ("ok", "diverged", "stopped", "failed", "metric_failed")
 NUMBER_COLUMNS = ("metric", "wall_time_s", "member_time_s", "particle_steps_per_s", "force_passes", "steps",
-                  "n_particles", "peak_host_memory_bytes", "device_memory_estimate_bytes")
+                  "n_particles", "peak_host_memory_bytes", "memory_peak_bytes")
 
 
 # ---- the plan --------------------------------------------------------------------------------------------
@@ -363,7 +363,7 @@ def collect(member: Member, out: Path, metric: Metric, returncode: int, elapsed:
         row.update(wall_time_s=_nan(record.get("wall_time_s")),
                    particle_steps_per_s=_nan(record.get("particle_steps_per_s")),
                    force_passes=int(record.get("force_passes", 0)), steps=int(record.get("steps", 0)),
-                   n_particles=n, device_memory_estimate_bytes=int(record.get("bytes_per_particle", 0)) * n)
+                   n_particles=n, memory_peak_bytes=int(record.get("memory_peak_bytes", 0)))
     if "peak_host_memory_bytes" in result:
         row["peak_host_memory_bytes"] = int(result["peak_host_memory_bytes"])
     if timed_out:
@@ -627,18 +627,18 @@ def markdown(rows: list[dict], factor_names: list[str], meta: dict, orders: list
              f"- load average (1, 5, 15 min) at the start: {meta.get('load_average_start')}"
              + (f", at the end: {meta['load_average_end']}" if meta.get("load_average_end") else ""), ""]
     head = ["member", "status", *factor_names, m["name"], "wall s", "particle-steps/s", "force passes",
-            "particles", "peak host MiB", "particle data MiB (est.)", "Pareto"]
+            "particles", "peak host MiB", "solver memory MiB", "Pareto"]
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         cells = [r["member"], r["status"], *[_fmt_value(r[f]) for f in factor_names], _md_num(r["metric"], ".4g"),
                  _md_num(r["wall_time_s"], ".3g"), _md_num(r["particle_steps_per_s"], ".3g"),
                  _md_num(r["force_passes"], ".0f"), _md_num(r["n_particles"], ".0f"),
                  _md_num(r["peak_host_memory_bytes"] / 2**20, ".0f"),
-                 _md_num(r["device_memory_estimate_bytes"] / 2**20, ".2f"), "yes" if r["pareto"] else ""]
+                 _md_num(r["memory_peak_bytes"] / 2**20, ".2f"), "yes" if r["pareto"] else ""]
         lines.append("| " + " | ".join(cells) + " |")
     lines += ["", "Wall time: the solver loop (run.json wall_time_s). Peak host memory: the member process's peak "
-              "resident set (Python and libraries included). Particle data: run.json's bytes_per_particle x "
-              "particles, an estimate of the solver's memory on its backend, not a measurement.", ""]
+              "resident set (Python and libraries included). Solver memory: run.json's memory_peak_bytes, every "
+              "buffer the solver allocated on its backend, counted at its high-water mark.", ""]
     lines += ["## Observed order of convergence", ""]
     if orders:
         for o in orders:

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # C++ tests: each test_<name>.hpp is written once against TestBackend and compiled for every enabled
 # backend (the Cabana harness pattern): test_<name>_omp always, test_<name>_cuda when CUDA is on.
-set(SPHCORE_CPP_TESTS backend store grid physics effects)
+set(SPHCORE_CPP_TESTS backend store grid physics effects devices)
 
 foreach(_name IN LISTS SPHCORE_CPP_TESTS)
   foreach(_backend omp cuda)

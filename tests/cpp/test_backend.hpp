@@ -149,7 +149,48 @@ template <class B> void backend_sorts()
     }
 }
 
+/// reduce() allocates nothing per call: its partial results live in kept scratch (on CUDA it used to allocate and
+/// free device memory on every call, a synchronising cudaMalloc/cudaFree pair per reduction).
+template <class B> void backend_reduce_allocates_nothing()
+{
+    const Index n = 100003;
+    Buffer<double, B> d(static_cast<std::size_t>(n));
+    double* p = d.data();
+    parallel_for(B{}, n, SPHCORE_LAMBDA(Index i) { p[i] = 0.5 * i; });
+    auto counter = std::make_shared<MemoryCounter>();
+    MemoryScope counted(counter);
+    (void)reduce(B{}, n, 0.0, SumOp<double>{}, SPHCORE_LAMBDA(Index i) { return p[i]; }); // may grow scratch once
+    const std::int64_t before = counter->stats().allocations;
+    double total = 0;
+    for (int k = 0; k < 50; ++k)
+        total += reduce(B{}, n, 0.0, SumOp<double>{}, SPHCORE_LAMBDA(Index i) { return p[i]; });
+    SPHCORE_CHECK(counter->stats().allocations == before);
+    SPHCORE_CHECK_CLOSE(total, 50 * 0.5 * double(n) * double(n - 1) / 2, 1e-6 * total);
+}
+
+/// Buffers charge the innermost scope's counter and credit it back when freed, wherever they are freed.
+template <class B> void backend_memory_counted()
+{
+    auto outer = std::make_shared<MemoryCounter>(), inner = std::make_shared<MemoryCounter>();
+    MemoryScope a(outer);
+    Buffer<float, B> x(1000);
+    {
+        MemoryScope b(inner);
+        Buffer<double, B> y(500);
+        SPHCORE_CHECK(inner->stats().current_bytes == 4000 && outer->stats().current_bytes == 4000);
+        x.resize(2000); // charged to the inner scope now; the old 4000 bytes go back to the outer
+        SPHCORE_CHECK(inner->stats().current_bytes == 12000 && outer->stats().current_bytes == 0);
+        SPHCORE_CHECK(inner->stats().peak_bytes == 12000);
+    }
+    SPHCORE_CHECK(inner->stats().current_bytes == 8000); // y freed, x still held
+    x = Buffer<float, B>();
+    SPHCORE_CHECK(inner->stats().current_bytes == 0 && inner->stats().allocations == 2);
+    SPHCORE_CHECK(outer->stats().peak_bytes == 4000);
+}
+
 SPHCORE_TEST("parallel_for", backend_parallel_for<TestBackend>);
+SPHCORE_TEST("reduce allocates nothing per call", backend_reduce_allocates_nothing<TestBackend>);
+SPHCORE_TEST("buffers charge their scope's memory counter", backend_memory_counted<TestBackend>);
 SPHCORE_TEST("reduce", backend_reduce<TestBackend>);
 SPHCORE_TEST("exclusive_scan", backend_scan<TestBackend>);
 SPHCORE_TEST("counting_sort and radix_sort_pairs", backend_sorts<TestBackend>);

@@ -14,6 +14,7 @@ import pytest
 
 import sphcore
 from conftest import run_cli
+from sphcore.cases_loader import load_scene
 
 CONTRACT_KEYS = ("backends", "precisions", "effect_sets", "cuda_version", "gpus")
 
@@ -94,8 +95,10 @@ def test_cli_info_counts_the_inflow():
     out = json.loads(p.stdout)
     assert out["n_inflow_by_t_end"] == 1600
     n = out["n_fluid"] + out["n_wall"] + out["n_inflow_by_t_end"]
-    assert out["estimated_memory_MiB"]["double"] == pytest.approx(
-        n * sphcore._core.bytes_per_particle(2, "double") / 2**20, abs=1e-3)
+    scene = load_scene("channel-inflow", {})
+    plan = sphcore._core.memory_plan(scene.solver_config("omp", "double"), n, out["n_wall"])
+    assert out["estimated_memory_MiB"]["double"] == pytest.approx(sum(p["bytes"] for p in plan) / 2**20, abs=1e-3)
+    assert out["estimated_bytes_per_particle"]["float"] < out["estimated_bytes_per_particle"]["double"]
 
 
 def _console_script() -> str | None:

@@ -68,7 +68,7 @@ def test_convergence_study_cli(tmp_path):
         assert float(r["wall_time_s"]) > 0 and float(r["particle_steps_per_s"]) > 0
         assert int(r["force_passes"]) == 3 * int(r["steps"])
         assert int(r["peak_host_memory_bytes"]) > 10 * 2**20
-        assert int(r["device_memory_estimate_bytes"]) > 0
+        assert int(r["memory_peak_bytes"]) > 0
         assert (out / r["run_dir"] / "run.json").is_file()
     assert any(r["pareto"] == "yes" for r in rows)
     md = (out / "study.md").read_text()

@@ -1,0 +1,88 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Memory is counted, not estimated (cpp/sphcore/memory.hpp): every buffer a solver allocates (its store, grid,
+effect fields and scratch) is charged to the solver's counter, and memory_plan() lists the same buffers before
+anything is allocated. The plan equals the counted high-water mark exactly on the host, whatever the effects;
+run.json records what a run counted, and `sphcore info CASE` reports the plan."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from sphcore import _core
+from sphcore.cases_loader import load_scene
+from sphcore.runner import make_solver, run_scene
+
+from conftest import run_cli
+
+CASES = [("dam-break-2d", {"dx": 0.05715 / 10}), ("still-tank-3d", {"dx": 0.05}),
+         ("dam-break-2d", {"dx": 0.05715 / 10, "viscosity": "vorticity"}),
+         ("still-tank-2d", {"dx": 0.05, "density_treatment": "delta"}),
+         ("still-tank-2d", {"dx": 0.05, "density_treatment": "hydrostatic"})]
+IDS = ["dam-break-2d", "still-tank-3d", "vorticity", "delta", "hydrostatic-filter"]
+
+
+def plan_total(scene, precision: str, capacity: int, backend: str = "omp") -> int:
+    return sum(item["bytes"] for item in _core.memory_plan(scene.solver_config(backend, precision), capacity,
+                                                           len(scene.walls)))
+
+
+@pytest.mark.parametrize("precision", ["float", "double"])
+@pytest.mark.parametrize("case,overrides", CASES, ids=IDS)
+def test_plan_is_the_counted_peak(case, overrides, precision):
+    scene = load_scene(case, overrides)
+    solver = make_solver(scene, "omp", precision)
+    solver.advance(1e30, 3)
+    m = solver.memory()
+    assert m["capacity"] == len(scene.fluid) + len(scene.walls)
+    assert m["peak_bytes"] >= m["current_bytes"] > 0
+    assert m["peak_bytes"] == plan_total(scene, precision, m["capacity"])
+    # every allocation happened while the store and the scratch were set up: stepping on allocates nothing new
+    # except the binning's histogram, once per step
+    before = m["allocations"]
+    solver.advance(1e30, 2)
+    assert solver.memory()["allocations"] == before + 2
+
+
+def test_effects_cost_what_they_add():
+    base = load_scene("still-tank-2d", {})
+    n, walls = len(base.fluid) + len(base.walls), len(base.walls)
+
+    def total(overrides):
+        return plan_total(load_scene("still-tank-2d", overrides), "double", n)
+
+    plain = total({})
+    assert total({"viscosity": "vorticity"}) - plain == 2 * 8 * n  # two alpha copies of one double each
+    assert total({"density_treatment": "delta"}) - plain == n  # the wall band: one byte per particle
+    assert total({"density_treatment": "global"}) == plain  # the global filter keeps nothing per particle
+    assert plan_total(base, "float", n) < plain
+    items = {i["what"]: i["bytes"] for i in _core.memory_plan(base.solver_config("omp", "double"), n, walls)}
+    assert items["wall normals"] == walls * 2 * 8
+
+
+def test_run_json_records_the_counted_peak(tmp_path):
+    scene = load_scene("dam-break-2d", {"dx": 0.05715 / 10, "t_end": 0.01})
+    record = run_scene(scene, tmp_path, progress=False, snapshots=False, checkpoints=False)
+    n = len(scene.fluid) + len(scene.walls)
+    assert record["memory_peak_bytes"] == json.loads((tmp_path / "run.json").read_text())["memory_peak_bytes"]
+    # the run's gauges add a few probe values to what the plan lists
+    assert 0 <= record["memory_peak_bytes"] - plan_total(scene, "double", n) < 4096
+    assert record["memory_bytes_per_particle"] == pytest.approx(record["memory_peak_bytes"] / n)
+
+
+def test_info_reports_the_plan():
+    p = run_cli("info", "still-tank-3d", "--set", "dx=0.05", timeout=60)
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    scene = load_scene("still-tank-3d", {"dx": 0.05})
+    n = len(scene.fluid) + len(scene.walls)
+    for precision in ("float", "double"):
+        assert out["estimated_memory_MiB"][precision] == pytest.approx(plan_total(scene, precision, n) / 2**20,
+                                                                         abs=1e-3)
+
+
+def test_plan_refuses_nonsense():
+    scene = load_scene("still-tank-2d", {})
+    with pytest.raises(ValueError, match="walls"):
+        _core.memory_plan(scene.solver_config("omp", "double"), 10, 20)
