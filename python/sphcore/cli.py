@@ -192,7 +192,7 @@ def _cmd_run(args) -> int:
     try:
         record = run_scene(scene, out, backend=args.backend, precision=args.precision, progress=not args.quiet,
                            source=source, domains=args.domains, mpi=args.mpi, boxes=boxes)
-    except ValueError:  # the C++ core refused the scene before it ran: leave no empty folders behind
+    except InputError:  # the C++ core refused the scene before it ran: leave no empty folders behind
         for d in created if _is_root(args) else []:
             if not d.is_dir() or any(d.iterdir()):
                 break
@@ -305,8 +305,6 @@ def main(argv: list[str] | None = None) -> int:
         word = "stopped" if "monitor" in exc.diagnosis else "diverged"
         print(f"sphcore: {word}: {exc}", file=sys.stderr)
         return 3
-    except ValueError as exc:  # input errors raised by the C++ core
-        return _bad_input(str(exc))
     except KeyboardInterrupt:
         print("sphcore: interrupted", file=sys.stderr)
         return 1

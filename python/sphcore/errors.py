@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Exceptions. Bad input raises InputError (a ValueError) before anything is run or written; the C++ core's
-own input errors arrive as ValueError too, failures of the machine as RuntimeError."""
+own input errors arrive as CoreInputError (an InputError), failures of the machine as RuntimeError. Only
+InputError gives the CLI's exit code 2: any other ValueError is a bug and is reported as one (exit 1)."""
 
 
 class SphcoreError(Exception):
@@ -9,6 +10,10 @@ class SphcoreError(Exception):
 
 class InputError(SphcoreError, ValueError):
     """The input is wrong; the message says what and how to fix it. The CLI exits with code 2."""
+
+
+class CoreInputError(InputError):
+    """An input error found by the C++ core (sphcore._core raises it for its C++ InputError)."""
 
 
 class BackendNotAvailableError(InputError):

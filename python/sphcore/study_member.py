@@ -33,7 +33,7 @@ def main(argv: list[str] | None = None) -> int:
     result = {"status": "failed", "error": None, "warnings": []}
     try:
         from .cases_loader import load_scene
-        from .errors import DivergedError
+        from .errors import DivergedError, InputError
         from .runner import check_backend, run_scene
 
         with warnings.catch_warnings(record=True) as caught:
@@ -47,7 +47,7 @@ def main(argv: list[str] | None = None) -> int:
             except DivergedError as exc:
                 result["status"] = "stopped" if "monitor" in exc.diagnosis else "diverged"
                 result["error"] = str(exc)
-            except ValueError as exc:  # InputError, or the C++ core refusing the scene
+            except InputError as exc:  # the Python checks, or the C++ core refusing the scene (CoreInputError)
                 result["error"] = f"bad input: {exc}"
             except Exception as exc:
                 result["error"] = f"{type(exc).__name__}: {exc}"
