@@ -8,6 +8,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <optional>
+
 namespace py = pybind11;
 
 namespace sphcore::bindings
@@ -18,7 +20,8 @@ void bind_grid(py::module_& m)
         "neighbour_pairs",
         [](py::array_t<double, py::array::c_style | py::array::forcecast> pos, std::vector<double> lo,
            std::vector<double> hi, double radius, std::vector<bool> periodic, const std::string& backend,
-           bool deterministic, bool radix, int cells_per_support) {
+           bool deterministic, bool radix, int cells_per_support,
+           std::optional<py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>> ids) {
             require(pos.ndim() == 2 && (pos.shape(1) == 2 || pos.shape(1) == 3), "positions must have shape (n, 2) or (n, 3)");
             const int dim = static_cast<int>(pos.shape(1));
             require(static_cast<int>(lo.size()) == dim && static_cast<int>(hi.size()) == dim &&
@@ -38,6 +41,11 @@ void bind_grid(py::module_& m)
             in.deterministic = deterministic;
             in.radix = radix;
             in.cells_per_support = cells_per_support;
+            if (ids)
+            {
+                require(ids->ndim() == 1 && ids->shape(0) == pos.shape(0), "ids: one per position");
+                in.ids = ids->data();
+            }
             NeighbourQueryResult r;
             {
                 py::gil_scoped_release release;
@@ -68,9 +76,9 @@ void bind_grid(py::module_& m)
         },
         py::arg("pos"), py::arg("lo"), py::arg("hi"), py::arg("radius"), py::arg("periodic"),
         py::arg("backend") = "omp", py::arg("deterministic") = false, py::arg("radix") = false,
-        py::arg("cells_per_support") = 1,
+        py::arg("cells_per_support") = 1, py::arg("ids") = py::none(),
         "All id pairs (i, j), i != j, closer than radius, found through the cell grid. Particle ids are the "
-        "row numbers of pos. Returns a dict with first, second, order (ids in cell order), cell_start, inside, "
+        "row numbers of pos, or `ids` (one per row, unique). Returns a dict with first, second, order (ids in cell order), cell_start, inside, "
         "outside, nan.");
 }
 } // namespace sphcore::bindings

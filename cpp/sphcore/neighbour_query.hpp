@@ -33,6 +33,9 @@ struct NeighbourQueryInput
     bool deterministic = false;
     bool radix = false;
     int cells_per_support = 1;
+    /// The particles' ids (n, unique), or null for the row numbers. Ids that do not follow the rows let a test
+    /// see whether deterministic mode really orders each cell by id (with row-order ids a stable sort does too).
+    const std::uint64_t* ids = nullptr;
 };
 
 template <class Backend, int Dim> NeighbourQueryResult neighbour_query(const NeighbourQueryInput& in)
@@ -50,6 +53,8 @@ template <class Backend, int Dim> NeighbourQueryResult neighbour_query(const Nei
         for (int d = 0; d < Dim; ++d)
             x[i][d] = in.pos[i * Dim + d];
     store.append(in.n, x.data(), nullptr, nullptr, kind.data());
+    if (in.ids != nullptr)
+        store.id().copy_from_host(in.ids, static_cast<std::size_t>(in.n));
 
     NeighbourQueryResult result;
     result.stats = grid.bin(store);

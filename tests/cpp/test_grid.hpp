@@ -203,14 +203,25 @@ template <class B> void grid_deterministic_order()
         x = u(rng);
     auto in = make_input(3, pos, 0.05, 1.0, false);
     in.deterministic = true;
+    // Ids that run against the rows: a stable sort alone keeps each cell in row order, so only the per-cell
+    // ordering by id makes them increase (with ids equal to the rows this test could not fail on the host).
+    std::vector<std::uint64_t> ids(5000);
+    for (std::size_t i = 0; i < ids.size(); ++i)
+        ids[i] = 3 * (ids.size() - i);
+    in.ids = ids.data();
     auto a = query<B>(in);
     auto b = query<B>(in);
     SPHCORE_CHECK(a.order == b.order);
     bool by_id = true;
+    std::size_t crowded = 0; // cells with more than one particle: the check must have something to check
     for (std::size_t c = 0; c + 1 < a.cell_start.size(); ++c)
+    {
+        crowded += a.cell_start[c + 1] - a.cell_start[c] > 1 ? 1 : 0;
         for (Index j = a.cell_start[c] + 1; j < a.cell_start[c + 1]; ++j)
             by_id = by_id && a.order[j - 1] < a.order[j];
+    }
     SPHCORE_CHECK(by_id);
+    SPHCORE_CHECK(crowded > 100);
 }
 
 SPHCORE_TEST("grid vs brute force: random, 2D/3D, periodic or not", grid_random_inputs<TestBackend>);

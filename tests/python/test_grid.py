@@ -73,10 +73,16 @@ def expected_cells(length: float, radius: float, periodic: bool) -> int:
     return max(1, int(np.ceil(length / radius * (1 - 1e-12))))
 
 
-def query(pos, lo, hi, radius, periodic, backend, det, radix):
+def query(pos, lo, hi, radius, periodic, backend, det, radix, ids=None):
     pos = np.asarray(pos, dtype=float).reshape(-1, len(lo))
     return _core.neighbour_pairs(pos, list(map(float, lo)), list(map(float, hi)), float(radius),
-                                 [bool(p) for p in periodic], backend, det, radix)
+                                 [bool(p) for p in periodic], backend, det, radix, ids=ids)
+
+
+def against_the_rows(n: int) -> np.ndarray:
+    """Unique ids that run against the row order: with ids equal to the rows a stable binning already orders
+    each cell by id, so a test of deterministic mode could not fail on the host."""
+    return (3 * (n - np.arange(n))).astype(np.uint64)
 
 
 def check_against_brute_force(pos, lo, hi, radius, periodic, backend, det, radix):
@@ -254,22 +260,29 @@ def test_deterministic_order_repeats(backend, radix):
     rng = np.random.default_rng(1)
     pos = rng.uniform(0, 1, size=(5000, 3))
     args = (pos, [0, 0, 0], [1, 1, 1], 0.05, [False, False, False], backend, True, radix)
-    a, b = query(*args), query(*args)
+    ids = against_the_rows(len(pos))
+    a, b = query(*args, ids=ids), query(*args, ids=ids)
     np.testing.assert_array_equal(a["order"], b["order"])
     np.testing.assert_array_equal(a["cell_start"], b["cell_start"])
     np.testing.assert_array_equal(a["first"], b["first"])
     np.testing.assert_array_equal(a["second"], b["second"])
-    # each cell ordered by id
+    # each cell ordered by id, and enough crowded cells for that to mean something
     order, cs = a["order"].astype(np.int64), a["cell_start"]
+    counts = np.diff(cs)
+    assert np.count_nonzero(counts > 1) > 100
     for c in range(len(cs) - 1):
         assert np.all(np.diff(order[cs[c]:cs[c + 1]]) > 0)
+    # the pairs are still the brute-force ones, named by id
+    rows = brute_force_pairs(pos, [0, 0, 0], [1, 1, 1], 0.05, [False] * 3)
+    assert grid_pairs(a) == {(int(ids[i]), int(ids[j])) for i, j in rows}
 
 
 def test_counting_and_radix_agree_in_deterministic_mode(backend):
     rng = np.random.default_rng(2)
     pos = rng.uniform(0, 1, size=(3000, 2))
-    a = query(pos, [0, 0], [1, 1], 0.04, [True, False], backend, True, False)
-    b = query(pos, [0, 0], [1, 1], 0.04, [True, False], backend, True, True)
+    ids = against_the_rows(len(pos))
+    a = query(pos, [0, 0], [1, 1], 0.04, [True, False], backend, True, False, ids=ids)
+    b = query(pos, [0, 0], [1, 1], 0.04, [True, False], backend, True, True, ids=ids)
     np.testing.assert_array_equal(a["order"], b["order"])
     np.testing.assert_array_equal(a["cell_start"], b["cell_start"])
     assert grid_pairs(a) == grid_pairs(b)
@@ -284,8 +297,9 @@ def test_deterministic_omp_and_cuda_identical(backends, dim, periodic, radix):
     rng = np.random.default_rng(5)
     pos = rng.uniform(-0.1, 1.1, size=(4000, dim))
     args = (pos, [0.0] * dim, [1.0] * dim, 0.06, [periodic] * dim)
-    a = query(*args, "omp", True, radix)
-    b = query(*args, "cuda", True, radix)
+    ids = against_the_rows(len(pos))
+    a = query(*args, "omp", True, radix, ids=ids)
+    b = query(*args, "cuda", True, radix, ids=ids)
     np.testing.assert_array_equal(a["order"], b["order"])
     np.testing.assert_array_equal(a["cell_start"], b["cell_start"])
     assert (a["inside"], a["outside"]) == (b["inside"], b["outside"])
