@@ -44,13 +44,46 @@ def data_dir() -> Path:
     return DATA_DIR
 
 
-def run_cli(*args: str, cwd: str | os.PathLike | None = None, timeout: float = 120,
+def run_cli(*args: str, cwd: str | os.PathLike | None = None, timeout: float = 120, process: bool = False,
             **kwargs) -> subprocess.CompletedProcess:
-    """Runs `python -m sphcore ARGS` with this interpreter and returns the completed process (text output)."""
-    env = dict(os.environ)
-    env.setdefault("OMP_NUM_THREADS", "2")
-    return subprocess.run([sys.executable, "-m", "sphcore", *args], capture_output=True, text=True, cwd=cwd,
-                          env=env, timeout=timeout, **kwargs)
+    """The `sphcore` command with ARGS, as a completed process (exit code, text stdout and stderr).
+
+    In this interpreter by default (sphcore.cli.main with the streams captured and cwd changed, as `python -m
+    sphcore` would run it: a SystemExit gives its code, an exception escaping main exit code 1 and its traceback
+    on stderr), which saves a new interpreter per call; `process=True` runs `python -m sphcore ARGS` in a new one
+    (for what only a real process shows: signals, umask, the console script, a timeout)."""
+    if process:
+        env = dict(os.environ)
+        env.setdefault("OMP_NUM_THREADS", "2")
+        return subprocess.run([sys.executable, "-m", "sphcore", *args], capture_output=True, text=True, cwd=cwd,
+                              env=env, timeout=timeout, **kwargs)
+    import contextlib
+    import io
+    import traceback
+    import warnings
+
+    from sphcore import cli
+
+    assert not kwargs, f"in-process runs take no {sorted(kwargs)}: pass process=True"
+    out, err = io.StringIO(), io.StringIO()
+    here = os.getcwd()
+    try:
+        if cwd is not None:
+            os.chdir(cwd)
+        # a new interpreter's warning filters, not pytest's "error": a warning prints, as it would for a user
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), warnings.catch_warnings():
+            warnings.resetwarnings()
+            try:
+                code = cli.main(list(args))
+            except SystemExit as exc:  # argparse's usage errors, or an explicit exit
+                code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+            except Exception:  # what would escape to the interpreter: a traceback and exit code 1
+                traceback.print_exc()
+                code = 1
+    finally:
+        os.chdir(here)
+    return subprocess.CompletedProcess(["sphcore", *args], code if code is not None else 0, out.getvalue(),
+                                       err.getvalue())
 
 
 def assert_bad_input(proc: subprocess.CompletedProcess, *words: str) -> None:

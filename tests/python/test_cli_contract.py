@@ -25,9 +25,9 @@ RUN_JSON_KEYS = ("status", "case", "backend", "precision", "kernel", "effects", 
 
 @pytest.fixture(scope="module")
 def short_run(tmp_path_factory):
-    """One short coarse dam break through the command line; returns (process, run folder)."""
+    """One short coarse dam break through the command line, in a process of its own; returns (process, folder)."""
     out = tmp_path_factory.mktemp("cli") / "run"
-    p = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", *SHORT)
+    p = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", *SHORT, process=True)
     return p, out
 
 
@@ -204,7 +204,7 @@ def test_cuda_backend_without_cuda(tmp_path):
 def test_output_files_respect_umask(tmp_path):
     out = tmp_path / "run"
     p = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", "--set", f"dx={DX}", "--set", "t_end=0.002",
-                "--set", "output_interval=0.001", umask=0o022)
+                "--set", "output_interval=0.001", umask=0o022, process=True)
     assert p.returncode == 0, p.stderr
     files = [f for f in out.rglob("*") if f.is_file()]
     modes = {str(f.relative_to(out)): f.stat().st_mode & 0o777 for f in files}
@@ -220,3 +220,27 @@ def test_python_run_function_exists(tmp_path):
                          output_interval=0.0)
     assert record["status"] == "ok" and record["case"] == "dam-break-2d" and record["steps"] > 0
     assert json.loads((tmp_path / "py" / "run.json").read_text())["steps"] == record["steps"]
+
+
+def test_only_input_errors_are_exit_code_2(monkeypatch):
+    """The C++ core's input errors are sphcore.errors.CoreInputError (an InputError, hence a ValueError) and exit
+    with code 2 like the Python checks; any other ValueError is a bug, not bad input: exit code 1 and its
+    traceback (it used to be reported as bad input)."""
+    from sphcore import _core, cli, errors
+
+    with pytest.raises(errors.CoreInputError, match="unknown solver setting"):
+        _core.make_solver({"no_such_setting": 1})
+    assert issubclass(errors.CoreInputError, errors.InputError) and issubclass(errors.CoreInputError, ValueError)
+
+    def bug(args):
+        raise ValueError("an internal bug")
+
+    monkeypatch.setattr(cli, "_cmd_info", bug)
+    p = run_cli("info")
+    assert p.returncode == 1 and "ValueError: an internal bug" in p.stderr
+
+    def core_refuses(args):
+        _core.make_solver({"no_such_setting": 1})
+
+    monkeypatch.setattr(cli, "_cmd_info", core_refuses)
+    assert_bad_input(run_cli("info"), "unknown solver setting")
