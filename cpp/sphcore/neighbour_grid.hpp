@@ -83,14 +83,11 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
         Index* key = m_key.data();
         const Index nkeys = g.total_cells + 1; // the last bin collects particles outside the grid
 
-        BinningStats stats;
-        stats.nan = reduce(Backend{}, n, Index(0), SumOp<Index>{}, SPHCORE_LAMBDA(Index i)->Index {
-            for (int d = 0; d < Dim; ++d)
-                if (!(p.pos[i][d] == p.pos[i][d]) || fabs(p.pos[i][d]) > Real(1e30))
-                    return 1;
-            return 0;
-        });
-        parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) {
+        // One loop (one parallel region or launch): wrap, key, and count what is not finite and what is beyond
+        // an outlet.
+        const Vec<Index, 2> counts = reduce(Backend{}, n, Vec<Index, 2>::zero(), SumOp<Vec<Index, 2>>{},
+                                            SPHCORE_LAMBDA(Index i)->Vec<Index, 2> {
+            Vec<Index, 2> c = Vec<Index, 2>::zero();
             Vec<Real, Dim> x = p.pos[i];
             bool finite = true;
             for (int d = 0; d < Dim; ++d)
@@ -101,12 +98,15 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
                 p.pos[i] = x;
             }
             // halo copies beyond an outlet go too (their owner drops the original), but only fluid is counted out
-            key[i] = outlets.count > 0 && p.kind[i] != Kind::Wall && outlets.beyond(x) ? g.total_cells : g.cell_of(x);
+            const bool beyond = outlets.count > 0 && p.kind[i] != Kind::Wall && outlets.beyond(x);
+            key[i] = beyond ? g.total_cells : g.cell_of(x);
+            c[0] = finite ? 0 : 1;
+            c[1] = finite && beyond && p.kind[i] == Kind::Fluid ? 1 : 0;
+            return c;
         });
-        if (outlets.count > 0 && stats.nan == 0)
-            stats.out = reduce(Backend{}, n, Index(0), SumOp<Index>{}, SPHCORE_LAMBDA(Index i)->Index {
-                return p.kind[i] == Kind::Fluid && outlets.beyond(p.pos[i]) ? 1 : 0;
-            });
+        BinningStats stats;
+        stats.nan = counts[0];
+        stats.out = stats.nan == 0 ? counts[1] : 0;
 
         Index* start = m_cell_start.data();
         Index* perm = m_perm.data();

@@ -1,7 +1,19 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """sphcore: weakly compressible SPH for hydraulic engineering, on CPUs and NVIDIA GPUs."""
 
-from ._core import build_info as _build_info
+import os as _os
+
+# OpenMP threads that wait at the end of a parallel region spin for a while before they sleep (libgomp: 300,000
+# iterations). On a machine shared with other work the spinning threads take the cores the others need, and a
+# step (about 15 regions) crawls: the main job ran 4.8x slower with two other CPU-bound processes on 2 cores, and
+# 1.6-1.8x (a fair share is 2x) with a short spin (docs/performance.md, "A shared machine"). The runtime reads its
+# settings when _core loads it, so they are set here, before; a user's own OMP_WAIT_POLICY, GOMP_SPINCOUNT or
+# KMP_BLOCKTIME wins (OMP_WAIT_POLICY=active spins as before).
+if "OMP_WAIT_POLICY" not in _os.environ:
+    _os.environ.setdefault("GOMP_SPINCOUNT", "3000")  # libgomp (gcc builds): a few microseconds, then sleep
+    _os.environ.setdefault("KMP_BLOCKTIME", "0")  # the LLVM and Intel runtimes: sleep at once
+
+from ._core import build_info as _build_info  # noqa: E402
 
 __version__ = "0.1.0"
 

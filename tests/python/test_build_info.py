@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import os
 import math
 import shutil
 import subprocess
@@ -135,3 +136,23 @@ def test_cli_info_case_measures_a_rate():
     assert m["backend"] == "omp" and m["steps_timed"] == 5 and m["particle_steps_per_s"] > 0
     n = out["n_fluid"] + out["n_wall"]
     assert m["estimated_run_time_s"] == pytest.approx(n * out["estimated_steps"] / m["particle_steps_per_s"], rel=0.01)
+
+
+def test_openmp_threads_sleep_instead_of_spinning():
+    """Importing sphcore sets a short OpenMP spin before waiting threads sleep (on a shared machine spinning
+    threads took the cores the others needed: 4.8x slower under a load of 4 on 2 cores, 1.6-1.8x with it), before
+    the OpenMP runtime reads its settings; a user's own setting wins. libgomp (gcc builds) shows what it read."""
+    code = "import sphcore; sphcore._core.build_info()"
+    env = {k: v for k, v in os.environ.items() if k not in ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT", "KMP_BLOCKTIME")}
+
+    def shown(**extra) -> str:
+        done = subprocess.run([sys.executable, "-c", code], env=dict(env, OMP_DISPLAY_ENV="verbose", **extra),
+                              capture_output=True, text=True, timeout=60)
+        assert done.returncode == 0, done.stderr
+        return done.stderr
+
+    if "GNU" not in sphcore.build_info()["cxx_compiler"]:
+        pytest.fail("this test reads libgomp's OMP_DISPLAY_ENV output; add the runtime of this compiler")
+    assert "GOMP_SPINCOUNT = '3000'" in shown()
+    assert "GOMP_SPINCOUNT = '12345'" in shown(GOMP_SPINCOUNT="12345")
+    assert "OMP_WAIT_POLICY = 'ACTIVE'" in shown(OMP_WAIT_POLICY="active")
