@@ -2,10 +2,11 @@
 """Every device gauge (issue 12, docs/gauges.md) on a still tank, against the exact hydrostatic values.
 
 still-tank-2d (1 m long, H = 0.5 m, dx = 2 cm) for 2 s with: a level gauge, a level line of 5 points, two
-pressure/velocity points and the force on the left wall; prints the means over the last 0.5 s against
-H, rho0 g (H - z) and rho0 g H^2 / 2, and where the columns are (gauges.csv, gauges.h5). About 10 s on one core.
+pressure/velocity points and the force on the left wall; prints the means over the last quarter of the run
+(1.5-2 s) against H, rho0 g (H - z) and rho0 g H^2 / 2, and where the columns are (gauges.csv, gauges.h5).
+About 10 s on one core.
 
-    python examples/gauges_still_tank.py [out_dir]
+    python examples/gauges_still_tank.py [out_dir] [t_end]
 """
 
 from __future__ import annotations
@@ -24,7 +25,8 @@ RHO0, G = 1000.0, 9.81
 
 if __name__ == "__main__":
     out = Path(sys.argv[1] if len(sys.argv) > 1 else "runs/gauges_still_tank")
-    scene = load_scene("still-tank-2d", {"t_end": 2.0, "output_interval": 0.0})
+    t_end = float(sys.argv[2]) if len(sys.argv) > 2 else 2.0
+    scene = load_scene("still-tank-2d", {"t_end": t_end, "output_interval": 0.0})
     H = scene.depth_max
     x_wall = float(scene.walls[:, 0].min())
     scene.device_gauges = [
@@ -36,7 +38,7 @@ if __name__ == "__main__":
     ]
     run_scene(scene, out, progress=False)
     rows = np.genfromtxt(out / "gauges.csv", delimiter=",", names=True)
-    late = rows["t_s"] >= 1.5
+    late = rows["t_s"] >= 0.75 * t_end
     mean = {k: float(rows[k][late].mean()) for k in rows.dtype.names}
     print(f"level           {mean['level_H_m']:.4f} m      exact {H:.4f} m (dx/2 = {scene.dx / 2:g} m)")
     for name, z in (("deep", 0.1), ("mid", 0.25)):

@@ -27,9 +27,12 @@ def main() -> int:
     ap.add_argument("--t-end", type=float, default=0.02)
     ap.add_argument("--backend", default="omp", choices=("omp", "cuda"), help="cuda: one GPU per rank, round robin")
     ap.add_argument("--precision", default="double", choices=("float", "double"))
+    ap.add_argument("--dx", type=float, help="particle spacing (default: the case's)")
     args = ap.parse_args()
     comm = MPI.COMM_WORLD
     params = {"deterministic": True, "output_interval": 0.0, "density_treatment": args.treatment}
+    if args.dx:
+        params["dx"] = args.dx
     if args.out:
         params.update(t_end=args.t_end, output_interval=args.t_end / 4)
     domains = MpiDomains(load_scene("dam-break-2d", params), comm, args.backend, args.precision, rebalance_every=10)

@@ -44,6 +44,22 @@ def data_dir() -> Path:
     return DATA_DIR
 
 
+@pytest.fixture(scope="session")
+def channel_inflow_run(tmp_path_factory):
+    """channel-inflow at its defaults (no snapshots), run once for every test that reads it (test_inflow's
+    discharge and balance, test_gauges' discharge gauge): (scene, run.json record, gauges.csv columns, folder)."""
+    import numpy as np
+
+    from sphcore.cases_loader import load_scene
+    from sphcore.runner import run_scene
+
+    out = tmp_path_factory.mktemp("channel-inflow")
+    scene = load_scene("channel-inflow", {"output_interval": 0.0})
+    record = run_scene(scene, out, progress=False)
+    rows = np.genfromtxt(out / "gauges.csv", delimiter=",", names=True)
+    return scene, record, {k: rows[k] for k in rows.dtype.names}, out
+
+
 def run_cli(*args: str, cwd: str | os.PathLike | None = None, timeout: float = 120, process: bool = False,
             **kwargs) -> subprocess.CompletedProcess:
     """The `sphcore` command with ARGS, as a completed process (exit code, text stdout and stderr).
@@ -92,6 +108,37 @@ def assert_bad_input(proc: subprocess.CompletedProcess, *words: str) -> None:
     assert "Traceback" not in proc.stderr
     for w in words:
         assert w in proc.stderr, f"{w!r} not in the message: {proc.stderr}"
+
+
+# ---- skips: where CI asks for it, only the GPU tests may skip ------------------------------------------------
+#: SPHCORE_STRICT_SKIPS=1 (set by .ci/run): a skipped test that is not a GPU test fails the session, so a test
+#: CI is meant to run (the MPI tests when mpirun is missing, a test that always skips) cannot vanish quietly.
+STRICT_SKIPS = os.environ.get("SPHCORE_STRICT_SKIPS") == "1"
+#: The skips allowed in strict mode: tests marked cuda, or skipped for want of a GPU.
+ALLOWED_SKIP_REASON = "no CUDA backend or no visible GPU"
+_unexpected_skips: list[str] = []
+
+
+def pytest_runtest_logreport(report):
+    if not report.skipped or getattr(report, "wasxfail", None):
+        return
+    reason = str(report.longrepr[2]) if isinstance(report.longrepr, tuple) else str(report.longrepr)
+    if "cuda" in report.keywords or ALLOWED_SKIP_REASON in reason:
+        return
+    _unexpected_skips.append(f"{report.nodeid}: {reason}")
+
+
+def pytest_terminal_summary(terminalreporter):
+    if _unexpected_skips:
+        word = "FAILED (SPHCORE_STRICT_SKIPS=1)" if STRICT_SKIPS else "allowed here; CI fails on them"
+        terminalreporter.section(f"skips that are not GPU tests: {word}")
+        for line in _unexpected_skips:
+            terminalreporter.line(line)
+
+
+def pytest_sessionfinish(session, exitstatus):
+    if STRICT_SKIPS and _unexpected_skips and exitstatus == 0:
+        session.exitstatus = 1
 
 
 def pytest_generate_tests(metafunc):

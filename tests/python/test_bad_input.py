@@ -192,12 +192,26 @@ def test_unknown_effect_in_a_scene_file(tmp_path, defect, words):
 
 # ---- output folder and checkpoint ----------------------------------------------------------------------------
 @pytest.mark.parametrize("inside", [True, False], ids=["new_folder_inside", "the_folder_itself"])
-def test_unwritable_output_directory(tmp_path, inside):
-    if os.geteuid() == 0:
-        pytest.skip("root ignores file permissions (test_output_parent_is_a_file covers the same message)")
+def test_unwritable_output_directory(tmp_path, inside, monkeypatch):
+    """A folder without write permission. Root ignores file permissions (CI runs as root), so there the
+    operating system's refusal is injected instead: creating or writing anything in the folder raises the
+    PermissionError a user without the permission gets."""
     locked = tmp_path / "locked"
     locked.mkdir()
     locked.chmod(0o500)
+    if os.geteuid() == 0:
+        import errno
+        import pathlib
+
+        def refuse(method):
+            def guarded(self, *args, **kwargs):
+                if self == locked or locked in self.parents:
+                    raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(self))
+                return method(self, *args, **kwargs)
+            return guarded
+
+        for name in ("mkdir", "write_text", "write_bytes", "touch"):
+            monkeypatch.setattr(pathlib.Path, name, refuse(getattr(pathlib.Path, name)))
     try:
         if inside:
             p, out = run(tmp_path, str(scene_file(tmp_path)), out=locked / "run")

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Boxes after slabs (issue 13, layout.py): the fluid cut level by level at its quantiles. The layout on its own
 (every particle owned once, equal counts, halos that hold every neighbour of a box's fluid), then whole cases on
-box domains against the undivided run, bitwise: the 2D dam break on 2x2 boxes for 600 steps (the column
+box domains against the undivided run, bitwise: the 2D dam break (dx = a/20) on 2x2 boxes for 600 steps (the column
 collapsing across both cuts), with delta-SPH (its wall-band marks on halos next to the walls) for 300, and
 still-tank-3d on 2x2 boxes. A periodic axis is cut like any other (its halos reach round the period): the
 Poiseuille channel with a plug flow along x on 2 and 3 slabs of the periodic axis and on 2x2 boxes, particles
@@ -57,8 +57,8 @@ def whole_run(case: str, steps: int, **overrides):
 
 
 @pytest.mark.parametrize("case,steps,boxes,overrides", [
-    ("dam-break-2d", 600, (2, 2), {}),
-    ("dam-break-2d", 300, (2, 2), {"density_treatment": "delta"}),
+    ("dam-break-2d", 600, (2, 2), {"dx": 0.05715 / 20}),
+    ("dam-break-2d", 300, (2, 2), {"dx": 0.05715 / 20, "density_treatment": "delta"}),
     ("still-tank-3d", 60, (2, 2), {"alpha": 0.1}),
 ])
 def test_boxes_match_the_undivided_run(case, steps, boxes, overrides):

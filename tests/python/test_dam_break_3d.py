@@ -17,7 +17,7 @@ from sphcore.runner import run_scene
 G, H = 9.81, 0.3
 
 
-@pytest.mark.slow
+@pytest.mark.validate
 def test_first_impact_time(tmp_path):
     params = resolve(dam_break_3d.parameters("lobovsky"), {"dx": 0.025, "t_end": 0.5, "output_interval": 0.0},
                      "dam-break-3d")

@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """The slab decomposition driven in one process (sphcore.domains.DomainSet, issue 13): the same case on 1, 2 and
 4 domains against the undivided solver, bitwise (the grid's deterministic order: each cell by id, ids kept, so
-every sum runs in the same order). Measure: the dam break (2D, its CI resolution) for 600 steps (0.033 s), the column
+every sum runs in the same order). Measure: the dam break (2D, dx = a/20: 800 fluid particles) for 600 steps
+(0.065 s), the column
 collapsing across the cuts, so particles migrate and the cuts move (rebalance every 10 steps): positions,
 velocities, densities and the clock equal; no fluid particle lost or duplicated; the domains' counts within one
 particle of an even share after the last rebalance. A halo half a support wide is not enough, and that variant is
@@ -20,8 +21,13 @@ from sphcore.runner import make_solver
 STEPS = 600
 
 
+#: a/20: a quarter of the case's default particles (the driver's cost per step is mostly per-step, not
+#: per-particle), run long enough for the collapse to carry particles across every cut
+DX = 0.05715 / 20
+
+
 def scene_of(**overrides):
-    return load_scene("dam-break-2d", dict({"deterministic": True, "output_interval": 0.0}, **overrides))
+    return load_scene("dam-break-2d", dict({"deterministic": True, "output_interval": 0.0, "dx": DX}, **overrides))
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +58,7 @@ def test_domains_match_the_undivided_run(undivided, n):
     assert sum(counts) == len(scene.fluid)
     if n > 1:
         assert domains.migrated > 0  # the collapse carried particles across the cuts
-        assert max(counts) - min(counts) <= 10  # measured 5 (4 domains), rebalanced at most 10 steps before
+        assert max(counts) - min(counts) <= 10  # measured 6 (2 and 4 domains), rebalanced at most 10 steps before
 
 
 def test_a_halo_too_narrow_differs(undivided):
@@ -185,12 +191,12 @@ def test_packed_rows_are_the_mobile_fields(backend, precision):
 
 def test_boxes_placed_by_a_sample_of_the_fluid(undivided, monkeypatch):
     """Above BALANCE_SAMPLE fluid particles the boxes go to the quantiles of a sample (one in `stride`, chosen on
-    the devices by a hash of the id): here 3,200 particles sampled 802 at a time over 4 domains. Still bitwise
-    the undivided run, and the shares as even as such a sample makes them: a domain's share is off by about
-    sqrt(0.75 / 200) = 6 % (measured 755-860 of 800)."""
+    the devices by a hash of the id): here 800 particles sampled about 200 at a time over 4 domains. Still
+    bitwise the undivided run, and the shares as even as such a sample makes them: a domain's share is off by
+    about sqrt(0.75 / 50) = 12 %."""
     import sphcore.domains
 
-    monkeypatch.setattr(sphcore.domains, "BALANCE_SAMPLE", 1000)
+    monkeypatch.setattr(sphcore.domains, "BALANCE_SAMPLE", 250)
     scene, time, whole = undivided
     domains = DomainSet(scene_of(), 4, rebalance_every=10)
     domains.advance(1e30, STEPS)
@@ -199,5 +205,5 @@ def test_boxes_placed_by_a_sample_of_the_fluid(undivided, monkeypatch):
         assert np.array_equal(state[k], whole[k]), k
     counts = domains.counts()
     assert sum(counts) == len(scene.fluid)
-    assert max(counts) - min(counts) <= 0.25 * len(scene.fluid) / 4, counts
-    assert counts != [800] * 4  # a sample placed the boxes, not every particle
+    assert max(counts) - min(counts) <= 0.4 * len(scene.fluid) / 4, counts
+    assert counts != [len(scene.fluid) // 4] * 4  # a sample placed the boxes, not every particle

@@ -73,7 +73,9 @@ def test_solver_config_without_effect_names_is_the_default_set():
     assert np.array_equal(results[0][2], results[1][2])
 
 
-@pytest.mark.parametrize("change", [{"viscosity": "laminar"}, {"kernel": "quintic"}, {"wall": "dynamic"}])
+#: sets that no build compiles (laminar is compiled by default; cubic with laminar viscosity is not), so none skips
+@pytest.mark.parametrize("change", [{"kernel": "cubic", "viscosity": "laminar"}, {"kernel": "quintic"},
+                                    {"wall": "dynamic"}])
 def test_effect_set_not_compiled(change):
     config = dict(short_scene().solver_config("omp", "double"), **change)
     name = "-".join((config["kernel"], config["viscosity"], config["wall"]))

@@ -78,23 +78,6 @@ def test_gauges_h5_holds_the_csv_columns(still_tank):
         assert np.allclose(f["surface/positions_m"][()][:, 0], np.linspace(0.1, 0.9, 5))
 
 
-def test_discharge_gauge_agrees_with_the_inflow():
-    """channel-inflow's q_section_m2s over the steady window against the inlet's Q."""
-    import tempfile
-
-    scene = load_scene("channel-inflow", {"output_interval": 0.0})
-    with tempfile.TemporaryDirectory() as out:
-        record = run_scene(scene, out, progress=False)
-        g = read_csv(f"{out}/gauges.csv")
-    assert record["status"] == "ok"
-    steady = g["t_s"] >= scene.params["steady_from"]
-    q = g["q_section_m2s"][steady].mean()
-    q0 = scene.inlets[0].q(0.0)
-    assert abs(q / q0 - 1) < 0.02, f"discharge gauge {q:.5g} vs inlet {q0:.5g} m^2/s ({(q / q0 - 1) * 100:+.2f} %)"
-    depth = g["level_section_m"][steady].mean()
-    assert 0.3 * scene.params["inflow_depth"] < depth < 2 * scene.params["inflow_depth"]
-
-
 @pytest.mark.parametrize("dim", [2, 3])
 def test_device_sums_match_a_host_computation(dim):
     """Probe values, discharge and force of a disturbed scene against numpy sums over the same particles."""

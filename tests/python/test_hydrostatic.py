@@ -102,6 +102,7 @@ def test_still_tank_2d_hydrostatic_pressure(tmp_path_factory):
 TREATMENTS_2D = {"global": (0.040, 0.14, 0.02), "hydrostatic": (0.02, 0.12, 0.015), "delta": (0.02, 0.12, 0.03)}
 
 
+@pytest.mark.validate
 @pytest.mark.parametrize("treatment", sorted(TREATMENTS_2D))
 def test_still_tank_2d_other_treatments(tmp_path_factory, treatment):
     scene, record = tank_run(tmp_path_factory, "still-tank-2d", treatment, t_end=3.0)
@@ -119,7 +120,7 @@ def test_still_tank_2d_other_treatments(tmp_path_factory, treatment):
         assert np.all(band_errors(v, "bulk") < -0.01)
 
 
-@pytest.mark.slow
+@pytest.mark.validate
 def test_still_tank_3d_hydrostatic_pressure(tmp_path_factory):
     """3D at the coarse default dx = H/12, the water started on a body-centred lattice (lattice=bcc, the
     default). The issue's targets are 2 % in the bulk and 1 % of sqrt(g H) for the top speed; measured: bulk
@@ -137,7 +138,7 @@ def test_still_tank_3d_hydrostatic_pressure(tmp_path_factory):
     assert v["speed_max_over_sqrt_gH"] < 0.09  # target 0.01: measured 0.0732
 
 
-@pytest.mark.slow
+@pytest.mark.validate
 def test_still_tank_3d_cubic_lattice_settles_low(tmp_path_factory):
     """The simple cubic start lattice (lattice=cubic) is not a stable packing in 3D: next to the five walls it
     collapses into a denser, disordered one whose kernel sums match the lattice's (continuity and summation
@@ -160,6 +161,7 @@ def test_still_tank_3d_cubic_lattice_settles_low(tmp_path_factory):
 TREATMENTS_WEDGE = {"none": (0.02, 0.09, 0.02), "hydrostatic": (0.02, 0.085, 0.015), "delta": (0.02, 0.085, 0.025)}
 
 
+@pytest.mark.validate
 @pytest.mark.parametrize("treatment", sorted(TREATMENTS_WEDGE))
 def test_wedge_tank(tmp_path_factory, treatment):
     scene, record = tank_run(tmp_path_factory, "wedge-tank-2d", treatment, t_end=3.0)
@@ -183,6 +185,7 @@ def still_tank_water_area(scene) -> float:
     return p["depth"] * p["tank_length"] - 0.5 * run * run * p["bed_slope"]
 
 
+@pytest.mark.validate
 def test_wall_band_keeps_the_wall_pressure(tmp_path_factory):
     """delta-SPH over all the fluid diffuses the near-wall density excess that carries the wall's pressure into
     the bulk: the fluid settles onto the walls and keeps moving (wedge: bulk 5.50 %, top speed 5.68 % of sqrt(gH));
@@ -197,6 +200,7 @@ def test_wall_band_keeps_the_wall_pressure(tmp_path_factory):
     assert a["speed_max_over_sqrt_gH"] < 0.5 * b["speed_max_over_sqrt_gH"]
 
 
+@pytest.mark.validate
 def test_wedge_global_filter_caps_the_deep_pressures(tmp_path_factory):
     """docs/physics.md: the global filter clips every fluid density to mean +- 2 std. In a tank at rest the
     densities follow the depths, so it caps the pressure at about rho0 g (d_mean + 2 d_std) of the fluid's depths

@@ -47,8 +47,8 @@ def assert_balance(record, gauges, n0):
     assert gauges["lost_n"][-1] == record["particles_lost"]
 
 
-def test_steady_inflow_delivers_q(tmp_path):
-    scene, record, gauges = run(tmp_path / "steady")
+def test_steady_inflow_delivers_q(channel_inflow_run):
+    scene, record, gauges, _ = channel_inflow_run
     assert record["status"] == "ok"
     q, q0 = measured_discharge(scene, gauges, 0.6, 1.6)
     assert q0 == pytest.approx(0.025, rel=1e-12)
@@ -60,6 +60,7 @@ def test_steady_inflow_delivers_q(tmp_path):
     assert_balance(record, gauges, len(scene.fluid))
 
 
+@pytest.mark.validate
 def test_hydrograph_two_plateaus(tmp_path):
     scene, record, gauges = run(tmp_path / "hydro", t_end=2.6, hydrograph="0:0.025,1.0:0.025,1.1:0.0375,3:0.0375")
     assert record["status"] == "ok"
@@ -68,6 +69,7 @@ def test_hydrograph_two_plateaus(tmp_path):
     assert t1 == pytest.approx(0.025, rel=1e-3) and t2 == pytest.approx(0.0375, rel=1e-3)
     msg = f"plateau 1: {q1:.5g} vs {t1:.5g} ({(q1 / t1 - 1) * 100:+.2f} %), plateau 2: {q2:.5g} vs {t2:.5g} " \
           f"({(q2 / t2 - 1) * 100:+.2f} %)"
+    print("\nhydrograph " + msg)
     assert abs(q1 / t1 - 1) < 0.02 and abs(q2 / t2 - 1) < 0.02, msg
     assert_balance(record, gauges, len(scene.fluid))
 
@@ -121,18 +123,30 @@ def test_bad_inlet_is_a_clear_error(tmp_path, setting, words):
     assert "Traceback" not in p.stderr
 
 
+SUBMERGED = {"inlet_height": 0.0, "initial_depth": 0.05, "output_interval": 0.0}
+
+
 def test_submerged_inlet_needs_its_buffer_zone(tmp_path):
     """An inlet at the bottom of the channel, facing water under pressure: without a buffer zone its newest
-    layers are pushed back onto each other and the run diverges; with one 4 dx long (moved at U) it delivers Q
-    (section count over the steady window [1.2, 3.0] s within 2 %; measured +1.43 %, the device gauge +0.21 %)."""
+    layers are pushed back onto each other and the run diverges within 0.5 s; with one 4 dx long (moved at U) the
+    same 0.5 s run ends well (what it delivers over 3 s: the validate test below)."""
     from sphcore.errors import DivergedError
 
-    base = {"inlet_height": 0.0, "initial_depth": 0.05, "output_interval": 0.0}
     with pytest.raises(DivergedError):
-        run_scene(load_scene("channel-inflow", dict(base, t_end=0.5)), tmp_path / "free", progress=False)
-    scene, record, gauges = run(tmp_path / "buffered", **dict(base, t_end=3.0, buffer_over_dx=4.0))
+        run_scene(load_scene("channel-inflow", dict(SUBMERGED, t_end=0.5)), tmp_path / "free", progress=False)
+    _, record, _ = run(tmp_path / "buffered", **dict(SUBMERGED, t_end=0.5, buffer_over_dx=4.0))
+    assert record["status"] == "ok" and record["particles_in"] > 0
+
+
+@pytest.mark.validate
+def test_submerged_inlet_with_its_buffer_zone_delivers_q(tmp_path):
+    """With the buffer zone the submerged inlet delivers Q: the section count over the steady window [1.2, 3.0] s
+    within 2 % (measured +1.43 %, the device gauge +0.21 %)."""
+    scene, record, gauges = run(tmp_path / "buffered", **dict(SUBMERGED, t_end=3.0, buffer_over_dx=4.0))
     assert record["status"] == "ok"
     q, q0 = measured_discharge(scene, gauges, 1.2, 3.0)
+    print(f"\nsubmerged inlet: section Q {(q / q0 - 1) * 100:+.2f} %, device gauge "
+          f"{(gauges['q_section_m2s'][gauges['t_s'] >= 1.2].mean() / q0 - 1) * 100:+.2f} %")
     assert abs(q / q0 - 1) < 0.02, f"section Q {q:.5g} vs inlet {q0:.5g} m^2/s ({(q / q0 - 1) * 100:+.2f} %)"
     steady = gauges["t_s"] >= 1.2
     assert abs(gauges["q_section_m2s"][steady].mean() / q0 - 1) < 0.02
@@ -156,3 +170,16 @@ def test_hydrograph_from_a_csv_file(tmp_path):
     backwards.write_text("1,0.02\n0,0.02\n")
     with pytest.raises(InputError, match="strictly increasing"):
         parse_hydrograph(str(backwards))
+
+
+def test_discharge_gauge_agrees_with_the_inflow(channel_inflow_run):
+    """channel-inflow's device discharge gauge q_section_m2s over the steady window against the inlet's Q (the
+    run test_steady_inflow_delivers_q reads; docs/gauges.md)."""
+    scene, record, g, _ = channel_inflow_run
+    assert record["status"] == "ok"
+    steady = g["t_s"] >= scene.params["steady_from"]
+    q = g["q_section_m2s"][steady].mean()
+    q0 = scene.inlets[0].q(0.0)
+    assert abs(q / q0 - 1) < 0.02, f"discharge gauge {q:.5g} vs inlet {q0:.5g} m^2/s ({(q / q0 - 1) * 100:+.2f} %)"
+    depth = g["level_section_m"][steady].mean()
+    assert 0.3 * scene.params["inflow_depth"] < depth < 2 * scene.params["inflow_depth"]

@@ -30,8 +30,13 @@ def mpirun(n: int) -> list[str]:
     return cmd
 
 
+#: the dam break at a/20 (800 fluid particles): the drivers' cost is mostly per step, and the collapse still carries
+#: particles across every cut within the steps run
+DX = 0.05715 / 20
+
+
 def run_ranks(n: int, steps: int, treatment: str = "none", out: str = "") -> dict:
-    cmd = mpirun(n) + [sys.executable, str(SCRIPT), "--steps", str(steps), "--treatment", treatment]
+    cmd = mpirun(n) + [sys.executable, str(SCRIPT), "--steps", str(steps), "--treatment", treatment, "--dx", str(DX)]
     if out:
         cmd += ["--out", out]
     env = dict(os.environ, OMP_NUM_THREADS="1")
@@ -54,7 +59,7 @@ def test_ranks_match_the_undivided_run(ranks, steps, treatment):
     assert sum(r["counts"]) == r["n_fluid"] and len(r["counts"]) == ranks
     assert max(r["counts"]) - min(r["counts"]) <= 10
     if ranks == 4:
-        assert r["migrated"] > 0  # measured 257: the collapsing column carries particles across the cuts
+        assert r["migrated"] > 0  # measured 300 (dx = a/20): the collapsing column carries particles across the cuts
 
 
 def test_ranks_write_one_series_like_the_undivided_run(tmp_path):
@@ -67,7 +72,7 @@ def test_ranks_write_one_series_like_the_undivided_run(tmp_path):
 
     r = run_ranks(2, 0, out=str(tmp_path / "ranks"))
     assert r["returncode"] == 0 and r["domains"] == 2 and r["snapshots"] == 5
-    scene = load_scene("dam-break-2d", {"deterministic": True, "t_end": 0.02, "output_interval": 0.005})
+    scene = load_scene("dam-break-2d", {"deterministic": True, "t_end": 0.02, "output_interval": 0.005, "dx": DX})
     run_scene(scene, tmp_path / "one", progress=False, checkpoints=False)
     with h5py.File(tmp_path / "one" / "particles.h5") as a, h5py.File(tmp_path / "ranks" / "particles.h5") as b:
         assert sorted(a) == sorted(b)

@@ -21,7 +21,7 @@ from sphcore.cases_loader import load_scene
 from sphcore.runner import make_solver
 
 HAVE_GPU = "cuda" in sphcore.build_info()["backends"] and bool(sphcore.build_info()["gpus"])
-pytestmark = pytest.mark.skipif(not HAVE_GPU, reason="no CUDA backend or no visible GPU")
+pytestmark = [pytest.mark.cuda, pytest.mark.skipif(not HAVE_GPU, reason="no CUDA backend or no visible GPU")]
 
 TOLERANCE = {"double": 1e-9, "float": 1e-3}
 

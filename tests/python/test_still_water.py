@@ -20,7 +20,7 @@ from sphcore.runner import run_scene
 G = 9.81
 
 
-@pytest.mark.slow
+@pytest.mark.validate
 def test_still_tank_3d_two_seconds(tmp_path):
     scene = load_scene("still-tank-3d", {"t_end": 2.0, "output_interval": 0.0})
     record = run_scene(scene, tmp_path / "still", progress=False, snapshots=False, checkpoints=False)
