@@ -15,7 +15,8 @@ if "OMP_WAIT_POLICY" not in _os.environ:
 
 from ._core import build_info as _build_info  # noqa: E402
 
-__version__ = "0.1.0"
+#: the version written once, in CMakeLists.txt's project(); the compiled module and the package metadata take it
+__version__ = _build_info()["version"]
 
 
 def build_info() -> dict:
