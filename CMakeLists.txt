@@ -49,6 +49,10 @@ if(SPHCORE_ENABLE_CUDA)
   include(cmake/SphcoreCuda.cmake)
   target_compile_definitions(sphcore_host PUBLIC SPHCORE_HAVE_CUDA=1)
   target_link_libraries(sphcore_host PUBLIC sphcore_cuda)
+  # Everything CUDA touches (the backend, the module against it, the CUDA tests and benchmarks): what CI's
+  # compile-only check builds (`--target sphcore_cuda_check`); each CUDA target adds itself.
+  add_custom_target(sphcore_cuda_check)
+  add_dependencies(sphcore_cuda_check sphcore_cuda)
 endif()
 
 if(SPHCORE_BUILD_PYTHON)
@@ -63,6 +67,9 @@ if(SPHCORE_BUILD_PYTHON)
     cpp/bindings/bind_domains.cpp)
   target_link_libraries(_core PRIVATE sphcore_host)
   install(TARGETS _core LIBRARY DESTINATION sphcore)
+  if(SPHCORE_ENABLE_CUDA)
+    add_dependencies(sphcore_cuda_check _core)
+  endif()
 endif()
 
 if(SPHCORE_BUILD_TESTS)

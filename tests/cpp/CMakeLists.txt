@@ -33,6 +33,7 @@ int main() { return sphcore::test::run_tests(\"${_name}/${_backend}\"); }
       set_target_properties(test_${_name}_${_backend} PROPERTIES CUDA_ARCHITECTURES "${CMAKE_CUDA_ARCHITECTURES}")
       add_test(NAME ${_name}_cuda COMMAND test_${_name}_${_backend})
       set_tests_properties(${_name}_cuda PROPERTIES LABELS "cuda")
+      add_dependencies(sphcore_cuda_check test_${_name}_${_backend})
     else()
       target_link_libraries(test_${_name}_${_backend} PRIVATE sphcore_host)
       add_test(NAME ${_name}_omp COMMAND test_${_name}_${_backend})

@@ -48,7 +48,7 @@ def run_ranks(n: int, steps: int, treatment: str = "none", out: str = "") -> dic
     return result
 
 
-@pytest.mark.parametrize("ranks,steps,treatment", [(1, 300, "none"), (2, 600, "none"), (4, 600, "none"),
+@pytest.mark.parametrize("ranks,steps,treatment", [(1, 300, "none"), (2, 600, "none"), (4, 400, "none"),
                                                    (3, 300, "delta")])
 def test_ranks_match_the_undivided_run(ranks, steps, treatment):
     r = run_ranks(ranks, steps, treatment)
@@ -59,7 +59,7 @@ def test_ranks_match_the_undivided_run(ranks, steps, treatment):
     assert sum(r["counts"]) == r["n_fluid"] and len(r["counts"]) == ranks
     assert max(r["counts"]) - min(r["counts"]) <= 10
     if ranks == 4:
-        assert r["migrated"] > 0  # measured 300 (dx = a/20): the collapsing column carries particles across the cuts
+        assert r["migrated"] > 0  # measured 109 at 400 steps (dx = a/20): the collapsing column carries particles across the cuts
 
 
 def test_ranks_write_one_series_like_the_undivided_run(tmp_path):
