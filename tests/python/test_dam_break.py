@@ -80,12 +80,24 @@ def test_front_against_experiment(dam_run):
     assert Z[-1] > 2.0
 
 
+#: V_final / V_initial - 1 measured at dx = a/20 and L/20 (2026-12-17); the bound is twice that
+VOLUME_DRIFT = {"dam-break-2d": 1.734e-3, "dam-break-2d-ko": 1.868e-3}
+
+
 def test_volume_conserved(dam_run):
     case, _, _, _, record, _ = dam_run
     drift = record["volume_final_m3"] / record["volume_initial_m3"] - 1
     print(f"\n{case}: V_final / V_initial - 1 = {drift:.3e}")
-    # measured +1.74e-3 (dam-break-2d) and +1.86e-3 (dam-break-2d-ko) at dx = a/20, L/20
-    assert abs(drift) < 0.02
+    assert abs(drift) < 2 * VOLUME_DRIFT[case]  # it was 0.02, 11x the measured drift, and could not fail
+
+
+def test_volume_bound_catches_a_softer_fluid(tmp_path):
+    """The bound can fail: a sound speed 30 % below the default (c_s_factor 7 for 10, what a wrong default would
+    give) lets the water compress more, and the drift (measured 3.61e-3) exceeds it."""
+    a = CASES["dam-break-2d"][0]
+    scene = load_scene("dam-break-2d", {"dx": a / 20, "t_end": 2.6 / math.sqrt(2 * G / a), "c_s_factor": 7.0})
+    record = run_scene(scene, tmp_path, progress=False, snapshots=False, checkpoints=False)
+    assert record["volume_final_m3"] / record["volume_initial_m3"] - 1 > 2 * VOLUME_DRIFT["dam-break-2d"]
 
 
 def test_density_bounds_and_status(dam_run):
