@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """The baseline that refactors keep (tests/data/golden/): for each built-in case a short OpenMP run in double
-precision and deterministic mode, 50 steps at a coarse dx (inlets inserting as the runner inserts them), and a
-SHA-256 of its final state: ids, kinds, positions, velocities, densities (alpha where the case has it) in id
+precision and deterministic mode, 50 steps at a coarse dx (inlets inserting as the runner inserts them), and the
+same for every effect a scene can switch on (VARIANTS), with a SHA-256 of its final state: ids, kinds, positions, velocities, densities (alpha where the case has it) in id
 order as little-endian float64, with the clock and the step count. test_golden.py compares; a change that
 alters results on purpose regenerates the files and says why in its commit:
 
@@ -34,23 +34,49 @@ CASES: dict[str, dict] = {
     "couette-2d": {},
     "channel-inflow": {"dx": 0.01},
 }
+#: Effect variants (name -> (case, settings)): every effect a scene can switch on, so a refactor of a term keeps
+#: its bits too.
+VARIANTS: dict[str, tuple[str, dict]] = {
+    "dam-break-2d+cubic": ("dam-break-2d", {"dx": 0.05715 / 10, "kernel": "cubic"}),
+    "dam-break-2d+vorticity": ("dam-break-2d", {"dx": 0.05715 / 10, "viscosity": "vorticity"}),
+    "dam-break-2d+friction": ("dam-break-2d", {"dx": 0.05715 / 10, "c_rough": 0.01}),
+    "dam-break-2d+vorticity+friction": ("dam-break-2d", {"dx": 0.05715 / 10, "viscosity": "vorticity",
+                                                         "c_rough": 0.01}),
+    "still-tank-2d+delta": ("still-tank-2d", {"dx": 0.05, "density_treatment": "delta"}),
+    "still-tank-2d+global": ("still-tank-2d", {"dx": 0.05, "density_treatment": "global"}),
+    "still-tank-2d+hydrostatic": ("still-tank-2d", {"dx": 0.05, "density_treatment": "hydrostatic"}),
+    "dam-break-3d+float": ("dam-break-3d", {"dx": 0.03, "precision": "float"}),
+}
 
 
-def run_case(case: str) -> dict:
-    """The case's final state after STEPS steps, and its checksum."""
+def settings_of(name: str) -> tuple[str, dict]:
+    """(case, settings) of a golden state: a built-in case at its coarse settings, or a variant."""
+    if name in CASES:
+        return name, dict(CASES[name])
+    return VARIANTS[name][0], dict(VARIANTS[name][1])
+
+
+def all_names() -> list[str]:
+    return sorted(CASES) + sorted(VARIANTS)
+
+
+def run_case(name: str) -> dict:
+    """The final state of a golden run (a case or a variant) after STEPS steps, and its checksum."""
     from sphcore.cases_loader import load_scene
     from sphcore.inflow import Inflow
     from sphcore.runner import make_solver
 
-    scene = load_scene(case, dict(CASES[case], deterministic=True))
-    solver = make_solver(scene, "omp", "double")
+    case, settings = settings_of(name)
+    precision = settings.pop("precision", "double")
+    scene = load_scene(case, dict(settings, deterministic=True))
+    solver = make_solver(scene, "omp", precision)
     inflow = Inflow(scene, solver)
     while solver.steps < STEPS and solver.divergence() is None:
         target = inflow.next_time() if inflow else 1e30
         solver.advance(target, STEPS - solver.steps)
         if inflow:
             inflow.insert()
-    assert solver.divergence() is None, f"{case} diverged: {solver.divergence()}"
+    assert solver.divergence() is None, f"{name} diverged: {solver.divergence()}"
     dim = scene.dim
     ids = solver.field("id", dim)
     order = np.argsort(ids, kind="stable")
@@ -68,9 +94,10 @@ def run_case(case: str) -> dict:
     fluid = fields["kind"] == 0
     return {
         "case": case,
-        "settings": dict(CASES[case], deterministic=True),
+        "name": name,
+        "settings": dict(settings, deterministic=True),
         "backend": "omp",
-        "precision": "double",
+        "precision": precision,
         "steps": int(solver.steps),
         "time_s": float(solver.time),
         "n_particles": int(len(ids)),
@@ -93,7 +120,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("cases", nargs="*", help="default: every case")
     args = ap.parse_args(argv)
     differ = 0
-    for case in args.cases or sorted(CASES):
+    for case in args.cases or all_names():
         state = run_case(case)
         if args.write:
             GOLDEN_DIR.mkdir(parents=True, exist_ok=True)

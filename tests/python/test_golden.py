@@ -10,14 +10,14 @@ import json
 
 import pytest
 
-from golden_states import CASES, path_of, run_case
+from golden_states import CASES, all_names, path_of, run_case
 
 
-@pytest.mark.parametrize("case", sorted(CASES))
+@pytest.mark.parametrize("case", all_names())
 def test_final_state_is_the_golden_one(case):
     golden = json.loads(path_of(case).read_text())
     state = run_case(case)
-    assert state["settings"] == golden["settings"]
+    assert state["settings"] == golden["settings"] and state["precision"] == golden["precision"]
     assert (state["steps"], state["n_particles"]) == (golden["steps"], golden["n_particles"])
     assert state["sha256"] == golden["sha256"], (
         f"{case}: the final state changed (mean fluid position {golden['fluid_mean_pos']} -> "
