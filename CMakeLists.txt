@@ -8,8 +8,9 @@ option(SPHCORE_BUILD_TESTS "Build the C++ tests (run with ctest)" ON)
 option(SPHCORE_BUILD_BENCHMARKS "Build the C++ benchmark executables" OFF)
 option(SPHCORE_BUILD_PYTHON "Build the Python extension module" ON)
 set(SPHCORE_CUDA_ARCHITECTURES "90" CACHE STRING "CUDA architectures to build for")
-# The compiled effect sets: kernel:viscosity:wall[:diffusion] entries; each is built for 2D and 3D, float and
-# double, on every enabled backend. The defaults are what the built-in cases and the common studies use.
+# The compiled effect sets: one choice per axis of cpp/sphcore/effects.json, kernel:viscosity:wall[:diffusion];
+# each is built for 2D and 3D, float and double, on every enabled backend. The defaults are what the built-in
+# cases and the common studies use.
 # Not a cache default: a build tree picks up a changed default; -DSPHCORE_EFFECT_SETS=... overrides it.
 if(NOT DEFINED SPHCORE_EFFECT_SETS)
   set(SPHCORE_EFFECT_SETS
@@ -32,6 +33,7 @@ target_include_directories(sphcore_headers INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(sphcore_headers INTERFACE OpenMP::OpenMP_CXX)
 
 include(cmake/SphcoreEffectSets.cmake)
+target_include_directories(sphcore_headers INTERFACE ${SPHCORE_GENERATED_INCLUDE_DIR})
 
 # Host (OpenMP) implementation.
 add_library(sphcore_host STATIC

@@ -78,7 +78,7 @@ inline SolverConfig dam_break_config(const std::string& backend, double dx)
 {
     SolverConfig c;
     c.dim = 3;
-    c.backend = backend;
+    c.backend = backend == "cuda" ? BackendId::cuda : BackendId::omp;
     c.lo[0] = c.lo[1] = c.lo[2] = -4 * dx;
     c.hi[0] = 1.61 + 4 * dx;
     c.hi[1] = 0.15 + 4 * dx;
@@ -108,22 +108,24 @@ inline int run_effect_benchmark(const std::string& backend, long long n, int ste
     double minimal_ms = 0;
     struct Variant
     {
-        std::string kernel, viscosity, wall, diffusion, filter;
+        EffectKey key;
+        DensityFilter filter;
     };
     std::vector<Variant> variants;
-    for (const EffectSetEntry& e : effect_registry())
-        if (e.backend == backend && e.dim == 3 && e.precision == "float")
-            variants.push_back({e.kernel, e.viscosity, e.wall, e.diffusion, "none"});
-    variants.push_back({"wendland", "artificial", "lj", "none", "global"});
-    variants.push_back({"wendland", "artificial", "lj", "none", "hydrostatic"});
+    const BackendId id = backend == "cuda" ? BackendId::cuda : BackendId::omp;
+    for (const PassEntry<float, 3>& e : pass_table<float, 3>())
+        if (e.backend == id)
+            variants.push_back({e.key, DensityFilter::none});
+    variants.push_back({EffectKey{}, DensityFilter::global});
+    variants.push_back({EffectKey{}, DensityFilter::hydrostatic});
     for (const Variant& v : variants)
     {
         SolverConfig c = dam_break_config(backend, dx);
         c.precision = "float";
-        c.kernel = v.kernel;
-        c.viscosity = v.viscosity;
-        c.wall = v.wall;
-        c.diffusion = v.diffusion;
+        c.kernel = v.key.kernel;
+        c.viscosity = v.key.viscosity;
+        c.wall = v.key.wall;
+        c.diffusion = v.key.diffusion;
         c.density_filter = v.filter;
         auto solver = make_solver(c);
         solver->add_particles(static_cast<Index>(scene.kind.size()), scene.pos.data(), nullptr, nullptr,
@@ -140,7 +142,7 @@ inline int run_effect_benchmark(const std::string& backend, long long n, int ste
             minimal_ms = ms; // the first registry entry is the minimal set (wendland-artificial-lj)
         auto per = [&](double a, double b) { return 1e3 * (b - a) / steps; };
         std::printf("| %s | %s | %s | %d | %.3g | %.3f | %.2f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", backend.c_str(),
-                    solver->kernel_name().c_str(), v.filter.c_str(), scene.n_fluid, double(scene.n_fluid) * steps / wall,
+                    solver->kernel_name().c_str(), name_of(v.filter), scene.n_fluid, double(scene.n_fluid) * steps / wall,
                     ms, ms / minimal_ms, per(before.binning, after.binning), per(before.reorder, after.reorder),
                     per(before.derivatives, after.derivatives), per(before.integrate, after.integrate),
                     per(before.reductions, after.reductions));
@@ -158,10 +160,10 @@ inline int run_solver_benchmark(const std::string& backend, int argc, char** arg
     std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (long long n : sizes)
         for (const char* precision : {"float", "double"})
-            for (const char* kernel : {"wendland", "cubic"})
+            for (Kernel kernel : {Kernel::wendland, Kernel::cubic})
                 for (int cps : {1, 2})
             {
-                if (cps == 1 && std::string(kernel) == "cubic")
+                if (cps == 1 && kernel == Kernel::cubic)
                     continue;
                 const double dx = std::cbrt(0.6 * 0.15 * 0.3 / double(n));
                 DamBreak3D scene = dam_break_3d(dx);
@@ -188,7 +190,7 @@ inline int run_solver_benchmark(const std::string& backend, int argc, char** arg
                 const PhaseTimes after = solver->phase_times();
                 auto ms = [&](double a, double b) { return 1e3 * (b - a) / steps; };
                 std::printf("| %s | %s | %s | %d | %d | %.0f | %.3g | %.3g | %.3g | %.1f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n",
-                            backend.c_str(), precision, kernel, cps, scene.n_fluid, n_total, rate, double(scene.n_fluid) * steps / wall,
+                            backend.c_str(), precision, name_of(kernel), cps, scene.n_fluid, n_total, rate, double(scene.n_fluid) * steps / wall,
                             interactions, bytes,
                             1e3 * wall / steps, ms(before.binning, after.binning), ms(before.reorder, after.reorder),
                             ms(before.derivatives, after.derivatives), ms(before.integrate, after.integrate),

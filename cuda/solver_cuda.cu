@@ -8,11 +8,11 @@
 
 namespace sphcore
 {
-std::unique_ptr<Solver> make_cuda_solver(const SolverConfig& c, void* pass, const std::string& name)
+std::unique_ptr<Solver> make_cuda_solver(const SolverConfig& c)
 {
     if (c.device >= 0)
         cuda::select_device(c.device); // before any allocation: the solver's memory lives on that GPU
-    return make_solver_for<Cuda>(c, pass, name);
+    return make_solver_for<Cuda>(c);
 }
 
 std::vector<MemoryItem> cuda_memory_plan(const SolverConfig& c, Index capacity, Index walls)

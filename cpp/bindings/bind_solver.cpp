@@ -14,6 +14,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <sstream>
 
 namespace py = pybind11;
 
@@ -55,83 +56,162 @@ template <class T> py::array_t<T> as_array(const std::vector<T>& v)
 }
 
 /// (counts per domain, k x packed_width rows, k ids) as numpy arrays.
-py::tuple domain_rows(const Solver& s, const DomainRows& rows)
+py::tuple domain_rows(Solver& s, const DomainRows& rows)
 {
     const auto k = static_cast<py::ssize_t>(rows.ids.size());
-    py::array_t<double> packed({k, static_cast<py::ssize_t>(s.packed_width())});
+    py::array_t<double> packed({k, static_cast<py::ssize_t>(s.domain().packed_width())});
     std::copy(rows.rows.begin(), rows.rows.end(), packed.mutable_data());
     return py::make_tuple(as_array(rows.counts), packed, as_array(rows.ids));
 }
 
-/// A host array for the field `name` of n particles, filled by fill(data): ids as uint64, kinds as uint8, pos,
-/// vel and acc as n x dim doubles, the rest as n doubles.
-template <class Fill> py::array field_array(const std::string& name, py::ssize_t n, int dim, Fill fill)
+/// A host array for the field `name` of n particles, filled by fill(data), shaped by the field's registry entry
+/// (fields.hpp): ids as uint64, kinds as uint8, vectors as n x dim doubles, scalars as n doubles.
+template <class Fill> py::array field_array(const Solver& s, const std::string& name, py::ssize_t n, int dim, Fill fill)
 {
-    if (name == "id")
+    FieldShape shape = FieldShape::Scalar;
+    for (const FieldInfo& f : s.fields())
+        if (name == f.name)
+            shape = f.shape;
+    if (shape == FieldShape::Id)
     {
         py::array_t<std::uint64_t> a(n);
         fill(a.mutable_data());
         return a;
     }
-    if (name == "kind")
+    if (shape == FieldShape::Kind)
     {
         py::array_t<std::uint8_t> a(n);
         fill(a.mutable_data());
         return a;
     }
-    const bool vector = name == "pos" || name == "vel" || name == "acc";
-    py::array_t<double> a(vector ? std::vector<py::ssize_t>{n, dim} : std::vector<py::ssize_t>{n});
+    py::array_t<double> a(shape == FieldShape::Vector ? std::vector<py::ssize_t>{n, dim} : std::vector<py::ssize_t>{n});
     fill(a.mutable_data());
     return a;
 }
 
-SolverConfig config_from_dict(const py::dict& d)
+/// An enum of the vocabulary (or BackendId, DensityFilter) from its name or its Python enum value.
+template <class E> E choice_from(const py::handle& v, const char* what)
 {
-    SolverConfig c;
-    using Setter = std::function<void(const py::handle&)>;
-    const std::map<std::string, Setter> setters = {
-        {"dim", [&](const py::handle& v) { c.dim = v.cast<int>(); }},
-        {"precision", [&](const py::handle& v) { c.precision = v.cast<std::string>(); }},
-        {"backend", [&](const py::handle& v) { c.backend = v.cast<std::string>(); }},
-        {"kernel", [&](const py::handle& v) { c.kernel = v.cast<std::string>(); }},
-        {"viscosity", [&](const py::handle& v) { c.viscosity = v.cast<std::string>(); }},
-        {"wall", [&](const py::handle& v) { c.wall = v.cast<std::string>(); }},
-        {"diffusion", [&](const py::handle& v) { c.diffusion = v.cast<std::string>(); }},
-        {"c_rough", [&](const py::handle& v) { c.c_rough = v.cast<double>(); }},
-        {"nu", [&](const py::handle& v) { c.nu = v.cast<double>(); }},
-        {"delta", [&](const py::handle& v) { c.delta = v.cast<double>(); }},
-        {"alpha_max", [&](const py::handle& v) { c.alpha_max = v.cast<double>(); }},
-        {"c_vorticity", [&](const py::handle& v) { c.c_vorticity = v.cast<double>(); }},
-        {"density_filter", [&](const py::handle& v) { c.density_filter = v.cast<std::string>(); }},
-        {"device", [&](const py::handle& v) { c.device = v.cast<int>(); }},
-        {"wall_band_over_dx", [&](const py::handle& v) { c.wall_band_over_dx = v.cast<double>(); }},
-        {"wall_band", [&](const py::handle& v) { c.wall_band = v.cast<bool>(); }},
-        {"filter_level", [&](const py::handle& v) { c.filter_level = v.cast<double>(); }},
-        {"lo", [&](const py::handle&) { read_array(d, "lo", c.lo, c.dim); }},
-        {"hi", [&](const py::handle&) { read_array(d, "hi", c.hi, c.dim); }},
-        {"periodic", [&](const py::handle&) { read_array(d, "periodic", c.periodic, c.dim); }},
-        {"gravity", [&](const py::handle&) { read_array(d, "gravity", c.gravity, c.dim); }},
-        {"dx", [&](const py::handle& v) { c.dx = v.cast<double>(); }},
-        {"h", [&](const py::handle& v) { c.h = v.cast<double>(); }},
-        {"rho0", [&](const py::handle& v) { c.rho0 = v.cast<double>(); }},
-        {"c0", [&](const py::handle& v) { c.c0 = v.cast<double>(); }},
-        {"fluid_mass", [&](const py::handle& v) { c.fluid_mass = v.cast<double>(); }},
-        {"alpha", [&](const py::handle& v) { c.alpha = v.cast<double>(); }},
-        {"beta", [&](const py::handle& v) { c.beta = v.cast<double>(); }},
-        {"eta2_over_h2", [&](const py::handle& v) { c.eta2_over_h2 = v.cast<double>(); }},
-        {"lj_d0", [&](const py::handle& v) { c.lj_d0 = v.cast<double>(); }},
-        {"wall_spacing", [&](const py::handle& v) { c.wall_spacing = v.cast<double>(); }},
-        {"lj_r0", [&](const py::handle& v) { c.lj_r0 = v.cast<double>(); }},
-        {"lj_p1", [&](const py::handle& v) { c.lj_p1 = v.cast<int>(); }},
-        {"lj_p2", [&](const py::handle& v) { c.lj_p2 = v.cast<int>(); }},
-        {"dt_acoustic_coef", [&](const py::handle& v) { c.dt_acoustic_coef = v.cast<double>(); }},
-        {"dt_force_coef", [&](const py::handle& v) { c.dt_force_coef = v.cast<double>(); }},
-        {"dt_fixed", [&](const py::handle& v) { c.dt_fixed = v.cast<double>(); }},
-        {"dt_max", [&](const py::handle& v) { c.dt_max = v.cast<double>(); }},
-        {"dt_floor", [&](const py::handle& v) { c.dt_floor = v.cast<double>(); }},
-        {"dt_force_length", [&](const py::handle& v) { c.dt_force_length = v.cast<double>(); }},
-        {"outlets", [&](const py::handle& v) {
-             // [[px, py(, pz), nx, ny(, nz)], ...]: a point of each outlet plane and its outward unit normal
+    if (py::isinstance<E>(v))
+        return v.cast<E>();
+    const auto name = v.cast<std::string>();
+    E out{};
+    if (parse_choice(name, out))
+        return out;
+    throw InputError(std::string("unknown ") + what + " '" + name + "': choose " + choices_of<E>());
+}
+template <> BackendId choice_from<BackendId>(const py::handle& v, const char*)
+{
+    if (py::isinstance<BackendId>(v))
+        return v.cast<BackendId>();
+    const auto name = v.cast<std::string>();
+    require(name == "omp" || name == "cuda", "backend must be 'omp' or 'cuda' (got '" + name + "')");
+    return name == "omp" ? BackendId::omp : BackendId::cuda;
+}
+template <> DensityFilter choice_from<DensityFilter>(const py::handle& v, const char*)
+{
+    if (py::isinstance<DensityFilter>(v))
+        return v.cast<DensityFilter>();
+    const auto name = v.cast<std::string>();
+    for (int k = 0; k < 3; ++k)
+        if (name == name_of(static_cast<DensityFilter>(k)))
+            return static_cast<DensityFilter>(k);
+    throw InputError("density_filter must be none, global or hydrostatic (got '" + name + "')");
+}
+
+/// One field of SolverConfig as Python sees it: read as a plain value, written from one.
+struct ConfigField
+{
+    const char* name;
+    const char* doc;
+    std::function<py::object(const SolverConfig&)> get;
+    std::function<void(SolverConfig&, const py::handle&)> set;
+};
+
+template <class T> ConfigField scalar_field(const char* name, T SolverConfig::*member, const char* doc)
+{
+    return {name, doc, [member](const SolverConfig& c) { return py::cast(c.*member); },
+            [member](SolverConfig& c, const py::handle& v) { c.*member = v.cast<T>(); }};
+}
+template <class E> ConfigField choice_field(const char* name, E SolverConfig::*member, const char* doc)
+{
+    return {name, doc, [member](const SolverConfig& c) { return py::cast(std::string(name_of(c.*member))); },
+            [member, name](SolverConfig& c, const py::handle& v) { c.*member = choice_from<E>(v, name); }};
+}
+template <class T, std::size_t N>
+ConfigField array_field(const char* name, T (SolverConfig::*member)[N], const char* doc)
+{
+    return {name, doc,
+            [member](const SolverConfig& c) {
+                std::vector<T> v(c.*member, c.*member + c.dim);
+                return py::cast(v);
+            },
+            [member, name](SolverConfig& c, const py::handle& h) {
+                const auto v = h.cast<std::vector<T>>();
+                require(v.size() >= static_cast<std::size_t>(c.dim) && v.size() <= N,
+                        std::string("config '") + name + "' needs " + std::to_string(c.dim) + " entries (set dim first)");
+                for (std::size_t i = 0; i < N; ++i)
+                    (c.*member)[i] = i < v.size() ? v[i] : T{};
+            }};
+}
+
+/// Every field of SolverConfig, in one table: the properties, the keyword constructor, to_dict and repr use it.
+/// The defaults are SolverConfig's own (physics_params.hpp).
+const std::vector<ConfigField>& config_fields()
+{
+    static const std::vector<ConfigField> fields = {
+        scalar_field("dim", &SolverConfig::dim, "2 or 3 (set it first: the vectors have dim entries)"),
+        scalar_field("precision", &SolverConfig::precision, "float or double"),
+        choice_field("backend", &SolverConfig::backend, "omp or cuda"),
+        choice_field("kernel", &SolverConfig::kernel, "smoothing kernel (effects.json)"),
+        choice_field("viscosity", &SolverConfig::viscosity, "viscosity model (effects.json)"),
+        choice_field("wall", &SolverConfig::wall, "wall model (effects.json)"),
+        choice_field("diffusion", &SolverConfig::diffusion, "density diffusion (effects.json)"),
+        array_field("lo", &SolverConfig::lo, "domain box, lower corner (m)"),
+        array_field("hi", &SolverConfig::hi, "domain box, upper corner (m)"),
+        array_field("periodic", &SolverConfig::periodic, "periodic axes"),
+        array_field("gravity", &SolverConfig::gravity, "gravity (m/s^2)"),
+        scalar_field("dx", &SolverConfig::dx, "initial particle spacing (m)"),
+        scalar_field("h", &SolverConfig::h, "smoothing length (m)"),
+        scalar_field("rho0", &SolverConfig::rho0, "reference density (kg/m^3)"),
+        scalar_field("c0", &SolverConfig::c0, "reference sound speed (m/s)"),
+        scalar_field("fluid_mass", &SolverConfig::fluid_mass, "mass of every fluid particle (kg; kg/m in 2D)"),
+        scalar_field("alpha", &SolverConfig::alpha, "artificial viscosity alpha"),
+        scalar_field("beta", &SolverConfig::beta, "artificial viscosity beta"),
+        scalar_field("eta2_over_h2", &SolverConfig::eta2_over_h2, "eta^2 / h^2 of the viscous terms"),
+        scalar_field("lj_d0", &SolverConfig::lj_d0, "Lennard-Jones strength D0 (m^2/s^2)"),
+        scalar_field("lj_r0", &SolverConfig::lj_r0, "Lennard-Jones range r0 (m)"),
+        scalar_field("lj_p1", &SolverConfig::lj_p1, "Lennard-Jones repulsive exponent"),
+        scalar_field("lj_p2", &SolverConfig::lj_p2, "Lennard-Jones attractive exponent"),
+        scalar_field("wall_spacing", &SolverConfig::wall_spacing, "wall particle spacing (m; 0: dx), for the monitors"),
+        scalar_field("c_rough", &SolverConfig::c_rough, "wall friction coefficient (lj_friction)"),
+        scalar_field("nu", &SolverConfig::nu, "kinematic viscosity (m^2/s; laminar)"),
+        scalar_field("delta", &SolverConfig::delta, "delta-SPH coefficient (delta)"),
+        scalar_field("alpha_max", &SolverConfig::alpha_max, "largest alpha of the vorticity viscosity"),
+        scalar_field("c_vorticity", &SolverConfig::c_vorticity, "C_vor of the vorticity viscosity"),
+        choice_field("density_filter", &SolverConfig::density_filter, "none, global or hydrostatic"),
+        scalar_field("device", &SolverConfig::device, "CUDA: the GPU this solver runs on (-1: the current one)"),
+        scalar_field("wall_band_over_dx", &SolverConfig::wall_band_over_dx, "width of the wall band over dx"),
+        scalar_field("wall_band", &SolverConfig::wall_band, "the hydrostatic filter and delta-SPH leave the band alone"),
+        scalar_field("filter_level", &SolverConfig::filter_level, "still-water level of the hydrostatic filter (m)"),
+        scalar_field("dt_acoustic_coef", &SolverConfig::dt_acoustic_coef, "C_a of dt <= C_a h / (c0 (1 + 0.6 alpha) + |v|max)"),
+        scalar_field("dt_force_coef", &SolverConfig::dt_force_coef, "C_f of dt <= C_f sqrt(L / |a|max)"),
+        scalar_field("dt_fixed", &SolverConfig::dt_fixed, "> 0: this dt, ignoring the criteria (s)"),
+        scalar_field("dt_max", &SolverConfig::dt_max, "never exceed this dt (s)"),
+        scalar_field("dt_force_length", &SolverConfig::dt_force_length, "L of the force criterion (m; 0: h)"),
+        scalar_field("dt_floor", &SolverConfig::dt_floor, "a variable dt below this stops the run (s)"),
+        {"outlets", "outlet planes: [[point..., normal...], ...], 2 x dim values each",
+         [](const SolverConfig& c) {
+             py::list rows;
+             for (int k = 0; k < c.outlet_count; ++k)
+             {
+                 std::vector<double> row(c.outlet_point[k], c.outlet_point[k] + c.dim);
+                 row.insert(row.end(), c.outlet_normal[k], c.outlet_normal[k] + c.dim);
+                 rows.append(py::cast(row));
+             }
+             return py::object(rows);
+         },
+         [](SolverConfig& c, const py::handle& v) {
              auto rows = v.cast<std::vector<std::vector<double>>>();
              require(rows.size() <= static_cast<std::size_t>(max_outlets),
                      "at most " + std::to_string(max_outlets) + " outlet planes");
@@ -146,27 +226,60 @@ SolverConfig config_from_dict(const py::dict& d)
                  }
              }
          }},
-        {"deterministic", [&](const py::handle& v) { c.deterministic = v.cast<bool>(); }},
-        {"cells_per_support", [&](const py::handle& v) { c.cells_per_support = v.cast<int>(); }},
-        {"density_band", [&](const py::handle& v) { c.density_band = v.cast<double>(); }},
+        scalar_field("deterministic", &SolverConfig::deterministic, "order each cell by id (bitwise-reproducible runs)"),
+        scalar_field("cells_per_support", &SolverConfig::cells_per_support, "grid cells of side 2h (1) or h (2)"),
+        scalar_field("density_band", &SolverConfig::density_band, "a density outside rho0 (1 +- band) is a divergence"),
     };
-    // dim first: the array readers need it.
+    return fields;
+}
+
+const ConfigField& config_field(const std::string& key)
+{
+    for (const ConfigField& f : config_fields())
+        if (key == f.name)
+            return f;
+    std::string known;
+    for (const ConfigField& f : config_fields())
+        known += (known.empty() ? "" : ", ") + std::string(f.name);
+    throw InputError("unknown solver setting '" + key + "' (known: " + known + ")");
+}
+
+/// Sets the given keys on c, dim first (the vectors need it).
+void apply_settings(SolverConfig& c, const py::dict& d)
+{
     if (d.contains("dim"))
-        setters.at("dim")(d["dim"]);
+        config_field("dim").set(c, d["dim"]);
     for (auto item : d)
     {
         const auto key = item.first.cast<std::string>();
-        auto it = setters.find(key);
-        if (it == setters.end())
-        {
-            std::string known;
-            for (const auto& s : setters)
-                known += (known.empty() ? "" : ", ") + s.first;
-            throw InputError("unknown solver setting '" + key + "' (known: " + known + ")");
-        }
-        it->second(item.second);
+        if (key != "dim")
+            config_field(key).set(c, item.second);
     }
+}
+
+SolverConfig config_from(const py::handle& h)
+{
+    if (py::isinstance<SolverConfig>(h))
+        return h.cast<SolverConfig>();
+    SolverConfig c;
+    apply_settings(c, h.cast<py::dict>());
     return c;
+}
+
+py::dict config_to_dict(const SolverConfig& c)
+{
+    py::dict d;
+    for (const ConfigField& f : config_fields())
+        d[f.name] = f.get(c);
+    return d;
+}
+
+template <class E> void bind_choice_enum(py::module_& m, const char* name, const char* doc)
+{
+    py::enum_<E> e(m, name, doc);
+    const EffectAxis& axis = effect_vocabulary()[EffectAxisOf<E>::index];
+    for (std::size_t k = 0; k < axis.choices.size(); ++k)
+        e.value(axis.choices[k].name, static_cast<E>(k), axis.choices[k].doc);
 }
 } // namespace
 
@@ -234,13 +347,36 @@ void bind_solver(py::module_& m)
             "The backend memory this solver allocated, counted buffer by buffer (store, grid, effects, scratch): "
             "current_bytes, peak_bytes (the high-water mark), allocations, and the particle capacity.")
         .def_property_readonly("device", &Solver::device, "The GPU the solver runs on (0 on the host).")
+        .def(
+            "fields",
+            [](const Solver& s) {
+                static const char* shapes[] = {"vector", "scalar", "id", "kind"};
+                py::list out;
+                for (const FieldInfo& f : s.fields())
+                {
+                    py::dict d;
+                    d["name"] = f.name;
+                    d["shape"] = shapes[static_cast<int>(f.shape)];
+                    d["stored"] = f.stored;
+                    d["checkpointed"] = f.checkpointed;
+                    d["exchanged"] = f.exchanged;
+                    d["unit"] = f.unit;
+                    d["doc"] = f.doc;
+                    out.append(d);
+                }
+                return out;
+            },
+            "Every field this solver holds (fields.hpp): dicts of name, shape (vector, scalar, id, kind), stored, "
+            "checkpointed, exchanged, unit, doc; the built-in ones, then its effects'.")
         .def_property_readonly("next_id", &Solver::next_id)
         .def("set_profiling", &Solver::set_profiling)
         .def(
             "set_field",
             [](Solver& s, const std::string& name, py::array values) {
                 const auto n = static_cast<py::ssize_t>(s.size());
-                const bool vector = name == "pos" || name == "vel";
+                bool vector = false;
+                for (const FieldInfo& f : s.fields())
+                    vector = vector || (name == f.name && f.shape == FieldShape::Vector);
                 require(values.shape(0) == n && values.ndim() == (vector ? 2 : 1),
                         "set_field: " + name + " needs one " + (vector ? "row" : "value") + " per particle (" +
                             std::to_string(n) + ")");
@@ -257,7 +393,7 @@ void bind_solver(py::module_& m)
             },
             py::arg("name"), py::arg("values"),
             "Overwrites id or alpha after add_particles (restart), or pos, vel, rho in the current (binned) order.")
-        .def("clear_particles", &Solver::clear_particles, "Removes every particle (ids keep counting).")
+        .def("clear_particles", [](Solver& s) { s.domain().clear_particles(); }, "Removes every particle (ids keep counting).")
         .def(
             "add_particles_with_ids",
             [](Solver& s, py::array_t<double, py::array::c_style | py::array::forcecast> pos,
@@ -270,30 +406,33 @@ void bind_solver(py::module_& m)
                             kind.size() == n && ids.size() == n,
                         "add_particles_with_ids: pos and vel (n x dim), rho, kind and ids (n) for the same n");
                 py::gil_scoped_release release;
-                s.add_particles_with_ids(n, pos.data(), vel.data(), rho.data(), kind.data(), ids.data());
+                s.domain().add_particles_with_ids(n, pos.data(), vel.data(), rho.data(), kind.data(), ids.data());
             },
             py::arg("pos"), py::arg("vel"), py::arg("rho"), py::arg("kind"), py::arg("ids"),
             "Appends particles with the given ids (a driver of domains; ids unique over all domains).")
         .def(
             "mobile_field",
             [](Solver& s, const std::string& name, int dim) {
-                return field_array(name, static_cast<py::ssize_t>(s.mobile_count()), dim,
-                                   [&](void* out) { s.copy_mobile_field(name, out); });
+                return field_array(s, name, static_cast<py::ssize_t>(s.domain().mobile_count()), dim,
+                                   [&](void* out) { s.domain().copy_mobile_field(name, out); });
             },
             py::arg("name"), py::arg("dim"),
             "pos, vel, rho, id or kind of the fluid and halo particles only, in store order.")
-        .def_property_readonly("packed_width", &Solver::packed_width,
+        .def_property_readonly("packed_fields", [](Solver& s) { return s.domain().packed_fields(); },
+                               "The columns of a packed row: (name, width), pos, vel, rho, then every exchanged "
+                               "effect field.")
+        .def_property_readonly("packed_width", [](Solver& s) { return s.domain().packed_width(); },
                                "Doubles per packed mobile row: pos, vel, rho (and alpha with the vorticity viscosity).")
         .def(
             "pack_mobile",
             [](Solver& s, std::optional<py::array_t<Index, py::array::c_style | py::array::forcecast>> at) {
-                const Index k = at ? static_cast<Index>(at->size()) : s.mobile_count();
-                py::array_t<double> out({static_cast<py::ssize_t>(k), static_cast<py::ssize_t>(s.packed_width())});
+                const Index k = at ? static_cast<Index>(at->size()) : s.domain().mobile_count();
+                py::array_t<double> out({static_cast<py::ssize_t>(k), static_cast<py::ssize_t>(s.domain().packed_width())});
                 const Index* rows = at ? at->data() : nullptr;
                 double* data = out.mutable_data();
                 {
                     py::gil_scoped_release release;
-                    s.pack_mobile(k, rows, data);
+                    s.domain().pack_mobile(k, rows, data);
                 }
                 return out;
             },
@@ -306,12 +445,12 @@ void bind_solver(py::module_& m)
                py::array_t<double, py::array::c_style | py::array::forcecast> values) {
                 const auto k = static_cast<Index>(at.size());
                 require(values.ndim() == 2 && values.shape(0) == static_cast<py::ssize_t>(k) &&
-                            values.shape(1) == static_cast<py::ssize_t>(s.packed_width()),
-                        "unpack_mobile: values need one row of " + std::to_string(s.packed_width()) +
+                            values.shape(1) == static_cast<py::ssize_t>(s.domain().packed_width()),
+                        "unpack_mobile: values need one row of " + std::to_string(s.domain().packed_width()) +
                             " doubles (pos, vel, rho, alpha as pack_mobile gives them) per entry of at (" +
                             std::to_string(k) + ")");
                 py::gil_scoped_release release;
-                s.unpack_mobile(k, at.data(), values.data());
+                s.domain().unpack_mobile(k, at.data(), values.data());
             },
             py::arg("at"), py::arg("values"),
             "Writes rows packed as pack_mobile gives them into the fluid and halo rows `at`, in one transfer.")
@@ -323,7 +462,7 @@ void bind_solver(py::module_& m)
                 DomainRows rows;
                 {
                     py::gil_scoped_release release;
-                    rows = s.take_migrants(b);
+                    rows = s.domain().take_migrants(b);
                 }
                 return domain_rows(s, rows);
             },
@@ -338,7 +477,7 @@ void bind_solver(py::module_& m)
                 DomainRows rows;
                 {
                     py::gil_scoped_release release;
-                    rows = s.halo_rows(b);
+                    rows = s.domain().halo_rows(b);
                 }
                 return domain_rows(s, rows);
             },
@@ -353,7 +492,7 @@ void bind_solver(py::module_& m)
                 HaloPlanRows plan;
                 {
                     py::gil_scoped_release release;
-                    plan = s.halo_plan(b);
+                    plan = s.domain().halo_plan(b);
                 }
                 return py::make_tuple(as_array(plan.counts), as_array(plan.at), as_array(plan.ids),
                                       as_array(plan.halo_at), as_array(plan.halo_ids));
@@ -367,7 +506,7 @@ void bind_solver(py::module_& m)
                 DomainRows rows;
                 {
                     py::gil_scoped_release release;
-                    rows = s.sample_fluid(stride);
+                    rows = s.domain().sample_fluid(stride);
                 }
                 py::tuple t = domain_rows(s, rows);
                 return py::make_tuple(t[1], t[2]);
@@ -380,40 +519,38 @@ void bind_solver(py::module_& m)
                py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast> ids, int kind) {
                 const auto k = static_cast<Index>(ids.size());
                 require(rows.ndim() == 2 && rows.shape(0) == static_cast<py::ssize_t>(k) &&
-                            rows.shape(1) == static_cast<py::ssize_t>(s.packed_width()),
-                        "add_mobile: one packed row of " + std::to_string(s.packed_width()) + " doubles per id (" +
+                            rows.shape(1) == static_cast<py::ssize_t>(s.domain().packed_width()),
+                        "add_mobile: one packed row of " + std::to_string(s.domain().packed_width()) + " doubles per id (" +
                             std::to_string(k) + ")");
                 require(kind == 0 || kind == 2, "add_mobile: kind 0 (fluid) or 2 (halo)");
                 py::gil_scoped_release release;
-                s.add_mobile(k, rows.data(), ids.data(), static_cast<Kind>(kind));
+                s.domain().add_mobile(k, rows.data(), ids.data(), static_cast<Kind>(kind));
             },
             py::arg("rows"), py::arg("ids"), py::arg("kind"),
             "Appends packed rows (as pack_mobile gives them) with their ids as fluid (kind 0) or halos (kind 2).")
-        .def("begin_step", &Solver::begin_step, py::call_guard<py::gil_scoped_release>(),
+        .def("begin_step", [](Solver& s) { return s.domain().begin_step(); }, py::call_guard<py::gil_scoped_release>(),
              "A step in pieces (docs/decomposition.md): bin and keep the stage-start state; false if a position "
              "is not finite.")
-        .def("derivative_pass", &Solver::pass, py::call_guard<py::gil_scoped_release>(),
+        .def("derivative_pass", [](Solver& s) { s.domain().pass(); }, py::call_guard<py::gil_scoped_release>(),
              "One derivative pass on the current state.")
-        .def("local_dt", &Solver::local_dt, py::call_guard<py::gil_scoped_release>(),
+        .def("local_dt", [](Solver& s) { return s.domain().local_dt(); }, py::call_guard<py::gil_scoped_release>(),
              "This domain's time step after the first pass (0 when it diverged: see divergence()).")
         .def_property_readonly(
-            "local_dt_criterion", [](const Solver& s) { return std::string(dt_criterion_name(s.local_dt_criterion())); },
+            "local_dt_criterion", [](Solver& s) { return std::string(dt_criterion_name(s.domain().local_dt_criterion())); },
             "What set the last local_dt(): acoustic, force, fixed or maximum.")
         .def(
             "record_dt",
             [](Solver& s, double dt, const std::string& criterion) {
                 for (int c = 0; c < dt_criterion_count; ++c)
                     if (criterion == dt_criterion_name(c))
-                        return s.record_dt(dt, c);
+                        return s.domain().record_dt(dt, c);
                 throw InputError("record_dt: criterion '" + criterion + "' is not acoustic, force, fixed or maximum");
             },
             py::arg("dt"), py::arg("criterion"),
             "Adds the step's dt (over domains: the smallest of all) and what set it to the history dt_stats() gives.")
-        .def("update_stage", &Solver::update_stage, py::arg("stage"), py::arg("dt"),
+        .def("update_stage", [](Solver& s, int stage, double dt) { s.domain().update_stage(stage, dt); }, py::arg("stage"), py::arg("dt"),
              py::call_guard<py::gil_scoped_release>(), "Runge-Kutta stage 0, 1 or 2 with the step dt.")
-        .def("end_step", &Solver::end_step, py::arg("dt"), py::call_guard<py::gil_scoped_release>(),
-             "Density filter if on; the clock and the step count advance by dt and 1.")
-        .def("advance_clock", &Solver::advance_clock, py::arg("dt"),
+        .def("advance_clock", [](Solver& s, double dt) { s.domain().advance_clock(dt); }, py::arg("dt"),
              "The clock and the step count advance by dt and 1 (end_step without the density filter).")
         .def(
             "density_filter_moments",
@@ -421,7 +558,7 @@ void bind_solver(py::module_& m)
                 FilterMoments m;
                 {
                     py::gil_scoped_release release;
-                    m = s.density_filter_moments();
+                    m = s.domain().density_filter_moments();
                 }
                 return std::vector<double>{m.count, m.sum, m.sum2};
             },
@@ -431,7 +568,7 @@ void bind_solver(py::module_& m)
             [](Solver& s, const std::vector<double>& m) {
                 require(m.size() == 3, "apply_density_filter takes (count, sum, sum of squares)");
                 py::gil_scoped_release release;
-                s.apply_density_filter(FilterMoments{m[0], m[1], m[2]});
+                s.domain().apply_density_filter(FilterMoments{m[0], m[1], m[2]});
             },
             py::arg("moments"), "Clips the filtered densities to mean +- 2 std of the given (summed) moments.")
         .def(
@@ -585,7 +722,7 @@ void bind_solver(py::module_& m)
         .def(
             "field",
             [](const Solver& s, const std::string& name, int dim) {
-                return field_array(name, static_cast<py::ssize_t>(s.size()), dim,
+                return field_array(s, name, static_cast<py::ssize_t>(s.size()), dim,
                                    [&](void* out) { s.copy_field(name, out); });
             },
             py::arg("name"), py::arg("dim"), "A copy of a field in store order (see field names in solver.hpp).")
@@ -641,9 +778,9 @@ void bind_solver(py::module_& m)
         "The time-step criteria in the order of counters()' dt_limited_by and dt_last_criterion.");
     m.def(
         "memory_plan",
-        [](const py::dict& config, Index capacity, Index walls) {
+        [](const py::object& config, Index capacity, Index walls) {
             py::list out;
-            for (const MemoryItem& item : memory_plan(config_from_dict(config), capacity, walls))
+            for (const MemoryItem& item : memory_plan(config_from(config), capacity, walls))
             {
                 py::dict d;
                 d["part"] = item.part;
@@ -654,10 +791,163 @@ void bind_solver(py::module_& m)
             return out;
         },
         py::arg("config"), py::arg("capacity"), py::arg("walls"),
-        "The buffers the solver of `config` holds for `capacity` particles (`walls` of them wall particles), as "
-        "it allocates them: a list of dicts (part, what, bytes). Nothing is allocated.");
+        "The buffers the solver of `config` (a SolverConfig, or a dict of its fields) holds for `capacity` "
+        "particles (`walls` of them wall particles), as it allocates them: a list of dicts (part, what, bytes). "
+        "Nothing is allocated.");
     m.def(
-        "make_solver", [](const py::dict& config) { return make_solver(config_from_dict(config)); }, py::arg("config"),
-        "Makes a solver from a dict of settings (see SolverConfig in physics_params.hpp).");
+        "make_solver", [](const py::object& config) { return make_solver(config_from(config)); }, py::arg("config"),
+        "Makes a solver from a SolverConfig (or a dict of its fields).");
+
+    py::class_<DtChoice>(m, "DtChoice", "A step's dt and the criterion that set it.")
+        .def(py::init([](double dt, const std::string& criterion) {
+                 for (int c = 0; c < dt_criterion_count; ++c)
+                     if (criterion == dt_criterion_name(c))
+                         return DtChoice{dt, c};
+                 throw InputError("DtChoice: criterion '" + criterion + "' is not acoustic, force, fixed or maximum");
+             }),
+             py::arg("dt"), py::arg("criterion"))
+        .def_readwrite("dt", &DtChoice::dt)
+        .def_property_readonly("criterion", [](const DtChoice& d) { return std::string(dt_criterion_name(d.criterion)); })
+        .def("__repr__", [](const DtChoice& d) {
+            return "DtChoice(dt=" + std::to_string(d.dt) + ", criterion='" + dt_criterion_name(d.criterion) + "')";
+        });
+    py::class_<FilterMoments>(m, "FilterMoments", "The density filter's count, sum and sum of squares.")
+        .def(py::init([](double count, double sum, double sum2) { return FilterMoments{count, sum, sum2}; }),
+             py::arg("count"), py::arg("sum"), py::arg("sum2"))
+        .def_readwrite("count", &FilterMoments::count)
+        .def_readwrite("sum", &FilterMoments::sum)
+        .def_readwrite("sum2", &FilterMoments::sum2);
+
+    /// Python subclasses override what their driver does between the pieces of a step.
+    class PyStepHooks : public StepHooks
+    {
+      public:
+        bool after_binning(bool begun) override { PYBIND11_OVERRIDE(bool, StepHooks, after_binning, begun); }
+        void before_pass(int stage) override { PYBIND11_OVERRIDE(void, StepHooks, before_pass, stage); }
+        DtChoice combine_dt(const DtChoice& local) override { PYBIND11_OVERRIDE(DtChoice, StepHooks, combine_dt, local); }
+        FilterMoments combine_filter(const FilterMoments& local) override
+        {
+            PYBIND11_OVERRIDE(FilterMoments, StepHooks, combine_filter, local);
+        }
+    };
+    py::class_<StepHooks, PyStepHooks>(m, "StepHooks",
+                                       "What a driver of several domains does between the pieces of a step "
+                                       "(step_solvers): after_binning(begun) -> bool, before_pass(stage), "
+                                       "combine_dt(DtChoice) -> DtChoice, combine_filter(FilterMoments) -> "
+                                       "FilterMoments. The defaults are one solver's: nothing to do.")
+        .def(py::init<>())
+        .def("after_binning", &StepHooks::after_binning, py::arg("begun"))
+        .def("before_pass", &StepHooks::before_pass, py::arg("stage"))
+        .def("combine_dt", &StepHooks::combine_dt, py::arg("local"))
+        .def("combine_filter", &StepHooks::combine_filter, py::arg("local"));
+    m.def(
+        "step_solvers",
+        [](const std::vector<Solver*>& solvers, StepHooks& hooks) {
+            DtChoice dt;
+            bool ok;
+            {
+                py::gil_scoped_release release; // the hooks take it back when they call Python
+                ok = step_solvers(solvers, hooks, dt);
+            }
+            return py::make_tuple(ok, dt.dt, std::string(dt_criterion_name(dt.criterion)));
+        },
+        py::arg("solvers"), py::arg("hooks"),
+        "One step of every solver in lockstep, the third-order Runge-Kutta order written once in C++ "
+        "(solver.hpp, step_solvers); returns (finished, dt, criterion).");
+
+    m.def("acoustic_dt", &acoustic_dt, py::arg("config"), py::arg("v_max"),
+          "The acoustic time step C_a h / (c0 (1 + 0.6 alpha) + v_max) the solver takes (alpha: the largest any "
+          "particle can have, alpha_max with the vorticity viscosity).");
+    bind_choice_enum<Kernel>(m, "Kernel", "Smoothing kernels (effects.json).");
+    bind_choice_enum<Viscosity>(m, "Viscosity", "Viscosity models (effects.json).");
+    bind_choice_enum<Wall>(m, "Wall", "Wall models (effects.json).");
+    bind_choice_enum<Diffusion>(m, "Diffusion", "Density diffusion (effects.json).");
+    py::enum_<DensityFilter>(m, "DensityFilter", "The statistical density filter after each step.")
+        .value("none", DensityFilter::none)
+        .value("global", DensityFilter::global)
+        .value("hydrostatic", DensityFilter::hydrostatic);
+    py::enum_<BackendId>(m, "Backend", "Where a solver runs.")
+        .value("omp", BackendId::omp)
+        .value("cuda", BackendId::cuda);
+    m.def(
+        "effect_vocabulary",
+        [] {
+            py::list axes;
+            for (const EffectAxis& a : effect_vocabulary())
+            {
+                py::dict d;
+                d["axis"] = a.axis;
+                d["doc"] = a.doc;
+                d["default"] = a.choices[static_cast<std::size_t>(a.default_choice)].name;
+                py::list choices;
+                for (const EffectChoice& c : a.choices)
+                {
+                    py::dict e;
+                    e["name"] = c.name;
+                    e["doc"] = c.doc;
+                    choices.append(e);
+                }
+                d["choices"] = choices;
+                axes.append(d);
+            }
+            return axes;
+        },
+        "The effect axes in the order of an effect set's name (cpp/sphcore/effects.json): dicts of axis, doc, "
+        "default and choices (name, doc).");
+
+    py::class_<SolverConfig> config(m, "SolverConfig",
+                                    "What a solver needs, in SI units; the defaults are C++'s (physics_params.hpp). "
+                                    "SolverConfig(**fields), to_dict(), replace(**fields), fields().");
+    config.def(py::init([](const py::kwargs& kwargs) {
+                   SolverConfig c;
+                   apply_settings(c, kwargs);
+                   return c;
+               }))
+        .def("to_dict", &config_to_dict, "Every field and its value.")
+        .def(
+            "replace",
+            [](const SolverConfig& c, const py::kwargs& kwargs) {
+                SolverConfig copy = c;
+                apply_settings(copy, kwargs);
+                return copy;
+            },
+            "A copy with the given fields changed.")
+        .def_static(
+            "fields",
+            [] {
+                py::list out;
+                for (const ConfigField& f : config_fields())
+                    out.append(py::make_tuple(f.name, f.doc));
+                return out;
+            },
+            "(name, doc) of every field, in order.")
+        .def("__getitem__", [](const SolverConfig& c, const std::string& key) { return config_field(key).get(c); })
+        .def("__setitem__",
+             [](SolverConfig& c, const std::string& key, const py::object& v) { config_field(key).set(c, v); })
+        .def("__eq__", [](const SolverConfig& a, const SolverConfig& b) {
+            return config_to_dict(a).equal(config_to_dict(b));
+        })
+        .def("__repr__", [](const SolverConfig& c) {
+            SolverConfig defaults;
+            defaults.dim = c.dim; // the vectors compare at the same length
+            std::string s = "SolverConfig(";
+            bool first = true;
+            for (const ConfigField& f : config_fields())
+            {
+                const py::object value = f.get(c);
+                if (value.equal(f.get(defaults)))
+                    continue;
+                s += (first ? "" : ", ") + std::string(f.name) + "=" + py::repr(value).cast<std::string>();
+                first = false;
+            }
+            return s + ")";
+        });
+    for (const ConfigField& f : config_fields())
+    {
+        const ConfigField* field = &f;
+        config.def_property(
+            f.name, [field](const SolverConfig& c) { return field->get(c); },
+            [field](SolverConfig& c, const py::object& v) { field->set(c, v); }, f.doc);
+    }
 }
 } // namespace sphcore::bindings

@@ -13,16 +13,26 @@
 
 namespace sphcore
 {
+/// Which backend: what configurations and registry entries say.
+enum class BackendId : int
+{
+    omp = 0,
+    cuda = 1,
+};
+inline const char* name_of(BackendId b) { return b == BackendId::omp ? "omp" : "cuda"; }
+
 /// Runs on the CPU, threads from OpenMP.
 struct Host
 {
     static constexpr const char* name = "omp";
+    static constexpr BackendId backend = BackendId::omp;
 };
 
 /// Runs on an NVIDIA GPU through CUDA.
 struct Cuda
 {
     static constexpr const char* name = "cuda";
+    static constexpr BackendId backend = BackendId::cuda;
 };
 
 /// Reduction operators: value type T, identity and combine, usable on host and device.

@@ -3,55 +3,45 @@
 #pragma once
 /// \file derivative_pass.hpp
 /// \brief The fused neighbour search + derivative evaluation (METHOD.md eqs. 1-3, 6). For each fluid
-/// particle it visits the 3^d neighbouring cells once and accumulates dv/dt and drho/dt together;
-/// no pair list is stored. Wall particles only push fluid away (Lennard-Jones) and are not in the SPH sums.
+/// particle it visits the neighbouring cells once and accumulates dv/dt and drho/dt together; no pair list is
+/// stored. The core terms are always there: continuity, the pressure force with Monaghan's artificial viscosity
+/// (unless the viscosity is laminar), the Lennard-Jones push of wall particles (which are not in the SPH sums)
+/// and gravity. The terms of the effect set's choices (physics/pair_terms.hpp: laminar viscosity, the vorticity
+/// viscosity's alpha, wall friction, delta-SPH) are called at fixed points of the same loop.
 
 #include "effects.hpp"
 #include "grid.hpp"
 #include "particle_store.hpp"
 #include "physics_params.hpp"
 
-#include <cstdint>
-#include <type_traits>
-
 namespace sphcore
 {
-/// Outputs of a derivative pass, and the per-particle alpha of the vorticity-dependent viscosity
-/// (read from alpha_in, written for the next pass to alpha_out; null when the set lacks it).
-template <class Real, int Dim> struct Derivatives
-{
-    Vec<Real, Dim>* acc; ///< dv/dt
-    Real* drho;          ///< drho/dt
-    const Real* alpha_in = nullptr;
-    Real* alpha_out = nullptr;
-    const std::uint8_t* wall_band = nullptr; ///< delta-SPH skips pairs with a particle in the wall band
-};
-
-/// 2D: the z component of a x b; 3D: the full cross product. Used for the SPH curl of the velocity.
-template <class Real> SPHCORE_INLINE Real cross(const Vec<Real, 2>& a, const Vec<Real, 2>& b)
-{
-    return a[0] * b[1] - a[1] * b[0];
-}
-template <class Real> SPHCORE_INLINE Vec<Real, 3> cross(const Vec<Real, 3>& a, const Vec<Real, 3>& b)
-{
-    return {{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}};
-}
-template <class Real> SPHCORE_INLINE Real magnitude(Real w) { return fabs(w); }
-template <class Real> SPHCORE_INLINE Real magnitude(const Vec<Real, 3>& w) { return sqrt(norm2(w)); }
-
 template <class Real, int Dim, class Effects> struct DerivativePass
 {
     using Kernel = typename Effects::template Kernel<Real, Dim>;
     using Visc = typename Effects::Viscosity;
-    using WallModel = typename Effects::Wall;
-    using Diffusion = typename Effects::Diffusion;
-    using Curl = std::conditional_t<Dim == 2, Real, Vec<Real, 3>>;
+    using ViscosityTerm = typename Effects::Viscosity::template Term<Real, Dim>;
+    using WallTerm = typename Effects::Wall::template Term<Real, Dim>;
+    using DiffusionTerm = typename Effects::Diffusion::template Term<Real, Dim>;
+    /// walls enter the SPH pair geometry when a term sums over them (the laminar viscosity)
+    static constexpr bool walls_in_sph_sums =
+        ViscosityTerm::walls_in_sph_sums || WallTerm::walls_in_sph_sums || DiffusionTerm::walls_in_sph_sums;
 
     ParticleView<Real, Dim> p;
     GridView<Real, Dim> grid;
     PhysicsParams<Real, Dim> prm;
     Kernel kernel;
     Derivatives<Real, Dim> out;
+    ViscosityTerm viscosity_term;
+    WallTerm wall_term;
+    DiffusionTerm diffusion_term;
+
+    static DerivativePass make(const ParticleView<Real, Dim>& p, const GridView<Real, Dim>& grid,
+                               const PhysicsParams<Real, Dim>& prm, const Derivatives<Real, Dim>& out)
+    {
+        return {p, grid, prm, Kernel::make(prm.h), out, ViscosityTerm::make(prm, out), WallTerm::make(prm, out),
+                DiffusionTerm::make(prm, out)};
+    }
 
     SPHCORE_HD void operator()(Index a) const
     {
@@ -59,97 +49,68 @@ template <class Real, int Dim, class Effects> struct DerivativePass
         {
             out.acc[a] = Vec<Real, Dim>::zero();
             out.drho[a] = Real(0);
-            if constexpr (Visc::vorticity_alpha)
-                out.alpha_out[a] = prm.vorticity.alpha0;
+            viscosity_term.not_fluid(a);
+            wall_term.not_fluid(a);
+            diffusion_term.not_fluid(a);
             return;
         }
-        const Vec<Real, Dim> xa = p.pos[a];
-        const Vec<Real, Dim> va = p.vel[a];
         const Real rho_a = p.rho[a];
         const Real p_a = prm.eos.pressure(rho_a);
-        const Real c_a = prm.eos.sound_speed(rho_a);
-        const Real pa_term = p_a / (rho_a * rho_a);
+        const PairA<Real, Dim> A{a, p.pos[a], p.vel[a], rho_a, p_a / (rho_a * rho_a), prm.eos.sound_speed(rho_a)};
         const Real m = prm.mass;
         const Real rho0 = prm.eos.rho0;
 
-        Vec<Real, Dim> acc = Vec<Real, Dim>::zero();
-        Real drho = Real(0);
-        Real diffusion = Real(0);
-        // delta-SPH leaves the wall band alone (physics/wall_band.hpp): pairs with a particle in it diffuse nothing.
-        const bool diffuse_a = out.wall_band == nullptr || out.wall_band[a] == 0;
-        Vec<Real, Dim> wall_normal = Vec<Real, Dim>::zero(); // sum of LJ pushes: the local wall normal
-        Curl curl{};
-        Real alpha_a = prm.viscosity.alpha;
-        if constexpr (Visc::vorticity_alpha)
-            alpha_a = out.alpha_in[a];
+        PairSums<Real, Dim> sums{Vec<Real, Dim>::zero(), Real(0)};
+        auto viscosity_state = viscosity_term.begin(A);
+        auto wall_state = wall_term.begin(A);
+        auto diffusion_state = diffusion_term.begin(A);
 
-        grid.for_each_neighbour(xa, [&](Index b, const Vec<Real, Dim>& r_ab, Real r2) {
+        grid.for_each_neighbour(A.x, [&](Index b, const Vec<Real, Dim>& r_ab, Real r2) {
             if (b == a)
                 return;
             const bool fluid_b = p.kind[b] != Kind::Wall; // fluid or a halo copy of another domain's fluid
-            if (fluid_b || Visc::laminar)
+            if (fluid_b || walls_in_sph_sums)
             {
                 const Real r = sqrt(r2);
                 const Vec<Real, Dim> grad = r_ab * kernel.grad_factor(r);
-                const Vec<Real, Dim> v_ab = va - p.vel[b];
-                // Walls enter only the laminar viscous sum, with the reference density.
-                const Real rho_b = fluid_b ? p.rho[b] : rho0;
-                if constexpr (Visc::laminar)
-                    acc += v_ab * prm.laminar.factor(m, rho_a, rho_b, dot(r_ab, grad), r2);
+                // Walls enter only the terms that sum over them, with the reference density.
+                const SphPair<Real, Dim> P{b, fluid_b, r_ab, r2, r, grad, A.v - p.vel[b], fluid_b ? p.rho[b] : rho0};
+                viscosity_term.before_momentum(viscosity_state, sums, P, A);
+                wall_term.before_momentum(wall_state, sums, P, A);
+                diffusion_term.before_momentum(diffusion_state, sums, P, A);
                 if (fluid_b)
                 {
-                    drho += m * dot(v_ab, grad);
-                    const Real pb_term = prm.eos.pressure(rho_b) / (rho_b * rho_b);
+                    sums.drho += m * dot(P.v_ab, grad);
+                    const Real pb_term = prm.eos.pressure(P.rho_b) / (P.rho_b * P.rho_b);
                     Real pi = Real(0);
                     if constexpr (Visc::artificial)
                     {
                         ArtificialViscosity<Real> visc = prm.viscosity;
-                        if constexpr (Visc::vorticity_alpha)
-                            visc.alpha = Real(0.5) * (alpha_a + out.alpha_in[b]);
-                        pi = visc.pi_ab(dot(v_ab, r_ab), r2, Real(0.5) * (c_a + prm.eos.sound_speed(rho_b)),
-                                        Real(0.5) * (rho_a + rho_b));
+                        visc.alpha = viscosity_term.pair_alpha(viscosity_state, b, visc.alpha);
+                        pi = visc.pi_ab(dot(P.v_ab, r_ab), r2, Real(0.5) * (A.sound_speed + prm.eos.sound_speed(P.rho_b)),
+                                        Real(0.5) * (rho_a + P.rho_b));
                     }
-                    acc -= grad * (m * (pa_term + pb_term + pi));
-                    if constexpr (Diffusion::delta)
-                    {
-                        if (diffuse_a && (out.wall_band == nullptr || out.wall_band[b] == 0))
-                        {
-                            // (rho_a - rho_b) less its hydrostatic part rho0 g . r_ab / c0^2 (linearised Tait).
-                            const Real drho_dyn = rho_a - rho_b - prm.hydrostatic_coef * dot(prm.gravity, r_ab);
-                            diffusion += (m / rho_b) * drho_dyn * dot(r_ab, grad) / (r2 + prm.viscosity.eta2);
-                        }
-                    }
-                    if constexpr (Visc::vorticity_alpha)
-                        curl += cross(grad, v_ab) * (m / rho_b);
+                    sums.acc -= grad * (m * (A.pressure_term + pb_term + pi));
+                    diffusion_term.after_momentum(diffusion_state, sums, P, A);
+                    viscosity_term.after_momentum(viscosity_state, sums, P, A);
+                    wall_term.after_momentum(wall_state, sums, P, A);
                 }
             }
             if (!fluid_b)
             {
                 const Real f = prm.wall.factor(r2);
-                acc += r_ab * f;
-                if constexpr (WallModel::friction)
-                    if (f != Real(0))
-                        wall_normal += r_ab * (Real(1) / sqrt(r2));
+                sums.acc += r_ab * f;
+                const WallPair<Real, Dim> W{b, r_ab, r2, f};
+                wall_term.wall_pair(wall_state, sums, W, A);
+                viscosity_term.wall_pair(viscosity_state, sums, W, A);
+                diffusion_term.wall_pair(diffusion_state, sums, W, A);
             }
         });
-        if constexpr (WallModel::friction)
-        {
-            // Once per fluid particle within r0 of the wall: -C_rough |v_t| v_t / r0, v_t tangential to the
-            // local wall normal (the mean direction of the wall particles' pushes).
-            const Real n2 = norm2(wall_normal);
-            if (n2 > Real(0))
-            {
-                const Vec<Real, Dim> n = wall_normal * (Real(1) / sqrt(n2));
-                const Vec<Real, Dim> vt = va - n * dot(va, n);
-                acc -= vt * (prm.c_rough * sqrt(norm2(vt)) / prm.wall.r0);
-            }
-        }
-        if constexpr (Diffusion::delta)
-            drho += prm.delta_coef * diffusion;
-        if constexpr (Visc::vorticity_alpha)
-            out.alpha_out[a] = prm.vorticity.alpha(magnitude(curl));
-        out.acc[a] = acc + prm.gravity;
-        out.drho[a] = drho;
+        wall_term.finish(wall_state, sums, A);
+        diffusion_term.finish(diffusion_state, sums, A);
+        viscosity_term.finish(viscosity_state, sums, A);
+        out.acc[a] = sums.acc + prm.gravity;
+        out.drho[a] = sums.drho;
     }
 };
 
@@ -158,12 +119,10 @@ template <class Backend, class Real, int Dim, class Effects>
 void run_derivative_pass(const ParticleView<Real, Dim>& p, const GridView<Real, Dim>& grid,
                          const PhysicsParams<Real, Dim>& prm, const Derivatives<Real, Dim>& out)
 {
-    DerivativePass<Real, Dim, Effects> pass{p, grid, prm,
-                                            Effects::template Kernel<Real, Dim>::make(prm.h), out};
-    parallel_for(Backend{}, p.n, pass);
+    parallel_for(Backend{}, p.n, DerivativePass<Real, Dim, Effects>::make(p, grid, prm, out));
 }
 
-/// Type of a compiled pass, as stored in the effect-set registry.
+/// Type of a compiled pass, as the effect-set registry holds it.
 template <class Real, int Dim>
 using DerivativePassFn = void (*)(const ParticleView<Real, Dim>&, const GridView<Real, Dim>&,
                                   const PhysicsParams<Real, Dim>&, const Derivatives<Real, Dim>&);

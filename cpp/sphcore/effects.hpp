@@ -2,70 +2,80 @@
 // Copyright (c) 2026 the sphcore developers
 #pragma once
 /// \file effects.hpp
-/// \brief Compiled effect sets. A scene names its effects; the pair loop is a template specialised on an
-/// EffectSet whose compile-time traits switch each term on or off (`if constexpr` in derivative_pass.hpp),
-/// so what a set does not contain is not in the compiled loop at all. The template axes are only what
-/// changes the pair loop: kernel, viscosity model, wall model, density diffusion (dimension and precision
-/// are separate template parameters). CMake's SPHCORE_EFFECT_SETS lists the compiled sets.
+/// \brief Compiled effect sets. A scene names one choice per axis of cpp/sphcore/effects.json (kernel,
+/// viscosity, wall, diffusion); the pair loop is a template specialised on an EffectSet of the choices' tag
+/// types below. Each tag names its term (physics/pair_terms.hpp: what it adds to the fused loop) and the traits
+/// the step reads (what the solver must hold or do for it), so what a set does not contain is not in the loop,
+/// and no step compares a string. CMake's SPHCORE_EFFECT_SETS lists the compiled sets.
+///
+/// A new choice: its term in a header of physics/, its tag here, its entry in effects.json (docs in
+/// ARCHITECTURE.md, "A new effect").
 
 #include "kernels.hpp"
+#include "physics/delta_diffusion.hpp"
+#include "physics/laminar_viscosity.hpp"
+#include "physics/pair_terms.hpp"
+#include "physics/vorticity_alpha.hpp"
+#include "physics/wall_friction.hpp"
 
 namespace sphcore
 {
+// ---- kernel ---------------------------------------------------------------------------------------------------
 struct KernelWendland
 {
-    static constexpr const char* name = "wendland";
     template <class Real, int Dim> using type = WendlandC2<Real, Dim>;
 };
 struct KernelCubic
 {
-    static constexpr const char* name = "cubic";
     template <class Real, int Dim> using type = CubicSpline<Real, Dim>;
 };
 
+// ---- viscosity -------------------------------------------------------------------------------------------------
 /// Monaghan artificial viscosity with one alpha.
 struct ViscosityArtificial
 {
-    static constexpr const char* name = "artificial";
     static constexpr bool artificial = true, vorticity_alpha = false, laminar = false;
+    template <class Real, int Dim> using Term = NoTerm<Real, Dim>;
 };
-/// Monaghan artificial viscosity with a per-particle, vorticity-dependent alpha.
+/// Monaghan artificial viscosity with a per-particle, vorticity-dependent alpha (the field alpha).
 struct ViscosityVorticity
 {
-    static constexpr const char* name = "vorticity";
     static constexpr bool artificial = true, vorticity_alpha = true, laminar = false;
+    template <class Real, int Dim> using Term = VorticityTerm<Real, Dim>;
 };
 /// Morris et al. (1997) laminar viscosity, walls in the viscous sum (no artificial viscosity).
 struct ViscosityLaminar
 {
-    static constexpr const char* name = "laminar";
     static constexpr bool artificial = false, vorticity_alpha = false, laminar = true;
+    template <class Real, int Dim> using Term = LaminarTerm<Real, Dim>;
 };
 
+// ---- wall ------------------------------------------------------------------------------------------------------
 /// Lennard-Jones wall repulsion.
 struct WallLennardJones
 {
-    static constexpr const char* name = "lj";
     static constexpr bool friction = false;
+    template <class Real, int Dim> using Term = NoTerm<Real, Dim>;
 };
 /// Lennard-Jones wall repulsion with the C_rough friction term of METHOD.md eq. 6.
 struct WallLennardJonesFriction
 {
-    static constexpr const char* name = "lj_friction";
     static constexpr bool friction = true;
+    template <class Real, int Dim> using Term = FrictionTerm<Real, Dim>;
 };
 
+// ---- diffusion -------------------------------------------------------------------------------------------------
 /// No density diffusion.
 struct DiffusionNone
 {
-    static constexpr const char* name = "none";
     static constexpr bool delta = false;
+    template <class Real, int Dim> using Term = NoTerm<Real, Dim>;
 };
-/// delta-SPH density diffusion (Molteni & Colagrossi 2009), hydrostatic part removed (Fourtakas et al. 2019).
+/// delta-SPH density diffusion, hydrostatic part removed; reads the wall band.
 struct DiffusionDelta
 {
-    static constexpr const char* name = "delta";
     static constexpr bool delta = true;
+    template <class Real, int Dim> using Term = DeltaTerm<Real, Dim>;
 };
 
 template <class KernelTag, class ViscosityTag, class WallTag, class DiffusionTag = DiffusionNone> struct EffectSet
@@ -74,5 +84,19 @@ template <class KernelTag, class ViscosityTag, class WallTag, class DiffusionTag
     using Viscosity = ViscosityTag;
     using Wall = WallTag;
     using Diffusion = DiffusionTag;
+};
+
+/// What the step must hold or do for an effect set (read from its registry entry, effect_registry.hpp).
+struct EffectTraits
+{
+    bool vorticity_alpha = false; ///< keeps the field alpha (two buffers), read and written by every pass
+    bool laminar = false;         ///< walls are in the viscous sum
+    bool friction = false;
+    bool delta = false;           ///< reads the wall band
+
+    template <class E> static constexpr EffectTraits of()
+    {
+        return {E::Viscosity::vorticity_alpha, E::Viscosity::laminar, E::Wall::friction, E::Diffusion::delta};
+    }
 };
 } // namespace sphcore

@@ -7,11 +7,14 @@
 /// Fields: position, velocity, density, id, kind, plus the stage-start state (pos0, vel0, rho0) that the
 /// Runge-Kutta integrator needs. The stage-start buffers double as the scratch space of permute(), since a
 /// reorder only happens at a step boundary, before the stage-start state is taken: this is how the store stays
-/// under 100 bytes per particle.
+/// under 100 bytes per particle. Effects add scalar fields of their own (fields.hpp: the vorticity viscosity's
+/// alpha), each with a spare buffer that is both the permutation's scratch and the next value a pass writes;
+/// the store grows, fills, permutes and removes them with the rest.
 
 #include "backend.hpp"
 #include "buffer.hpp"
 #include "error.hpp"
+#include "fields.hpp"
 #include "vec.hpp"
 
 #include <algorithm>
@@ -34,11 +37,35 @@ template <class Real, int Dim> struct ParticleView
     Index n;
 };
 
+/// dst[j] = src[perm[j]]: one field's gather into the order of a permutation.
+template <class T> struct GatherByPermutation
+{
+    T* dst;
+    const T* src;
+    const Index* perm;
+    SPHCORE_INLINE void operator()(Index j) const { dst[j] = src[perm[j]]; }
+};
+
+template <class T> struct FillValue
+{
+    T* dst;
+    T value;
+    SPHCORE_INLINE void operator()(Index j) const { dst[j] = value; }
+};
+
 template <class Backend, class Real, int Dim> class ParticleStore
 {
   public:
     using VecT = Vec<Real, Dim>;
     static_assert(sizeof(VecT) >= sizeof(ParticleId), "permute() passes ids through the pos0 buffer");
+
+    /// A scalar field an effect adds (fields.hpp), with the value new particles start at.
+    struct ScalarField
+    {
+        FieldInfo info;
+        Real initial;
+        Buffer<Real, Backend> value, spare; ///< the field; scratch of permute() and the next value a pass writes
+    };
 
     explicit ParticleStore(Index capacity = 0) { reserve(capacity); }
 
@@ -65,9 +92,36 @@ template <class Backend, class Real, int Dim> class ParticleStore
         m_rho0.resize(n);
         m_id.resize(n);
         m_kind.resize(n);
+        for (ScalarField& f : m_scalars)
+            grow_scalar(f, n);
         m_capacity = capacity;
         ++m_reallocations;
     }
+
+    /// Adds an effect's scalar field (before or after particles: those already held start at `initial`);
+    /// returns its index among scalar_fields().
+    int add_scalar_field(const FieldInfo& info, Real initial)
+    {
+        require(info.shape == FieldShape::Scalar, std::string("field ") + info.name + " is not a scalar field");
+        for (const ScalarField& f : m_scalars)
+            require(std::string(f.info.name) != info.name, std::string("field ") + info.name + " is added twice");
+        m_scalars.push_back(ScalarField{info, initial, {}, {}});
+        ScalarField& f = m_scalars.back();
+        grow_scalar(f, static_cast<std::size_t>(m_capacity));
+        return static_cast<int>(m_scalars.size()) - 1;
+    }
+    std::vector<ScalarField>& scalar_fields() { return m_scalars; }
+    const std::vector<ScalarField>& scalar_fields() const { return m_scalars; }
+    /// The index of the scalar field `name`, or -1.
+    int scalar_index(const std::string& name) const
+    {
+        for (std::size_t k = 0; k < m_scalars.size(); ++k)
+            if (name == m_scalars[k].info.name)
+                return static_cast<int>(k);
+        return -1;
+    }
+    /// After a pass wrote field k's next value into its spare buffer: that becomes the value.
+    void take_next(int k) { m_scalars[static_cast<std::size_t>(k)].value.swap(m_scalars[static_cast<std::size_t>(k)].spare); }
 
     /// Appends n particles from host arrays (vel and rho may be null: zero velocity, density rho_default).
     /// New particles get consecutive new ids. Capacity grows by at least half when it runs out, so a steady
@@ -104,6 +158,8 @@ template <class Backend, class Real, int Dim> class ParticleStore
         for (std::size_t i = 0; i < un; ++i)
             ids[i] = m_next_id++;
         m_id.copy_from_host(ids.data(), un, off);
+        for (ScalarField& f : m_scalars) // new particles start at the field's initial value, not at a removed one's
+            parallel_for(Backend{}, n, FillValue<Real>{f.value.data() + off, f.initial});
         m_count = needed;
     }
 
@@ -166,6 +222,11 @@ template <class Backend, class Real, int Dim> class ParticleStore
             v.id[j] = id_tmp[j];
             v.kind[j] = kind_tmp[j];
         });
+        for (ScalarField& f : m_scalars)
+        {
+            parallel_for(Backend{}, n_out, GatherByPermutation<Real>{f.spare.data(), f.value.data(), perm});
+            f.value.swap(f.spare);
+        }
     }
 
     ParticleView<Real, Dim> view()
@@ -182,10 +243,20 @@ template <class Backend, class Real, int Dim> class ParticleStore
 
 
   private:
+    void grow_scalar(ScalarField& f, std::size_t n)
+    {
+        const std::size_t old = f.value.size();
+        f.value.resize(n);
+        f.spare.resize(n);
+        if (n > old)
+            parallel_for(Backend{}, static_cast<Index>(n - old), FillValue<Real>{f.value.data() + old, f.initial});
+    }
+
     Buffer<VecT, Backend> m_pos, m_vel, m_pos0, m_vel0;
     Buffer<Real, Backend> m_rho, m_rho0;
     Buffer<ParticleId, Backend> m_id;
     Buffer<Kind, Backend> m_kind;
+    std::vector<ScalarField> m_scalars;
     Index m_count = 0;
     Index m_capacity = 0;
     ParticleId m_next_id = 0;

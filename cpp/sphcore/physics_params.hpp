@@ -5,28 +5,44 @@
 /// \brief Run parameters as the solver receives them (plain doubles, set from Python) and the same
 /// parameters converted to the run's precision for the kernels.
 
+#include "backend.hpp"
 #include "outlets.hpp"
 #include "physics/artificial_viscosity.hpp"
 #include "physics/laminar_viscosity.hpp"
 #include "physics/tait_eos.hpp"
 #include "physics/vorticity_alpha.hpp"
 #include "physics/wall_lennard_jones.hpp"
+#include "sphcore/effect_vocabulary.hpp"
 #include "vec.hpp"
 
 #include <string>
 
 namespace sphcore
 {
-/// Everything a solver needs, in SI units. Filled and validated by the Python layer.
+/// The statistical density filter run after each step (METHOD.md "Density filter").
+enum class DensityFilter : int
+{
+    none = 0,
+    global = 1,      ///< every fluid density to mean +- 2 std (the paper's)
+    hydrostatic = 2, ///< the deviations from the hydrostatic density under a still-water level
+};
+inline const char* name_of(DensityFilter f)
+{
+    static const char* names[] = {"none", "global", "hydrostatic"};
+    return names[static_cast<int>(f)];
+}
+
+/// Everything a solver needs, in SI units, with C++ the only home of its defaults (the bindings export the
+/// class, Python sets what a scene decides). Validated by the Python layer and again where the solver uses it.
 struct SolverConfig
 {
     int dim = 2;
     std::string precision = "double"; ///< "float" or "double"
-    std::string backend = "omp";      ///< "omp" or "cuda"
-    std::string kernel = "wendland";  ///< effect set axes
-    std::string viscosity = "artificial";
-    std::string wall = "lj";
-    std::string diffusion = "none";
+    BackendId backend = BackendId::omp;
+    Kernel kernel = default_kernel; ///< the effect set: one choice per axis (effects.json)
+    Viscosity viscosity = default_viscosity;
+    Wall wall = default_wall;
+    Diffusion diffusion = default_diffusion;
 
     double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
     bool periodic[3] = {false, false, false};
@@ -47,7 +63,7 @@ struct SolverConfig
     double delta = 0.1;                                    ///< delta-SPH coefficient (delta)
     double alpha_max = 1.0, c_vorticity = 0.15;            ///< vorticity-dependent alpha (vorticity)
 
-    std::string density_filter = "none"; ///< "none", "global" (mean +- 2 std) or "hydrostatic"
+    DensityFilter density_filter = DensityFilter::none;
     int device = -1;                   ///< CUDA: the GPU this solver runs on (-1: the current one)
     double wall_band_over_dx = 2.0;    ///< fluid within this many dx of a wall particle is in the band
     bool wall_band = true; ///< the hydrostatic filter and delta-SPH leave fluid with a wall in its support alone
@@ -66,7 +82,17 @@ struct SolverConfig
     bool deterministic = false;    ///< order each cell by id (parity and restart tests)
     int cells_per_support = 2;     ///< grid cells of side 2h (1) or h (2, fewer distance checks)
     double density_band = 0.5;     ///< a fluid density outside rho0 (1 +- band) stops the run as diverged
+
+    EffectKey effects() const { return {kernel, viscosity, wall, diffusion}; }
 };
+
+/// The acoustic time step dt = C_a h / (c0 (1 + 0.6 alpha) + v_max), alpha the largest any particle can have
+/// (alpha_max where alpha follows the vorticity): the one home of the formula (the Python estimate calls it).
+inline double acoustic_dt(const SolverConfig& c, double v_max)
+{
+    const double alpha = c.viscosity == Viscosity::vorticity ? (c.alpha > c.alpha_max ? c.alpha : c.alpha_max) : c.alpha;
+    return c.dt_acoustic_coef * c.h / (c.c0 * (1 + 0.6 * alpha) + v_max);
+}
 
 /// The parameters the pair loop reads, in the run's precision.
 template <class Real, int Dim> struct PhysicsParams

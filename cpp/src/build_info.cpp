@@ -35,9 +35,9 @@ BuildInfo build_info()
     info.cuda_architectures = SPHCORE_CUDA_ARCHS;
     info.gpus = cuda::visible_devices();
 #endif
-    for (const EffectSetEntry& e : effect_registry())
-        if (std::find(info.effect_sets.begin(), info.effect_sets.end(), e.name()) == info.effect_sets.end())
-            info.effect_sets.push_back(e.name());
+    for (const CompiledSet& e : compiled_sets())
+        if (std::find(info.effect_sets.begin(), info.effect_sets.end(), e.key.name()) == info.effect_sets.end())
+            info.effect_sets.push_back(e.key.name());
 #ifdef _OPENMP
     info.openmp_threads = omp_get_max_threads();
 #endif

@@ -1,23 +1,21 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Copyright (c) 2026 the sphcore developers
 /// \file solver_host.cpp
-/// \brief The OpenMP solvers, and make_solver(), which picks a backend and a compiled pair loop.
+/// \brief The OpenMP solvers, make_solver() (which picks a backend and a compiled pair loop), and the one place
+/// the order of a step is written (step_solvers).
 #include "sphcore/backend_host.hpp"
 #include "sphcore/effect_registry.hpp"
 #include "sphcore/solver_impl.hpp"
 
+#include <cmath>
+
 namespace sphcore
 {
-std::unique_ptr<Solver> make_host_solver(const SolverConfig& c, void* pass, const std::string& name)
-{
-    return make_solver_for<Host>(c, pass, name);
-}
-
 std::vector<MemoryItem> memory_plan(const SolverConfig& c, Index capacity, Index walls)
 {
     require(capacity >= 0 && walls >= 0 && walls <= capacity, "memory_plan: 0 <= walls <= capacity");
 #ifdef SPHCORE_HAVE_CUDA
-    if (c.backend == "cuda")
+    if (c.backend == BackendId::cuda)
         return cuda_memory_plan(c, capacity, walls);
 #endif
     return memory_plan_for<Host>(c, capacity, walls);
@@ -25,30 +23,69 @@ std::vector<MemoryItem> memory_plan(const SolverConfig& c, Index capacity, Index
 
 std::unique_ptr<Solver> make_solver(const SolverConfig& c)
 {
-    require(c.backend == "omp" || c.backend == "cuda", "backend must be 'omp' or 'cuda' (got '" + c.backend + "')");
 #ifndef SPHCORE_HAVE_CUDA
-    require(c.backend != "cuda", "this sphcore was built without CUDA: reinstall with SPHCORE_ENABLE_CUDA=ON "
-                                 "(see the README) or run with --backend omp");
+    require(c.backend != BackendId::cuda, "this sphcore was built without CUDA: reinstall with SPHCORE_ENABLE_CUDA=ON "
+                                          "(see the README) or run with --backend omp");
+#else
+    if (c.backend == BackendId::cuda)
+        return make_cuda_solver(c);
 #endif
-    std::string compiled;
-    for (const EffectSetEntry& e : effect_registry())
+    return make_solver_for<Host>(c);
+}
+
+bool step_solvers(const std::vector<Solver*>& solvers, StepHooks& hooks, DtChoice& dt)
+{
+    dt = DtChoice{};
+    bool begun = true;
+    for (Solver* s : solvers)
+        begun = s->domain().begin_step() && begun; // every domain bins, even after one failed
+    if (!hooks.after_binning(begun))
+        return false;
+    double step_dt = 0;
+    for (int stage = 0; stage < 3; ++stage)
     {
-        if (e.backend != c.backend || e.dim != c.dim || e.precision != c.precision)
-            continue;
-        compiled += (compiled.empty() ? "" : ", ") + e.name();
-        if (e.kernel == c.kernel && e.viscosity == c.viscosity && e.wall == c.wall && e.diffusion == c.diffusion)
+        if (stage > 0)
+            hooks.before_pass(stage);
+        for (Solver* s : solvers)
+            s->domain().pass();
+        if (stage == 0)
         {
-#ifdef SPHCORE_HAVE_CUDA
-            if (c.backend == "cuda")
-                return make_cuda_solver(c, e.pass, e.name());
-#endif
-            return make_host_solver(c, e.pass, e.name());
+            DtChoice local{0, 0};
+            bool first = true;
+            for (Solver* s : solvers) // the first smallest, in the domains' order
+            {
+                const double d = s->domain().local_dt();
+                if (first || d < local.dt)
+                    local = DtChoice{d, s->domain().local_dt_criterion()};
+                first = false;
+            }
+            dt = hooks.combine_dt(local);
+            if (!(dt.dt > 0) || !std::isfinite(dt.dt))
+                return false;
+            step_dt = dt.dt;
+            for (Solver* s : solvers) // every domain's history is the run's
+                s->domain().record_dt(step_dt, dt.criterion);
         }
+        for (Solver* s : solvers)
+            s->domain().update_stage(stage, step_dt);
     }
-    const std::string wanted = c.kernel + ":" + c.viscosity + ":" + c.wall + ":" + c.diffusion;
-    const std::string name = c.kernel + "-" + c.viscosity + "-" + c.wall + (c.diffusion == "none" ? "" : "-" + c.diffusion);
-    throw InputError("the effect set " + name + " is not compiled for " + c.backend + " " + std::to_string(c.dim) +
-                     "D " + c.precision + " (compiled: " + compiled + "); add \"" + wanted +
-                     "\" to the CMake option SPHCORE_EFFECT_SETS and reinstall (README, 'Compiled effect sets')");
+    if (!solvers.empty() && solvers.front()->domain().filters_density())
+    {
+        // the filter's mean and spread over all domains' fluid (halos are not counted)
+        FilterMoments local;
+        for (Solver* s : solvers)
+        {
+            const FilterMoments m = s->domain().density_filter_moments();
+            local.count += m.count;
+            local.sum += m.sum;
+            local.sum2 += m.sum2;
+        }
+        const FilterMoments all = hooks.combine_filter(local);
+        for (Solver* s : solvers)
+            s->domain().apply_density_filter(all);
+    }
+    for (Solver* s : solvers)
+        s->domain().advance_clock(step_dt);
+    return true;
 }
 } // namespace sphcore

@@ -141,6 +141,36 @@ def _concat(parts: list[dict]) -> dict:
     return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
 
 
+class _DomainHooks(_core.StepHooks):
+    """What the domains do between the pieces of a step (_core.step_solvers calls it): plan the halo refreshes
+    once the stores are in cell order, refresh the halos before the second and third passes (the first refresh of
+    a step checks that every row lands on the halo of the same particle), and take the smallest dt and the summed
+    density-filter moments of all domains over the transport."""
+
+    def __init__(self, domains: "Domains"):
+        super().__init__()
+        self.d = domains
+
+    def after_binning(self, begun: bool) -> bool:
+        d = self.d
+        d._halo_plan = None  # the binning reordered the stores: find the rows now, before a stage moves them
+        if begun:
+            d._plan()
+        return all(d.transport.gather([begun]))
+
+    def before_pass(self, stage: int) -> None:
+        self.d._refresh_halos(check=stage == 1)
+
+    def combine_dt(self, local):
+        every = self.d.transport.gather([(local.dt, local.criterion)])
+        dt, criterion = min(every, key=lambda x: x[0])  # the first smallest, in the domains' order
+        return _core.DtChoice(dt, criterion)
+
+    def combine_filter(self, local):
+        total = np.sum(self.d.transport.gather([np.array([local.count, local.sum, local.sum2])]), axis=0)
+        return _core.FilterMoments(*(float(v) for v in total))
+
+
 class Domains:
     """The decomposition over a transport; see the module docstring."""
 
@@ -207,6 +237,7 @@ class Domains:
         for i, d in enumerate(self.local):  # each domain its walls and the fluid its box holds
             self._load_walls(i, d)
             self.solvers[i].add_mobile(*self._pack(_take(fluid, owner == d)), FLUID)
+        self._hooks = _DomainHooks(self)
         self.migrated = 0  # fluid particles this process's domains received from others, over the run
         self._exchange_halos()  # so that the state before the first step can be read (output_state)
 
@@ -372,46 +403,20 @@ class Domains:
 
     def step(self) -> bool:
         """One step of every domain; False (and self.diverged set) when a domain diverged, the state then as it
-        was before the step's last pieces."""
+        was before the step's last pieces. The order of the step's pieces is C++'s (_core.step_solvers, the one
+        every solver steps with); this driver supplies what happens between them (_DomainHooks): the halo plan
+        and refreshes, the smallest dt and the summed filter moments of all domains."""
         if self.steps % self.rebalance_every == 0 and self.n > 1:
             self._rebalance_now()
         self._migrate()
         self._exchange_halos()
-        began = [s.begin_step() for s in self.solvers]
-        self._halo_plan = None  # the binning reordered the stores: find the rows now, before a stage moves them
-        if all(began):
-            self._plan()
-        if not all(self.transport.gather([all(began)])):
-            self.diverged = self._first_divergence()
+        finished, dt, criterion = _core.step_solvers(self.solvers, self._hooks)
+        if not finished:
+            self.diverged = self._first_divergence() or {
+                "field": "time step", "particle_id": None, "position_m": [0.0, 0.0, 0.0], "value": dt,
+                "step": self.steps, "time_s": self.time}
             return False
-        dt = 0.0
-        for stage in range(3):
-            if stage > 0:  # the step's first refresh checks that every row lands where it belongs
-                self._refresh_halos(check=stage == 1)
-            for s in self.solvers:
-                s.derivative_pass()
-            if stage == 0:
-                local = [(s.local_dt(), s.local_dt_criterion) for s in self.solvers]
-                every = [x for part in self.transport.gather([local]) for x in part]
-                dt, criterion = min(every, key=lambda x: x[0])
-                if not dt > 0 or not math.isfinite(dt):
-                    self.diverged = self._first_divergence() or {
-                        "field": "time step", "particle_id": None, "position_m": [0.0, 0.0, 0.0], "value": dt,
-                        "step": self.steps, "time_s": self.time}
-                    return False
-                self.last_dt = (dt, criterion)
-                for s in self.solvers:  # every domain's history is the run's
-                    s.record_dt(dt, criterion)
-            for s in self.solvers:
-                s.update_stage(stage, dt)
-        if self.scene.density_filter != "none":
-            # the filter's mean and spread over all domains' fluid (its halos are not counted)
-            mine = np.sum([s.density_filter_moments() for s in self.solvers], axis=0)
-            moments = [float(v) for v in np.sum(self.transport.gather([mine]), axis=0)]
-            for s in self.solvers:
-                s.apply_density_filter(moments)
-        for s in self.solvers:
-            s.advance_clock(dt)
+        self.last_dt = (dt, criterion)
         self.time += dt
         self.steps += 1
         return True

@@ -1,6 +1,9 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Case parameters: the defaults every case shares, parsing of `--set KEY=VALUE`, and validation with
-messages that say what is wrong and how to fix it. Nothing here touches the C++ core."""
+messages that say what is wrong and how to fix it. A parameter the C++ solver takes as it is (alpha, nu, the
+Lennard-Jones exponents, ...) has C++'s default (sphcore._core.SolverConfig), and the effect choices are the
+vocabulary of cpp/sphcore/effects.json (sphcore._core.effect_vocabulary()): neither is written here. Parameters in
+the scene's own units (ratios to dx, to g H) have their defaults here."""
 
 from __future__ import annotations
 
@@ -8,7 +11,13 @@ import math
 from dataclasses import dataclass
 from typing import Any, Callable
 
+from . import _core
 from .errors import InputError
+
+#: C++'s defaults: the one home of a solver setting's default (physics_params.hpp)
+_SOLVER = _core.SolverConfig()
+#: axis -> (choices, default) of the effect vocabulary
+EFFECT_AXES = {a["axis"]: (tuple(c["name"] for c in a["choices"]), a["default"]) for a in _core.effect_vocabulary()}
 
 
 @dataclass(frozen=True)
@@ -72,7 +81,7 @@ COMMON = {
     "dx": Parameter(0.01, "initial particle spacing (m)", positive),
     "t_end": Parameter(1.0, "simulated time to reach (s)", positive),
     "h_over_dx": Parameter(1.5, "smoothing length over dx (1 to 3; consistency suffers below 1.5)", smoothing_ratio),
-    "kernel": Parameter("wendland", "smoothing kernel", choices=("wendland", "cubic")),
+    "kernel": Parameter(EFFECT_AXES["kernel"][1], "smoothing kernel", choices=EFFECT_AXES["kernel"][0]),
     "dt_preset": Parameter("default", "time-step criteria: default (conservative) or paper (METHOD.md eq. 9)",
                            choices=("default", "paper")),
     "dt_acoustic_coef": Parameter(0.0, "override the preset's acoustic coefficient (0: preset)", non_negative),
@@ -80,36 +89,36 @@ COMMON = {
     "dt_fixed": Parameter(0.0, "fixed time step in s (0: variable)", non_negative),
     "dt_viscous_coef": Parameter(0.125, "viscosity=laminar: dt <= coef h^2 / nu (Morris et al. 1997), on top of "
                                         "the preset's criteria", in_range(0.001, 1.0)),
-    "alpha": Parameter(0.01, "artificial viscosity alpha (METHOD.md: 0.01 for free-surface flows); the base alpha0 "
+    "alpha": Parameter(_SOLVER.alpha, "artificial viscosity alpha (METHOD.md: 0.01 for free-surface flows); the base alpha0 "
                              "of viscosity=vorticity", in_range(0.0, 10.0)),
-    "beta": Parameter(0.0, "artificial viscosity beta", in_range(0.0, 10.0)),
+    "beta": Parameter(_SOLVER.beta, "artificial viscosity beta", in_range(0.0, 10.0)),
     # Effects a scene declares (docs/physics.md). They choose the compiled effect set and the solver settings.
-    "viscosity": Parameter("artificial", "viscosity model: artificial (Monaghan, one alpha), vorticity (alpha_vor "
+    "viscosity": Parameter(EFFECT_AXES["viscosity"][1], "viscosity model: artificial (Monaghan, one alpha), vorticity (alpha_vor "
                                          "grows with the local vorticity) or laminar (Morris et al. 1997, nu)",
-                           choices=("artificial", "vorticity", "laminar")),
-    "nu": Parameter(1e-6, "kinematic viscosity of viscosity=laminar (m^2/s; water 1e-6)", positive),
-    "alpha_max": Parameter(1.0, "largest alpha of viscosity=vorticity", in_range(0.0, 10.0)),
-    "c_vorticity": Parameter(0.15, "coefficient C_vor of viscosity=vorticity: alpha = min(alpha_max, alpha + "
+                           choices=EFFECT_AXES["viscosity"][0]),
+    "nu": Parameter(_SOLVER.nu, "kinematic viscosity of viscosity=laminar (m^2/s; water 1e-6)", positive),
+    "alpha_max": Parameter(_SOLVER.alpha_max, "largest alpha of viscosity=vorticity", in_range(0.0, 10.0)),
+    "c_vorticity": Parameter(_SOLVER.c_vorticity, "coefficient C_vor of viscosity=vorticity: alpha = min(alpha_max, alpha + "
                                    "2 (d + 2) C_vor^2 h |omega| / c_s)", in_range(0.0, 10.0)),
-    "c_rough": Parameter(0.0, "wall friction C_rough (METHOD.md eq. 6; 0: frictionless Lennard-Jones wall; the "
+    "c_rough": Parameter(_SOLVER.c_rough, "wall friction C_rough (METHOD.md eq. 6; 0: frictionless Lennard-Jones wall; the "
                               "paper calibrated 0.005 for 0.5 m particles)", in_range(0.0, 100.0)),
     "density_treatment": Parameter("none", "density noise treatment: none, global (clip to mean +- 2 std, the "
                                            "paper's filter), hydrostatic (the same on the deviation from the "
                                            "hydrostatic density) or delta (delta-SPH diffusion)",
                                    choices=("none", "global", "hydrostatic", "delta")),
-    "wall_band": Parameter(True, "density_treatment=hydrostatic and delta leave alone the fluid with a wall "
+    "wall_band": Parameter(_SOLVER.wall_band, "density_treatment=hydrostatic and delta leave alone the fluid with a wall "
                                  "particle inside its kernel support, whose density excess carries the wall's "
                                  "pressure (docs/physics.md); false: treat all fluid"),
-    "wall_band_over_dx": Parameter(2.0, "width of the wall band over dx, from the wall particles", in_range(0.0, 10.0)),
-    "delta": Parameter(0.1, "delta-SPH coefficient of density_treatment=delta", in_range(0.0, 1.0)),
+    "wall_band_over_dx": Parameter(_SOLVER.wall_band_over_dx, "width of the wall band over dx, from the wall particles", in_range(0.0, 10.0)),
+    "delta": Parameter(_SOLVER.delta, "delta-SPH coefficient of density_treatment=delta", in_range(0.0, 1.0)),
     "c_s": Parameter(0.0, "sound speed in m/s (0: automatic, c_s_factor x the largest expected speed)", non_negative),
     "c_s_factor": Parameter(10.0, "automatic sound speed over the largest expected speed", in_range(1.0, 100.0)),
-    "rho0": Parameter(1000.0, "reference density (kg/m^3)", positive),
+    "rho0": Parameter(_SOLVER.rho0, "reference density (kg/m^3)", positive),
     "lj_d0_over_gH": Parameter(5.0, "Lennard-Jones strength d0 over g H_max", positive),
     "lj_r0_over_dx": Parameter(0.5, "Lennard-Jones range r0 over dx (fluid starts at least r0 from walls)",
                                in_range(0.1, 2.0)),
-    "lj_p1": Parameter(4, "Lennard-Jones repulsive exponent", in_range(1, 16)),
-    "lj_p2": Parameter(2, "Lennard-Jones attractive exponent (p2 < p1)", in_range(0, 15)),
+    "lj_p1": Parameter(_SOLVER.lj_p1, "Lennard-Jones repulsive exponent", in_range(1, 16)),
+    "lj_p2": Parameter(_SOLVER.lj_p2, "Lennard-Jones attractive exponent (p2 < p1)", in_range(0, 15)),
     "wall_dx_over_dx": Parameter(0.5, "wall particle spacing over dx", in_range(0.1, 1.0)),
     "output_interval": Parameter(0.05, "seconds between particle snapshots (0: none)", non_negative),
     "gauge_interval": Parameter(0.002, "seconds between gauge samples", positive),
@@ -129,10 +138,11 @@ COMMON = {
                               in_range(0.01, 100.0)),
     "monitor_dt_floor": Parameter(0.01, "smallest variable dt over the acoustic estimate (a collapse of the force "
                                         "criterion is a blow-up)", in_range(0.0, 1.0)),
-    "deterministic": Parameter(False, "order particles in each cell by id (bitwise-reproducible GPU runs)"),
+    "deterministic": Parameter(_SOLVER.deterministic, "order particles in each cell by id (bitwise-reproducible GPU runs)"),
 }
 
-DT_PRESETS = {"default": (0.4, 0.25), "paper": (1.5, 0.3)}
+#: (acoustic, force) coefficients of the time step: the default is C++'s; the paper's is METHOD.md eq. 9
+DT_PRESETS = {"default": (_SOLVER.dt_acoustic_coef, _SOLVER.dt_force_coef), "paper": (1.5, 0.3)}
 
 
 def parse_value(key: str, text: str, default: Any) -> Any:

@@ -10,19 +10,20 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import _core
 from .errors import InputError
 from .geometry import estimate_wall_normals, nearest_point
 from .gauge_set import GaugeSet
 from .outflow import check_outlets
-from .parameters import COMMON, DT_PRESETS
+from .parameters import COMMON, DT_PRESETS, EFFECT_AXES
 
 #: Effects a scene may name, by axis. kernel, viscosity, wall and the delta density treatment choose the compiled
 #: effect set (the pair loop); the global and hydrostatic density filters are steps of every set.
 KNOWN_EFFECTS = {
-    "kernel": ("wendland", "cubic"),
-    "viscosity": ("artificial", "vorticity", "laminar"),
-    "wall": ("lj", "lj_friction"),
-    "density": ("none", "global", "hydrostatic", "delta"),
+    "kernel": EFFECT_AXES["kernel"][0],
+    "viscosity": EFFECT_AXES["viscosity"][0],
+    "wall": EFFECT_AXES["wall"][0],
+    "density": ("none", "global", "hydrostatic") + tuple(c for c in EFFECT_AXES["diffusion"][0] if c != "none"),
 }
 
 
@@ -218,12 +219,18 @@ class Scene:
             return math.inf
         return self.params.get("dt_viscous_coef", 0.125) * self.h**2 / self.params.get("nu", 1e-6)
 
+    def acoustic_dt(self, preset: str | None = None) -> float:
+        """The solver's acoustic time step at the expected speed (C++'s formula, _core.acoustic_dt: with the
+        vorticity viscosity alpha is its largest, alpha_max), with the scene's coefficients or a preset's."""
+        config = _core.SolverConfig(**self._config_values("omp", "double"))
+        if preset is not None:
+            config.dt_acoustic_coef = DT_PRESETS[preset][0]
+        return _core.acoustic_dt(config, self.speed_scale)
+
     def estimated_dt(self) -> float:
-        acoustic, _ = self.dt_coefficients()
         if self.params["dt_fixed"] > 0:
             return self.params["dt_fixed"]
-        return min(acoustic * self.h / (self.sound_speed * (1 + 0.6 * self.params["alpha"]) + self.speed_scale),
-                   self.viscous_dt())
+        return min(self.acoustic_dt(), self.viscous_dt())
 
     # ---- validation --------------------------------------------------------------------------------
     def validate(self) -> None:
@@ -381,7 +388,7 @@ class Scene:
                 "edge'); the default preset is stable to 3 x its step. Raise monitor_energy_growth to run it anyway",
                 UserWarning, stacklevel=3)
         if p["dt_fixed"] > 0:
-            acoustic = DT_PRESETS["default"][0] * self.h / (self.sound_speed * (1 + 0.6 * p["alpha"]) + self.speed_scale)
+            acoustic = self.acoustic_dt("default")
             limit = min(3 * acoustic, self.viscous_dt())  # 3 x: the measured edge of the default preset
             if p["dt_fixed"] > limit:
                 which = "viscous limit" if self.viscous_dt() < 3 * acoustic else "measured acoustic edge"
@@ -398,11 +405,13 @@ class Scene:
                 f"{10 * self.speed_scale:.3g} m/s or leave c_s = 0 (automatic)", UserWarning, stacklevel=3)
 
     # ---- what the C++ solver gets ---------------------------------------------------------------------
-    def solver_config(self, backend: str, precision: str) -> dict:
+    def _config_values(self, backend: str, precision: str) -> dict:
+        """What this scene decides of the C++ SolverConfig, in SI units; everything else keeps C++'s default (a
+        scene without a parameter, e.g. nu in a scene file's own parameter set, gets SolverConfig's)."""
         p = self.params
         acoustic, force = self.dt_coefficients()
         d = self.dim
-        config = {
+        values = {
             "dim": d,
             "precision": precision,
             "backend": backend,
@@ -421,14 +430,8 @@ class Scene:
             "fluid_mass": self.fluid_mass,
             "alpha": p["alpha"],
             "beta": p["beta"],
-            "nu": float(p.get("nu", 1e-6)),
-            "alpha_max": float(p.get("alpha_max", 1.0)),
-            "c_vorticity": float(p.get("c_vorticity", 0.15)),
             "c_rough": self.c_rough,
-            "delta": float(p.get("delta", 0.1)),
             "density_filter": self.density_filter,
-            "wall_band": bool(p.get("wall_band", True)),
-            "wall_band_over_dx": float(p.get("wall_band_over_dx", 2.0)),
             "filter_level": float(self.still_water_level) if self.still_water_level is not None else 0.0,
             "lj_d0": p["lj_d0_over_gH"] * self.energy_scale,
             "lj_r0": p["lj_r0_over_dx"] * self.dx,
@@ -440,13 +443,21 @@ class Scene:
             "dt_fixed": p["dt_fixed"],
             "deterministic": bool(p["deterministic"]),
         }
+        for key in ("nu", "alpha_max", "c_vorticity", "delta", "wall_band", "wall_band_over_dx"):
+            if key in p:
+                values[key] = p[key]
         if self.outlets:
-            config["outlets"] = [outlet.config_row() for outlet in self.outlets]
+            values["outlets"] = [outlet.config_row() for outlet in self.outlets]
         if math.isfinite(self.viscous_dt()):
-            config["dt_max"] = self.viscous_dt()
-        config["dt_force_length"] = self.dt_force_length()
-        if p["dt_fixed"] == 0:
-            config["dt_floor"] = p.get("monitor_dt_floor", 0.01) * self.estimated_dt()
+            values["dt_max"] = self.viscous_dt()
+        values["dt_force_length"] = self.dt_force_length()
+        return values
+
+    def solver_config(self, backend: str, precision: str) -> "_core.SolverConfig":
+        """The C++ SolverConfig of this scene on a backend and precision."""
+        config = _core.SolverConfig(**self._config_values(backend, precision))
+        if self.params["dt_fixed"] == 0:
+            config.dt_floor = self.params.get("monitor_dt_floor", 0.01) * self.estimated_dt()
         return config
 
     def wall_normals_or_estimate(self) -> np.ndarray:

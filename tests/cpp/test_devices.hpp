@@ -23,7 +23,7 @@ struct Column
     std::vector<std::uint8_t> kind;
 };
 
-inline Column column(const char* backend, int device)
+inline Column column(BackendId backend, int device)
 {
     Column c;
     const double dx = 0.01;
@@ -88,7 +88,7 @@ template <class B> void solvers_in_turn()
     if (gpus < 2)
         std::printf("  (one device: the solvers share it; the per-GPU binding needs 2 GPUs to be tested)\n");
     auto make = [&](int device) {
-        Column c = column(B::name, device);
+        Column c = column(B::backend, device);
         auto s = make_solver(c.config);
         s->add_particles(static_cast<Index>(c.kind.size()), c.pos.data(), nullptr, nullptr, c.kind.data());
         return s;

@@ -207,3 +207,38 @@ def test_boxes_placed_by_a_sample_of_the_fluid(undivided, monkeypatch):
     assert sum(counts) == len(scene.fluid)
     assert max(counts) - min(counts) <= 0.4 * len(scene.fluid) / 4, counts
     assert counts != [len(scene.fluid) // 4] * 4  # a sample placed the boxes, not every particle
+
+
+def test_the_step_order_is_written_once_in_cpp():
+    """_core.step_solvers is the one order of a step (Solver.advance steps with it too): the hooks a driver of
+    domains supplies are called between its pieces (after the binning, the dt after the first pass, the halo
+    refreshes before the second and third, the filter's moments at the end), and a step through it is bitwise
+    a step of advance()."""
+    from sphcore import _core
+
+    calls = []
+
+    class Recorder(_core.StepHooks):
+        def after_binning(self, begun):
+            calls.append(("binned", begun))
+            return begun
+
+        def before_pass(self, stage):
+            calls.append(("pass", stage))
+
+        def combine_dt(self, local):
+            calls.append(("dt", local.criterion))
+            return local
+
+        def combine_filter(self, local):
+            calls.append(("filter", local.count))
+            return local
+
+    scene = scene_of(density_treatment="global")
+    stepped, advanced = make_solver(scene), make_solver(scene)
+    finished, dt, criterion = _core.step_solvers([stepped], Recorder())
+    assert finished and dt > 0 and advanced.advance(1e30, 1) == 1
+    assert calls == [("binned", True), ("dt", criterion), ("pass", 1), ("pass", 2), ("filter", len(scene.fluid))]
+    assert stepped.time == advanced.time == dt and stepped.steps == 1
+    for k in ("pos", "vel", "rho", "id"):
+        assert np.array_equal(stepped.field(k, 2), advanced.field(k, 2)), k

@@ -56,7 +56,8 @@ def test_naming_the_default_kernel_changes_nothing(tmp_path):
 def test_solver_config_without_effect_names_is_the_default_set():
     scene = short_scene()
     named = scene.solver_config("omp", "double")
-    bare = {k: v for k, v in named.items() if k not in ("kernel", "viscosity", "wall")}
+    # the same settings without the effect names: SolverConfig's defaults (C++'s) name the default set
+    bare = _core.SolverConfig(**{k: v for k, v in named.to_dict().items() if k not in ("kernel", "viscosity", "wall")})
     results = []
     for config in (named, bare):
         solver = _core.make_solver(config)
@@ -73,12 +74,14 @@ def test_solver_config_without_effect_names_is_the_default_set():
     assert np.array_equal(results[0][2], results[1][2])
 
 
-#: sets that no build compiles (laminar is compiled by default; cubic with laminar viscosity is not), so none skips
-@pytest.mark.parametrize("change", [{"kernel": "cubic", "viscosity": "laminar"}, {"kernel": "quintic"},
-                                    {"wall": "dynamic"}])
+#: sets of the vocabulary that the default build does not compile (laminar is compiled by default; cubic with
+#: laminar viscosity, or vorticity with delta-SPH, are not), so none skips in CI
+@pytest.mark.parametrize("change", [{"kernel": "cubic", "viscosity": "laminar"},
+                                    {"viscosity": "vorticity", "diffusion": "delta"}])
 def test_effect_set_not_compiled(change):
-    config = dict(short_scene().solver_config("omp", "double"), **change)
-    name = "-".join((config["kernel"], config["viscosity"], config["wall"]))
+    config = short_scene().solver_config("omp", "double").replace(**change)
+    name = "-".join((config["kernel"], config["viscosity"], config["wall"])) + \
+        ("-" + config["diffusion"] if config["diffusion"] != "none" else "")
     if name in sphcore.build_info()["effect_sets"]:
         pytest.skip(f"{name} is compiled in this build (SPHCORE_EFFECT_SETS)")
     with pytest.raises(ValueError, match="SPHCORE_EFFECT_SETS") as info:
@@ -86,6 +89,14 @@ def test_effect_set_not_compiled(change):
     msg = str(info.value)
     assert name in msg  # names the missing set
     assert "wendland-artificial-lj" in msg  # and what was compiled
+
+
+@pytest.mark.parametrize("change, words", [({"kernel": "quintic"}, "unknown kernel 'quintic': choose wendland or cubic"),
+                                           ({"wall": "dynamic"}, "unknown wall 'dynamic': choose lj or lj_friction")])
+def test_an_effect_outside_the_vocabulary_is_refused(change, words):
+    """The effect axes are the vocabulary of cpp/sphcore/effects.json: a choice outside it is refused by name."""
+    with pytest.raises(ValueError, match=words):
+        _core.make_solver(short_scene().solver_config("omp", "double").replace(**change))
 
 
 def test_float_and_double_agree(tmp_path):

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import sphcore
+from sphcore import _core
 from conftest import run_cli
 from sphcore.cases import CASES, lookup
 from sphcore.cases_loader import load_scene
@@ -95,7 +96,9 @@ def test_laminar_gets_a_viscous_step_limit():
     assert config["viscosity"] == "laminar"
     assert config["dt_max"] == pytest.approx(0.125 * scene.h**2 / 1e-6)
     assert scene.estimated_dt() == pytest.approx(config["dt_max"])
-    assert "dt_max" not in load_scene("still-tank-2d", {"dx": 0.05}).solver_config("omp", "double")
+    # no viscous limit without the laminar viscosity: the dt cap stays C++'s default
+    assert load_scene("still-tank-2d", {"dx": 0.05}).solver_config("omp", "double")["dt_max"] == \
+        _core.SolverConfig().dt_max
 
 
 @pytest.mark.parametrize("overrides, needs", [
@@ -170,3 +173,23 @@ def test_run_json_records_the_declared_effects(tmp_path):
     assert stored["effects"] == rec["effects"]
     assert stored["parameters"]["density_treatment"] == "delta" and stored["parameters"]["delta"] == 0.1
     assert (tmp_path / "pressure.png").is_file()
+
+
+def test_estimated_dt_is_the_solvers_acoustic_dt():
+    """The time-step estimate is C++'s formula (_core.acoustic_dt), the one the solver steps with: with the
+    vorticity viscosity its alpha is alpha_max, the largest a particle can have (the Python copy used alpha, so
+    it overestimated the step by up to (1 + 0.6 alpha_max) / (1 + 0.6 alpha) = 1.6x)."""
+    vort = load_scene("dam-break-2d", {"viscosity": "vorticity", "alpha_max": 1.0})
+    plain = load_scene("dam-break-2d", {})
+    config = vort.solver_config("omp", "double")
+    formula = config.dt_acoustic_coef * config.h / (config.c0 * (1 + 0.6 * 1.0) + vort.speed_scale)
+    assert vort.estimated_dt() == pytest.approx(formula, rel=1e-14)
+    assert vort.estimated_dt() < plain.estimated_dt() / 1.5
+    # the solver's first step (the water at rest, the acoustic criterion) takes the same formula at v = 0
+    from sphcore.runner import make_solver
+
+    solver = make_solver(vort, "omp", "double")
+    solver.advance(1.0, 1)
+    stats = solver.dt_stats()
+    assert stats["last_criterion"] == "acoustic"
+    assert stats["last_s"] == _core.acoustic_dt(config, 0.0)

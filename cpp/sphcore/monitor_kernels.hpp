@@ -1,0 +1,100 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Copyright (c) 2026 the sphcore developers
+#pragma once
+/// \file monitor_kernels.hpp
+/// \brief The two reductions of the monitors (monitors.hpp), as named functors: the sums and extremes over
+/// fluid particles, and the wall potential and signed wall distance over each fluid particle's wall neighbours.
+
+#include "grid.hpp"
+#include "monitors.hpp"
+#include "particle_store.hpp"
+#include "physics/tait_eos.hpp"
+#include "physics/wall_lennard_jones.hpp"
+
+namespace sphcore
+{
+template <class Real, int Dim> struct ParticleSumsOf
+{
+    ParticleView<Real, Dim> p;
+    double mass;
+    TaitEos<Real> eos;
+    Vec<Real, Dim> gravity;
+
+    SPHCORE_INLINE ParticleSums operator()(Index i) const
+    {
+        ParticleSums e;
+        if (p.kind[i] != Kind::Fluid)
+            return e;
+        const double rho = double(p.rho[i]);
+        const double v2 = double(norm2(p.vel[i]));
+        const double height = -double(dot(gravity, p.pos[i]));
+        const double check = rho + v2 + height;
+        if (!(check - check == 0.0) || !(rho > 0.0))
+        {
+            e.nonfinite = 1;
+            return e;
+        }
+        e.fluid = 1;
+        e.speed2_max = v2;
+        e.speed_at = i;
+        e.kinetic = 0.5 * mass * v2;
+        e.potential = mass * height;
+        e.internal = mass * eos.internal_energy(rho);
+        e.volume = mass / rho;
+        e.rho_min = e.rho_max = rho;
+        e.rho_min_at = e.rho_max_at = i;
+        return e;
+    }
+};
+
+template <class Real, int Dim> struct WallSumsOf
+{
+    using VecT = Vec<Real, Dim>;
+    ParticleView<Real, Dim> p;
+    GridView<Real, Dim> grid; ///< one ring of cells of side >= h (or the full support)
+    double mass;
+    LennardJonesWall<Real> lj;
+    const VecT* normals; ///< by wall id - base, or null
+    ParticleId base, count;
+    double lateral2; ///< a particle through a wall has a wall particle this close across (squared, lateral)
+
+    SPHCORE_INLINE WallSums operator()(Index a) const
+    {
+        WallSums e;
+        if (p.kind[a] != Kind::Fluid)
+            return e;
+        double phi = 0, nearest2 = 1e300;
+        Index nearest = -1;
+        VecT r_nearest = VecT::zero();
+        grid.for_each_neighbour(p.pos[a], [&](Index b, const VecT& r_ab, Real r2) {
+            if (p.kind[b] != Kind::Wall)
+                return;
+            phi += lj.potential(double(r2));
+            if (double(r2) < nearest2)
+            {
+                nearest2 = double(r2);
+                nearest = b;
+                r_nearest = r_ab;
+            }
+        });
+        e.wall = mass * phi;
+        if (nearest >= 0)
+        {
+            e.near = 1;
+            const ParticleId k = p.id[nearest] - base;
+            if (normals != nullptr && p.id[nearest] >= base && k < count)
+            {
+                // Behind the wall only within the layer's extent: a particle past an open end (water falling
+                // off a floor's edge) is beside the last wall particle, not through it.
+                const double normal_part = double(dot(r_nearest, normals[k]));
+                if (nearest2 - normal_part * normal_part <= lateral2 || normal_part >= 0)
+                {
+                    e.distance = normal_part;
+                    e.at = a;
+                }
+            }
+        }
+        return e;
+    }
+};
+} // namespace sphcore
