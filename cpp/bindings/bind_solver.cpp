@@ -352,22 +352,26 @@ void bind_solver(py::module_& m)
             [](const Solver& s) {
                 static const char* shapes[] = {"vector", "scalar", "id", "kind"};
                 py::list out;
+                const std::size_t builtin = builtin_fields().size();
                 for (const FieldInfo& f : s.fields())
                 {
                     py::dict d;
                     d["name"] = f.name;
+                    d["effect"] = out.size() >= builtin; // added by an effect of this solver's set
                     d["shape"] = shapes[static_cast<int>(f.shape)];
                     d["stored"] = f.stored;
                     d["checkpointed"] = f.checkpointed;
                     d["exchanged"] = f.exchanged;
                     d["unit"] = f.unit;
                     d["doc"] = f.doc;
+                    d["initial"] = f.initial;
                     out.append(d);
                 }
                 return out;
             },
             "Every field this solver holds (fields.hpp): dicts of name, shape (vector, scalar, id, kind), stored, "
-            "checkpointed, exchanged, unit, doc; the built-in ones, then its effects'.")
+            "checkpointed, exchanged, unit, doc, initial (what a new particle starts at) and effect (added by an "
+            "effect); the built-in ones, then its effects'.")
         .def_property_readonly("next_id", &Solver::next_id)
         .def("set_profiling", &Solver::set_profiling)
         .def(

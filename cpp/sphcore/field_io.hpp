@@ -26,7 +26,11 @@ template <class Backend, class Real, int Dim> class FieldIO
     {
         std::vector<FieldInfo> out = builtin_fields();
         for (const auto& f : m_core.store.scalar_fields())
-            out.push_back(f.info);
+        {
+            FieldInfo info = f.info;
+            info.initial = double(f.initial);
+            out.push_back(info);
+        }
         return out;
     }
 

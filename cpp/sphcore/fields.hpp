@@ -32,6 +32,7 @@ struct FieldInfo
     bool exchanged;    ///< migrants and halo copies carry it (the packed rows of the domain exchange)
     const char* unit;
     const char* doc;
+    double initial = 0; ///< what a new particle starts at (an effect's field; filled in when a store lists it)
 };
 
 /// The fields every solver has, in the order field listings give them.

@@ -105,6 +105,10 @@ class DomainSolver:
     def particles_lost(self) -> int:
         return self._base["lost"] + self._all_counts()[2]
 
+    def fields(self) -> list[dict]:
+        """The fields each domain's solver holds (they are alike)."""
+        return self.d.solvers[0].fields()
+
     def memory(self) -> dict:
         """The domains' counted memory, summed over every domain (on every rank): current bytes, the sum of each
         domain's high-water mark (an upper bound of their simultaneous peak), allocations, capacity."""

@@ -178,11 +178,21 @@ class Domains:
                  axis: int | None = None, rebalance_every: int = 10, checkpoint: str | Path | None = None,
                  particles: dict | None = None, boxes: tuple[int, ...] | None = None):
         check_backend(backend, precision)
-        # the vorticity viscosity's per-particle alpha travels with its particle and its halo copies
-        self.vorticity = scene.viscosity == "vorticity"
-        self.fields = FIELDS + (("alpha",) if self.vorticity else ())
-        base_alpha = float(scene.params["alpha"])
         self.scene, self.dim, self.transport = scene, scene.dim, transport
+        self.local = list(transport.local)
+        configs = [scene.solver_config(backend, precision) for _ in self.local]
+        if backend == "cuda":  # one GPU per domain (per rank under MPI)
+            for config, device in zip(configs, transport.devices(len(_core.build_info()["gpus"]))):
+                config["device"] = int(device)
+        self.solvers = [_core.make_solver(config) for config in configs]
+        # the columns of a packed row (pos, vel, rho, then the exchanged fields the effects added, such as the
+        # vorticity viscosity's alpha, which travels with its particle and its halo copies), and those fields'
+        # values for a particle that has none yet
+        self.packed = [tuple(c) for c in self.solvers[0].packed_fields]
+        listed = {f["name"]: f for f in self.solvers[0].fields()}
+        self.effect_fields = tuple(name for name, _ in self.packed if listed[name]["effect"])
+        self._initial = {name: float(listed[name]["initial"]) for name in self.effect_fields}
+        self.fields = FIELDS + self.effect_fields
         self.n = transport.size
         shape = (self.n,) if boxes is None else tuple(int(b) for b in boxes)
         if int(np.prod(shape)) != self.n:
@@ -203,16 +213,17 @@ class Domains:
             order = np.argsort(particles["id"], kind="stable")
             kind = np.asarray(particles["kind"])[order]
             everything = {k: np.asarray(particles[k])[order] for k in FIELDS}
-            if self.vorticity and "alpha" in particles:
-                everything["alpha"] = np.asarray(particles["alpha"], float)[order]
+            for name in self.effect_fields:
+                if name in particles:
+                    everything[name] = np.asarray(particles[name], float)[order]
         elif checkpoint is None:
             pos, vel, rho, kind = initial_arrays(scene)
             everything = {"pos": pos, "vel": vel, "rho": rho, "id": np.arange(len(pos), dtype=np.uint64)}
         else:  # written by any number of domains: the particles in id order
             kind, everything = self._read_checkpoint(Path(checkpoint))
-        if self.vorticity and "alpha" not in everything:
-            everything["alpha"] = np.full(len(everything["id"]), base_alpha)
-        self._base_alpha = base_alpha
+        for name in self.effect_fields:
+            if name not in everything:
+                everything[name] = np.full(len(everything["id"]), self._initial[name])
         #: the id the next inserted particle gets: as the undivided solver counts (walls and fluid, then inflow)
         self.next_id = int(everything["id"].max()) + 1 if len(everything["id"]) else 0
         self.backend, self.precision = backend, precision
@@ -228,12 +239,6 @@ class Domains:
         self._loaded_walls: list[dict | None] = [None] * len(transport.local)  # what each solver holds resident
         self._rebalance(fluid["pos"])
         owner = self.owners(fluid["pos"])
-        self.local = list(transport.local)
-        configs = [scene.solver_config(backend, precision) for _ in self.local]
-        if backend == "cuda":  # one GPU per domain (per rank under MPI)
-            for config, device in zip(configs, transport.devices(len(_core.build_info()["gpus"]))):
-                config["device"] = int(device)
-        self.solvers = [_core.make_solver(config) for config in configs]
         for i, d in enumerate(self.local):  # each domain its walls and the fluid its box holds
             self._load_walls(i, d)
             self.solvers[i].add_mobile(*self._pack(_take(fluid, owner == d)), FLUID)
@@ -284,19 +289,24 @@ class Domains:
 
     # ---- particles as packed rows (Solver.pack_mobile's layout) ---------------------------------------------
     def _pack(self, f: dict) -> tuple[np.ndarray, np.ndarray]:
-        """(rows, ids) of particles given as fields: pos, vel, rho (and alpha) per row."""
-        columns = [f["pos"], f["vel"], f["rho"][:, None]] + ([f["alpha"][:, None]] if self.vorticity else [])
+        """(rows, ids) of particles given as fields, the columns of Solver.packed_fields."""
+        columns = [np.asarray(f[name], float).reshape(len(f["id"]), width) for name, width in self.packed]
         return np.hstack(columns).astype(np.float64), np.asarray(f["id"], np.uint64)
+
+    def _unpack(self, rows: np.ndarray) -> dict:
+        """Fields of packed rows (the inverse of _pack, without the ids)."""
+        out, at = {}, 0
+        for name, width in self.packed:
+            out[name] = rows[:, at:at + width] if width > 1 else rows[:, at]
+            at += width
+        return out
 
     def _own(self, i: int) -> dict:
         """The fluid local domain i owns, as fields, read from its solver in one packed transfer."""
         solver, w = self.solvers[i], self.dim
         fluid = solver.mobile_field("kind", w) == FLUID
-        rows = solver.pack_mobile()[fluid]
-        f = {"pos": rows[:, :w], "vel": rows[:, w:2 * w], "rho": rows[:, 2 * w],
-             "id": solver.mobile_field("id", w)[fluid]}
-        if self.vorticity:
-            f["alpha"] = rows[:, 2 * w + 1]
+        f = self._unpack(solver.pack_mobile()[fluid])
+        f["id"] = solver.mobile_field("id", w)[fluid]
         return f
 
     def _by_domain(self, counts, rows, ids) -> list:
@@ -428,8 +438,8 @@ class Domains:
         ids = np.arange(self.next_id, self.next_id + n, dtype=np.uint64)
         self.next_id += n
         new = {"pos": np.asarray(pos, float), "vel": np.asarray(vel, float), "rho": np.asarray(rho, float), "id": ids}
-        if self.vorticity:
-            new["alpha"] = np.full(n, self._base_alpha)
+        for name in self.effect_fields:
+            new[name] = np.full(n, self._initial[name])
         owner = self.owners(new["pos"])
         for i, d in enumerate(self.local):
             self.solvers[i].add_mobile(*self._pack(_take(new, owner == d)), FLUID)
@@ -482,11 +492,11 @@ class Domains:
 
     # ---- output -------------------------------------------------------------------------------------------
     def output_state(self, root_only: bool = False) -> dict:
-        """What a snapshot holds (pos, vel, rho, pressure, id, kind; alpha with the vorticity viscosity), all
+        """What a snapshot holds (pos, vel, rho, pressure, id, kind, and the effects' fields), all
         particles in id order, gathered on every rank, or (root_only) on the first only: the others get empty
         arrays, so no rank but the one that writes holds the whole state."""
         parts = []
-        names = ("pos", "vel", "rho", "pressure", "id", "kind") + (("alpha",) if self.vorticity else ())
+        names = ("pos", "vel", "rho", "pressure", "id", "kind") + self.effect_fields
         for d, solver in zip(self.local, self.solvers):
             f = {k: solver.field(k, self.dim) for k in names}
             keep = f["kind"] == FLUID
@@ -559,7 +569,7 @@ class Domains:
         self.time, self.steps = float(cp.counters["time"]), int(cp.counters["steps"])
         f = cp.fields
         order = np.argsort(f["id"], kind="stable")
-        return f["kind"][order], {k: f[k][order] for k in FIELDS}
+        return f["kind"][order], {k: f[k][order] for k in FIELDS + tuple(n for n in self.effect_fields if n in f)}
 
 
 def DomainSet(scene: Scene, n: int, backend: str = "omp", precision: str = "double", axis: int | None = None,

@@ -48,10 +48,16 @@ def check_backend(backend: str, precision: str) -> None:
         raise InputError(f"precision must be one of {', '.join(info['precisions'])}, not {precision!r}")
 
 
+def effect_fields(solver) -> tuple[str, ...]:
+    """The per-particle fields the solver's effects added (alpha of the vorticity viscosity; Solver.fields(),
+    cpp/sphcore/fields.hpp): snapshots and checkpoints write them beside the built-in ones."""
+    return tuple(f["name"] for f in solver.fields() if f["effect"] and f["checkpointed"])
+
+
 def make_solver(scene: Scene, backend: str = "omp", precision: str = "double", particles: dict | None = None,
                 domains: int | None = None, mpi: bool = False, boxes: tuple[int, ...] | None = None):
     """The solver of the scene with its particles: the scene's initial ones, or `particles` (a checkpoint's
-    fields: pos, vel, rho, kind, id, and alpha if the run has it) in the order given. With `domains` (> 1) or
+    fields: pos, vel, rho, kind, id, and the effects' fields the run has) in the order given. With `domains` (> 1) or
     `mpi`, the same interface over a slab decomposition (domain_solver.py): that many domains in this process,
     or one per MPI rank; `boxes` (e.g. (2, 2)) cuts boxes instead of slabs (layout.py)."""
     check_backend(backend, precision)
@@ -68,8 +74,9 @@ def make_solver(scene: Scene, backend: str = "omp", precision: str = "double", p
         f = particles
         solver.add_particles(f["pos"].astype(float), f["vel"].astype(float), f["rho"].astype(float), f["kind"])
         solver.set_field("id", f["id"])
-        if "alpha" in f:
-            solver.set_field("alpha", f["alpha"].astype(float))
+        for name in effect_fields(solver):
+            if name in f:
+                solver.set_field(name, f[name].astype(float))
     set_wall_normals(solver, scene)
     return solver
 
@@ -227,7 +234,7 @@ class _Run:
         p = scene.params
         self.snapshots_on = bool(snapshots) and p["output_interval"] > 0
         self.checkpoints = checkpoints
-        self.extra = ("alpha",) if scene.viscosity == "vorticity" else ()
+        self.extra = effect_fields(solver)
         self.writer = SnapshotWriter(out, scene.dim, precision, self.extra, bool(p.get("output_vtu", False))) \
             if self.snapshots_on else None
         self.rows: list[dict] = []

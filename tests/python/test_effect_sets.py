@@ -122,3 +122,22 @@ def test_float_and_double_agree(tmp_path):
     assert rms_dx <= 1.0
     assert f["front_x_m"][-1] == pytest.approx(d["front_x_m"][-1], rel=0.05)
     assert not np.array_equal(d["front_x_m"], f["front_x_m"][: len(d["front_x_m"])])  # float really ran in float
+
+
+def test_fields_are_declared_once_and_the_solver_lists_them():
+    """cpp/sphcore/fields.hpp: the built-in fields, then what the effect set adds (the vorticity viscosity's
+    alpha: checkpointed, carried by the domain exchange, new particles at the base alpha); the runner writes and
+    restores, and the exchange packs, exactly what this lists."""
+    from sphcore.runner import effect_fields, make_solver
+
+    plain = make_solver(short_scene())
+    vorticity = make_solver(short_scene(viscosity="vorticity", alpha=0.02))
+    names = [f["name"] for f in plain.fields()]
+    assert names[:5] == ["pos", "vel", "rho", "id", "kind"] and "alpha" not in names
+    assert effect_fields(plain) == () and effect_fields(vorticity) == ("alpha",)
+    alpha = next(f for f in vorticity.fields() if f["name"] == "alpha")
+    assert alpha["effect"] and alpha["checkpointed"] and alpha["exchanged"] and alpha["shape"] == "scalar"
+    assert alpha["initial"] == pytest.approx(0.02)
+    assert [name for name, _ in vorticity.packed_fields] == ["pos", "vel", "rho", "alpha"]
+    assert vorticity.packed_width == 6 and plain.packed_width == 5
+    assert np.all(vorticity.field("alpha", 2) == pytest.approx(0.02))
