@@ -66,7 +66,8 @@ if(SPHCORE_BUILD_PYTHON)
     cpp/bindings/bind_particles.cpp
     cpp/bindings/bind_grid.cpp
     cpp/bindings/bind_solver.cpp
-    cpp/bindings/bind_domains.cpp)
+    cpp/bindings/bind_domains.cpp
+    cpp/bindings/bind_formulas.cpp)
   target_link_libraries(_core PRIVATE sphcore_host)
   install(TARGETS _core LIBRARY DESTINATION sphcore)
   if(SPHCORE_ENABLE_CUDA)

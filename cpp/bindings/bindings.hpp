@@ -13,4 +13,5 @@ void bind_particles(pybind11::module_& m);
 void bind_grid(pybind11::module_& m);
 void bind_solver(pybind11::module_& m);
 void bind_domains(pybind11::module_& m);
+void bind_formulas(pybind11::module_& m);
 } // namespace sphcore::bindings

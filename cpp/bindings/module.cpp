@@ -48,4 +48,5 @@ PYBIND11_MODULE(_core, m)
     sphcore::bindings::bind_grid(m);
     sphcore::bindings::bind_solver(m);
     sphcore::bindings::bind_domains(m);
+    sphcore::bindings::bind_formulas(m);
 }

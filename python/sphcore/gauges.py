@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import _core
+
 
 def _connected_extent(values: np.ndarray, start: float, gap: float) -> float:
     """Walks sorted values upward from `start` while consecutive values are closer than `gap`; returns the
@@ -34,17 +36,6 @@ def column_height(x: np.ndarray, z: np.ndarray, x_wall: float, width: float, dx:
     return _connected_extent(z[near], z_floor, gap) + 0.5 * dx - z_floor
 
 
-def kernel_shape(q: np.ndarray, kernel: str = "wendland") -> np.ndarray:
-    """The smoothing kernel's shape at q = r/h (support q < 2), without its normalisation (which Shepard
-    interpolation divides out): Wendland C2 (1 - q/2)^4 (2q + 1), or the cubic spline."""
-    q = np.asarray(q, dtype=float)
-    if kernel == "wendland":
-        return np.where(q < 2.0, (1.0 - 0.5 * q) ** 4 * (2.0 * q + 1.0), 0.0)
-    if kernel == "cubic":
-        return np.where(q < 1.0, 1.0 - 1.5 * q**2 + 0.75 * q**3, np.where(q < 2.0, 0.25 * (2.0 - q) ** 3, 0.0))
-    raise ValueError(f"unknown kernel {kernel!r}")
-
-
 def shepard(points: np.ndarray, positions: np.ndarray, values: np.ndarray, volumes: np.ndarray, h: float,
             kernel: str = "wendland", periodic_lengths=None) -> np.ndarray:
     """Shepard (zeroth-order normalised) SPH interpolation of particle values at probe points:
@@ -61,11 +52,11 @@ def shepard(points: np.ndarray, positions: np.ndarray, values: np.ndarray, volum
             for axis, length in enumerate(periodic_lengths):
                 if length:
                     d[:, axis] -= length * np.round(d[:, axis] / length)
-        q = np.sqrt((d**2).sum(axis=1)) / h
-        near = q < 2.0
+        r = np.sqrt((d**2).sum(axis=1))
+        near = r < 2.0 * h
         if not np.any(near):
             continue
-        w = kernel_shape(q[near], kernel) * volumes[near]
+        w = np.asarray(_core.kernel_value(kernel, positions.shape[1], h, r[near])) * volumes[near]
         out[i] = float((w * values[near]).sum() / w.sum())
     return out
 

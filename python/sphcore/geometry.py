@@ -83,10 +83,12 @@ def unique_points(points: np.ndarray, tolerance: float) -> np.ndarray:
 
 def hydrostatic_density(z: np.ndarray, surface_z, rho0: float, c0: float, g: float) -> np.ndarray:
     """Density at rest under a free surface at surface_z, inverting the Tait equation of state (gamma = 7):
-    rho = rho0 (1 + rho0 g (H - z) / B)^(1/7), B = rho0 c0^2 / 7 (validation README 6.4)."""
-    B = rho0 * c0 * c0 / 7.0
-    depth = np.maximum(np.asarray(surface_z) - z, 0.0)
-    return rho0 * (1.0 + rho0 * g * depth / B) ** (1.0 / 7.0)
+    rho = rho0 (1 + rho0 g (H - z) / B)^(1/7), B = rho0 c0^2 / 7 (validation README 6.4); C++'s formula
+    (_core.hydrostatic_density)."""
+    from . import _core
+
+    depth = np.asarray(surface_z, dtype=float) - np.asarray(z, dtype=float)
+    return np.asarray(_core.hydrostatic_density(depth, float(rho0), float(c0), float(g)), dtype=float)
 
 
 def estimate_wall_normals(walls: np.ndarray, fluid: np.ndarray, spacing: float) -> np.ndarray:

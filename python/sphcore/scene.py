@@ -368,9 +368,9 @@ class Scene:
         worst = int(np.argmin(nearest))
         if nearest[worst] < self.MIN_WALL_CLEARANCE * r0:
             s = min(r0 / max(nearest[worst], 1e-300), 100.0)  # (a particle on a wall particle: "at least")
-            p1, p2 = p["lj_p1"], p["lj_p2"]
-            phi = (s**p1 - 1) / p1 - ((s**p2 - 1) / p2 if p2 > 0 else math.log(s))
-            kick = math.sqrt(2 * p["lj_d0_over_gH"] * self.energy_scale * phi)
+            d0 = p["lj_d0_over_gH"] * self.energy_scale
+            phi = float(_core.lj_potential(r0 / s, d0, r0, int(p["lj_p1"]), int(p["lj_p2"])))  # C++'s potential
+            kick = math.sqrt(2 * phi)
             about = "more than" if s == 100.0 else "about"
             raise InputError(
                 f"scene {self.case}: fluid overlaps the walls: fluid particle {worst} at {self.fluid[worst]} is "

@@ -9,6 +9,8 @@
 
 #include "../config.hpp"
 
+#include <cmath>
+
 namespace sphcore
 {
 template <class Real> struct TaitEos
@@ -38,4 +40,13 @@ template <class Real> struct TaitEos
         return double(B) / double(rho0) * ((x2 * x2 * x2 - 1.0) / 6.0 + 1.0 / x - 1.0);
     }
 };
+
+/// The density at rest at `depth` under a free surface (0 above it), the Tait equation inverted:
+/// rho = rho0 (1 + rho0 g depth / B)^(1/7), B = rho0 c0^2 / 7 (validation README 6.4): a still tank starts at it.
+inline double hydrostatic_density(double depth, double rho0, double c0, double g)
+{
+    const double B = rho0 * c0 * c0 / 7.0;
+    const double d = depth > 0.0 ? depth : 0.0;
+    return rho0 * std::pow(1.0 + rho0 * g * d / B, 1.0 / 7.0);
+}
 } // namespace sphcore

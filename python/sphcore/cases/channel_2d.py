@@ -37,6 +37,7 @@ import math
 
 import numpy as np
 
+from .. import _core
 from ..gauges import binned_mean
 from ..parameters import COMMON, Parameter, in_range, positive
 from ..scene import Scene
@@ -79,18 +80,6 @@ def wall_layer_count(params: dict) -> int:
 
 
 # ---- where the wall rows go ----------------------------------------------------------------------------------
-def _grad_factor(q: np.ndarray, kernel: str) -> np.ndarray:
-    """(dW/dr) / r in units of 1/h^4 (2D), the kernels of cpp/sphcore/kernels.hpp."""
-    if kernel == "wendland":
-        t = np.where(q < 2.0, 1.0 - 0.5 * q, 0.0)
-        return -5.0 * 7.0 / (4.0 * math.pi) * t**3
-    sigma = 10.0 / (7.0 * math.pi)
-    inner = sigma * (-3.0 + 2.25 * q)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        outer = sigma * -0.75 * (2.0 - q) ** 2 / np.where(q > 0, q, 1.0)
-    return np.where(q < 1.0, inner, np.where(q < 2.0, outer, 0.0))
-
-
 def _row_coupling(dz: np.ndarray, h_over_dx: float, kernel: str, eta2_over_h2: float = 0.01) -> np.ndarray:
     """The laminar operator's weight between a particle and a whole lattice row at vertical offsets dz (in dx):
     -2 sum_i V (r . grad W) / (r^2 + eta^2), dx = 1, summed over the row's particles (Morris et al. 1997, eq. 8)."""
@@ -98,7 +87,7 @@ def _row_coupling(dz: np.ndarray, h_over_dx: float, kernel: str, eta2_over_h2: f
     x = np.arange(-int(2 * h) - 2, int(2 * h) + 3, dtype=float)
     dz = np.asarray(dz, dtype=float)[..., None]
     r2 = x * x + dz * dz
-    f = _grad_factor(np.sqrt(r2) / h, kernel) / h**4 * r2 / (r2 + eta2_over_h2 * h * h)
+    f = np.asarray(_core.kernel_grad_factor(kernel, 2, h, np.sqrt(r2))) * r2 / (r2 + eta2_over_h2 * h * h)
     return -2.0 * np.where(r2 > 0, f, 0.0).sum(axis=-1)
 
 
