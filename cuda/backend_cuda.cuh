@@ -14,15 +14,45 @@
 #include <cub/block/block_reduce.cuh>
 #include <cub/device/device_radix_sort.cuh>
 #include <cub/device/device_scan.cuh>
+#include <nvtx3/nvToolsExt.h>
 
+#include <cxxabi.h>
+#include <cstdlib>
 #include <map>
+#include <string>
+#include <typeinfo>
 #include <mutex>
 #include <utility>
 
 namespace sphcore
 {
+/// An NVTX range (Nsight Systems shows it on the timeline) for as long as it lives: a profile reads by phase
+/// (the step's pieces open one each) and by kernel (every launch is named after its functor).
+class ProfileRange
+{
+  public:
+    explicit ProfileRange(const char* name) { nvtxRangePushA(name); }
+    ~ProfileRange() { nvtxRangePop(); }
+    ProfileRange(const ProfileRange&) = delete;
+    ProfileRange& operator=(const ProfileRange&) = delete;
+};
+inline ProfileRange profile_range(Cuda, const char* name) { return ProfileRange(name); }
+
 namespace detail
 {
+/// The readable name of a loop body's type (e.g. "sphcore::StageUpdate<float, 3>"), found once per type.
+template <class F> const char* kernel_label()
+{
+    static const std::string label = [] {
+        int status = 0;
+        char* name = abi::__cxa_demangle(typeid(F).name(), nullptr, nullptr, &status);
+        std::string out = status == 0 && name != nullptr ? name : typeid(F).name();
+        std::free(name);
+        return out;
+    }();
+    return label.c_str();
+}
+
 constexpr int cuda_block = 256;
 constexpr int cuda_reduce_blocks = 1024;
 
@@ -112,6 +142,7 @@ template <class F> void parallel_for(Cuda, Index n, const F& f)
 {
     if (n <= 0)
         return;
+    const ProfileRange range(detail::kernel_label<F>());
     detail::for_each_kernel<<<detail::blocks_for(n), detail::cuda_block>>>(n, f);
     SPHCORE_CUDA_CHECK_LAUNCH("parallel_for");
 }
@@ -120,6 +151,7 @@ template <class T, class Op, class F> T reduce(Cuda, Index n, T identity, Op op,
 {
     if (n <= 0)
         return identity;
+    const ProfileRange range(detail::kernel_label<F>());
     const int blocks = static_cast<int>(std::min<Index>(detail::cuda_reduce_blocks, (n + detail::cuda_block - 1) / detail::cuda_block));
     // the partials live in this device's kept scratch (cudaMalloc aligns it for any T): no allocation per call
     T* partial = reinterpret_cast<T*>(

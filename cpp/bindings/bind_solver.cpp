@@ -157,9 +157,17 @@ ConfigField array_field(const char* name, T (SolverConfig::*member)[N], const ch
 
 /// Every field of SolverConfig, in one table: the properties, the keyword constructor, to_dict and repr use it.
 /// The defaults are SolverConfig's own (physics_params.hpp).
+std::vector<ConfigField> make_config_fields();
+
 const std::vector<ConfigField>& config_fields()
 {
-    static const std::vector<ConfigField> fields = {
+    static const std::vector<ConfigField> fields = make_config_fields();
+    return fields;
+}
+
+std::vector<ConfigField> make_config_fields()
+{
+    std::vector<ConfigField> fields = {
         scalar_field("dim", &SolverConfig::dim, "2 or 3 (set it first: the vectors have dim entries)"),
         scalar_field("precision", &SolverConfig::precision, "float or double"),
         choice_field("backend", &SolverConfig::backend, "omp or cuda"),
@@ -184,11 +192,6 @@ const std::vector<ConfigField>& config_fields()
         scalar_field("lj_p1", &SolverConfig::lj_p1, "Lennard-Jones repulsive exponent"),
         scalar_field("lj_p2", &SolverConfig::lj_p2, "Lennard-Jones attractive exponent"),
         scalar_field("wall_spacing", &SolverConfig::wall_spacing, "wall particle spacing (m; 0: dx), for the monitors"),
-        scalar_field("c_rough", &SolverConfig::c_rough, "wall friction coefficient (lj_friction)"),
-        scalar_field("nu", &SolverConfig::nu, "kinematic viscosity (m^2/s; laminar)"),
-        scalar_field("delta", &SolverConfig::delta, "delta-SPH coefficient (delta)"),
-        scalar_field("alpha_max", &SolverConfig::alpha_max, "largest alpha of the vorticity viscosity"),
-        scalar_field("c_vorticity", &SolverConfig::c_vorticity, "C_vor of the vorticity viscosity"),
         choice_field("density_filter", &SolverConfig::density_filter, "none, global or hydrostatic"),
         scalar_field("device", &SolverConfig::device, "CUDA: the GPU this solver runs on (-1: the current one)"),
         scalar_field("wall_band_over_dx", &SolverConfig::wall_band_over_dx, "width of the wall band over dx"),
@@ -230,6 +233,12 @@ const std::vector<ConfigField>& config_fields()
         scalar_field("cells_per_support", &SolverConfig::cells_per_support, "grid cells of side 2h (1) or h (2)"),
         scalar_field("density_band", &SolverConfig::density_band, "a density outside rho0 (1 +- band) is a divergence"),
     };
+    for (const EffectParameterInfo& info : effect_parameters()) // effects.json's parameters of the choices
+    {
+        double EffectParameters::*member = info.member;
+        fields.push_back({info.name, info.doc, [member](const SolverConfig& c) { return py::cast(c.*member); },
+                          [member](SolverConfig& c, const py::handle& v) { c.*member = v.cast<double>(); }});
+    }
     return fields;
 }
 
@@ -889,6 +898,20 @@ void bind_solver(py::module_& m)
                     py::dict e;
                     e["name"] = c.name;
                     e["doc"] = c.doc;
+                    py::list parameters;
+                    for (const EffectParameterInfo& p : effect_parameters())
+                        if (std::string(p.axis) == a.axis && std::string(p.choice) == c.name)
+                        {
+                            py::dict q;
+                            q["name"] = p.name;
+                            q["doc"] = p.doc;
+                            q["default"] = p.value;
+                            q["min"] = p.min;
+                            q["max"] = p.max;
+                            q["positive"] = p.positive;
+                            parameters.append(q);
+                        }
+                    e["parameters"] = parameters;
                     choices.append(e);
                 }
                 d["choices"] = choices;
@@ -897,7 +920,7 @@ void bind_solver(py::module_& m)
             return axes;
         },
         "The effect axes in the order of an effect set's name (cpp/sphcore/effects.json): dicts of axis, doc, "
-        "default and choices (name, doc).");
+        "default and choices (name, doc, parameters: name, doc, default, min, max, positive).");
 
     py::class_<SolverConfig> config(m, "SolverConfig",
                                     "What a solver needs, in SI units; the defaults are C++'s (physics_params.hpp). "

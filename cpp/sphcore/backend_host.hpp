@@ -166,6 +166,12 @@ inline std::size_t sort_scratch_bytes(Host, std::size_t n, Index nkeys)
 /// Scratch bytes reduce() keeps between calls (none on the host: its chunk partials are a few kB per call).
 inline std::size_t reduce_scratch_bytes(Host, std::size_t) { return 0; }
 
+/// Profile ranges (NVTX on CUDA) cost nothing on the host.
+struct NoProfileRange
+{
+};
+inline NoProfileRange profile_range(Host, const char*) { return {}; }
+
 /// The host is one device: nothing to select.
 inline void activate_device(Host, int) {}
 inline int active_device(Host) { return 0; }

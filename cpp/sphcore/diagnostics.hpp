@@ -40,6 +40,7 @@ template <class Backend, class Real, int Dim> class Diagnostics
 
     MonitorSample monitor()
     {
+        const auto range = profile_range(Backend{}, "monitors");
         if (!m_pipeline.ensure_binned())
             return MonitorSample{};
         Core& c = m_core;
@@ -124,6 +125,7 @@ template <class Backend, class Real, int Dim> class Diagnostics
 
     GaugeSample sample_gauges()
     {
+        const auto range = profile_range(Backend{}, "gauges");
         GaugeSample out;
         if (!m_pipeline.ensure_binned())
             return out;

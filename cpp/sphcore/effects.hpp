@@ -8,74 +8,35 @@
 /// the step reads (what the solver must hold or do for it), so what a set does not contain is not in the loop,
 /// and no step compares a string. CMake's SPHCORE_EFFECT_SETS lists the compiled sets.
 ///
-/// A new choice: its term in a header of physics/, its tag here, its entry in effects.json (docs in
-/// ARCHITECTURE.md, "A new effect").
+/// A new choice: its tag and term in a header of physics/ and its entry in effects.json (ARCHITECTURE.md, "A new
+/// effect"). A tag of the viscosity axis says artificial, vorticity_alpha and laminar; of the wall axis,
+/// friction; of the diffusion axis, delta; each names its Term.
 
-#include "kernels.hpp"
-#include "physics/delta_diffusion.hpp"
-#include "physics/laminar_viscosity.hpp"
 #include "physics/pair_terms.hpp"
-#include "physics/vorticity_alpha.hpp"
-#include "physics/wall_friction.hpp"
+#include "sphcore/effect_terms.hpp" // the headers effects.json names: the tags and terms of the choices
 
 namespace sphcore
 {
-// ---- kernel ---------------------------------------------------------------------------------------------------
-struct KernelWendland
-{
-    template <class Real, int Dim> using type = WendlandC2<Real, Dim>;
-};
-struct KernelCubic
-{
-    template <class Real, int Dim> using type = CubicSpline<Real, Dim>;
-};
+// The choices that add no term (the core of the loop) have their tags here; every other choice's tag is in the
+// header effects.json names for it (kernels.hpp, physics/*.hpp), beside its term.
 
-// ---- viscosity -------------------------------------------------------------------------------------------------
 /// Monaghan artificial viscosity with one alpha.
 struct ViscosityArtificial
 {
     static constexpr bool artificial = true, vorticity_alpha = false, laminar = false;
     template <class Real, int Dim> using Term = NoTerm<Real, Dim>;
 };
-/// Monaghan artificial viscosity with a per-particle, vorticity-dependent alpha (the field alpha).
-struct ViscosityVorticity
-{
-    static constexpr bool artificial = true, vorticity_alpha = true, laminar = false;
-    template <class Real, int Dim> using Term = VorticityTerm<Real, Dim>;
-};
-/// Morris et al. (1997) laminar viscosity, walls in the viscous sum (no artificial viscosity).
-struct ViscosityLaminar
-{
-    static constexpr bool artificial = false, vorticity_alpha = false, laminar = true;
-    template <class Real, int Dim> using Term = LaminarTerm<Real, Dim>;
-};
-
-// ---- wall ------------------------------------------------------------------------------------------------------
 /// Lennard-Jones wall repulsion.
 struct WallLennardJones
 {
     static constexpr bool friction = false;
     template <class Real, int Dim> using Term = NoTerm<Real, Dim>;
 };
-/// Lennard-Jones wall repulsion with the C_rough friction term of METHOD.md eq. 6.
-struct WallLennardJonesFriction
-{
-    static constexpr bool friction = true;
-    template <class Real, int Dim> using Term = FrictionTerm<Real, Dim>;
-};
-
-// ---- diffusion -------------------------------------------------------------------------------------------------
 /// No density diffusion.
 struct DiffusionNone
 {
     static constexpr bool delta = false;
     template <class Real, int Dim> using Term = NoTerm<Real, Dim>;
-};
-/// delta-SPH density diffusion, hydrostatic part removed; reads the wall band.
-struct DiffusionDelta
-{
-    static constexpr bool delta = true;
-    template <class Real, int Dim> using Term = DeltaTerm<Real, Dim>;
 };
 
 template <class KernelTag, class ViscosityTag, class WallTag, class DiffusionTag = DiffusionNone> struct EffectSet

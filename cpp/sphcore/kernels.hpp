@@ -81,4 +81,14 @@ template <class Real, int Dim> struct CubicSpline
         return grad_coef * Real(-0.75) * t * t / q;
     }
 };
+
+/// The kernel axis's choices (effects.json): wendland, cubic.
+struct KernelWendland
+{
+    template <class Real, int Dim> using type = WendlandC2<Real, Dim>;
+};
+struct KernelCubic
+{
+    template <class Real, int Dim> using type = CubicSpline<Real, Dim>;
+};
 } // namespace sphcore

@@ -34,7 +34,7 @@ inline const char* name_of(DensityFilter f)
 
 /// Everything a solver needs, in SI units, with C++ the only home of its defaults (the bindings export the
 /// class, Python sets what a scene decides). Validated by the Python layer and again where the solver uses it.
-struct SolverConfig
+struct SolverConfig : EffectParameters // the effect choices' parameters (effects.json): alpha_max, nu, c_rough, ...
 {
     int dim = 2;
     std::string precision = "double"; ///< "float" or "double"
@@ -58,10 +58,6 @@ struct SolverConfig
     double lj_d0 = 1, lj_r0 = 0.005;                       ///< Lennard-Jones wall
     double wall_spacing = 0;                               ///< wall particle spacing (0: dx), for the monitors
     int lj_p1 = 4, lj_p2 = 2;
-    double c_rough = 0;                                    ///< wall friction (lj_friction)
-    double nu = 1e-6;                                      ///< kinematic viscosity (laminar)
-    double delta = 0.1;                                    ///< delta-SPH coefficient (delta)
-    double alpha_max = 1.0, c_vorticity = 0.15;            ///< vorticity-dependent alpha (vorticity)
 
     DensityFilter density_filter = DensityFilter::none;
     int device = -1;                   ///< CUDA: the GPU this solver runs on (-1: the current one)
@@ -107,10 +103,12 @@ template <class Real, int Dim> struct PhysicsParams
     Real delta_coef;            ///< 2 delta h c0
     Real hydrostatic_coef;      ///< rho0 / c0^2, times g . r_ab: the hydrostatic density difference
     Vec<Real, Dim> gravity;
+    EffectParameters effect; ///< the effect choices' parameters as given (a new term converts what it reads)
 
     static PhysicsParams make(const SolverConfig& c)
     {
         PhysicsParams p{};
+        p.effect = c;
         p.h = Real(c.h);
         p.support = Real(2 * c.h);
         p.mass = Real(c.fluid_mass);

@@ -44,6 +44,7 @@ template <class Backend, class Real, int Dim> class StepPipeline
 
     bool begin_step()
     {
+        const auto range = profile_range(Backend{}, "begin_step: bin, wall band, u0");
         Core& c = m_core;
         auto t0 = Clock::now();
         if (!bin(t0))
@@ -63,6 +64,7 @@ template <class Backend, class Real, int Dim> class StepPipeline
 
     void pass()
     {
+        const auto range = profile_range(Backend{}, "derivative pass");
         auto t0 = Clock::now();
         derivatives();
         m_core.mark(m_core.phase.derivatives, t0);
@@ -79,6 +81,7 @@ template <class Backend, class Real, int Dim> class StepPipeline
 
     double local_dt()
     {
+        const auto range = profile_range(Backend{}, "dt and divergence check");
         auto t0 = Clock::now();
         const double dt = choose_dt();
         m_core.mark(m_core.phase.reductions, t0);
@@ -91,6 +94,7 @@ template <class Backend, class Real, int Dim> class StepPipeline
         static constexpr Real b[3] = {Real(1), Real(0.25), Real(2.0 / 3.0)};
         require(stage >= 0 && stage < 3, "update_stage: the stage must be 0, 1 or 2");
         Core& c = m_core;
+        const auto range = profile_range(Backend{}, "stage update");
         auto t0 = Clock::now();
         parallel_for(Backend{}, c.store.size(),
                      StageUpdate<Real, Dim>{c.store.view(), c.buffers, c.acc.data(), c.drho.data(), a[stage], b[stage],
@@ -125,6 +129,7 @@ template <class Backend, class Real, int Dim> class StepPipeline
         Core& c = m_core;
         if (c.config.density_filter == DensityFilter::none)
             return FilterMoments{};
+        const auto range = profile_range(Backend{}, "density filter: moments");
         auto t0 = Clock::now();
         using Moments = Vec<double, 3>;
         const ParticleView<Real, Dim> p = c.store.view();
@@ -139,6 +144,7 @@ template <class Backend, class Real, int Dim> class StepPipeline
         Core& c = m_core;
         if (c.config.density_filter == DensityFilter::none || m.count < 2)
             return;
+        const auto range = profile_range(Backend{}, "density filter: clip");
         auto t0 = Clock::now();
         const ParticleView<Real, Dim> p = c.store.view();
         const double mean = m.sum / m.count;

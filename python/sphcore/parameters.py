@@ -18,6 +18,8 @@ from .errors import InputError
 _SOLVER = _core.SolverConfig()
 #: axis -> (choices, default) of the effect vocabulary
 EFFECT_AXES = {a["axis"]: (tuple(c["name"] for c in a["choices"]), a["default"]) for a in _core.effect_vocabulary()}
+#: the parameters the effect choices add, as effects.json declares them (name -> its entry)
+EFFECT_PARAMETERS = {q["name"]: q for a in _core.effect_vocabulary() for c in a["choices"] for q in c["parameters"]}
 
 
 @dataclass(frozen=True)
@@ -96,12 +98,6 @@ COMMON = {
     "viscosity": Parameter(EFFECT_AXES["viscosity"][1], "viscosity model: artificial (Monaghan, one alpha), vorticity (alpha_vor "
                                          "grows with the local vorticity) or laminar (Morris et al. 1997, nu)",
                            choices=EFFECT_AXES["viscosity"][0]),
-    "nu": Parameter(_SOLVER.nu, "kinematic viscosity of viscosity=laminar (m^2/s; water 1e-6)", positive),
-    "alpha_max": Parameter(_SOLVER.alpha_max, "largest alpha of viscosity=vorticity", in_range(0.0, 10.0)),
-    "c_vorticity": Parameter(_SOLVER.c_vorticity, "coefficient C_vor of viscosity=vorticity: alpha = min(alpha_max, alpha + "
-                                   "2 (d + 2) C_vor^2 h |omega| / c_s)", in_range(0.0, 10.0)),
-    "c_rough": Parameter(_SOLVER.c_rough, "wall friction C_rough (METHOD.md eq. 6; 0: frictionless Lennard-Jones wall; the "
-                              "paper calibrated 0.005 for 0.5 m particles)", in_range(0.0, 100.0)),
     "density_treatment": Parameter("none", "density noise treatment: none, global (clip to mean +- 2 std, the "
                                            "paper's filter), hydrostatic (the same on the deviation from the "
                                            "hydrostatic density) or delta (delta-SPH diffusion)",
@@ -110,7 +106,6 @@ COMMON = {
                                  "particle inside its kernel support, whose density excess carries the wall's "
                                  "pressure (docs/physics.md); false: treat all fluid"),
     "wall_band_over_dx": Parameter(_SOLVER.wall_band_over_dx, "width of the wall band over dx, from the wall particles", in_range(0.0, 10.0)),
-    "delta": Parameter(_SOLVER.delta, "delta-SPH coefficient of density_treatment=delta", in_range(0.0, 1.0)),
     "c_s": Parameter(0.0, "sound speed in m/s (0: automatic, c_s_factor x the largest expected speed)", non_negative),
     "c_s_factor": Parameter(10.0, "automatic sound speed over the largest expected speed", in_range(1.0, 100.0)),
     "rho0": Parameter(_SOLVER.rho0, "reference density (kg/m^3)", positive),
@@ -142,6 +137,16 @@ COMMON = {
 }
 
 #: (acoustic, force) coefficients of the time step: the default is C++'s; the paper's is METHOD.md eq. 9
+
+def _effect_parameter(q: dict) -> "Parameter":
+    check = positive if q["positive"] else in_range(q["min"], q["max"])
+    return Parameter(q["default"], q["doc"], check)
+
+
+#: the effect choices' parameters (alpha_max, c_vorticity, nu, c_rough, delta, ...): declared in effects.json,
+#: every case accepts them
+COMMON.update({name: _effect_parameter(q) for name, q in EFFECT_PARAMETERS.items()})
+
 DT_PRESETS = {"default": (_SOLVER.dt_acoustic_coef, _SOLVER.dt_force_coef), "paper": (1.5, 0.3)}
 
 

@@ -15,7 +15,7 @@ from .errors import InputError
 from .geometry import estimate_wall_normals, nearest_point
 from .gauge_set import GaugeSet
 from .outflow import check_outlets
-from .parameters import COMMON, DT_PRESETS, EFFECT_AXES
+from .parameters import COMMON, DT_PRESETS, EFFECT_AXES, EFFECT_PARAMETERS
 
 #: Effects a scene may name, by axis. kernel, viscosity, wall and the delta density treatment choose the compiled
 #: effect set (the pair loop); the global and hydrostatic density filters are steps of every set.
@@ -443,8 +443,8 @@ class Scene:
             "dt_fixed": p["dt_fixed"],
             "deterministic": bool(p["deterministic"]),
         }
-        for key in ("nu", "alpha_max", "c_vorticity", "delta", "wall_band", "wall_band_over_dx"):
-            if key in p:
+        for key in (*EFFECT_PARAMETERS, "wall_band", "wall_band_over_dx"):  # c_rough: the wall model decides
+            if key in p and key != "c_rough":
                 values[key] = p[key]
         if self.outlets:
             values["outlets"] = [outlet.config_row() for outlet in self.outlets]

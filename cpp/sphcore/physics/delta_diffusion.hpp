@@ -55,4 +55,11 @@ template <class Real, int Dim> struct DeltaTerm : NoTerm<Real, Dim>
         sums.drho += delta_coef * s.diffusion;
     }
 };
+
+/// The diffusion axis's choice `delta` (effects.json): reads the wall band.
+struct DiffusionDelta
+{
+    static constexpr bool delta = true;
+    template <class Real, int Dim> using Term = DeltaTerm<Real, Dim>;
+};
 } // namespace sphcore

@@ -43,4 +43,11 @@ template <class Real, int Dim> struct LaminarTerm : NoTerm<Real, Dim>
         sums.acc += pair.v_ab * law.factor(mass, a.rho, pair.rho_b, dot(pair.r_ab, pair.grad), pair.r2);
     }
 };
+
+/// The viscosity axis's choice `laminar` (effects.json): no artificial viscosity, walls in the viscous sum.
+struct ViscosityLaminar
+{
+    static constexpr bool artificial = false, vorticity_alpha = false, laminar = true;
+    template <class Real, int Dim> using Term = LaminarTerm<Real, Dim>;
+};
 } // namespace sphcore

@@ -87,4 +87,11 @@ template <class Real, int Dim> struct VorticityTerm : NoTerm<Real, Dim>
     }
     SPHCORE_INLINE void not_fluid(Index a) const { alpha_out[a] = law.alpha0; }
 };
+
+/// The viscosity axis's choice `vorticity` (effects.json).
+struct ViscosityVorticity
+{
+    static constexpr bool artificial = true, vorticity_alpha = true, laminar = false;
+    template <class Real, int Dim> using Term = VorticityTerm<Real, Dim>;
+};
 } // namespace sphcore

@@ -44,4 +44,11 @@ template <class Real, int Dim> struct FrictionTerm : NoTerm<Real, Dim>
         }
     }
 };
+
+/// The wall axis's choice `lj_friction` (effects.json).
+struct WallLennardJonesFriction
+{
+    static constexpr bool friction = true;
+    template <class Real, int Dim> using Term = FrictionTerm<Real, Dim>;
+};
 } // namespace sphcore
