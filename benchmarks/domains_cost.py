@@ -14,9 +14,9 @@ import time
 
 import numpy as np
 
-from sphcore.cases_loader import load_scene
-from sphcore.domains import DomainSet
-from sphcore.runner import make_solver
+from sphcore import load_scene
+from sphcore.engine.domains import DomainSet
+from sphcore import make_solver
 
 
 def main() -> None:

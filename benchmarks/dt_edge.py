@@ -13,10 +13,10 @@ import platform
 import tempfile
 import time
 
-from sphcore.cases_loader import load_scene
-from sphcore.errors import DivergedError
-from sphcore.parameters import DT_PRESETS
-from sphcore.runner import run_scene
+from sphcore import load_scene
+from sphcore import DivergedError
+from sphcore.model.parameters import DT_PRESETS
+from sphcore import run_scene
 
 SCALES = (1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0)
 #: Short but demanding windows: the still tank through its start-up, the dam break through the surge.

@@ -11,9 +11,10 @@ import argparse
 import platform
 import time
 
-from sphcore.cases_loader import load_scene
-from sphcore.gauge_set import DischargeGauge, ForceGauge, GaugeSet, LevelGauge, LevelLineGauge, PointGauge
-from sphcore.runner import make_solver
+from sphcore import load_scene
+from sphcore import DischargeGauge, ForceGauge, LevelGauge, LevelLineGauge, PointGauge
+from sphcore.engine.gauge_set import GaugeSet
+from sphcore import make_solver
 
 
 def gauge_sets(scene) -> dict[str, list]:

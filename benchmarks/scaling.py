@@ -31,8 +31,8 @@ def dx_for(fluid: float) -> float:
 def worker(args) -> None:
     from mpi4py import MPI
 
-    from sphcore.cases_loader import load_scene
-    from sphcore.domains import MpiDomains
+    from sphcore import load_scene
+    from sphcore.engine.domains import MpiDomains
 
     comm = MPI.COMM_WORLD
     scene = load_scene("dam-break-3d", {"dx": args.dx, "output_interval": 0.0})

@@ -13,9 +13,9 @@ import argparse
 import platform
 import tempfile
 
-from sphcore.cases_loader import load_scene
-from sphcore.parameters import parse_overrides
-from sphcore.runner import run_scene
+from sphcore import load_scene
+from sphcore import parse_overrides
+from sphcore import run_scene
 
 DEPTH_M = {"still-tank-2d": 0.5, "still-tank-3d": 0.3, "wedge-tank-2d": 0.5}
 

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from sphcore.cases.channel_inflow import measured_discharge
-from sphcore.cases_loader import load_scene
-from sphcore.runner import run_scene
+from sphcore import load_scene
+from sphcore import run_scene
 
 HYDROGRAPH = "0:0.025,1.0:0.025,1.1:0.0375,3:0.0375"
 

@@ -17,9 +17,9 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from sphcore.cases_loader import load_scene
-from sphcore.gauge_set import ForceGauge, LevelGauge, LevelLineGauge, PointGauge
-from sphcore.runner import run_scene
+from sphcore import load_scene
+from sphcore import ForceGauge, LevelGauge, LevelLineGauge, PointGauge
+from sphcore import run_scene
 
 RHO0, G = 1000.0, 9.81
 

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sphcore.builder import SceneBuilder
-from sphcore.runner import run_scene
+from sphcore import SceneBuilder
+from sphcore import run_scene
 
 if __name__ == "__main__":
     out = Path(sys.argv[1] if len(sys.argv) > 1 else "runs/inflow_3d_jet")

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import sys
 
-from sphcore.study import run_study
+from sphcore import run_study
 
 if __name__ == "__main__":
     out = sys.argv[1] if len(sys.argv) > 1 else "studies/resolution"

@@ -3,7 +3,7 @@
 
 The example writes its own STL files (tank.stl: an open box 0.8 x 0.3 x 0.4 m; obstacle.stl: a closed box
 0.06 x 0.1 x 0.12 m in the middle of the tank's width at x = 0.45 m) next to this file's working folder
-(./geometry/), then builds the scene with sphcore.builder.SceneBuilder: a water column 0.24 x 0.3 x 0.24 m
+(./geometry/), then builds the scene with sphcore.SceneBuilder: a water column 0.24 x 0.3 x 0.24 m
 against the back wall, the tank walls from tank.stl resampled at dx/2 with normals into the tank, the obstacle's
 walls from obstacle.stl with normals out of it. dx = 0.02 m (coarse: 2,160 fluid and about 11,700 wall particles, about 2 s
 per 0.05 s on one core).
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sphcore.builder import SceneBuilder
+from sphcore import SceneBuilder
 
 TANK = np.array([0.8, 0.3, 0.4])
 COLUMN = np.array([0.24, 0.3, 0.24])
@@ -60,7 +60,7 @@ def build(overrides: dict):
     support = 2 * scene.h
 
     def front(state) -> dict:
-        from sphcore.gauges import surge_front
+        from sphcore.engine.host_gauges import surge_front
 
         return {"front_x_m": surge_front(state["fluid_pos"][:, 0], 0.0, scene.dx, support)}
 
@@ -69,7 +69,7 @@ def build(overrides: dict):
 
 
 if __name__ == "__main__":
-    from sphcore.runner import run_scene
+    from sphcore import run_scene
 
     over = {"t_end": sys.argv[1]} if len(sys.argv) > 1 else {"t_end": "0.05"}
     scene = build(over)

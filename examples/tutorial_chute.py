@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sphcore.builder import SceneBuilder
+from sphcore import SceneBuilder
 
 LENGTH, APRON, WIDTH, DROP, WALL = 1.0, 0.4, 0.2, 0.25, 0.12
 BAFFLE_LO, BAFFLE_HI = (1.18, 0.06, 0.0), (1.22, 0.14, 0.04)
@@ -97,7 +97,7 @@ def build(overrides: dict):
 
 def report(scene, run_dir: Path, gauges: dict) -> list[str]:
     """discharge.png: the chute's discharge gauge against the inlet's Q; levels.png: the two levels."""
-    from sphcore.plots import pyplot, save_png
+    from sphcore.support.plots import pyplot, save_png
 
     plt = pyplot()
     t = gauges["t_s"]

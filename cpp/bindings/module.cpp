@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Copyright (c) 2026 the sphcore developers
 /// \file module.cpp
-/// \brief The extension module sphcore._core. C++ InputError arrives in Python as sphcore.errors.CoreInputError
-/// (an InputError, hence a ValueError), other std::runtime_error as RuntimeError; sphcore/errors.py documents both.
+/// \brief The extension module sphcore._core. C++ InputError arrives in Python as sphcore.CoreInputError
+/// (an InputError, hence a ValueError), other std::runtime_error as RuntimeError; sphcore/model/errors.py documents both.
 #include "bindings.hpp"
 #include "sphcore/error.hpp"
 
@@ -10,13 +10,13 @@ namespace py = pybind11;
 
 namespace
 {
-/// sphcore.errors.CoreInputError, or a ValueError subclass of this module's own when the module is loaded
+/// sphcore.CoreInputError, or a ValueError subclass of this module's own when the module is loaded
 /// outside the package (a build tree): a new reference, kept for the life of the process.
 PyObject* input_error_type()
 {
     try
     {
-        py::object type = py::module_::import("sphcore.errors").attr("CoreInputError");
+        py::object type = py::module_::import("sphcore.model.errors").attr("CoreInputError");
         return type.release().ptr();
     }
     catch (const py::error_already_set&)

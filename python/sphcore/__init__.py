@@ -1,7 +1,9 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """sphcore: weakly compressible SPH for hydraulic engineering, on CPUs and NVIDIA GPUs."""
 
+import datetime as _datetime
 import os as _os
+from pathlib import Path as _Path
 
 # OpenMP threads that wait at the end of a parallel region spin for a while before they sleep (libgomp: 300,000
 # iterations). On a machine shared with other work the spinning threads take the cores the others need, and a
@@ -18,6 +20,29 @@ from ._core import build_info as _build_info  # noqa: E402
 #: the version written once, in CMakeLists.txt's project(); the compiled module and the package metadata take it
 __version__ = _build_info()["version"]
 
+# The public API: what examples, docs and users import, from here (ARCHITECTURE.md lists the layers behind it).
+from . import _compat  # noqa: E402  (the import paths of the last release, for one release)
+from .apps.study import run_study  # noqa: E402
+from .cases import case_names  # noqa: E402
+from .cases.loader import load_scene  # noqa: E402
+from .engine.backends import check_backend  # noqa: E402
+from .engine.solver import make_solver  # noqa: E402
+from .model import geometry  # noqa: E402  (the lattices and walls scene files are made of)
+from .model.builder import SceneBuilder, load_mesh  # noqa: E402
+from .model.errors import (  # noqa: E402
+    BackendNotAvailableError,
+    CoreInputError,
+    DivergedError,
+    InputError,
+    SphcoreError,
+)
+from .model.gauges import DischargeGauge, ForceGauge, LevelGauge, LevelLineGauge, PointGauge  # noqa: E402
+from .model.inlets import Inlet, parse_hydrograph  # noqa: E402
+from .model.outlets import Outlet  # noqa: E402
+from .model.parameters import parse_overrides  # noqa: E402
+from .model.scene import Scene  # noqa: E402
+from .run.runner import resume_run, run_scene  # noqa: E402
+
 
 def build_info() -> dict:
     """What this build contains: backends, precisions, compiled effect sets, compilers, CUDA version, GPUs."""
@@ -28,28 +53,45 @@ def run(case, out=None, backend: str = "omp", precision: str = "double", progres
     """Runs a built-in case (by name), a scene file (path) or a Scene, like `sphcore run`, and returns what
     run.json holds. Parameters are the case's `--set` keys, e.g. run("dam-break-2d", dx=0.002, t_end=0.3).
     Raises InputError for bad input (nothing is written) and DivergedError when the run diverges."""
-    import datetime
-    from pathlib import Path
-
-    from .cases_loader import load_scene
-    from .runner import check_backend, run_scene
-    from .scene import Scene
-
     scene = case if isinstance(case, Scene) else load_scene(str(case), parameters)
     check_backend(backend, precision)
     if out is None:
-        stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
-        out = Path("runs") / f"{scene.case}-{stamp}"
+        stamp = _datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+        out = _Path("runs") / f"{scene.case}-{stamp}"
     return run_scene(scene, out, backend=backend, precision=precision, progress=progress)
 
 
-def __getattr__(name: str):
-    """sphcore.study (the study runner: sphcore.study.run_study) and sphcore.metrics, imported on first use."""
-    if name in ("study", "metrics"):
-        import importlib
-
-        return importlib.import_module(f".{name}", __name__)
-    raise AttributeError(f"module 'sphcore' has no attribute {name!r}")
-
-
-__all__ = ["build_info", "run", "study", "metrics", "__version__"]
+__all__ = [
+    "__version__",
+    "build_info",
+    "run",
+    # scenes
+    "Scene",
+    "SceneBuilder",
+    "load_mesh",
+    "load_scene",
+    "case_names",
+    "parse_overrides",
+    "geometry",
+    # what a scene declares
+    "PointGauge",
+    "LevelGauge",
+    "LevelLineGauge",
+    "DischargeGauge",
+    "ForceGauge",
+    "Inlet",
+    "Outlet",
+    "parse_hydrograph",
+    # running
+    "run_scene",
+    "resume_run",
+    "make_solver",
+    "check_backend",
+    "run_study",
+    # errors
+    "SphcoreError",
+    "InputError",
+    "CoreInputError",
+    "BackendNotAvailableError",
+    "DivergedError",
+]

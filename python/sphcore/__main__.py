@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
 import sys
 
-from .cli import main
+from .apps.cli import main
 
 sys.exit(main())

@@ -50,8 +50,8 @@ def channel_inflow_run(tmp_path_factory):
     discharge and balance, test_gauges' discharge gauge): (scene, run.json record, gauges.csv columns, folder)."""
     import numpy as np
 
-    from sphcore.cases_loader import load_scene
-    from sphcore.runner import run_scene
+    from sphcore import load_scene
+    from sphcore import run_scene
 
     out = tmp_path_factory.mktemp("channel-inflow")
     scene = load_scene("channel-inflow", {"output_interval": 0.0})
@@ -64,7 +64,7 @@ def run_cli(*args: str, cwd: str | os.PathLike | None = None, timeout: float = 1
             **kwargs) -> subprocess.CompletedProcess:
     """The `sphcore` command with ARGS, as a completed process (exit code, text stdout and stderr).
 
-    In this interpreter by default (sphcore.cli.main with the streams captured and cwd changed, as `python -m
+    In this interpreter by default (sphcore.apps.cli.main with the streams captured and cwd changed, as `python -m
     sphcore` would run it: a SystemExit gives its code, an exception escaping main exit code 1 and its traceback
     on stderr), which saves a new interpreter per call; `process=True` runs `python -m sphcore ARGS` in a new one
     (for what only a real process shows: signals, umask, the console script, a timeout)."""
@@ -78,7 +78,7 @@ def run_cli(*args: str, cwd: str | os.PathLike | None = None, timeout: float = 1
     import traceback
     import warnings
 
-    from sphcore import cli
+    from sphcore.apps import cli
 
     assert not kwargs, f"in-process runs take no {sorted(kwargs)}: pass process=True"
     out, err = io.StringIO(), io.StringIO()

@@ -62,9 +62,9 @@ def all_names() -> list[str]:
 
 def run_case(name: str) -> dict:
     """The final state of a golden run (a case or a variant) after STEPS steps, and its checksum."""
-    from sphcore.cases_loader import load_scene
-    from sphcore.inflow import Inflow
-    from sphcore.runner import make_solver
+    from sphcore import load_scene
+    from sphcore.engine.inflow import Inflow
+    from sphcore import make_solver
 
     case, settings = settings_of(name)
     precision = settings.pop("precision", "double")

@@ -25,8 +25,8 @@ from conftest import assert_bad_input, run_cli
 SCENE = '''
 import numpy as np
 from sphcore import geometry
-from sphcore.parameters import COMMON, resolve
-from sphcore.scene import Scene
+from sphcore.model.parameters import COMMON, resolve
+from sphcore import Scene
 
 
 def build(overrides):
@@ -237,7 +237,7 @@ def test_corrupt_checkpoint(tmp_path):
     other-version and other-case checkpoints of real runs."""
     import h5py
 
-    from sphcore.checkpoint import NAME, write_checkpoint
+    from sphcore.run.checkpoint import NAME, write_checkpoint
 
     folder = tmp_path / "run"
     folder.mkdir()
@@ -276,7 +276,7 @@ def test_scene_file_that_returns_no_scene(tmp_path):
     path = scene_file(tmp_path)
     path.write_text(path.read_text().replace("    return Scene(", "    return 42 or Scene("))
     p, out = run(tmp_path, str(path))
-    refused(p, out, "build() must return a sphcore.scene.Scene", "int")
+    refused(p, out, "build() must return a sphcore.Scene", "int")
 
 
 def test_scene_with_lists_instead_of_arrays(tmp_path):

@@ -14,11 +14,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sphcore.cases_loader import load_scene
-from sphcore.domains import DomainSet
-from sphcore.errors import InputError
-from sphcore.layout import BoxLayout, parse_boxes
-from sphcore.runner import make_solver
+from sphcore import load_scene
+from sphcore.engine.domains import DomainSet
+from sphcore import InputError
+from sphcore.engine.layout import BoxLayout, parse_boxes
+from sphcore import make_solver, resume_run, run_scene
 
 
 def test_layout_owns_every_point_once_in_equal_shares():
@@ -125,6 +125,15 @@ def test_a_periodic_axis_cut_matches_the_undivided_run(n, boxes):
         assert np.array_equal(state[k], solver.field(k, 2)[order]), k
 
 
+
+def checkpoint_fields(folder) -> dict:
+    import h5py
+
+    with h5py.File(folder / "checkpoint.h5") as f:
+        order = np.argsort(f["fields"]["id"][()])
+        return {k: f["fields"][k][()][order] for k in ("id", "kind", "pos", "vel", "rho")}
+
+
 def test_moving_walls_over_domains(tmp_path):
     """couette-2d (its lid moves along the periodic x) for 300 steps on 2 slabs across the plates and 3 along the
     lid's motion, and 150 steps on 2 resumed from their checkpoint on 3: bitwise the undivided run, the walls
@@ -143,11 +152,11 @@ def test_moving_walls_over_domains(tmp_path):
         state = domains.state()
         for k in whole:
             assert np.array_equal(state[k], whole[k]), (n, k)
-    first = DomainSet(load_scene("couette-2d", params), 2)
-    first.advance(1e30, 150)
-    first.write_checkpoint(tmp_path / "checkpoint.h5")
-    again = DomainSet(load_scene("couette-2d", params), 3, axis=0, checkpoint=tmp_path / "checkpoint.h5")
-    again.advance(1e30, 150)
-    state = again.state()
-    for k in whole:
-        assert np.array_equal(state[k], whole[k]), ("resumed", k)
+    # through the runner's checkpoint: 2 domains to half way, resumed on 3 slabs along the lid's motion
+    t_half = float(solver.time) / 2
+    run_scene(load_scene("couette-2d", dict(params, t_end=float(solver.time))), tmp_path / "one", progress=False)
+    run_scene(load_scene("couette-2d", dict(params, t_end=t_half)), tmp_path / "resumed", progress=False, domains=2)
+    resume_run(tmp_path / "resumed", t_end=float(solver.time), progress=False, domains=3)
+    a, b = (checkpoint_fields(tmp_path / d) for d in ("one", "resumed"))
+    for k in a:
+        assert np.array_equal(a[k], b[k]), ("resumed", k)

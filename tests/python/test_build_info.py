@@ -15,7 +15,7 @@ import pytest
 
 import sphcore
 from conftest import run_cli
-from sphcore.cases_loader import load_scene
+from sphcore import load_scene
 
 CONTRACT_KEYS = ("backends", "precisions", "effect_sets", "cuda_version", "gpus")
 

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""Issue 10: scenes from real geometry (sphcore.builder, docs/scenes.md). Mesh round trips (STL, Gmsh) written
+"""Issue 10: scenes from real geometry (sphcore.model.builder, docs/scenes.md). Mesh round trips (STL, Gmsh) written
 here with meshio, filling a closed mesh (volume within one layer of particles), refusals (open mesh, missing or
 unreadable file, dx larger than the domain, fluid on the walls), the millimetre warning, tank normals checked
 face by face on every wall particle, and two dam breaks built with the builder against the built-in cases:
@@ -16,9 +16,9 @@ import pytest
 
 meshio = pytest.importorskip("meshio")
 
-from sphcore.builder import SceneBuilder, load_mesh  # noqa: E402
-from sphcore.errors import InputError  # noqa: E402
-from sphcore.gauges import surge_front  # noqa: E402
+from sphcore import SceneBuilder, load_mesh  # noqa: E402
+from sphcore import InputError  # noqa: E402
+from sphcore.engine.host_gauges import surge_front  # noqa: E402
 
 
 def box_mesh(lo, hi, top: bool = True):
@@ -173,7 +173,7 @@ def _front(scene):
 def _run_front(scene, tmp_path) -> float:
     import csv
 
-    from sphcore.runner import run_scene
+    from sphcore import run_scene
 
     record = run_scene(scene, tmp_path, progress=False, snapshots=False, checkpoints=False)
     assert record["status"] == "ok"
@@ -185,7 +185,7 @@ def test_2d_dam_break_from_the_builder_equals_the_builtin_case(tmp_path):
     """wall_box + fluid_box rebuild dam-break-2d-ko at dx = L/10: the same fluid, walls, densities and depth;
     after 0.15 s the front is the same within 1 % (bitwise the same start, so in practice equal)."""
     from sphcore.cases import dam_break_2d
-    from sphcore.parameters import resolve
+    from sphcore.model.parameters import resolve
 
     spec = dam_break_2d.parameters("koshizuka-oka")
     L = dam_break_2d.L_KO
@@ -261,7 +261,7 @@ def test_cli_reports_a_missing_mesh(tmp_path):
 
     scene = tmp_path / "scene.py"
     scene.write_text(
-        "from sphcore.builder import SceneBuilder\n\n\n"
+        "from sphcore import SceneBuilder\n\n\n"
         "def build(overrides):\n"
         "    b = SceneBuilder(3, 0.02, (-0.1, -0.1, -0.1), (0.5, 0.5, 0.5), overrides=overrides)\n"
         "    b.fluid_box((0, 0, 0), (0.1, 0.1, 0.1))\n"

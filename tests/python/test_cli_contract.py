@@ -8,6 +8,7 @@ import csv
 import json
 import os
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -223,10 +224,12 @@ def test_python_run_function_exists(tmp_path):
 
 
 def test_only_input_errors_are_exit_code_2(monkeypatch):
-    """The C++ core's input errors are sphcore.errors.CoreInputError (an InputError, hence a ValueError) and exit
+    """The C++ core's input errors are sphcore.CoreInputError (an InputError, hence a ValueError) and exit
     with code 2 like the Python checks; any other ValueError is a bug, not bad input: exit code 1 and its
     traceback (it used to be reported as bad input)."""
-    from sphcore import _core, cli, errors
+    from sphcore import _core
+    from sphcore.apps import cli
+    from sphcore.model import errors
 
     with pytest.raises(errors.CoreInputError, match="unknown solver setting"):
         _core.make_solver({"no_such_setting": 1})
@@ -244,3 +247,16 @@ def test_only_input_errors_are_exit_code_2(monkeypatch):
 
     monkeypatch.setattr(cli, "_cmd_info", core_refuses)
     assert_bad_input(run_cli("info"), "unknown solver setting")
+
+
+def test_summary_of_a_run_too_short_for_the_unshifted_front(capsys):
+    """A short dam break has a shifted front error but no unshifted one (None in run.json): the summary says so
+    (it raised a TypeError, a traceback after a run that had succeeded)."""
+    from sphcore.apps.cli import _print_summary
+
+    record = {"case": "dam-break-2d", "steps": 600, "t_end_s": 0.065, "wall_time_s": 1.0, "particle_steps_per_s": 1e6,
+              "validation": {"front": {"reference": "Martin & Moyce", "rms_rel_error": 0.05, "shift_T": 0.1,
+                                       "rms_rel_error_unshifted": None}}}
+    _print_summary(record, Path("runs/x"))
+    out = capsys.readouterr().out
+    assert "RMS error 5.0 %" in out and "unshifted: too few" in out

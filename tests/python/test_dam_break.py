@@ -28,9 +28,9 @@ import numpy as np
 import pytest
 
 from conftest import data_path
-from sphcore.cases_loader import load_scene
-from sphcore.runner import run_scene
-from sphcore.validation import front_error
+from sphcore import load_scene
+from sphcore import run_scene
+from sphcore.model.validation import front_error
 
 G = 9.81
 RHO0 = 1000.0

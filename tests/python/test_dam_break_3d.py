@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from sphcore.cases import dam_break_3d
-from sphcore.parameters import resolve
-from sphcore.runner import run_scene
+from sphcore.model.parameters import resolve
+from sphcore import run_scene
 
 G, H = 9.81, 0.3
 

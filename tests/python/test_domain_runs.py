@@ -15,11 +15,11 @@ import h5py
 import numpy as np
 import pytest
 
-from sphcore.cases_loader import load_scene
-from sphcore.domain_solver import combine_monitors
-from sphcore.errors import InputError
-from sphcore.gauge_set import ForceGauge, LevelGauge, PointGauge
-from sphcore.runner import make_solver, resume_run, run_scene
+from sphcore import load_scene
+from sphcore.engine.domain_solver import combine_monitors
+from sphcore import InputError
+from sphcore import ForceGauge, LevelGauge, PointGauge
+from sphcore import make_solver, resume_run, run_scene
 
 
 def particles(out) -> dict:

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""The slab decomposition driven in one process (sphcore.domains.DomainSet, issue 13): the same case on 1, 2 and
+"""The slab decomposition driven in one process (sphcore.engine.domains.DomainSet, issue 13): the same case on 1, 2 and
 4 domains against the undivided solver, bitwise (the grid's deterministic order: each cell by id, ids kept, so
 every sum runs in the same order). Measure: the dam break (2D, dx = a/20: 800 fluid particles) for 600 steps
 (0.065 s), the column
@@ -13,10 +13,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sphcore.cases_loader import load_scene
-from sphcore.domains import DomainSet
-from sphcore.errors import InputError
-from sphcore.runner import make_solver
+from sphcore import load_scene
+from sphcore.engine.domains import DomainSet
+from sphcore import InputError
+from sphcore import make_solver, resume_run, run_scene
 
 STEPS = 600
 
@@ -110,46 +110,61 @@ def test_delta_sph_with_its_wall_band_across_domains():
         assert np.array_equal(state[k], solver.field(k, 2)[order]), k
 
 
-def test_restart_on_another_number_of_domains(undivided, tmp_path):
-    """A checkpoint written by 2 domains after 300 steps, resumed on 3 and on 1 for 300 more: bitwise the
-    undivided 600-step run (the checkpoint holds the particles in id order, so any number of domains can read it)."""
-    scene, time, whole = undivided
-    first = DomainSet(scene_of(), 2)
-    first.advance(1e30, STEPS // 2)
-    path = tmp_path / "checkpoint.h5"
-    first.write_checkpoint(path)
-    for n in (3, 1):
-        again = DomainSet(scene_of(), n, checkpoint=path)
-        assert again.steps == STEPS // 2 and again.time == first.time
-        again.advance(1e30, STEPS - STEPS // 2)
-        state = again.state()
-        assert again.steps == STEPS and again.time == time
-        for k in ("id", "kind", "pos", "vel", "rho"):
-            assert np.array_equal(state[k], whole[k]), (n, k)
-    with pytest.raises(InputError, match=r"not a checkpoint of a domain run of still-tank-2d \(it is of dam-break-2d\)"):
-        DomainSet(load_scene("still-tank-2d", {}), 2, checkpoint=path)
-
-
-def test_run_writes_one_series_like_the_undivided_run(tmp_path):
-    """DomainSet.run writes the same snapshots as sphcore's single-solver run (times, steps, and every field of
-    every particle, compared in id order) as one series, particles.h5 + particles.xdmf, and a checkpoint."""
+def fields_of(folder) -> dict:
+    """A run folder's checkpoint, its particles in id order, and its clock."""
     import h5py
 
-    from sphcore.runner import run_scene
+    with h5py.File(folder / "checkpoint.h5") as f:
+        order = np.argsort(f["fields"]["id"][()])
+        return {k: f["fields"][k][()][order] for k in ("id", "kind", "pos", "vel", "rho")}
+
+
+def test_restart_on_another_number_of_domains(tmp_path):
+    """The runner's checkpoint of a run on 2 domains to t = 0.03 s, resumed on 3 and on 1 to 0.06 s: bitwise the
+    undivided uninterrupted run (the checkpoint holds the particles in id order, so any number of domains reads it)."""
+    run_scene(scene_of(t_end=0.06), tmp_path / "one", progress=False)
+    whole = fields_of(tmp_path / "one")
+    for n in (3, 1):
+        run_scene(scene_of(t_end=0.03), tmp_path / f"two-then-{n}", progress=False, domains=2)
+        record = resume_run(tmp_path / f"two-then-{n}", t_end=0.06, progress=False, domains=n)
+        assert record["domains"] == n and record["resumed_at"]
+        state = fields_of(tmp_path / f"two-then-{n}")
+        for k in whole:
+            assert np.array_equal(state[k], whole[k]), (n, k)
+
+
+def test_a_checkpoint_of_the_old_domain_driver_is_refused_with_why(tmp_path):
+    """Domains.run and Domains.write_checkpoint are gone (the runner drives domains): a run folder they wrote is
+    refused, with what to do instead."""
+    from sphcore import __version__
+    from sphcore.run.checkpoint import CheckpointError, write_checkpoint
+
+    meta = {"case": "dam-break-2d", "domains": 2, "backend": "omp", "precision": "double", "dim": 2,
+            "parameters": {}, "sphcore_version": __version__}
+    state = {"pos": np.zeros((1, 2)), "vel": np.zeros((1, 2)), "rho": np.ones(1), "id": np.zeros(1, np.uint64),
+             "kind": np.zeros(1, np.uint8)}
+    write_checkpoint(tmp_path / "checkpoint.h5", meta, {"time": 0.01, "steps": 10, "domains": 2}, {}, state, [])
+    with pytest.raises(CheckpointError, match=r"written by Domains.run of an earlier sphcore.*--domains N"):
+        resume_run(tmp_path, progress=False)
+
+
+def test_run_over_domains_writes_one_series_like_the_undivided_run(tmp_path):
+    """The runner over 3 domains writes the same snapshots as the single-solver run (times, steps, and every field
+    of every particle, compared in id order) as one series, particles.h5 + particles.xdmf, and a checkpoint."""
+    import h5py
 
     params = {"t_end": 0.02, "output_interval": 0.005}
     run_scene(scene_of(**params), tmp_path / "one", progress=False, checkpoints=False)
-    summary = DomainSet(scene_of(**params), 3).run(tmp_path / "three")
-    assert summary["snapshots"] == 5 and (tmp_path / "three" / "particles.xdmf").is_file()
-    assert (tmp_path / "three" / "checkpoint.h5").is_file()
+    run_scene(scene_of(**params), tmp_path / "three", progress=False, domains=3)
+    assert (tmp_path / "three" / "particles.xdmf").is_file() and (tmp_path / "three" / "checkpoint.h5").is_file()
     with h5py.File(tmp_path / "one" / "particles.h5") as a, h5py.File(tmp_path / "three" / "particles.h5") as b:
         assert sorted(a) == sorted(b) and len(a) == 5
         for group in a:
             assert a[group].attrs["time_s"] == b[group].attrs["time_s"]
             assert a[group].attrs["step"] == b[group].attrs["step"]
-            order = np.argsort(a[group]["id"][()])
+            order_a, order_b = np.argsort(a[group]["id"][()]), np.argsort(b[group]["id"][()])
             for name in ("pos", "vel", "rho", "pressure", "id", "kind"):
-                assert np.array_equal(a[group][name][()][order], b[group][name][()]), (group, name)
+                assert np.array_equal(a[group][name][()][order_a], b[group][name][()][order_b]), (group, name)
 
 
 def test_float_domains_match_the_undivided_float_run(backend):
@@ -194,9 +209,9 @@ def test_boxes_placed_by_a_sample_of_the_fluid(undivided, monkeypatch):
     the devices by a hash of the id): here 800 particles sampled about 200 at a time over 4 domains. Still
     bitwise the undivided run, and the shares as even as such a sample makes them: a domain's share is off by
     about sqrt(0.75 / 50) = 12 %."""
-    import sphcore.domains
+    import sphcore.engine.domains as domains_module
 
-    monkeypatch.setattr(sphcore.domains, "BALANCE_SAMPLE", 250)
+    monkeypatch.setattr(domains_module, "BALANCE_SAMPLE", 250)
     scene, time, whole = undivided
     domains = DomainSet(scene_of(), 4, rebalance_every=10)
     domains.advance(1e30, STEPS)

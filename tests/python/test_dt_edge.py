@@ -12,9 +12,9 @@ import warnings
 
 import pytest
 
-from sphcore.cases_loader import load_scene
-from sphcore.errors import DivergedError
-from sphcore.runner import run_scene
+from sphcore import load_scene
+from sphcore import DivergedError
+from sphcore import run_scene
 
 CASES = {"still-tank-2d": {"t_end": 1.0}, "dam-break-2d": {"dx": 0.005, "t_end": 0.6}}
 

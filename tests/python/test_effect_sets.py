@@ -11,8 +11,8 @@ import pytest
 
 import sphcore
 from sphcore import _core
-from sphcore.cases_loader import load_scene
-from sphcore.runner import run_scene
+from sphcore import load_scene
+from sphcore import run_scene
 
 A = 0.05715
 DX = A / 20
@@ -128,7 +128,8 @@ def test_fields_are_declared_once_and_the_solver_lists_them():
     """cpp/sphcore/fields.hpp: the built-in fields, then what the effect set adds (the vorticity viscosity's
     alpha: checkpointed, carried by the domain exchange, new particles at the base alpha); the runner writes and
     restores, and the exchange packs, exactly what this lists."""
-    from sphcore.runner import effect_fields, make_solver
+    from sphcore.engine.solver import effect_fields
+    from sphcore import make_solver
 
     plain = make_solver(short_scene())
     vorticity = make_solver(short_scene(viscosity="vorticity", alpha=0.02))

@@ -14,10 +14,11 @@ import sphcore
 from sphcore import _core
 from conftest import run_cli
 from sphcore.cases import CASES, lookup
-from sphcore.cases_loader import load_scene
-from sphcore.errors import InputError
-from sphcore.parameters import COMMON
-from sphcore.runner import make_solver, run_scene, state_of
+from sphcore import load_scene
+from sphcore import InputError
+from sphcore.model.parameters import COMMON
+from sphcore import make_solver, run_scene
+from sphcore.engine.solver import state_of
 
 EFFECT_KEYS = ("viscosity", "nu", "alpha_max", "c_vorticity", "c_rough", "density_treatment", "delta")
 CONTRACT_KEYS = ("dx", "t_end", "h_over_dx", "kernel", "dt_preset")
@@ -143,7 +144,7 @@ def test_unknown_effect_values_are_refused():
 
 def test_scene_attribute_wins_and_is_recorded():
     scene = load_scene("still-tank-2d", {"dx": 0.05})
-    from sphcore.scene import Scene
+    from sphcore import Scene
 
     again = Scene(case="x", dim=2, params=scene.params, lo=scene.lo, hi=scene.hi, fluid=scene.fluid,
                   walls=scene.walls, gravity=scene.gravity, depth_max=0.5, viscosity="laminar",
@@ -186,7 +187,7 @@ def test_estimated_dt_is_the_solvers_acoustic_dt():
     assert vort.estimated_dt() == pytest.approx(formula, rel=1e-14)
     assert vort.estimated_dt() < plain.estimated_dt() / 1.5
     # the solver's first step (the water at rest, the acoustic criterion) takes the same formula at v = 0
-    from sphcore.runner import make_solver
+    from sphcore import make_solver
 
     solver = make_solver(vort, "omp", "double")
     solver.advance(1.0, 1)

@@ -11,8 +11,9 @@ import math
 import numpy as np
 import pytest
 
-from sphcore import _core, geometry
-from sphcore.gauges import shepard
+from sphcore import _core
+from sphcore.model import geometry
+from sphcore.engine.host_gauges import shepard
 
 
 @pytest.mark.parametrize("kernel", ["wendland", "cubic"])

@@ -9,12 +9,14 @@ import numpy as np
 import pytest
 
 from sphcore import _core
-from sphcore.builder import SceneBuilder
-from sphcore.cases_loader import load_scene
-from sphcore.errors import InputError
-from sphcore.gauge_set import (DischargeGauge, ForceGauge, GaugeSet, LevelGauge, LevelLineGauge, PointGauge)
-from sphcore.gauges import shepard
-from sphcore.runner import make_solver, run_scene, state_of
+from sphcore import SceneBuilder
+from sphcore import load_scene
+from sphcore import InputError
+from sphcore import DischargeGauge, ForceGauge, LevelGauge, LevelLineGauge, PointGauge
+from sphcore.engine.gauge_set import GaugeSet
+from sphcore.engine.host_gauges import shepard
+from sphcore import make_solver, run_scene
+from sphcore.engine.solver import state_of
 
 RHO0, G = 1000.0, 9.81
 

@@ -26,7 +26,7 @@ def test_final_state_is_the_golden_one(case):
 
 
 def test_every_built_in_case_has_a_golden_state():
-    from sphcore.cases import case_names
+    from sphcore import case_names
 
     assert sorted(CASES) == sorted(case_names())
     for case in CASES:

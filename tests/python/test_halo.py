@@ -14,8 +14,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sphcore.cases_loader import load_scene
-from sphcore.runner import make_solver
+from sphcore import load_scene
+from sphcore import make_solver
 
 FLUID, WALL, HALO = 0, 1, 2
 

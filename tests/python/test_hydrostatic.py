@@ -37,8 +37,8 @@ import numpy as np
 import pytest
 
 from sphcore.cases import still_tank
-from sphcore.cases_loader import load_scene
-from sphcore.runner import run_scene
+from sphcore import load_scene
+from sphcore import run_scene
 
 G = 9.81
 RUNS: dict = {}
@@ -232,7 +232,7 @@ def test_wedge_global_filter_caps_the_deep_pressures(tmp_path_factory):
 def test_bcc_box():
     """geometry.bcc_box: exactly `count` points, none closer than `gap` to the sides and floor, two sublattices
     whose bulk number density is 1/dx^3 and whose nearest neighbours are sqrt(3)/2 a apart (a = 2^(1/3) dx)."""
-    from sphcore import geometry
+    from sphcore.model import geometry
 
     dx, L, W = 0.025, 0.4, 0.2
     pts = geometry.bcc_box([0, 0, 0], [L, W, 0.3], dx, 1536, 0.5 * dx)

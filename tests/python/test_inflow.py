@@ -22,8 +22,8 @@ import numpy as np
 import pytest
 
 from sphcore.cases.channel_inflow import measured_discharge
-from sphcore.cases_loader import load_scene
-from sphcore.runner import resume_run, run_scene
+from sphcore import load_scene
+from sphcore import resume_run, run_scene
 
 
 def run(out, **params):
@@ -130,7 +130,7 @@ def test_submerged_inlet_needs_its_buffer_zone(tmp_path):
     """An inlet at the bottom of the channel, facing water under pressure: without a buffer zone its newest
     layers are pushed back onto each other and the run diverges within 0.5 s; with one 4 dx long (moved at U) the
     same 0.5 s run ends well (what it delivers over 3 s: the validate test below)."""
-    from sphcore.errors import DivergedError
+    from sphcore import DivergedError
 
     with pytest.raises(DivergedError):
         run_scene(load_scene("channel-inflow", dict(SUBMERGED, t_end=0.5)), tmp_path / "free", progress=False)
@@ -153,8 +153,8 @@ def test_submerged_inlet_with_its_buffer_zone_delivers_q(tmp_path):
 
 
 def test_hydrograph_from_a_csv_file(tmp_path):
-    from sphcore.errors import InputError
-    from sphcore.inflow import parse_hydrograph
+    from sphcore import InputError
+    from sphcore import parse_hydrograph
 
     f = tmp_path / "q.csv"
     f.write_text("t_s,Q_m2s\n# a two-plateau hydrograph\n0,0.025\n1.0,0.025\n1.1,0.0375\n")

@@ -10,10 +10,10 @@ import math
 import numpy as np
 import pytest
 
-from sphcore.builder import SceneBuilder
-from sphcore.errors import InputError
-from sphcore.inflow import Inlet
-from sphcore.runner import run_scene
+from sphcore import SceneBuilder
+from sphcore import InputError
+from sphcore import Inlet
+from sphcore import run_scene
 
 DX = 0.01
 

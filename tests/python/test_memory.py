@@ -11,8 +11,8 @@ import json
 import pytest
 
 from sphcore import _core
-from sphcore.cases_loader import load_scene
-from sphcore.runner import make_solver, run_scene
+from sphcore import load_scene
+from sphcore import make_solver, run_scene
 
 from conftest import run_cli
 

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""Issue 8, run monitors (sphcore.monitors, docs/stability.md): the values Solver.monitor() reduces on the backend
+"""Issue 8, run monitors (sphcore.engine.monitors, docs/stability.md): the values Solver.monitor() reduces on the backend
 against numpy recomputations, each monitor tripped on purpose (exit code 3, status "stopped", a diagnosis naming
 it; earlier output intact), and run.json["monitors"] recording the extremes of every run."""
 
@@ -13,9 +13,9 @@ import pytest
 
 from conftest import run_cli
 from sphcore import _core
-from sphcore.cases_loader import load_scene
-from sphcore.geometry import estimate_wall_normals
-from sphcore.runner import make_solver, run_scene
+from sphcore import load_scene
+from sphcore.model.geometry import estimate_wall_normals
+from sphcore import make_solver, run_scene
 
 DX = 0.005  # dam-break-2d: 712 particles
 
@@ -154,7 +154,7 @@ def test_dt_floor_stops_the_solver():
     assert config["dt_floor"] == pytest.approx(0.01 * scene.estimated_dt())
     config["dt_floor"] = 10 * scene.estimated_dt()
     solver = _core.make_solver(config)
-    from sphcore.scene import initial_arrays
+    from sphcore.model.scene import initial_arrays
 
     solver.add_particles(*initial_arrays(scene))
     solver.advance(1.0)
@@ -166,7 +166,7 @@ def test_dt_floor_stops_the_solver():
 def test_density_band_stops_the_solver():
     """The solver's per-step density check: a fluid density outside rho0 (1 +- density_band) stops the step as
     diverged, naming the particle and the field. The column starts hydrostatic, up to 0.5 % above rho0."""
-    from sphcore.scene import initial_arrays
+    from sphcore.model.scene import initial_arrays
 
     scene = load_scene("dam-break-2d", {"dx": DX})
     config = scene.solver_config("omp", "double")

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """The decomposition over MPI (issue 13): tests/mpi/run_domains.py under `mpirun --oversubscribe` on 1, 2, 4 ranks
-(and 3 with delta-SPH), one domain per rank through mpi4py, against the undivided solver: bitwise equal ids,
+(and 3 with delta-SPH), `sphcore run --mpi` with one domain per rank, against the undivided run: bitwise equal ids,
 kinds, positions, velocities, densities and clock; every fluid particle owned once; the ranks' counts within 10
 of an even share. Then `sphcore run --mpi` itself: the channel (inlet, outlet, gauges) on 2 ranks and still-tank-3d
 on 2 x 2 boxes over 4 ranks, bitwise the single-process runs. Needs Open MPI's mpirun and mpi4py (.ci/run installs
@@ -35,11 +35,11 @@ def mpirun(n: int) -> list[str]:
 DX = 0.05715 / 20
 
 
-def run_ranks(n: int, steps: int, treatment: str = "none", out: str = "") -> dict:
-    cmd = mpirun(n) + [sys.executable, str(SCRIPT), "--steps", str(steps), "--treatment", treatment, "--dx", str(DX)]
-    if out:
-        cmd += ["--out", out]
-    env = dict(os.environ, OMP_NUM_THREADS="1")
+def run_ranks(tmp_path, n: int, t_end: float, treatment: str = "none", output_interval: float = 0.0) -> dict:
+    """tests/mpi/run_domains.py on n ranks: `sphcore run dam-break-2d --mpi` against the undivided run."""
+    cmd = mpirun(n) + [sys.executable, str(SCRIPT), "--out", str(tmp_path), "--t-end", str(t_end), "--treatment",
+                       treatment, "--dx", str(DX), "--output-interval", str(output_interval)]
+    env = dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg")
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=env)
     lines = [line for line in done.stdout.splitlines() if line.startswith("{")]
     assert lines, f"no result from {' '.join(cmd)}:\n{done.stdout}\n{done.stderr}"
@@ -48,12 +48,13 @@ def run_ranks(n: int, steps: int, treatment: str = "none", out: str = "") -> dic
     return result
 
 
-@pytest.mark.parametrize("ranks,steps,treatment", [(1, 300, "none"), (2, 600, "none"), (4, 400, "none"),
-                                                   (3, 300, "delta")])
-def test_ranks_match_the_undivided_run(ranks, steps, treatment):
-    r = run_ranks(ranks, steps, treatment)
+# t_end 0.033 s is 300 steps of the undivided run at this dx, 0.065 s 600, 0.045 s about 400
+@pytest.mark.parametrize("ranks,t_end,treatment", [(1, 0.033, "none"), (2, 0.065, "none"), (4, 0.045, "none"),
+                                                   (3, 0.033, "delta")])
+def test_ranks_match_the_undivided_run(tmp_path, ranks, t_end, treatment):
+    r = run_ranks(tmp_path, ranks, t_end, treatment)
     print(f"\n{ranks} ranks, {treatment}: {r}")
-    assert r["ranks"] == ranks and r["steps"] == steps
+    assert r["ranks"] == r["domains"] == ranks and r["steps"] > 250
     assert all(r["equal"].values()), r["equal"]
     assert r["returncode"] == 0
     assert sum(r["counts"]) == r["n_fluid"] and len(r["counts"]) == ranks
@@ -67,20 +68,15 @@ def test_ranks_write_one_series_like_the_undivided_run(tmp_path):
     import h5py
     import numpy as np
 
-    from sphcore.cases_loader import load_scene
-    from sphcore.runner import run_scene
-
-    r = run_ranks(2, 0, out=str(tmp_path / "ranks"))
-    assert r["returncode"] == 0 and r["domains"] == 2 and r["snapshots"] == 5
-    scene = load_scene("dam-break-2d", {"deterministic": True, "t_end": 0.02, "output_interval": 0.005, "dx": DX})
-    run_scene(scene, tmp_path / "one", progress=False, checkpoints=False)
+    r = run_ranks(tmp_path, 2, 0.02, output_interval=0.005)
+    assert r["returncode"] == 0 and r["domains"] == 2
     with h5py.File(tmp_path / "one" / "particles.h5") as a, h5py.File(tmp_path / "ranks" / "particles.h5") as b:
-        assert sorted(a) == sorted(b)
+        assert sorted(a) == sorted(b) and len(a) == 5
         for group in a:
             assert a[group].attrs["time_s"] == b[group].attrs["time_s"]
-            order = np.argsort(a[group]["id"][()])
+            order_a, order_b = np.argsort(a[group]["id"][()]), np.argsort(b[group]["id"][()])
             for name in ("pos", "vel", "rho", "pressure", "id"):
-                assert np.array_equal(a[group][name][()][order], b[group][name][()]), (group, name)
+                assert np.array_equal(a[group][name][()][order_a], b[group][name][()][order_b]), (group, name)
     assert (tmp_path / "ranks" / "checkpoint.h5").is_file() and (tmp_path / "ranks" / "particles.xdmf").is_file()
 
 

@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 
 import sphcore
-from sphcore.cases_loader import load_scene
-from sphcore.runner import make_solver
+from sphcore import load_scene
+from sphcore import make_solver
 
 HAVE_GPU = "cuda" in sphcore.build_info()["backends"] and bool(sphcore.build_info()["gpus"])
 pytestmark = [pytest.mark.cuda, pytest.mark.skipif(not HAVE_GPU, reason="no CUDA backend or no visible GPU")]
@@ -91,7 +91,8 @@ def test_cpu_gpu_parity_3d(precision):
 @pytest.mark.parametrize("precision", ["double", "float"])
 def test_gauges_cpu_gpu_parity(precision):
     """Every kind of device gauge on both backends after 50 deterministic steps of the 2D dam break."""
-    from sphcore.gauge_set import DischargeGauge, ForceGauge, GaugeSet, LevelGauge, LevelLineGauge, PointGauge
+    from sphcore import DischargeGauge, ForceGauge, LevelGauge, LevelLineGauge, PointGauge
+    from sphcore.engine.gauge_set import GaugeSet
 
     rows = []
     for backend in ("omp", "cuda"):

@@ -13,10 +13,10 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from sphcore import geometry
-from sphcore.parameters import COMMON, resolve
-from sphcore.runner import make_solver
-from sphcore.scene import Scene
+from sphcore.model import geometry
+from sphcore.model.parameters import COMMON, resolve
+from sphcore import make_solver
+from sphcore import Scene
 
 G = 9.81
 WIDTH, DEPTH = 0.2, 0.1
@@ -54,7 +54,7 @@ def tank(dx: float, h_over_dx: float, clearance: float, jitter: float, seed: int
        clearance=st.floats(Scene.MIN_WALL_CLEARANCE, 1.0), jitter=st.floats(0.0, 0.2), seed=st.integers(0, 2**31),
        kernel=st.sampled_from(["wendland", "cubic"]), precision=st.sampled_from(["double", "float"]))
 def test_perturbed_tank_keeps_every_monitor(dx, h_over_dx, clearance, jitter, seed, kernel, precision):
-    from sphcore.monitors import RunMonitors
+    from sphcore.engine.monitors import RunMonitors
 
     scene = tank(dx, h_over_dx, clearance, jitter, seed, kernel)
     solver = make_solver(scene, "omp", precision)

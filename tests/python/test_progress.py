@@ -7,7 +7,7 @@ from __future__ import annotations
 import io
 import re
 
-from sphcore.runner import Progress
+from sphcore.run.runner import Progress
 
 
 class Terminal(io.StringIO):

@@ -26,9 +26,9 @@ import numpy as np
 import pytest
 
 from conftest import assert_bad_input
-from sphcore.cases_loader import load_scene
-from sphcore.checkpoint import CheckpointError
-from sphcore.runner import resume_run, run_scene
+from sphcore import load_scene
+from sphcore.run.checkpoint import CheckpointError
+from sphcore import resume_run, run_scene
 
 # dam-break-2d at dx = 5 mm: 712 particles, about 270 steps per 0.05 s; snapshots every 0.02 s.
 BASE = {"dx": 0.005, "output_interval": 0.02}

@@ -7,8 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sphcore.cases_loader import load_scene
-from sphcore.runner import make_solver
+from sphcore import load_scene
+from sphcore import make_solver
 
 DX = 0.05715 / 20
 STEPS = 50
@@ -60,8 +60,8 @@ def test_deterministic_mode_matches_itself_and_moves_like_default():
 
 SCRIPT = """
 import hashlib, numpy as np
-from sphcore.cases_loader import load_scene
-from sphcore.runner import make_solver
+from sphcore import load_scene
+from sphcore import make_solver
 scene = load_scene("dam-break-2d", {"dx": %r, "deterministic": True})
 solver = make_solver(scene, "omp", "double")
 solver.advance(1.0, %d)

@@ -14,8 +14,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sphcore.cases_loader import load_scene
-from sphcore.runner import run_scene
+from sphcore import load_scene
+from sphcore import run_scene
 
 G = 9.81
 

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""Issue 9, the study runner (sphcore.study, `sphcore study`, docs/accuracy-cost.md), at toy size.
+"""Issue 9, the study runner (sphcore.apps.study, `sphcore study`, docs/accuracy-cost.md), at toy size.
 
 - Two resolutions by two options on Poiseuille (dx = L/5, L/10; h_over_dx = 1.5, 2; t_end = 0.12 s, past Morris'
   last comparison time 0.1125 s; the metric `profile`, the largest profile error over time against the Morris
@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 from conftest import run_cli
-from sphcore import metrics, study
+from sphcore.apps import metrics, study
 
 T_END = "0.12"
 
@@ -117,7 +117,7 @@ def test_crashed_member_and_user_metric(tmp_path):
     scene = tmp_path / "crashy.py"
     scene.write_text(textwrap.dedent("""
         import os, signal
-        from sphcore.cases_loader import load_scene
+        from sphcore import load_scene
 
         def build(overrides):
             o = dict(overrides)
@@ -164,7 +164,7 @@ def test_bad_study_input(tmp_path, args, words):
 
 def test_lobovsky_metrics_on_the_reference(tmp_path):
     """A run folder whose gauges are the experiment itself scores 0 on the Lobovsky metrics."""
-    from sphcore.validation import reference
+    from sphcore.model.validation import reference
 
     lv = reference("lobovsky2014_H300_water_levels_fig16.csv")
     pct = reference("lobovsky2014_H300_sensor2_percentiles_fig31_every10.csv")

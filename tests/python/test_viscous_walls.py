@@ -21,12 +21,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sphcore import _core, geometry
+from sphcore import _core
+from sphcore.model import geometry
 from sphcore.cases import channel_2d
-from sphcore.cases_loader import load_scene
-from sphcore.parameters import COMMON, resolve
-from sphcore.runner import state_of
-from sphcore.scene import Scene, initial_arrays
+from sphcore import load_scene
+from sphcore.model.parameters import COMMON, resolve
+from sphcore.engine.solver import state_of
+from sphcore import Scene
+from sphcore.model.scene import initial_arrays
 
 G = 9.81
 

@@ -1,10 +1,11 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""Built-in cases (CONTRACT.md). Each case module provides parameters(variant) (defaults over
-parameters.COMMON) and build(params, variant) -> Scene."""
+"""Layer 4, cases: the built-in cases (CONTRACT.md) and the loader of cases and scene files. Each case module
+provides parameters(variant) (defaults over model.parameters.COMMON) and build(params, variant) -> Scene; a new
+case is a module here and its entry in CASES."""
 
 from __future__ import annotations
 
-from ..errors import InputError
+from ..model.errors import InputError
 from . import channel_2d, channel_inflow, dam_break_2d, dam_break_3d, still_tank
 
 #: case name -> (module, variant)

@@ -27,7 +27,7 @@ u_centre_m_s, and lid_u_m_s (Couette: the upper plate's mean x velocity). The ru
 profile error max_j |u_j - u_exact(z_j, t)| / u_ref at every sample, u_ref = u_max (Poiseuille) or V0
 (Couette). Report: profile.png.
 
-Moving plate: the plate's velocity reaches the solver through Scene.wall_vel (sphcore.scene.initial_arrays);
+Moving plate: the plate's velocity reaches the solver through Scene.wall_vel (sphcore.model.scene.initial_arrays);
 a runner that sets wall particles at rest runs a Couette flow with both plates fixed, which lid_u_m_s shows.
 """
 
@@ -38,9 +38,11 @@ import math
 import numpy as np
 
 from .. import _core
-from ..gauges import binned_mean
-from ..parameters import COMMON, Parameter, in_range, positive
-from ..scene import Scene
+from ..engine.host_gauges import binned_mean
+from ..model.errors import InputError
+from ..model.parameters import COMMON, Parameter, in_range, positive
+from ..model.scene import Scene
+from ..support.plots import pyplot, save_png
 
 L_MORRIS = 1e-3
 NU_MORRIS = 1e-6
@@ -128,7 +130,6 @@ def build(params: dict, variant: str) -> Scene:
     L = params["channel_width"]
     rows = int(round(L / dx))
     if rows < 4 or abs(rows * dx - L) > 1e-6 * L:
-        from ..errors import InputError
 
         raise InputError(f"{variant}-2d: dx = {dx:g} m must divide the channel width L = {L:g} m into at least 4 "
                          f"rows (e.g. dx = L/20, L/40)")
@@ -252,7 +253,7 @@ def profile_validation(scene: Scene, gauges: dict, variant: str) -> dict:
         out["lid_u_m_s"] = lid
         if abs(lid - scene.params["plate_speed"]) > 1e-9 * scene.params["plate_speed"]:
             out["note"] = (f"the upper plate moved at {lid:g} m/s, not V0 = {scene.params['plate_speed']:g} m/s: the "
-                           f"runner did not give the wall particles Scene.wall_vel (sphcore.scene.initial_arrays)")
+                           f"runner did not give the wall particles Scene.wall_vel (sphcore.model.scene.initial_arrays)")
     for tm in MORRIS_TIMES:
         if t[-1] >= tm:
             i = int(np.argmin(np.abs(t - tm)))
@@ -262,8 +263,6 @@ def profile_validation(scene: Scene, gauges: dict, variant: str) -> dict:
 
 def profile_report(scene: Scene, run_dir, gauges: dict, variant: str) -> list[str]:
     """profile.png: the binned velocity profile at Morris' times and at the end against the series."""
-    from ..plots import pyplot, save_png
-
     plt = pyplot()
 
 

@@ -23,13 +23,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import geometry
-from ..errors import InputError
-from ..gauge_set import DischargeGauge, LevelGauge
-from ..inflow import Inlet, parse_hydrograph
-from ..outflow import Outlet
-from ..parameters import COMMON, Parameter, in_range, non_negative, positive
-from ..scene import Scene
+from ..model import geometry
+from ..model.errors import InputError
+from ..model.gauges import DischargeGauge, LevelGauge
+from ..model.inlets import Inlet, parse_hydrograph
+from ..model.outlets import Outlet
+from ..model.parameters import COMMON, Parameter, in_range, non_negative, positive
+from ..model.scene import Scene
 
 G = 9.81
 

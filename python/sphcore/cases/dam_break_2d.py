@@ -17,10 +17,12 @@ import math
 
 import numpy as np
 
-from .. import geometry
-from ..gauges import column_height, surge_front
-from ..parameters import COMMON, Parameter, in_range, positive
-from ..scene import Scene
+from ..engine.host_gauges import column_height, surge_front
+from ..model import geometry
+from ..model.parameters import COMMON, Parameter, in_range, positive
+from ..model.scene import Scene
+from ..model.validation import front_error, reference
+from ..support.plots import pyplot, save_png
 
 G = 9.81
 A_MM = 0.05715
@@ -89,8 +91,6 @@ def build(params: dict, variant: str) -> Scene:
 
 def front_validation(scene: Scene, gauges: dict, variant: str) -> dict:
     """Front error against the experiment (T <= 2.5, one fitted shift), recorded in run.json."""
-    from ..validation import front_error, reference
-
     T, Z = nondimensional_front(scene, np.asarray(gauges["t_s"]), np.asarray(gauges["front_x_m"]))
     if variant == "martin-moyce":
         ref = reference("mm1952_front_n2_2_a2.25in_table2.csv")
@@ -109,11 +109,8 @@ def nondimensional_front(scene: Scene, t: np.ndarray, front: np.ndarray) -> tupl
 
 def front_report(scene: Scene, run_dir, gauges: dict, variant: str) -> list[str]:
     """front.png: the simulated front Z(T) against the experiment."""
-    from ..plots import pyplot, save_png
-
     plt = pyplot()
 
-    from ..validation import reference
 
     t = np.asarray(gauges["t_s"])
     T, Z = nondimensional_front(scene, t, np.asarray(gauges["front_x_m"]))

@@ -14,11 +14,13 @@ import math
 
 import numpy as np
 
-from .. import geometry
-from ..gauge_set import PointGauge
-from ..gauges import column_height
-from ..parameters import COMMON, Parameter, positive
-from ..scene import Scene
+from ..engine.host_gauges import column_height
+from ..model import geometry
+from ..model.gauges import PointGauge
+from ..model.parameters import COMMON, Parameter, positive
+from ..model.scene import Scene
+from ..model.validation import reference
+from ..support.plots import pyplot, save_png
 
 G = 9.81
 TANK = (1.61, 0.15, 0.6)
@@ -110,11 +112,8 @@ def impact_validation(scene: Scene, g: dict) -> dict:
 def report(scene: Scene, run_dir, g: dict) -> list[str]:
     """pressure.png (sensors 1-4 against the experiment's event 5 and sensor 2's percentile band) and
     levels.png (H1-H4 against Fig. 16)."""
-    from ..plots import pyplot, save_png
-
     plt = pyplot()
 
-    from ..validation import reference
 
     H = COLUMN[1]
     rgh = scene.params["rho0"] * G * H

@@ -26,12 +26,13 @@ import math
 
 import numpy as np
 
-from .. import geometry
-from ..errors import InputError
-from ..gauges import shepard, speed_max
-from ..gauge_set import LevelGauge
-from ..parameters import COMMON, Parameter, in_range, non_negative, positive
-from ..scene import Scene
+from ..engine.host_gauges import shepard, speed_max
+from ..model import geometry
+from ..model.errors import InputError
+from ..model.gauges import LevelGauge
+from ..model.parameters import COMMON, Parameter, in_range, non_negative, positive
+from ..model.scene import Scene
+from ..support.plots import pyplot, save_png
 
 G = 9.81
 
@@ -306,8 +307,6 @@ def hydrostatic_validation(scene: Scene, gauges: dict) -> dict:
 
 def pressure_report(scene: Scene, run_dir, gauges: dict) -> list[str]:
     """pressure.png: each probe's pressure over time against the hydrostatic value, normalised by rho0 g H."""
-    from ..plots import pyplot, save_png
-
     plt = pyplot()
 
 

@@ -16,10 +16,11 @@ import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
+import h5py
 import numpy as np
 
-from .atomic import atomic_path
-from .errors import InputError
+from ..model.errors import InputError
+from ..support.atomic import atomic_path
 
 FORMAT = "sphcore-checkpoint"
 FORMAT_VERSION = 1
@@ -51,8 +52,6 @@ def _crc(values: np.ndarray) -> int:
 
 
 def write_checkpoint(path: Path, meta: dict, counters: dict, loop: dict, fields: dict, gauge_rows: list) -> None:
-    import h5py
-
     with atomic_path(path) as tmp:
         with h5py.File(tmp, "w") as f:
             f.attrs["format"] = FORMAT
@@ -70,8 +69,6 @@ def write_checkpoint(path: Path, meta: dict, counters: dict, loop: dict, fields:
 
 def read_checkpoint(path: Path, version: str) -> Checkpoint:
     """Reads and checks a checkpoint; CheckpointError (exit code 2) says what is wrong and what to do."""
-    import h5py
-
     path = Path(path)
     again = "start the run again without --resume (or resume from a copy of an intact run folder)"
     if not path.is_file():

@@ -4,8 +4,6 @@
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 import os
 import subprocess
@@ -15,15 +13,19 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _core
-from .atomic import write_json, write_text
-from .errors import BackendNotAvailableError, DivergedError, InputError
-from .scene import Scene, initial_arrays
+from .. import _core
+from ..cases.loader import load_scene
+from ..engine.gauge_set import GaugeSet
+from ..engine.domain_solver import DomainSolver
+from ..engine.inflow import Inflow
+from ..engine.monitors import RunMonitors
+from ..engine.solver import effect_fields, make_solver, state_of
+from ..model.errors import DivergedError, InputError
+from ..model.scene import Scene
+from ..support.atomic import write_json
 from .checkpoint import NAME as CHECKPOINT
 from .checkpoint import CheckpointError, read_checkpoint, scene_file_hash, write_checkpoint
-from .inflow import Inflow
-from .gauge_set import GaugeSet, write_gauges_h5
-from .monitors import RunMonitors
+from .gauge_files import write_gauges_csv, write_gauges_h5
 from .snapshots import SnapshotWriter
 
 
@@ -34,70 +36,6 @@ def git_commit() -> str | None:
     except (OSError, subprocess.SubprocessError):
         return None
     return out.stdout.strip() or None if out.returncode == 0 else None
-
-
-def check_backend(backend: str, precision: str) -> None:
-    info = _core.build_info()
-    if backend not in info["backends"]:
-        raise BackendNotAvailableError(
-            f"backend {backend!r} is not in this build (built: {', '.join(info['backends'])}); for CUDA reinstall "
-            f"with SPHCORE_ENABLE_CUDA=ON (README, 'Building with CUDA')")
-    if backend == "cuda" and not info["gpus"]:
-        raise BackendNotAvailableError("backend 'cuda' is built but no GPU is visible: run with --backend omp")
-    if precision not in info["precisions"]:
-        raise InputError(f"precision must be one of {', '.join(info['precisions'])}, not {precision!r}")
-
-
-def effect_fields(solver) -> tuple[str, ...]:
-    """The per-particle fields the solver's effects added (alpha of the vorticity viscosity; Solver.fields(),
-    cpp/sphcore/fields.hpp): snapshots and checkpoints write them beside the built-in ones."""
-    return tuple(f["name"] for f in solver.fields() if f["effect"] and f["checkpointed"])
-
-
-def make_solver(scene: Scene, backend: str = "omp", precision: str = "double", particles: dict | None = None,
-                domains: int | None = None, mpi: bool = False, boxes: tuple[int, ...] | None = None):
-    """The solver of the scene with its particles: the scene's initial ones, or `particles` (a checkpoint's
-    fields: pos, vel, rho, kind, id, and the effects' fields the run has) in the order given. With `domains` (> 1) or
-    `mpi`, the same interface over a slab decomposition (domain_solver.py): that many domains in this process,
-    or one per MPI rank; `boxes` (e.g. (2, 2)) cuts boxes instead of slabs (layout.py)."""
-    check_backend(backend, precision)
-    if mpi or boxes is not None or (domains is not None and int(domains) > 1):
-        from .domain_solver import make_domain_solver
-
-        solver = make_domain_solver(scene, backend, precision, domains, mpi, particles, boxes)
-        set_wall_normals(solver, scene)
-        return solver
-    solver = _core.make_solver(scene.solver_config(backend, precision))
-    if particles is None:
-        solver.add_particles(*initial_arrays(scene))
-    else:
-        f = particles
-        solver.add_particles(f["pos"].astype(float), f["vel"].astype(float), f["rho"].astype(float), f["kind"])
-        solver.set_field("id", f["id"])
-        for name in effect_fields(solver):
-            if name in f:
-                solver.set_field(name, f[name].astype(float))
-    set_wall_normals(solver, scene)
-    return solver
-
-
-def set_wall_normals(solver, scene: Scene) -> None:
-    """The wall surface the penetration monitor measures against (walls follow the fluid in id order)."""
-    if len(scene.walls):
-        solver.set_wall_normals(len(scene.fluid), scene.wall_normals_or_estimate())
-
-
-def state_of(solver, dim: int, extra_fields: tuple = ()) -> dict:
-    """Host copies of the fields (and of effect fields such as alpha), and the fluid subset that gauges use."""
-    kind = solver.field("kind", dim)
-    data = {name: solver.field(name, dim) for name in ("pos", "vel", "rho", "pressure", "id", *extra_fields)}
-    data["kind"] = kind
-    fluid = kind == 0
-    data["fluid_pos"] = data["pos"][fluid]
-    data["fluid_rho"] = data["rho"][fluid]
-    data["fluid_vel"] = data["vel"][fluid]
-    data["fluid_pressure"] = data["pressure"][fluid]
-    return data
 
 
 class Progress:
@@ -139,18 +77,6 @@ class Progress:
         self.stream.flush()
 
 
-def write_gauges_csv(path: Path, rows: list[dict]) -> None:
-    if not rows:
-        return
-    columns = list(rows[0].keys())
-    buf = io.StringIO()
-    w = csv.writer(buf)
-    w.writerow(columns)
-    for r in rows:
-        w.writerow([f"{r[c]:.9g}" if isinstance(r[c], float) else r[c] for c in columns])
-    write_text(path, buf.getvalue())
-
-
 def fluid_volume(scene: Scene, state: dict) -> float:
     return float(np.sum(scene.fluid_mass / state["fluid_rho"]))
 
@@ -178,7 +104,6 @@ def resume_run(out_dir: str | os.PathLike, t_end: float | None = None, progress:
                domains: int | None = None, mpi: bool = False, boxes: tuple[int, ...] | None = None) -> dict:
     """Continues the run in out_dir from its checkpoint.h5 to its t_end (or a larger t_end). On the CPU the
     result is bitwise that of the uninterrupted run. CheckpointError (an InputError) when it cannot."""
-    from .cases_loader import load_scene
 
     out = Path(out_dir)
     if not out.is_dir():
@@ -186,6 +111,10 @@ def resume_run(out_dir: str | os.PathLike, t_end: float | None = None, progress:
     ck = read_checkpoint(out / CHECKPOINT, _core.build_info()["version"])
     meta = ck.meta
     where = out / CHECKPOINT
+    if "source" not in meta:  # Domains.write_checkpoint of sphcore 0.1.0, gone: domains run through the runner
+        raise CheckpointError(f"{where} was written by Domains.run of an earlier sphcore, which is gone: the runner "
+                              f"now runs domains (sphcore run {meta.get('case', 'CASE')} --domains N); start the run "
+                              f"again that way, and its run folders resume on any number of domains")
     if case is not None and case not in (meta["case"], meta["source"]):
         raise CheckpointError(f"{where} is a checkpoint of case {meta['case']}, not {case}: resume it without a case "
                               f"argument, or give another --out for a new run of {case}")
@@ -396,7 +325,9 @@ class _Run:
             # counted, not estimated: every backend buffer (store, grid, effects, scratch) at its high-water mark
             "memory_peak_bytes": int(memory["peak_bytes"]),
             "memory_bytes_per_particle": memory["peak_bytes"] / max(1, memory["capacity"]),
-            "domains": int(getattr(solver, "n_domains", 1)),
+            "domains": int(solver.n_domains) if isinstance(solver, DomainSolver) else 1,
+            **({"domain_fluid_counts": solver.fluid_counts(), "migrated": solver.migrated()}
+               if isinstance(solver, DomainSolver) else {}),
             "sphcore_version": self.version,
             "git_commit": self.commit,
             "steps": int(solver.steps),

@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from . import _core
+from .. import _core
 from .errors import InputError
 
 #: C++'s defaults: the one home of a solver setting's default (physics_params.hpp)
@@ -122,7 +122,7 @@ COMMON = {
                                                  "a long run killed loses at most this much)", non_negative),
     "checkpoint_interval": Parameter(0.0, "seconds between checkpoints (0: with every snapshot, and always at the "
                                           "end; with snapshots off, only at the end)", non_negative),
-    # Run monitors (sphcore.monitors, docs/stability.md): a broken one stops the run with exit code 3.
+    # Run monitors (sphcore.engine.monitors, docs/stability.md): a broken one stops the run with exit code 3.
     "monitor_energy_growth": Parameter(0.05, "largest growth of the energy above its running minimum, over "
                                              "rho0 g H V", in_range(0.0, 100.0)),
     "monitor_volume_change": Parameter(0.03, "largest relative change of the fluid volume sum m/rho",

@@ -14,9 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..model.errors import InputError
+from ..model.scene import Scene
 from .domains import FLUID, Domains, LocalTransport, MpiTransport
-from .errors import InputError
-from .scene import Scene
 
 #: how the monitors of several domains combine: sums, and extremes carrying their particle's id (and position)
 _SUMS = ("kinetic_J", "potential_J", "internal_J", "wall_J", "energy_J", "volume_m3", "nonfinite", "near_wall",
@@ -88,6 +88,14 @@ class DomainSolver:
     def set_profiling(self, on: bool) -> None:
         for s in self.d.solvers:
             s.set_profiling(on)
+
+    def fluid_counts(self) -> list[int]:
+        """The fluid each domain holds now, over all domains (the load balance; run.json's domain_fluid_counts)."""
+        return [int(c) for c in self.d.counts()]
+
+    def migrated(self) -> int:
+        """Fluid particles that moved between domains over the run, all processes together."""
+        return int(sum(int(m[0]) for m in self.d.transport.gather([np.array([self.d.migrated], np.int64)])))
 
     # ---- counters (restart) -------------------------------------------------------------------------------
     def _all_counts(self) -> tuple[int, int, int]:

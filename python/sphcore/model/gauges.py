@@ -268,83 +268,24 @@ class ForceGauge(_Gauge):
         return [f"f{a}_{self.name}_{unit}" for a in _axis_names(scene.dim)]
 
 
-class GaugeSet:
-    """A scene's device gauges: checked once, handed to the solver, sampled into named columns."""
-
-    def __init__(self, scene):
-        self.scene = scene
-        self.gauges = list(scene.device_gauges)
-        names = set()
-        columns: list[str] = []
-        probes, self.probe_slices = [], []
-        self.sections, self.patches = [], []
-        count = 0
-        for g in self.gauges:
-            if not isinstance(g, _Gauge):
-                raise InputError(f"scene {scene.case}: device_gauges holds {g!r}; use PointGauge, LevelGauge, "
-                                 f"LevelLineGauge, DischargeGauge or ForceGauge")
-            g.check_name(scene)
-            own = g.columns(scene)
-            clash = [c for c in own if c in names]
-            if clash:
-                raise InputError(f"scene {scene.case}: two gauges are named {g.name!r} and both give the column "
-                                 f"{clash[0]}: give each its own name")
-            names.update(own)
-            if isinstance(g, (PointGauge, _Columns)):
-                pts = g.probes(scene)
-                probes.append(pts)
-                self.probe_slices.append(slice(count, count + len(pts)))
-                count += len(pts)
-            elif isinstance(g, DischargeGauge):
-                self.sections.append(g.spec(scene))
-                self.probe_slices.append(None)
-            else:
-                self.patches.append(g.spec(scene))
-                self.probe_slices.append(None)
-            columns += own
-        self.columns = columns
-        self.probes = np.concatenate(probes) if probes else np.zeros((0, scene.dim))
-
-    def __bool__(self) -> bool:
-        return bool(self.gauges)
-
-    def attach(self, solver) -> None:
-        solver.set_gauges(self.probes, self.sections, self.patches)
-
-    def sample(self, solver) -> dict:
-        """One sample of every gauge as {column: value}."""
-        d = self.scene.dim
-        raw = solver.sample_gauges()
-        probes = raw["probes"].reshape(-1, d + 2)
-        q, f = list(raw["discharge"]), list(raw["force"])
-        values: list[float] = []
-        for g, s in zip(self.gauges, self.probe_slices):
-            if s is not None:
-                values += g.values(self.scene, probes[s])
-            elif isinstance(g, DischargeGauge):
-                values.append(float(q.pop(0)))
-            else:
-                values += [float(x) for x in f[:d]]
-                f = f[d:]
-        return dict(zip(self.columns, values))
-
-
-def write_gauges_h5(path, rows: list[dict], gauge_set: GaugeSet) -> None:
-    """gauges.h5 (atomically): one dataset per device-gauge column and t_s, each a time series; for each level
-    line also `<name>/level_m` (samples x n) and `<name>/positions_m` (its horizontal positions)."""
-    import h5py
-
-    from .atomic import atomic_path
-
-    if not rows:
-        return
-    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
-        f.create_dataset("t_s", data=np.array([r["t_s"] for r in rows], dtype=float))
-        for column in gauge_set.columns:
-            f.create_dataset(column, data=np.array([r.get(column, np.nan) for r in rows], dtype=float))
-        for g in gauge_set.gauges:
-            if isinstance(g, LevelLineGauge):
-                group = f.create_group(g.name)
-                names = g.columns(gauge_set.scene)
-                group.create_dataset("level_m", data=np.array([[r.get(c, np.nan) for c in names] for r in rows]))
-                group.create_dataset("positions_m", data=g.points(gauge_set.scene))
+def check_gauges(scene) -> list[str]:
+    """Checks a scene's device gauges (their types, names and places) and returns their columns in order."""
+    names: set[str] = set()
+    columns: list[str] = []
+    for g in scene.device_gauges:
+        if not isinstance(g, _Gauge):
+            raise InputError(f"scene {scene.case}: device_gauges holds {g!r}; use PointGauge, LevelGauge, "
+                             f"LevelLineGauge, DischargeGauge or ForceGauge")
+        g.check_name(scene)
+        own = g.columns(scene)
+        clash = [c for c in own if c in names]
+        if clash:
+            raise InputError(f"scene {scene.case}: two gauges are named {g.name!r} and both give the column "
+                             f"{clash[0]}: give each its own name")
+        names.update(own)
+        columns += own
+        if isinstance(g, (PointGauge, _Columns)):
+            g.probes(scene)
+        else:
+            g.spec(scene)
+    return columns

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .atomic import atomic_path
+
 
 def pyplot():
     """matplotlib.pyplot on the non-interactive Agg backend."""
@@ -18,8 +20,6 @@ def pyplot():
 
 def save_png(fig, path: Path) -> str:
     """Writes fig to path atomically (a killed run leaves the previous PNG intact), closes it, returns the name."""
-    from .atomic import atomic_path
-
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png")
     pyplot().close(fig)

@@ -18,8 +18,8 @@ import math
 
 import numpy as np
 
-from . import _core
-from .errors import InputError
+from .. import _core
+from ..model.errors import InputError
 
 
 def default_axes(extent: np.ndarray, levels: int) -> list[int]:

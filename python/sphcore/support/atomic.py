@@ -7,8 +7,13 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import signal
 import tempfile
 from pathlib import Path
+
+import numpy as np
+
+from ..model.errors import InputError
 
 
 @contextlib.contextmanager
@@ -30,8 +35,6 @@ def atomic_path(target: str | os.PathLike):
 
 def make_writable_folder(folder: Path, what: str = "output folder") -> None:
     """Creates the folder (and its parents) and proves it writable; InputError (exit code 2) if not."""
-    from .errors import InputError
-
     try:
         folder.mkdir(parents=True, exist_ok=True)
         probe = folder / ".sphcore-write-test"
@@ -55,7 +58,6 @@ def _fault_injection(target: Path) -> None:
         return
     _writes[name] = _writes.get(name, 0) + 1
     if _writes[name] == int(count):
-        import signal
 
         os.kill(os.getpid(), signal.SIGKILL)
 
@@ -76,8 +78,6 @@ def write_json(target: str | os.PathLike, data: dict) -> None:
 
 
 def _json_default(value):
-    import numpy as np
-
     if isinstance(value, np.generic):
         return value.item()
     if isinstance(value, np.ndarray):

@@ -10,11 +10,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _core
+from .. import _core
 from .errors import InputError
+from .gauges import check_gauges
 from .geometry import estimate_wall_normals, nearest_point
-from .gauge_set import GaugeSet
-from .outflow import check_outlets
+from .outlets import check_outlets
 from .parameters import COMMON, DT_PRESETS, EFFECT_AXES, EFFECT_PARAMETERS
 
 #: Effects a scene may name, by axis. kernel, viscosity, wall and the delta density treatment choose the compiled
@@ -29,8 +29,6 @@ KNOWN_EFFECTS = {
 
 def compiled_effect_sets() -> list[str]:
     """Names of the effect sets this build compiled (sphcore.build_info()["effect_sets"])."""
-    from . import _core
-
     return list(_core.build_info()["effect_sets"])
 
 
@@ -65,10 +63,10 @@ class Scene:
     wall_normals: np.ndarray | None = None  # unit normals into the fluid, one per wall particle (None: estimated)
     energy_budget: bool = True  # False where energy is fed in (moving walls, driven periodic flows): no energy monitor
     gauges: list = field(default_factory=list)  # Python gauges: callables (state) -> dict of column values (copy all fields)
-    device_gauges: list = field(default_factory=list)  # sphcore.gauge_set gauges, computed on the backend
+    device_gauges: list = field(default_factory=list)  # sphcore.model.gauges gauges, computed on the backend
     reports: list = field(default_factory=list)  # callables (scene, run_dir, gauges) -> list of PNG names
-    inlets: list = field(default_factory=list)  # sphcore.inflow.Inlet: fluid fed in at a discharge Q(t)
-    outlets: list = field(default_factory=list)  # sphcore.outflow.Outlet: planes where fluid leaves (particles_out)
+    inlets: list = field(default_factory=list)  # sphcore.Inlet: fluid fed in at a discharge Q(t)
+    outlets: list = field(default_factory=list)  # sphcore.Outlet: planes where fluid leaves (particles_out)
     coordinates: str = "z up, x along the flow"
 
     def __post_init__(self) -> None:
@@ -291,7 +289,7 @@ class Scene:
         for inlet in self.inlets:
             inlet.check(self)
         check_outlets(self)
-        GaugeSet(self)  # the device gauges' checks
+        check_gauges(self)  # the device gauges: types, names, places
         self._check_sound_speed()
         self._check_dt_preset()
 

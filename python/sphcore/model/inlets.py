@@ -23,18 +23,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from .errors import InputError
+from .geometry import nearest_point
 
 
 def parse_hydrograph(text: str) -> list[tuple[float, float]]:
     """'t0:Q0,t1:Q1,...' (s, m^2/s) -> [(t0, Q0), ...]; times strictly increasing, Q >= 0. A text that names an
     existing file (.csv or .txt) reads it instead: two columns t, Q, comma- or space-separated, a header line and
     lines starting with # allowed."""
-    from pathlib import Path
-
     if text.strip().lower().endswith((".csv", ".txt")):
         path = Path(text.strip()).expanduser()
         if not path.is_file():
@@ -246,7 +246,6 @@ class Inlet:
                              f"{scene.lo.tolist()}, hi {scene.hi.tolist()}): move the inlet inside it or enlarge "
                              f"the domain")
         if len(scene.walls):
-            from .geometry import nearest_point
 
             r0 = scene.params["lj_r0_over_dx"] * scene.dx
             limit = scene.MIN_WALL_CLEARANCE * r0
@@ -288,48 +287,3 @@ class Inlet:
         if not pos:
             return np.zeros((0, self.dim)), np.zeros((0, self.dim))
         return np.concatenate(pos), np.concatenate(vel)
-
-
-class Inflow:
-    """The runner's side of a scene's inlets: next insertion time, insertion, and the fluid balance."""
-
-    def __init__(self, scene, solver):
-        self.scene, self.solver = scene, solver
-        self.inlets = list(scene.inlets)
-        self.particles_in = 0
-        self.set_buffers()
-
-    def set_buffers(self) -> None:
-        rows = [v for inlet in self.inlets if inlet.buffer > 0 for v in inlet.buffer_row()]
-        if rows:
-            self.solver.set_inflow_buffers(rows)
-
-    def __bool__(self) -> bool:
-        return bool(self.inlets)
-
-    def next_time(self) -> float:
-        return min((inlet.next_time() for inlet in self.inlets), default=math.inf)
-
-    def insert(self) -> int:
-        t = float(self.solver.time)
-        added = 0
-        for inlet in self.inlets:
-            pos, vel = inlet.emit(t)
-            if len(pos):
-                rho = np.full(len(pos), float(self.scene.params["rho0"])) if inlet.density is None \
-                    else np.asarray(inlet.density(pos), dtype=float)
-                self.solver.add_particles(pos, vel, rho, np.zeros(len(pos), np.uint8))
-                added += len(pos)
-        self.particles_in += added
-        if added:
-            self.set_buffers()  # U of the newest layer (a hydrograph changes it)
-        return added
-
-    def state(self) -> dict:
-        return {"particles_in": self.particles_in, "layers": [inlet.layers for inlet in self.inlets]}
-
-    def restore(self, state: dict) -> None:
-        self.particles_in = int(state["particles_in"])
-        for inlet, k in zip(self.inlets, state["layers"]):
-            inlet.layers = int(k)
-        self.set_buffers()

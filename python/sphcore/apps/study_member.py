@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""One member of a study (sphcore.study), in its own process: `python -m sphcore.study_member SPEC.json`.
+"""One member of a study (sphcore.apps.study), in its own process: `python -m sphcore.apps.study_member SPEC.json`.
 
 SPEC.json: {"case", "overrides", "backend", "precision", "run_dir", "snapshots"}. Runs the scene into run_dir
 like `sphcore run` (no progress, no checkpoints, snapshots only on request) and writes run_dir/member.json:
@@ -17,7 +17,11 @@ import traceback
 import warnings
 from pathlib import Path
 
-from .atomic import write_json
+from ..cases.loader import load_scene
+from ..engine.backends import check_backend
+from ..model.errors import DivergedError, InputError
+from ..run.runner import run_scene
+from ..support.atomic import write_json
 
 
 def peak_rss_bytes() -> int:
@@ -32,9 +36,6 @@ def main(argv: list[str] | None = None) -> int:
     start = time.perf_counter()
     result = {"status": "failed", "error": None, "warnings": []}
     try:
-        from .cases_loader import load_scene
-        from .errors import DivergedError, InputError
-        from .runner import check_backend, run_scene
 
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")

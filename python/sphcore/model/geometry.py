@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _core
+
 
 def lattice_box(lo, hi, dx: float) -> np.ndarray:
     """Particle centres at lo + (i + 1/2) dx filling the box [lo, hi] (2D or 3D): each particle stands for a
@@ -85,8 +87,6 @@ def hydrostatic_density(z: np.ndarray, surface_z, rho0: float, c0: float, g: flo
     """Density at rest under a free surface at surface_z, inverting the Tait equation of state (gamma = 7):
     rho = rho0 (1 + rho0 g (H - z) / B)^(1/7), B = rho0 c0^2 / 7 (validation README 6.4); C++'s formula
     (_core.hydrostatic_density)."""
-    from . import _core
-
     depth = np.asarray(surface_z, dtype=float) - np.asarray(z, dtype=float)
     return np.asarray(_core.hydrostatic_density(depth, float(rho0), float(c0), float(g)), dtype=float)
 

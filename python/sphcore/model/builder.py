@@ -21,13 +21,14 @@ import math
 import os
 import warnings
 
+import meshio
 import numpy as np
 
 from . import geometry
 from .errors import InputError
-from .gauge_set import DischargeGauge, ForceGauge, LevelGauge, LevelLineGauge, PointGauge
-from .inflow import Inlet
-from .outflow import Outlet
+from .gauges import DischargeGauge, ForceGauge, LevelGauge, LevelLineGauge, PointGauge
+from .inlets import Inlet
+from .outlets import Outlet
 from .parameters import COMMON, resolve
 from .scene import Scene
 
@@ -118,7 +119,6 @@ def load_mesh(source, scale: float = 1.0, dx: float | None = None, domain_extent
             if not os.path.isfile(name):
                 raise InputError(f"mesh file {name} does not exist (or is not a file); sphcore reads {MESH_FORMATS} "
                                  f"through meshio")
-            import meshio
 
             try:
                 with warnings.catch_warnings():
@@ -130,7 +130,7 @@ def load_mesh(source, scale: float = 1.0, dx: float | None = None, domain_extent
         elif hasattr(source, "points") and hasattr(source, "cells"):
             name, m = "meshio mesh", source
         else:
-            raise InputError(f"a mesh must be a file name, a meshio.Mesh or a sphcore.builder.TriMesh, not "
+            raise InputError(f"a mesh must be a file name, a meshio.Mesh or a sphcore.model.builder.TriMesh, not "
                              f"{type(source).__name__}")
         tris = []
         for block in m.cells:
@@ -222,7 +222,7 @@ class SceneBuilder:
     dim: 2 or 3; dx: particle spacing (m); lo, hi: the domain box (m); periodic: one bool per axis; gravity:
     a vector (default -9.81 along the last axis); still_water_level: the height of the still water surface
     (along -gravity, m): sets the initial hydrostatic density (default: the top of the fluid) and the
-    hydrostatic density filter's level; parameters: any of sphcore.parameters.COMMON (effects included:
+    hydrostatic density filter's level; parameters: any of sphcore.model.parameters.COMMON (effects included:
     viscosity=, c_rough=, density_treatment=, kernel=), defaults that `overrides` (`--set`) replace."""
 
     def __init__(self, dim: int, dx: float, lo, hi, periodic=None, gravity=None, case: str = "my-scene",

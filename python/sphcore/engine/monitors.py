@@ -23,8 +23,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 
 class RunMonitors:
     def __init__(self, scene):

@@ -9,11 +9,21 @@ import datetime as _dt
 import json
 import math
 import sys
+import time
 import warnings
 from pathlib import Path
 
-from .atomic import make_writable_folder
-from .errors import DivergedError, InputError
+from .. import _core
+from ..cases import case_names
+from ..cases.loader import load_scene
+from ..engine.backends import check_backend
+from ..engine.layout import parse_boxes
+from ..engine.solver import make_solver
+from ..model.errors import DivergedError, InputError
+from ..model.parameters import parse_overrides
+from ..run.runner import resume_run, run_scene
+from ..support.atomic import make_writable_folder
+from .study import list_metrics, parse_factors, rescore, run_study
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -74,9 +84,6 @@ def _bad_input(message: str) -> int:
 
 
 def _cmd_resume(args) -> int:
-    from .parameters import parse_overrides
-    from .runner import resume_run
-
     overrides = parse_overrides(args.set)
     other = sorted(set(overrides) - {"t_end"})
     if other:
@@ -102,15 +109,16 @@ def _print_summary(record: dict, out: Path) -> None:
                f"output in {out}")
     front = record.get("validation", {}).get("front")
     if front and front["rms_rel_error"] is not None:
+        unshifted = front.get("rms_rel_error_unshifted")
         summary += (f"\nfront vs {front['reference']}: RMS error {front['rms_rel_error'] * 100:.1f} % after a shift "
-                    f"dT = {front['shift_T']:+.3f} ({front['rms_rel_error_unshifted'] * 100:.1f} % unshifted)")
+                    f"dT = {front['shift_T']:+.3f}"
+                    + (f" ({unshifted * 100:.1f} % unshifted)" if unshifted is not None else
+                       " (unshifted: too few of the experiment's points inside the run)"))
     print(summary)
 
 
 def _boxes(args):
     """--domains, --boxes and --mpi checked together (a new run and a resumed one alike); the boxes, or None."""
-    from .layout import parse_boxes
-
     if args.domains is not None and args.domains < 1:
         raise InputError(f"--domains {args.domains}: give at least 1")
     if args.domains is not None and args.mpi:
@@ -153,10 +161,6 @@ def _on_root(args, action):
 
 
 def _cmd_run(args) -> int:
-    from .cases_loader import load_scene
-    from .parameters import parse_overrides
-    from .runner import check_backend, run_scene
-
     if args.resume:
         return _cmd_resume(args)
     if not args.case:
@@ -204,15 +208,10 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_info(args) -> int:
-    from . import build_info
-    from .cases import case_names
-
-    info = build_info()
+    info = _core.build_info()
     if not args.case:
         print(json.dumps(dict(info, cases=case_names()), indent=2))
         return 0
-    from .cases_loader import load_scene
-    from .parameters import parse_overrides
 
     scene = load_scene(args.case, parse_overrides(args.set))
     t_end = scene.params["t_end"]
@@ -221,7 +220,6 @@ def _cmd_info(args) -> int:
     n = len(scene.fluid) + len(scene.walls) + n_inflow
     dt = scene.estimated_dt()
     steps = t_end / dt
-    from . import _core
 
     def plan_bytes(precision: str) -> int:
         plan = _core.memory_plan(scene.solver_config("omp", precision), n, len(scene.walls))
@@ -251,9 +249,6 @@ def _cmd_info(args) -> int:
 
 def _measure(scene, backend: str, particle_steps: float) -> dict:
     """Particle-steps per second of a few steps of the case on a backend, and the run time it implies."""
-    import time
-
-    from .runner import make_solver
 
     solver = make_solver(scene, backend, "double")
     solver.advance(1e30, 2)  # first steps pay for allocation and first-touch
@@ -266,9 +261,6 @@ def _measure(scene, backend: str, particle_steps: float) -> dict:
 
 
 def _cmd_study(args) -> int:
-    from .parameters import parse_overrides
-    from .study import list_metrics, parse_factors, rescore, run_study
-
     if args.list_metrics:
         print(list_metrics())
         return 0

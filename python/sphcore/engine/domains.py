@@ -13,8 +13,9 @@ derivative passes the halos take their owners' current state (only the halo rows
 Solver.halo_plan, pack_mobile, unpack_mobile), the time step is the smallest of all domains', and a density
 filter's moments are summed over all domains. With the grid's deterministic order (each cell by id) the result is
 bitwise the undivided run's (tests/python/test_domains.py, test_boxes.py, test_domain_runs.py, tests/mpi/).
-`run(out)` writes one snapshot series and a checkpoint that any number of domains can resume; `sphcore run
---domains/--mpi` runs the runner's whole loop over domains instead (domain_solver.py).
+The runner drives domains as it drives one solver (`sphcore run --domains/--boxes/--mpi`, run_scene(domains=...)):
+domain_solver.py gives them the solver's interface, and this module supplies only what a decomposition adds to
+the step, the halo refresh and the smallest time step of all domains (the RK3 order is C++'s, step_solvers).
 
 The algorithm is written once over the domains this process holds and a transport between all domains:
 `DomainSet(scene, n)` holds all n in one process (the transport is a copy); `MpiDomains(scene)` holds one per MPI
@@ -25,19 +26,15 @@ NCCL: the rows are staged through the host).
 
 from __future__ import annotations
 
-import json
 import math
 
 import numpy as np
 
-from pathlib import Path
-
-from . import __version__, _core
-from .checkpoint import read_checkpoint, write_checkpoint
-from .errors import InputError
+from .. import _core
+from ..model.errors import InputError
+from ..model.scene import Scene, initial_arrays
+from .backends import check_backend
 from .layout import BoxLayout, default_axes
-from .runner import check_backend
-from .scene import Scene, initial_arrays
 
 FLUID, WALL, HALO = 0, 1, 2
 #: the boxes are placed at the quantiles of all fluid positions up to this many, of a sample this large above
@@ -175,8 +172,8 @@ class Domains:
     """The decomposition over a transport; see the module docstring."""
 
     def __init__(self, scene: Scene, transport, backend: str = "omp", precision: str = "double",
-                 axis: int | None = None, rebalance_every: int = 10, checkpoint: str | Path | None = None,
-                 particles: dict | None = None, boxes: tuple[int, ...] | None = None):
+                 axis: int | None = None, rebalance_every: int = 10, particles: dict | None = None,
+                 boxes: tuple[int, ...] | None = None):
         check_backend(backend, precision)
         self.scene, self.dim, self.transport = scene, scene.dim, transport
         self.local = list(transport.local)
@@ -216,11 +213,9 @@ class Domains:
             for name in self.effect_fields:
                 if name in particles:
                     everything[name] = np.asarray(particles[name], float)[order]
-        elif checkpoint is None:
+        else:
             pos, vel, rho, kind = initial_arrays(scene)
             everything = {"pos": pos, "vel": vel, "rho": rho, "id": np.arange(len(pos), dtype=np.uint64)}
-        else:  # written by any number of domains: the particles in id order
-            kind, everything = self._read_checkpoint(Path(checkpoint))
         for name in self.effect_fields:
             if name not in everything:
                 everything[name] = np.full(len(everything["id"]), self._initial[name])
@@ -511,78 +506,16 @@ class Domains:
         order = np.argsort(out["id"], kind="stable")
         return {k: v[order] for k, v in out.items()}
 
-    def run(self, out: str | Path, t_end: float | None = None) -> dict:
-        """Runs to t_end (the scene's by default) writing a snapshot every output_interval, t = 0 included, as one
-        series (out/particles.h5, out/particles.xdmf; CONTRACT.md) gathered in id order and written by the first
-        rank, and a checkpoint at the end (out/checkpoint.h5, resumable on any number of domains)."""
-        from .snapshots import SnapshotWriter
-
-        p = self.scene.params
-        t_end = float(p["t_end"] if t_end is None else t_end)
-        out = Path(out)
-        first = self.local[0] == 0
-        if first:
-            out.mkdir(parents=True, exist_ok=True)
-        output_dt = float(p.get("output_interval", 0.0))
-        writer = SnapshotWriter(out, self.dim, self.precision) if output_dt > 0 else None
-        next_output = self.time
-
-        def snapshot() -> None:
-            state = self.output_state()  # every rank takes part in the gather
-            if first:
-                writer.write(self.time, self.steps, state)
-
-        if writer is not None and self.steps == 0:
-            snapshot()
-            next_output = output_dt
-        elif writer is not None:
-            next_output = (math.floor(self.time / output_dt) + 1) * output_dt
-        while self.time < t_end:
-            target = min(next_output, t_end) if writer is not None else t_end
-            self.advance(target, 1 << 62)
-            if writer is not None and self.time >= next_output:
-                snapshot()
-                while next_output <= self.time:
-                    next_output += output_dt
-        self.write_checkpoint(out / "checkpoint.h5")
-        return {"domains": self.n, "steps": self.steps, "time": self.time, "counts": self.counts(),
-                "migrated": self.migrated, "snapshots": len(writer.entries) if writer is not None and first else 0}
-
-    # ---- checkpoints ----------------------------------------------------------------------------------------
-    def write_checkpoint(self, path: str | Path) -> None:
-        """All particles in id order, the clock and the step count, written atomically by the first domain's
-        process; a restart may use any number of domains (Domains(..., checkpoint=path))."""
-        state = self.state()
-        if self.local[0] != 0:
-            return
-        meta = {"case": self.scene.case, "domains": self.n, "backend": self.backend, "precision": self.precision,
-                "dim": self.dim, "parameters": json.loads(json.dumps(self.scene.params, default=str)),
-                "sphcore_version": __version__}
-        counters = {"time": self.time, "steps": self.steps, "domains": self.n}
-        write_checkpoint(Path(path), meta, counters, {}, state, [])
-
-    def _read_checkpoint(self, path: Path):
-        cp = read_checkpoint(path, __version__)
-        if cp.meta.get("case") != self.scene.case or "domains" not in cp.meta:
-            raise InputError(f"{path} is not a checkpoint of a domain run of {self.scene.case} (it is of "
-                             f"{cp.meta.get('case')}): restart from one that Domains.write_checkpoint wrote")
-        self.time, self.steps = float(cp.counters["time"]), int(cp.counters["steps"])
-        f = cp.fields
-        order = np.argsort(f["id"], kind="stable")
-        return f["kind"][order], {k: f[k][order] for k in FIELDS + tuple(n for n in self.effect_fields if n in f)}
-
 
 def DomainSet(scene: Scene, n: int, backend: str = "omp", precision: str = "double", axis: int | None = None,
-              rebalance_every: int = 10, checkpoint: str | Path | None = None,
-              boxes: tuple[int, ...] | None = None) -> Domains:
+              rebalance_every: int = 10, boxes: tuple[int, ...] | None = None) -> Domains:
     """All n domains in this process (slabs, or boxes of that shape: prod(boxes) == n)."""
     if n < 1:
         raise InputError(f"domains: the number of domains must be at least 1 (got {n})")
-    return Domains(scene, LocalTransport(int(n)), backend, precision, axis, rebalance_every, checkpoint, boxes=boxes)
+    return Domains(scene, LocalTransport(int(n)), backend, precision, axis, rebalance_every, boxes=boxes)
 
 
 def MpiDomains(scene: Scene, comm=None, backend: str = "omp", precision: str = "double", axis: int | None = None,
-               rebalance_every: int = 10, checkpoint: str | Path | None = None,
-               boxes: tuple[int, ...] | None = None) -> Domains:
+               rebalance_every: int = 10, boxes: tuple[int, ...] | None = None) -> Domains:
     """One domain per MPI rank of comm (default MPI.COMM_WORLD); run under mpirun."""
-    return Domains(scene, MpiTransport(comm), backend, precision, axis, rebalance_every, checkpoint, boxes=boxes)
+    return Domains(scene, MpiTransport(comm), backend, precision, axis, rebalance_every, boxes=boxes)

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""Accuracy metrics of a run folder, for the study runner (sphcore.study, docs/accuracy-cost.md).
+"""Accuracy metrics of a run folder, for the study runner (sphcore.apps.study, docs/accuracy-cost.md).
 
 A metric is a function of a run folder (the folder `sphcore run --out` writes) returning one number, an
 error: smaller is better, 0 is exact. It may return None (or raise) when the run has nothing to compare, and the
@@ -36,6 +36,9 @@ from pathlib import Path
 from typing import Callable
 
 import numpy as np
+
+from ..model.errors import InputError
+from ..model.validation import reference
 
 G = 9.81
 
@@ -89,8 +92,6 @@ P2_WINDOW = (2.0, 7.15)  # t sqrt(g/H): from before the first impact (2.4) to th
 
 def lobovsky_levels(run_dir: Path) -> dict:
     """Water levels H1-H4 against Fig. 16 at the experiment's times up to the run's last sample."""
-    from .validation import reference
-
     g = gauges(run_dir)
     ref = reference("lobovsky2014_H300_water_levels_fig16.csv")
     T = g["t_s"] * math.sqrt(G / LOBOVSKY_H)
@@ -108,8 +109,6 @@ def lobovsky_levels(run_dir: Path) -> dict:
 def lobovsky_sensor2(run_dir: Path) -> dict:
     """Sensor-2 pressure against the repetitions' median and 2.5-97.5 % band (Fig. 31), at the run's gauge
     samples with t sqrt(g/H) in P2_WINDOW (the reference is interpolated to them; it is sampled at 2 kHz)."""
-    from .validation import reference
-
     g = gauges(run_dir)
     ref = reference("lobovsky2014_H300_sensor2_percentiles_fig31_every10.csv")
     rgh = run_record(run_dir)["parameters"]["rho0"] * G * LOBOVSKY_H
@@ -181,7 +180,6 @@ def load_metric_file(spec: str) -> Metric:
     """`path.py:function` -> Metric (InputError when the file or the function is not there)."""
     import importlib.util
 
-    from .errors import InputError
 
     path, sep, name = spec.rpartition(":")
     if not sep or not path.endswith(".py") or not name:

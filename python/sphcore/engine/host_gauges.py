@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _core
+from .. import _core
 
 
 def _connected_extent(values: np.ndarray, start: float, gap: float) -> float:

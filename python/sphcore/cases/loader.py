@@ -4,12 +4,13 @@
 from __future__ import annotations
 
 import importlib.util
+import traceback
 from pathlib import Path
 
-from .cases import lookup
-from .errors import InputError
-from .parameters import resolve
-from .scene import Scene
+from ..model.errors import InputError
+from ..model.parameters import resolve
+from ..model.scene import Scene
+from . import lookup
 
 
 def load_scene(case: str, overrides: dict | None = None) -> Scene:
@@ -25,20 +26,19 @@ def load_scene(case: str, overrides: dict | None = None) -> Scene:
         except Exception as exc:  # the user's file: report it as bad input
             raise InputError(f"scene file {case} failed to load: {type(exc).__name__}: {exc}") from exc
         if not hasattr(module, "build"):
-            raise InputError(f"scene file {case} must define build(overrides: dict) -> sphcore.scene.Scene")
+            raise InputError(f"scene file {case} must define build(overrides: dict) -> sphcore.Scene")
         try:
             scene = module.build(overrides)
         except InputError:
             raise
         except Exception as exc:  # the user's code: say where it failed, without a traceback
-            import traceback
 
             frames = [f for f in traceback.extract_tb(exc.__traceback__) if Path(f.filename) == path.resolve()
                       or f.filename == str(path)]
             where = f" (line {frames[-1].lineno}: {frames[-1].line})" if frames else ""
             raise InputError(f"scene file {case}: build() failed{where}: {type(exc).__name__}: {exc}") from exc
         if not isinstance(scene, Scene):
-            raise InputError(f"scene file {case}: build() must return a sphcore.scene.Scene, not "
+            raise InputError(f"scene file {case}: build() must return a sphcore.Scene, not "
                              f"{type(scene).__name__}")
     else:
         module, variant = lookup(case)

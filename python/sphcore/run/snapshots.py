@@ -11,9 +11,11 @@ from __future__ import annotations
 import contextlib
 from pathlib import Path
 
+import h5py
+import meshio
 import numpy as np
 
-from .atomic import atomic_path, write_text
+from ..support.atomic import atomic_path, write_text
 
 #: Fields of every snapshot; per-particle effect fields (alpha of viscosity=vorticity) are added when a run has them.
 FIELDS = ("pos", "vel", "rho", "pressure", "id", "kind")
@@ -35,8 +37,6 @@ class SnapshotWriter:
         self.entries: list[list] = [list(e) for e in (entries or [])]
 
     def write(self, time: float, step: int, data: dict[str, np.ndarray]) -> None:
-        import h5py
-
         index = len(self.entries)
         group = f"snapshot_{index:05d}"
         folder = self.run_dir / FOLDER
@@ -62,8 +62,6 @@ class SnapshotWriter:
 
     def write_indexes(self) -> None:
         """particles.h5 (external links), particles.xdmf and, with VTU, particles.pvd, for the current entries."""
-        import h5py
-
         with atomic_path(self.h5_path) as tmp:
             with h5py.File(tmp, "w") as f:
                 for group, time, step, _ in self.entries:
@@ -87,8 +85,6 @@ class SnapshotWriter:
     def _write_vertices(self, n: int) -> None:
         """The XDMF topology: one vertex per particle, shared by every snapshot of n particles (readers such as
         meshio need the connectivity written out)."""
-        import h5py
-
         path = self.run_dir / FOLDER / f"vertices_{n}.h5"
         if path.exists():
             return
@@ -97,8 +93,6 @@ class SnapshotWriter:
                 f.create_dataset("vertices", data=np.arange(n, dtype=np.int32).reshape(n, 1))
 
     def _write_vtu(self, group: str, data: dict) -> None:
-        import meshio
-
         n = len(data["id"])
         points = np.zeros((n, 3))
         points[:, : self.dim] = data["pos"]

@@ -2,7 +2,7 @@
 """Accuracy against cost: the study runner (`sphcore study`, docs/accuracy-cost.md).
 
 A study runs one case (built-in or a scene file) under a set of configurations and collects, per run (a
-"member"): a metric (an error, sphcore.metrics), the wall time, particle-steps per second, force passes, the
+"member"): a metric (an error, sphcore.apps.metrics), the wall time, particle-steps per second, force passes, the
 peak host memory, the solver's counted memory, and the full parameter set.
 
 Configurations come from factors, each a parameter (any `--set` key, or `precision` / `backend`) with a list of
@@ -11,7 +11,7 @@ values:
 - oat (one factor at a time): the baseline (the first value of every factor) plus each other value of each
   factor with the rest at the baseline, 1 + sum(len(values) - 1) runs.
 
-Every member runs in its own process (`python -m sphcore.study_member`), so a crash, a divergence or a bad value
+Every member runs in its own process (`python -m sphcore.apps.study_member`), so a crash, a divergence or a bad value
 in one is reported and the others go on. Up to `jobs` members run at once; OpenMP members get
 max(1, cores // jobs) threads each (cores: $OMP_NUM_THREADS if set, else the CPUs this process may use); CUDA
 members get one visible GPU each (CUDA_VISIBLE_DEVICES), by default one member per GPU. Timings of members that
@@ -62,8 +62,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .atomic import make_writable_folder, write_json, write_text
-from .errors import InputError
+import numpy as np
+
+from .. import _core
+from ..cases import lookup
+from ..engine.backends import check_backend
+from ..model.errors import InputError
+from ..model.parameters import parse_value, resolve
+from ..run.runner import git_commit
+from ..support.atomic import make_writable_folder, write_json, write_text
+from ..support.plots import pyplot, save_png
 from .metrics import DEFAULT_METRIC, METRICS, Metric, from_callable, load_metric_file
 
 RUN_OPTIONS = {"backend": ("omp", "cuda"), "precision": ("float", "double")}
@@ -149,7 +157,6 @@ def _case_spec(case: str):
     """The parameter spec of a built-in case, None for a scene file."""
     if case.endswith(".py"):
         return None
-    from .cases import lookup
 
     module, variant = lookup(case)
     return module.parameters(variant)
@@ -158,8 +165,6 @@ def _case_spec(case: str):
 def typed_factors(case: str, factors: dict[str, list], overrides: dict) -> dict[str, list]:
     """Factor values converted to the parameters' types, names checked; InputError for unknown names, values of
     the wrong type, duplicates, or a factor also given as a fixed override."""
-    from .parameters import parse_value
-
     spec = _case_spec(case)
     out: dict[str, list] = {}
     for key, values in factors.items():
@@ -192,8 +197,6 @@ def typed_factors(case: str, factors: dict[str, list], overrides: dict) -> dict[
 def plan_members(case: str, factors: dict[str, list], mode: str, overrides: dict, backend: str,
                  precision: str) -> list[Member]:
     """The members, each checked: run options available, parameters valid for a built-in case (resolve)."""
-    from .parameters import resolve
-    from .runner import check_backend
 
     spec = _case_spec(case)
     if spec is not None:
@@ -256,8 +259,6 @@ def available_cores() -> int:
 
 def visible_gpus() -> list[str]:
     """The device ids a member may get in CUDA_VISIBLE_DEVICES, one per GPU this process sees."""
-    from . import _core
-
     n = len(_core.build_info()["gpus"])
     env = os.environ.get("CUDA_VISIBLE_DEVICES")
     ids = [s.strip() for s in env.split(",") if s.strip()] if env else []
@@ -265,8 +266,6 @@ def visible_gpus() -> list[str]:
 
 
 def machine() -> dict:
-    from . import _core
-
     info = _core.build_info()
     return {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
             "cpus_usable": available_cores(), "cpus_total": os.cpu_count(), "gpus": info["gpus"],
@@ -304,7 +303,7 @@ def _start(member: Member, case: str, out: Path, slot: int, threads: int, gpus: 
     write_json(run_dir / "member_spec.json", spec)
     gpu = gpus[slot % len(gpus)] if member.backend == "cuda" and gpus else None
     log = open(run_dir / "member.log", "w")
-    proc = subprocess.Popen([sys.executable, "-m", "sphcore.study_member", str(run_dir / "member_spec.json")],
+    proc = subprocess.Popen([sys.executable, "-m", "sphcore.apps.study_member", str(run_dir / "member_spec.json")],
                             stdout=log, stderr=subprocess.STDOUT, env=_member_env(threads, gpu),
                             start_new_session=True)
     member.threads, member.gpu = threads, gpu
@@ -402,7 +401,7 @@ def run_study(case: str, factors: dict[str, list] | None = None, mode: str = "gr
 
     case: a built-in case name or a scene file path. factors: {parameter: [values]} (strings are parsed to the
     parameter's type; `precision` and `backend` may be factors). mode: "grid" or "oat". metric: a built-in name
-    (sphcore.metrics.METRICS), "path.py:function", or a function of the run folder; None: the case's default.
+    (sphcore.apps.metrics.METRICS), "path.py:function", or a function of the run folder; None: the case's default.
     overrides: fixed parameters of every member. jobs: members at once (default 1 on omp, one per GPU on cuda).
     timeout: seconds a member may run before it is killed (failed). Raises InputError for bad input, before
     anything is run or written."""
@@ -505,8 +504,6 @@ def _load() -> list[float] | None:
 
 
 def _git_commit() -> str | None:
-    from .runner import git_commit
-
     return git_commit()
 
 
@@ -550,8 +547,6 @@ def mark_pareto(rows: list[dict]) -> None:
 def observed_orders(rows: list[dict], factor_names: list[str]) -> list[dict]:
     """For each group of ok members that differ only in dx (at least two dx values, positive metric): the
     least-squares slope p of log(metric) against log(dx), i.e. metric ~ C dx^p."""
-    import numpy as np
-
     if "dx" not in factor_names:
         return []
     others = [f for f in factor_names if f != "dx"]
@@ -660,8 +655,6 @@ def markdown(rows: list[dict], factor_names: list[str], meta: dict, orders: list
 
 
 def plot_error_vs_time(rows: list[dict], factor_names: list[str], metric_name: str, path: Path) -> str | None:
-    from .plots import pyplot, save_png
-
     good = [r for r in rows if _ok(r) and r["metric"] > 0 and r["wall_time_s"] > 0]
     if not good:
         return None
@@ -686,9 +679,6 @@ def plot_error_vs_time(rows: list[dict], factor_names: list[str], metric_name: s
 
 
 def plot_error_vs_dx(orders: list[dict], metric_name: str, path: Path) -> str | None:
-    import numpy as np
-
-    from .plots import pyplot, save_png
 
     if not orders:
         return None

@@ -1,0 +1,60 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""The solver factory: one C++ solver for a scene, or the same interface over domains (domain_solver.py), with
+the scene's particles or a checkpoint's; and host copies of its state."""
+
+from __future__ import annotations
+
+from .. import _core
+from ..model.scene import Scene, initial_arrays
+from .backends import check_backend
+from .domain_solver import make_domain_solver
+
+
+def effect_fields(solver) -> tuple[str, ...]:
+    """The per-particle fields the solver's effects added (alpha of the vorticity viscosity; Solver.fields(),
+    cpp/sphcore/fields.hpp): snapshots and checkpoints write them beside the built-in ones."""
+    return tuple(f["name"] for f in solver.fields() if f["effect"] and f["checkpointed"])
+
+
+def make_solver(scene: Scene, backend: str = "omp", precision: str = "double", particles: dict | None = None,
+                domains: int | None = None, mpi: bool = False, boxes: tuple[int, ...] | None = None):
+    """The solver of the scene with its particles: the scene's initial ones, or `particles` (a checkpoint's
+    fields: pos, vel, rho, kind, id, and the effects' fields the run has) in the order given. With `domains` (> 1) or
+    `mpi`, the same interface over a slab decomposition (domain_solver.py): that many domains in this process,
+    or one per MPI rank; `boxes` (e.g. (2, 2)) cuts boxes instead of slabs (layout.py)."""
+    check_backend(backend, precision)
+    if mpi or boxes is not None or (domains is not None and int(domains) > 1):
+        solver = make_domain_solver(scene, backend, precision, domains, mpi, particles, boxes)
+        set_wall_normals(solver, scene)
+        return solver
+    solver = _core.make_solver(scene.solver_config(backend, precision))
+    if particles is None:
+        solver.add_particles(*initial_arrays(scene))
+    else:
+        f = particles
+        solver.add_particles(f["pos"].astype(float), f["vel"].astype(float), f["rho"].astype(float), f["kind"])
+        solver.set_field("id", f["id"])
+        for name in effect_fields(solver):
+            if name in f:
+                solver.set_field(name, f[name].astype(float))
+    set_wall_normals(solver, scene)
+    return solver
+
+
+def set_wall_normals(solver, scene: Scene) -> None:
+    """The wall surface the penetration monitor measures against (walls follow the fluid in id order)."""
+    if len(scene.walls):
+        solver.set_wall_normals(len(scene.fluid), scene.wall_normals_or_estimate())
+
+
+def state_of(solver, dim: int, extra_fields: tuple = ()) -> dict:
+    """Host copies of the fields (and of effect fields such as alpha), and the fluid subset that gauges use."""
+    kind = solver.field("kind", dim)
+    data = {name: solver.field(name, dim) for name in ("pos", "vel", "rho", "pressure", "id", *extra_fields)}
+    data["kind"] = kind
+    fluid = kind == 0
+    data["fluid_pos"] = data["pos"][fluid]
+    data["fluid_rho"] = data["rho"][fluid]
+    data["fluid_vel"] = data["vel"][fluid]
+    data["fluid_pressure"] = data["pressure"][fluid]
+    return data
