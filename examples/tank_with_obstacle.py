@@ -60,7 +60,7 @@ def build(overrides: dict):
     support = 2 * scene.h
 
     def front(state) -> dict:
-        from sphcore.engine.host_gauges import surge_front
+        from sphcore import surge_front
 
         return {"front_x_m": surge_front(state["fluid_pos"][:, 0], 0.0, scene.dx, support)}
 

@@ -97,7 +97,7 @@ def build(overrides: dict):
 
 def report(scene, run_dir: Path, gauges: dict) -> list[str]:
     """discharge.png: the chute's discharge gauge against the inlet's Q; levels.png: the two levels."""
-    from sphcore.support.plots import pyplot, save_png
+    from sphcore import pyplot, save_png
 
     plt = pyplot()
     t = gauges["t_s"]

@@ -26,6 +26,7 @@ from .apps.study import run_study  # noqa: E402
 from .cases import case_names  # noqa: E402
 from .cases.loader import load_scene  # noqa: E402
 from .engine.backends import check_backend  # noqa: E402
+from .engine.host_gauges import column_height, surge_front  # noqa: E402
 from .engine.solver import make_solver  # noqa: E402
 from .model import geometry  # noqa: E402  (the lattices and walls scene files are made of)
 from .model.builder import SceneBuilder, load_mesh  # noqa: E402
@@ -42,6 +43,7 @@ from .model.outlets import Outlet  # noqa: E402
 from .model.parameters import parse_overrides  # noqa: E402
 from .model.scene import Scene  # noqa: E402
 from .run.runner import resume_run, run_scene  # noqa: E402
+from .support.plots import pyplot, save_png  # noqa: E402
 
 
 def build_info() -> dict:
@@ -82,6 +84,11 @@ __all__ = [
     "Inlet",
     "Outlet",
     "parse_hydrograph",
+    # what a scene's gauges and reports use (a Python gauge reads the particle arrays, a report draws figures)
+    "surge_front",
+    "column_height",
+    "pyplot",
+    "save_png",
     # running
     "run_scene",
     "resume_run",
