@@ -868,9 +868,6 @@ void bind_solver(py::module_& m)
         "One step of every solver in lockstep, the third-order Runge-Kutta order written once in C++ "
         "(solver.hpp, step_solvers); returns (finished, dt, criterion).");
 
-    m.def("acoustic_dt", &acoustic_dt, py::arg("config"), py::arg("v_max"),
-          "The acoustic time step C_a h / (c0 (1 + 0.6 alpha) + v_max) the solver takes (alpha: the largest any "
-          "particle can have, alpha_max with the vorticity viscosity).");
     bind_choice_enum<Kernel>(m, "Kernel", "Smoothing kernels (effects.json).");
     bind_choice_enum<Viscosity>(m, "Viscosity", "Viscosity models (effects.json).");
     bind_choice_enum<Wall>(m, "Wall", "Wall models (effects.json).");
@@ -976,5 +973,9 @@ void bind_solver(py::module_& m)
             f.name, [field](const SolverConfig& c) { return field->get(c); },
             [field](SolverConfig& c, const py::object& v) { field->set(c, v); }, f.doc);
     }
+    // after SolverConfig, so that its signature names the Python class
+    m.def("acoustic_dt", &acoustic_dt, py::arg("config"), py::arg("v_max"),
+          "The acoustic time step C_a h / (c0 (1 + 0.6 alpha) + v_max) the solver takes (alpha: the largest any "
+          "particle can have, alpha_max with the vorticity viscosity).");
 }
 } // namespace sphcore::bindings

@@ -3,7 +3,7 @@
 #pragma once
 /// \file domain_boxes.hpp
 /// \brief The boxes of a domain decomposition (issue 13), as every domain's solver reads them on its device and
-/// python/sphcore/layout.py reads them on the host (through _core): which domain owns a position, and which
+/// python/sphcore/engine/layout.py reads them on the host (through _core): which domain owns a position, and which
 /// domains need it as a halo. layout.py decides where the boxes go (at the fluid's quantiles); this file only
 /// answers per position, once for both sides.
 ///

@@ -92,7 +92,9 @@ def test_jet_delivers_q_and_leaves_through_the_outlet(tmp_path, shape):
     q = np.polyfit(t[window], n[window], 1)[0] * DX**3
     q0 = inlet.q(0.0)
     assert abs(q / q0 - 1) < 0.02, f"section Q {q:.4g} vs inlet {q0:.4g} m^3/s ({(q / q0 - 1) * 100:+.2f} %)"
-    assert record["particles_in"] == len(inlet.layer_points()) * inlet.layers
+    # whole layers only (the run's emitted layers are the run's: the scene's Inlet stays as given, layers 0)
+    assert record["particles_in"] > 0 and record["particles_in"] % len(inlet.layer_points()) == 0
+    assert inlet.layers == 0
     assert record["particles_out"] > 0 and record["particles_lost"] == 0
     assert 800 < record["density_min"] <= record["density_max"] < 1200  # the empty start is not counted as 0
     assert record["n_fluid_final"] == record["particles_in"] - record["particles_out"]

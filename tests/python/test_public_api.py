@@ -105,3 +105,28 @@ def test_the_committed_stub_describes_the_module():
     assert actual - declared == set(), f"in _core but not in _core.pyi: {sorted(actual - declared)}"
     assert {n for n in declared - actual if not n.startswith("_")} == set(), \
         f"in _core.pyi but not in _core: {sorted(declared - actual)}"
+
+
+def test_a_scene_is_declared():
+    """An attribute a Scene does not declare is refused with its fields (cases used to attach validate_run and
+    probes, found later with hasattr); a case's own values go in data, its check of the results in validation."""
+    scene = sphcore.load_scene("still-tank-2d", {})
+    assert scene.validation is not None and scene.probes  # the built-in case declares both
+    with pytest.raises(sphcore.InputError, match=r"Scene has no field 'validate_run'.*validation"):
+        scene.validate_run = lambda gauges: {}
+    scene.data["mine"] = 1.0  # declared
+
+
+def test_a_scene_leaves_its_inlets_and_parameters_as_given():
+    """Scene() takes the user's objects as they are: an inlet without a spacing gets the scene's in the scene's
+    copy, the run's emitted layers are the run's; the parameters dict passed in is not changed."""
+    base = sphcore.load_scene("channel-inflow", {})
+    inlet = sphcore.Inlet(centre=base.inlets[0].centre, normal=base.inlets[0].normal, width=base.inlets[0].width,
+                          discharge=base.inlets[0].discharge)
+    params = dict(base.params, viscosity="artificial")
+    before = dict(params)
+    scene = sphcore.Scene(case="mine", dim=base.dim, params=params, lo=base.lo, hi=base.hi, fluid=base.fluid,
+                          walls=base.walls, gravity=base.gravity, depth_max=base.depth_max, inlets=[inlet],
+                          viscosity="vorticity")
+    assert inlet.dx == 0.0 and scene.inlets[0].dx == scene.dx and scene.inlets[0] is not inlet
+    assert params == before and scene.params["viscosity"] == "vorticity"

@@ -67,9 +67,9 @@ def test_channel_setup(channel_run):
     assert scene.periodic[0] and not scene.periodic[1]
     if case == "poiseuille-2d":
         assert list(scene.gravity) == [2e-4, 0.0]
-        assert scene.u_ref == pytest.approx(2.5e-5)
+        assert scene.data["u_ref"] == pytest.approx(2.5e-5)
     else:
-        assert scene.u_ref == 1.25e-5
+        assert scene.data["u_ref"] == 1.25e-5
         lid = scene.walls[:, 1] > p["channel_width"]
         assert np.all(scene.wall_vel[lid, 0] == 1.25e-5) and np.all(scene.wall_vel[~lid] == 0)
     # the walls cover a kernel support behind each plate
@@ -93,13 +93,13 @@ def test_channel_profile_against_morris(channel_run, t):
 def test_channel_steady_state(channel_run):
     case, scene, solver, errors = channel_run
     _, err, u = errors[1.0]
-    steady = channel_2d.exact_velocity(case.split("-")[0], scene.row_z, 1e9, scene.params)
-    assert np.max(np.abs(u - steady)) / scene.u_ref < BOUND
+    steady = channel_2d.exact_velocity(case.split("-")[0], scene.data["row_z"], 1e9, scene.params)
+    assert np.max(np.abs(u - steady)) / scene.data["u_ref"] < BOUND
     st = state_of(solver, 2)
     # a flow along x: rows stay rows, nothing moves across the channel, nothing compresses. Measured: |w| up to
     # 2.4e-4 u_ref (Poiseuille; the sheared lattice's continuity sums leave densities 1.2e-5 below rho0, and the
     # small tension draws the rows off the walls), density within 1.2e-5 of rho0.
-    assert np.max(np.abs(st["fluid_vel"][:, 1])) < 1e-3 * scene.u_ref
+    assert np.max(np.abs(st["fluid_vel"][:, 1])) < 1e-3 * scene.data["u_ref"]
     assert np.max(np.abs(st["fluid_rho"] / scene.params["rho0"] - 1)) < 1e-4
     assert solver.particles_lost == 0
 
@@ -113,7 +113,7 @@ def test_no_slip_plane_of_the_wall_rows():
     assert channel_2d.couette_slope_model(w, 1.5, "wendland", 3) == pytest.approx(1.0, abs=1e-6)
     assert channel_2d.couette_slope_model(0.5, 1.5, "wendland", 3) == pytest.approx(0.9716, abs=1e-3)
     scene = load_scene("poiseuille-2d")
-    assert scene.wall_offset == pytest.approx(w * scene.dx)
+    assert scene.data["wall_offset"] == pytest.approx(w * scene.dx)
     assert np.min(scene.walls[:, 1]) == pytest.approx(-(w + 2) * scene.dx)
 
 

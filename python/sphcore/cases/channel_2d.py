@@ -170,9 +170,9 @@ def build(params: dict, variant: str) -> Scene:
     scene = Scene(case=case, dim=2, params=params, lo=lo, hi=hi, fluid=fluid, walls=walls, gravity=gravity,
                   depth_max=L, speed_expected=u_ref, periodic=(True, False, False), wall_vel=wall_vel,
                   coordinates="x along the flow (periodic), z across the channel from the lower plate")
-    scene.u_ref = u_ref
-    scene.row_z = z_fluid
-    scene.exact = lambda z, t: exact_velocity(variant, z, t, params)
+    scene.data["u_ref"] = u_ref
+    scene.data["row_z"] = z_fluid
+    scene.data["exact"] = lambda z, t: exact_velocity(variant, z, t, params)
     n_lower = len(lower)
     edges = np.arange(rows + 1) * dx
 
@@ -189,9 +189,9 @@ def build(params: dict, variant: str) -> Scene:
 
     scene.gauges.append(channel_gauges)
     scene.reports.append(lambda sc, run_dir, g: profile_report(sc, run_dir, g, variant))
-    scene.validate_run = lambda g: profile_validation(scene, g, variant)
-    scene.n_lower_wall = n_lower
-    scene.wall_offset = offset * dx
+    scene.validation = lambda g: profile_validation(scene, g, variant)
+    scene.data["n_lower_wall"] = n_lower
+    scene.data["wall_offset"] = offset * dx
     return scene
 
 
@@ -226,26 +226,26 @@ def exact_velocity(variant: str, z, t: float, params: dict):
 
 def profile_error(scene: Scene, t: float, u_rows: np.ndarray) -> float:
     """max_j |u_j - u_exact(z_j, t)| / u_ref over the lattice rows j (one bin per row, at the row's z)."""
-    exact = scene.exact(scene.row_z, t)
-    return float(np.nanmax(np.abs(np.asarray(u_rows) - exact)) / scene.u_ref)
+    exact = scene.data["exact"](scene.data["row_z"], t)
+    return float(np.nanmax(np.abs(np.asarray(u_rows) - exact)) / scene.data["u_ref"])
 
 
 def state_profile(scene: Scene, state: dict) -> np.ndarray:
     """The binned profile u_j (one bin per lattice row) of a state."""
-    edges = np.arange(len(scene.row_z) + 1) * scene.dx
+    edges = np.arange(len(scene.data["row_z"]) + 1) * scene.dx
     pos, vel = state["fluid_pos"], state["fluid_vel"]
     return binned_mean(pos[:, 1], vel[:, 0], edges)[1]
 
 
 def gauge_profiles(scene: Scene, gauges: dict) -> np.ndarray:
-    return np.column_stack([np.asarray(gauges[f"u_row{j:02d}_m_s"]) for j in range(len(scene.row_z))])
+    return np.column_stack([np.asarray(gauges[f"u_row{j:02d}_m_s"]) for j in range(len(scene.data["row_z"]))])
 
 
 def profile_validation(scene: Scene, gauges: dict, variant: str) -> dict:
     t = np.asarray(gauges["t_s"])
     u = gauge_profiles(scene, gauges)
     errors = np.array([profile_error(scene, ti, ui) for ti, ui in zip(t, u)])
-    out = {"reference": "Morris, Fox & Zhu 1997 series (validation README 6.1-6.2)", "u_ref_m_s": scene.u_ref,
+    out = {"reference": "Morris, Fox & Zhu 1997 series (validation README 6.1-6.2)", "u_ref_m_s": scene.data["u_ref"],
            "final_error": float(errors[-1]), "final_t_s": float(t[-1]), "max_error": float(errors[1:].max())
            if len(errors) > 1 else None, "at_morris_times": {}}
     if variant == "couette":
@@ -274,8 +274,8 @@ def profile_report(scene: Scene, run_dir, gauges: dict, variant: str) -> list[st
     picks = [tm for tm in MORRIS_TIMES if tm <= t[-1]] + [float(t[-1])]
     for k, tm in enumerate(picks):
         i = int(np.argmin(np.abs(t - tm)))
-        ax.plot(scene.exact(zz, t[i]) / scene.u_ref, zz / L, "-", color=f"C{k}", lw=1)
-        ax.plot(u[i] / scene.u_ref, scene.row_z / L, "o", mfc="none", color=f"C{k}", ms=4, label=f"t = {t[i]:.4g} s")
+        ax.plot(scene.data["exact"](zz, t[i]) / scene.data["u_ref"], zz / L, "-", color=f"C{k}", lw=1)
+        ax.plot(u[i] / scene.data["u_ref"], scene.data["row_z"] / L, "o", mfc="none", color=f"C{k}", ms=4, label=f"t = {t[i]:.4g} s")
     ax.set_xlabel("u / u_ref" + (" (u_ref = F L^2 / 8 nu)" if variant == "poiseuille" else " (u_ref = V0)"))
     ax.set_ylabel("z / L")
     ax.set_title(f"{scene.case}, dx = L/{round(L / scene.dx)}: sphcore (circles) vs Morris et al. (lines)",

@@ -15,7 +15,7 @@ particle that leaves the domain leaves beyond the section (the back wall closes 
 section over a window is Q = dN dx^2 / dt: a measure independent of the insertion code. The runner adds in_n,
 out_n and lost_n (cumulative particles in, out and lost). Device gauges (docs/gauges.md) at the same section:
 q_section_m2s (the discharge from the fluid's velocities in a slab 2h thick) and level_section_m (the water
-surface there). validate_run reports the measured Q against the inlet's over the
+surface there). its validation reports the measured Q against the inlet's over the
 steady window [steady_from, t_end].
 """
 
@@ -52,7 +52,7 @@ def parameters(variant: str) -> dict[str, Parameter]:
     p["initial_depth"] = Parameter(0.0425, "initial water depth in the channel (m), moving at Q(0) / depth",
                                    positive)
     p["section_x"] = Parameter(0.2, "x of the measuring section (m)", positive)
-    p["steady_from"] = Parameter(0.6, "start of the steady window of validate_run (s)", non_negative)
+    p["steady_from"] = Parameter(0.6, "start of the steady window of the validation (s)", non_negative)
     p["output_interval"] = Parameter(0.1, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check)
     p["gauge_interval"] = Parameter(0.01, "seconds between gauge samples", positive)
     return p
@@ -95,7 +95,7 @@ def build(params: dict, variant: str) -> Scene:
     top = float(hi[1]) - 1e-9
     scene.device_gauges = [DischargeGauge("section", [(x_s, 0.0), (x_s, top)], (1.0, 0.0)),
                            LevelGauge("section", (x_s,), bottom=0.0, top=top)]
-    scene.validate_run = lambda g: discharge_validation(scene, g)
+    scene.validation = lambda g: discharge_validation(scene, g)
     return scene
 
 

@@ -85,7 +85,7 @@ def build(params: dict, variant: str) -> Scene:
 
     scene.gauges.append(dam_gauges)
     scene.reports.append(lambda sc, run_dir, g: front_report(sc, run_dir, g, variant))
-    scene.validate_run = lambda g: front_validation(scene, g, variant)
+    scene.validation = lambda g: front_validation(scene, g, variant)
     return scene
 
 

@@ -88,7 +88,7 @@ def build(params: dict, variant: str = "lobovsky") -> Scene:
 
     scene.gauges.append(gauges)
     scene.reports.append(report)
-    scene.validate_run = lambda g: impact_validation(scene, g)
+    scene.validation = lambda g: impact_validation(scene, g)
     return scene
 
 

@@ -198,7 +198,7 @@ def build(params: dict, variant: str) -> Scene:
                                                                     0.5 * params["tank_width"])
     scene.device_gauges = [LevelGauge("surface", centre)]
     scene.reports.append(lambda sc, run_dir, g: pressure_report(sc, run_dir, g))
-    scene.validate_run = lambda g: hydrostatic_validation(scene, g)
+    scene.validation = lambda g: hydrostatic_validation(scene, g)
     return scene
 
 

@@ -4,6 +4,7 @@ layers at a step boundary, and the fluid balance kept in the checkpoint."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -18,7 +19,8 @@ class Inflow:
 
     def __init__(self, scene, solver):
         self.scene, self.solver = scene, solver
-        self.inlets = list(scene.inlets)
+        # the run's own copies: the layers emitted are this run's state, not the scene's (a scene runs twice alike)
+        self.inlets = [dataclasses.replace(inlet) for inlet in scene.inlets]
         self.particles_in = 0
         self.set_buffers()
 

@@ -28,7 +28,7 @@ class RunMonitors:
     def __init__(self, scene):
         p = scene.params
         self.scene = scene
-        self.energy_on = bool(getattr(scene, "energy_budget", True))
+        self.energy_on = bool(scene.energy_budget)
         self.energy_growth_max = float(p.get("monitor_energy_growth", 0.05))
         self.volume_change_max = float(p.get("monitor_volume_change", 0.03))
         self.wall_depth_max = float(p.get("monitor_wall_depth_over_dx", 0.25)) * scene.dx

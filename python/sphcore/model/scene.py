@@ -6,7 +6,9 @@ from __future__ import annotations
 
 import math
 import warnings
+import dataclasses
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
@@ -68,6 +70,18 @@ class Scene:
     inlets: list = field(default_factory=list)  # sphcore.Inlet: fluid fed in at a discharge Q(t)
     outlets: list = field(default_factory=list)  # sphcore.Outlet: planes where fluid leaves (particles_out)
     coordinates: str = "z up, x along the flow"
+    # A case's comparison with reference data: (gauges: {column: array}) -> dict, written to run.json's
+    # "validation" after the run (the built-in cases: the front against the experiment, Q against the inlet's, ...)
+    validation: Callable[[dict], dict] | None = None
+    probes: dict = field(default_factory=dict)  # named points a case reports on: name -> {"pos": ..., ...}
+    data: dict = field(default_factory=dict)  # a case's own values, by name, for its gauges, validation, reports
+
+    def __setattr__(self, name: str, value) -> None:
+        # a declared Scene: a misspelt or undeclared attribute is an error, not a field nobody reads
+        if not name.startswith("_") and name not in _FIELDS:
+            raise InputError(f"Scene has no field {name!r}: its fields are {', '.join(sorted(_FIELDS))} "
+                             f"(a case's own values go in data or probes, its check of the results in validation)")
+        object.__setattr__(self, name, value)
 
     def __post_init__(self) -> None:
         # Scene files may pass lists: make the arrays numpy arrays (validate() checks their shapes).
@@ -92,9 +106,8 @@ class Scene:
             self.energy_budget = False  # energy is fed in: the energy monitor does not apply
         if self.inlets:
             self.energy_budget = False  # an inflow feeds energy (and fluid) in
-            for inlet in self.inlets:
-                if not inlet.dx:
-                    inlet.dx = self.dx
+            # the scene's own inlets, at its spacing where one has none: the user's Inlet objects stay as given
+            self.inlets = [inlet if inlet.dx else dataclasses.replace(inlet, dx=self.dx) for inlet in self.inlets]
             self.speed_expected = max(self.speed_expected, self._inflow_speed())
         written = {"viscosity": self.viscosity, "density_treatment": self.density_treatment}
         if any(k in p and p[k] != v for k, v in written.items()):
@@ -464,6 +477,9 @@ class Scene:
             return np.asarray(self.wall_normals, dtype=float)
         return estimate_wall_normals(self.walls, self.fluid, self.wall_spacing)
 
+
+
+_FIELDS = frozenset(f.name for f in dataclasses.fields(Scene))
 
 def initial_arrays(scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(pos, vel, rho, kind) of every particle, fluid first then walls, as Solver.add_particles takes them,

@@ -92,7 +92,7 @@ def run_scene(scene: Scene, out_dir: str | os.PathLike, backend: str = "omp", pr
     this alike; the first writes the folder)."""
     out = Path(out_dir)
     solver = make_solver(scene, backend, precision, domains=domains, mpi=mpi, boxes=boxes)
-    if getattr(solver, "is_root", True):
+    if not isinstance(solver, DomainSolver) or solver.is_root:
         out.mkdir(parents=True, exist_ok=True)
     run = _Run(scene, out, solver, backend, precision, snapshots, checkpoints, source or scene.case)
     run.start()
@@ -159,7 +159,7 @@ class _Run:
         self.scene, self.out, self.solver = scene, out, solver
         self.backend, self.precision, self.source = backend, precision, source
         # over MPI every rank runs this loop alike (the solver's gathers are collective); only the first writes
-        self.root = getattr(solver, "is_root", True)
+        self.root = not isinstance(solver, DomainSolver) or solver.is_root
         p = scene.params
         self.snapshots_on = bool(snapshots) and p["output_interval"] > 0
         self.checkpoints = checkpoints
@@ -397,8 +397,8 @@ class _Run:
         if not diagnosis and self.root:  # over MPI only the first holds the Python gauges
             for report in scene.reports:
                 plots += report(scene, out, gauges)
-            if hasattr(scene, "validate_run"):
-                record["validation"] = scene.validate_run(gauges)
+            if scene.validation is not None:
+                record["validation"] = scene.validation(gauges)
         record["plots"] = plots
         if self.root:
             write_json(out / "run.json", record)
