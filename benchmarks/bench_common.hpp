@@ -11,8 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace sphcore::bench
-{
+namespace sphcore::bench {
 /// Median of repeated timings of f (seconds), after one warm-up call.
 template <class F> double median_seconds(int repeats, F&& f)
 {

@@ -9,8 +9,7 @@
 #include <cmath>
 #include <random>
 
-namespace sphcore::bench
-{
+namespace sphcore::bench {
 template <class B> int run_grid_benchmark(int argc, char** argv, std::vector<long long> defaults)
 {
     using Real = float;
@@ -68,8 +67,8 @@ template <class B> int run_grid_benchmark(int argc, char** argv, std::vector<lon
         const double radix_sort = timed(BinningMethod::RadixSort, false, false);
         const double radix_all = timed(BinningMethod::RadixSort, false, true);
         std::printf("| %s | %lld | %d | %.3f | %.3f | %.3f | %.2f | %.3f | %.3f | %.1f |\n", B::name, n_ll,
-                    geometry.total_cells, count_sort, determ, radix_sort, radix_sort / count_sort, count_all,
-                    radix_all, bytes);
+                    geometry.total_cells, count_sort, determ, radix_sort, radix_sort / count_sort, count_all, radix_all,
+                    bytes);
         std::fflush(stdout);
     }
     return 0;

@@ -8,7 +8,8 @@ int main(int argc, char** argv)
     {
         const auto n = sphcore::bench::sizes_from_args(argc, argv, {cuda ? 1000000LL : 100000LL});
         for (long long size : n)
-            sphcore::bench::run_effect_benchmark(cuda ? "cuda" : "omp", size, sphcore::bench::has_flag(argc, argv, "--quick") ? 5 : 20);
+            sphcore::bench::run_effect_benchmark(cuda ? "cuda" : "omp", size,
+                                                 sphcore::bench::has_flag(argc, argv, "--quick") ? 5 : 20);
         return 0;
     }
     return sphcore::bench::run_solver_benchmark(cuda ? "cuda" : "omp", argc, argv,

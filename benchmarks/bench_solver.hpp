@@ -12,8 +12,7 @@
 #include <cmath>
 #include <vector>
 
-namespace sphcore::bench
-{
+namespace sphcore::bench {
 struct DamBreak3D
 {
     std::vector<double> pos;
@@ -100,8 +99,9 @@ inline SolverConfig dam_break_config(const std::string& backend, double dx)
 /// A pass that is off is not launched: its phase shows no time.
 inline int run_effect_benchmark(const std::string& backend, long long n, int steps)
 {
-    std::printf("| backend | effect set | density filter | N fluid | fluid particle-steps/s | ms/step | relative to minimal | "
-                "binning | reorder | derivatives | integrate | reductions (+ filter) |\n");
+    std::printf(
+        "| backend | effect set | density filter | N fluid | fluid particle-steps/s | ms/step | relative to minimal | "
+        "binning | reorder | derivatives | integrate | reductions (+ filter) |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     const double dx = std::cbrt(0.6 * 0.15 * 0.3 / double(n));
     DamBreak3D scene = dam_break_3d(dx);
@@ -142,10 +142,10 @@ inline int run_effect_benchmark(const std::string& backend, long long n, int ste
             minimal_ms = ms; // the first registry entry is the minimal set (wendland-artificial-lj)
         auto per = [&](double a, double b) { return 1e3 * (b - a) / steps; };
         std::printf("| %s | %s | %s | %d | %.3g | %.3f | %.2f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", backend.c_str(),
-                    solver->kernel_name().c_str(), name_of(v.filter), scene.n_fluid, double(scene.n_fluid) * steps / wall,
-                    ms, ms / minimal_ms, per(before.binning, after.binning), per(before.reorder, after.reorder),
-                    per(before.derivatives, after.derivatives), per(before.integrate, after.integrate),
-                    per(before.reductions, after.reductions));
+                    solver->kernel_name().c_str(), name_of(v.filter), scene.n_fluid,
+                    double(scene.n_fluid) * steps / wall, ms, ms / minimal_ms, per(before.binning, after.binning),
+                    per(before.reorder, after.reorder), per(before.derivatives, after.derivatives),
+                    per(before.integrate, after.integrate), per(before.reductions, after.reductions));
         std::fflush(stdout);
     }
     return 0;
@@ -155,48 +155,51 @@ inline int run_solver_benchmark(const std::string& backend, int argc, char** arg
 {
     const auto sizes = sizes_from_args(argc, argv, defaults);
     const int steps = has_flag(argc, argv, "--quick") ? 5 : 20;
-    std::printf("| backend | precision | kernel | cells/support | N fluid | N total | particle-steps/s | fluid particle-steps/s | interactions/s | "
+    std::printf("| backend | precision | kernel | cells/support | N fluid | N total | particle-steps/s | fluid "
+                "particle-steps/s | interactions/s | "
                 "bytes/particle | ms/step | binning | reorder | derivatives | integrate | reductions |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (long long n : sizes)
         for (const char* precision : {"float", "double"})
             for (Kernel kernel : {Kernel::wendland, Kernel::cubic})
                 for (int cps : {1, 2})
-            {
-                if (cps == 1 && kernel == Kernel::cubic)
-                    continue;
-                const double dx = std::cbrt(0.6 * 0.15 * 0.3 / double(n));
-                DamBreak3D scene = dam_break_3d(dx);
-                SolverConfig c = dam_break_config(backend, dx);
-                c.precision = precision;
-                c.kernel = kernel;
-                c.cells_per_support = cps;
-                auto solver = make_solver(c);
-                solver->add_particles(static_cast<Index>(scene.kind.size()), scene.pos.data(), nullptr, nullptr,
-                                      scene.kind.data());
-                solver->advance(1e30, 3); // warm up: allocations, first (random-order) binning
-                // counted: every buffer the solver allocated (store, grid, effects, scratch), at its high-water mark
-                const double bytes = double(solver->memory().peak_bytes) / double(scene.kind.size());
-                const auto t0 = std::chrono::steady_clock::now();
-                solver->advance(1e30, steps);
-                const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-                const double n_total = double(scene.kind.size());
-                const double rate = n_total * steps / wall;
-                const double interactions = double(scene.n_fluid) * lattice_neighbours(1.5) * 3 * steps / wall;
-                // Phase split from a separate, synchronised run.
-                const PhaseTimes before = solver->phase_times();
-                solver->set_profiling(true);
-                solver->advance(1e30, steps);
-                const PhaseTimes after = solver->phase_times();
-                auto ms = [&](double a, double b) { return 1e3 * (b - a) / steps; };
-                std::printf("| %s | %s | %s | %d | %d | %.0f | %.3g | %.3g | %.3g | %.1f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n",
-                            backend.c_str(), precision, name_of(kernel), cps, scene.n_fluid, n_total, rate, double(scene.n_fluid) * steps / wall,
-                            interactions, bytes,
-                            1e3 * wall / steps, ms(before.binning, after.binning), ms(before.reorder, after.reorder),
-                            ms(before.derivatives, after.derivatives), ms(before.integrate, after.integrate),
-                            ms(before.reductions, after.reductions));
-                std::fflush(stdout);
-            }
+                {
+                    if (cps == 1 && kernel == Kernel::cubic)
+                        continue;
+                    const double dx = std::cbrt(0.6 * 0.15 * 0.3 / double(n));
+                    DamBreak3D scene = dam_break_3d(dx);
+                    SolverConfig c = dam_break_config(backend, dx);
+                    c.precision = precision;
+                    c.kernel = kernel;
+                    c.cells_per_support = cps;
+                    auto solver = make_solver(c);
+                    solver->add_particles(static_cast<Index>(scene.kind.size()), scene.pos.data(), nullptr, nullptr,
+                                          scene.kind.data());
+                    solver->advance(1e30, 3); // warm up: allocations, first (random-order) binning
+                    // counted: every buffer the solver allocated (store, grid, effects, scratch), at its high-water
+                    // mark
+                    const double bytes = double(solver->memory().peak_bytes) / double(scene.kind.size());
+                    const auto t0 = std::chrono::steady_clock::now();
+                    solver->advance(1e30, steps);
+                    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                    const double n_total = double(scene.kind.size());
+                    const double rate = n_total * steps / wall;
+                    const double interactions = double(scene.n_fluid) * lattice_neighbours(1.5) * 3 * steps / wall;
+                    // Phase split from a separate, synchronised run.
+                    const PhaseTimes before = solver->phase_times();
+                    solver->set_profiling(true);
+                    solver->advance(1e30, steps);
+                    const PhaseTimes after = solver->phase_times();
+                    auto ms = [&](double a, double b) { return 1e3 * (b - a) / steps; };
+                    std::printf("| %s | %s | %s | %d | %d | %.0f | %.3g | %.3g | %.3g | %.1f | %.3f | %.3f | %.3f | "
+                                "%.3f | %.3f | %.3f |\n",
+                                backend.c_str(), precision, name_of(kernel), cps, scene.n_fluid, n_total, rate,
+                                double(scene.n_fluid) * steps / wall, interactions, bytes, 1e3 * wall / steps,
+                                ms(before.binning, after.binning), ms(before.reorder, after.reorder),
+                                ms(before.derivatives, after.derivatives), ms(before.integrate, after.integrate),
+                                ms(before.reductions, after.reductions));
+                    std::fflush(stdout);
+                }
     return 0;
 }
 } // namespace sphcore::bench

@@ -14,9 +14,8 @@ import time
 
 import numpy as np
 
-from sphcore import load_scene
+from sphcore import load_scene, make_solver
 from sphcore.engine.domains import DomainSet
-from sphcore import make_solver
 
 
 def main() -> None:
@@ -40,8 +39,10 @@ def main() -> None:
     order = np.argsort(solver.field("id", scene.dim))
     whole = {k: solver.field(k, scene.dim)[order] for k in ("pos", "vel", "rho")}
     n = len(scene.fluid) + len(scene.walls)
-    print(f"{args.case}: {len(scene.fluid)} fluid + {len(scene.walls)} wall particles, {args.backend}/{args.precision}, "
-          f"{args.steps} steps after 2\n")
+    print(
+        f"{args.case}: {len(scene.fluid)} fluid + {len(scene.walls)} wall particles, {args.backend}/{args.precision}, "
+        f"{args.steps} steps after 2\n"
+    )
     print("| domains | ms/step | relative to undivided | particle-steps/s | migrated | bitwise the undivided run |")
     print("|---|---|---|---|---|---|")
     print(f"| 1 (undivided solver) | {whole_s * 1e3:.2f} | 1.00 | {n / whole_s:.3g} | - | - |")
@@ -53,8 +54,11 @@ def main() -> None:
         per = (time.perf_counter() - t0) / args.steps
         state = domains.state()
         equal = all(np.array_equal(state[k], whole[k]) for k in whole)
-        print(f"| {count} | {per * 1e3:.2f} | {per / whole_s:.2f} | {n / per:.3g} | {domains.migrated} | "
-              f"{'yes' if equal else 'no'} |", flush=True)
+        print(
+            f"| {count} | {per * 1e3:.2f} | {per / whole_s:.2f} | {n / per:.3g} | {domains.migrated} | "
+            f"{'yes' if equal else 'no'} |",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

@@ -13,10 +13,8 @@ import platform
 import tempfile
 import time
 
-from sphcore import load_scene
-from sphcore import DivergedError
+from sphcore import DivergedError, load_scene, run_scene
 from sphcore.model.parameters import DT_PRESETS
-from sphcore import run_scene
 
 SCALES = (1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0)
 #: Short but demanding windows: the still tank through its start-up, the dam break through the surge.
@@ -61,15 +59,20 @@ def main() -> None:
     ap.add_argument("--precision", default="double")
     args = ap.parse_args()
     print(f"time-step edge, {args.backend}/{args.precision}, {platform.node()}, {time.strftime('%Y-%m-%d')}")
-    print("| case | preset (acoustic, force) | scaled | largest stable s | breaks at s | broken by | steps at stable s |")
+    print(
+        "| case | preset (acoustic, force) | scaled | largest stable s | breaks at s | broken by | steps at stable s |"
+    )
     print("|---|---|---|---|---|---|---|")
     for case in args.cases:
         for preset in ("default", "paper"):
             for mode in ("both", "acoustic", "force"):
                 r = edge(case, preset, mode, args.backend, args.precision)
                 broke = r["broke"] if r["broke"] is not None else f"> {SCALES[-1]}"
-                print(f"| {case} | {preset} {DT_PRESETS[preset]} | {mode} | {r['stable']} | {broke} | {r['why']} | "
-                      f"{r['steps']} |", flush=True)
+                print(
+                    f"| {case} | {preset} {DT_PRESETS[preset]} | {mode} | {r['stable']} | {broke} | {r['why']} | "
+                    f"{r['steps']} |",
+                    flush=True,
+                )
 
 
 if __name__ == "__main__":

@@ -11,10 +11,8 @@ import argparse
 import platform
 import time
 
-from sphcore import load_scene
-from sphcore import DischargeGauge, ForceGauge, LevelGauge, LevelLineGauge, PointGauge
+from sphcore import DischargeGauge, ForceGauge, LevelGauge, LevelLineGauge, PointGauge, load_scene, make_solver
 from sphcore.engine.gauge_set import GaugeSet
-from sphcore import make_solver
 
 
 def gauge_sets(scene) -> dict[str, list]:
@@ -24,8 +22,9 @@ def gauge_sets(scene) -> dict[str, list]:
         "10 points": [PointGauge(f"p{k}", (0.1 * L + 0.08 * L * k, 0.5 * W, 0.5 * H)) for k in range(10)],
         "1 level": [LevelGauge("level", (0.5 * L, 0.5 * W))],
         "level line, 20 points": [LevelLineGauge("line", (0.05 * L, 0.5 * W), (0.95 * L, 0.5 * W), 20)],
-        "1 discharge section": [DischargeGauge("q", [(0.5 * L, 0, 0), (0.5 * L, W, 0), (0.5 * L, W, H),
-                                                     (0.5 * L, 0, H)], (1, 0, 0))],
+        "1 discharge section": [
+            DischargeGauge("q", [(0.5 * L, 0, 0), (0.5 * L, W, 0), (0.5 * L, W, H), (0.5 * L, 0, H)], (1, 0, 0))
+        ],
         "1 wall force": [ForceGauge("wall", (xw - 0.1, -0.1, -0.1), (xw + 1e-9, W + 0.1, H + 0.1))],
     }
 
@@ -62,9 +61,11 @@ def main() -> None:
             scene.device_gauges = gauges
             gs = GaugeSet(scene)
             gs.attach(solver)
-            t = time_call(lambda: gs.sample(solver), 10)
-            print(f"| {n:.3g} | {label} | {len(gs.probes)} | {1e3 * t:.3f} | {1e3 * step:.2f} | {t / step:.3f} |",
-                  flush=True)
+            t = time_call(lambda gs=gs, solver=solver: gs.sample(solver), 10)
+            print(
+                f"| {n:.3g} | {label} | {len(gs.probes)} | {1e3 * t:.3f} | {1e3 * step:.2f} | {t / step:.3f} |",
+                flush=True,
+            )
         del solver
 
 

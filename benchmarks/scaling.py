@@ -44,8 +44,17 @@ def worker(args) -> None:
     comm.Barrier()
     per_step = (time.perf_counter() - t0) / args.steps
     if comm.Get_rank() == 0:
-        print(json.dumps({"ranks": comm.Get_size(), "fluid": len(scene.fluid), "total": len(scene.fluid) + len(scene.walls),
-                          "s_per_step": per_step}), flush=True)
+        print(
+            json.dumps(
+                {
+                    "ranks": comm.Get_size(),
+                    "fluid": len(scene.fluid),
+                    "total": len(scene.fluid) + len(scene.walls),
+                    "s_per_step": per_step,
+                }
+            ),
+            flush=True,
+        )
 
 
 def main() -> None:
@@ -72,8 +81,19 @@ def main() -> None:
         cmd = [mpirun, "--oversubscribe", "-n", str(r)]
         if hasattr(os, "geteuid") and os.geteuid() == 0:
             cmd.append("--allow-run-as-root")
-        cmd += [sys.executable, __file__, "--worker", "--dx", repr(dx_for(fluid)), "--backend", args.backend,
-                "--precision", args.precision, "--steps", str(args.steps)]
+        cmd += [
+            sys.executable,
+            __file__,
+            "--worker",
+            "--dx",
+            repr(dx_for(fluid)),
+            "--backend",
+            args.backend,
+            "--precision",
+            args.precision,
+            "--steps",
+            str(args.steps),
+        ]
         done = subprocess.run(cmd, capture_output=True, text=True)
         lines = [line for line in done.stdout.splitlines() if line.startswith("{")]
         if done.returncode != 0 or not lines:

@@ -13,9 +13,7 @@ import argparse
 import platform
 import tempfile
 
-from sphcore import load_scene
-from sphcore import parse_overrides
-from sphcore import run_scene
+from sphcore import load_scene, parse_overrides, run_scene
 
 DEPTH_M = {"still-tank-2d": 0.5, "still-tank-3d": 0.3, "wedge-tank-2d": 0.5}
 
@@ -27,10 +25,17 @@ def run_one(case: str, n: int, t_end: float, backend: str, precision: str, extra
         record = run_scene(scene, out, backend=backend, precision=precision, progress=False, checkpoints=False)
     v = record["validation"]
     return {
-        "n": n, "dx": dx, "particles": record["n_fluid"] + record["n_wall"], "steps": record["steps"],
-        "wall_s": record["wall_time_s"], "rate": record["particle_steps_per_s"],
-        "bulk": v["max_error_bulk"], "bulk_vs_surface": v["max_error_bulk_vs_surface"],
-        "wall_band": v["max_error_wall"], "drop": v["surface_drop_over_dx"], "speed": v["speed_max_over_sqrt_gH"],
+        "n": n,
+        "dx": dx,
+        "particles": record["n_fluid"] + record["n_wall"],
+        "steps": record["steps"],
+        "wall_s": record["wall_time_s"],
+        "rate": record["particle_steps_per_s"],
+        "bulk": v["max_error_bulk"],
+        "bulk_vs_surface": v["max_error_bulk_vs_surface"],
+        "wall_band": v["max_error_wall"],
+        "drop": v["surface_drop_over_dx"],
+        "speed": v["speed_max_over_sqrt_gH"],
     }
 
 
@@ -44,16 +49,23 @@ def main() -> None:
     ap.add_argument("--set", nargs="*", default=["alpha=0.1"], help="case parameters, key=value")
     args = ap.parse_args()
     extra = parse_overrides(args.set)
-    print(f"# {args.case}: resolution against error ({args.backend}, {args.precision}, t_end {args.t_end} s, "
-          f"{' '.join(args.set)}; {platform.node()})\n")
-    print("| H/dx | particles | steps | wall s | particle-steps/s | bulk error | bulk vs settled surface "
-          "| near-wall band | surface drop / dx | top speed / sqrt(gH) |")
+    print(
+        f"# {args.case}: resolution against error ({args.backend}, {args.precision}, t_end {args.t_end} s, "
+        f"{' '.join(args.set)}; {platform.node()})\n"
+    )
+    print(
+        "| H/dx | particles | steps | wall s | particle-steps/s | bulk error | bulk vs settled surface "
+        "| near-wall band | surface drop / dx | top speed / sqrt(gH) |"
+    )
     print("|---|---|---|---|---|---|---|---|---|---|")
     for n in args.n:
         r = run_one(args.case, n, args.t_end, args.backend, args.precision, extra)
-        print(f"| {r['n']} | {r['particles']} | {r['steps']} | {r['wall_s']:.1f} | {r['rate']:.3g} "
-              f"| {100 * r['bulk']:.2f} % | {100 * r['bulk_vs_surface']:.2f} % | {100 * r['wall_band']:.2f} % "
-              f"| {r['drop']:.3f} | {100 * r['speed']:.2f} % |", flush=True)
+        print(
+            f"| {r['n']} | {r['particles']} | {r['steps']} | {r['wall_s']:.1f} | {r['rate']:.3g} "
+            f"| {100 * r['bulk']:.2f} % | {100 * r['bulk_vs_surface']:.2f} % | {100 * r['wall_band']:.2f} % "
+            f"| {r['drop']:.3f} | {100 * r['speed']:.2f} % |",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

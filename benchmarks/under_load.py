@@ -48,8 +48,10 @@ def main() -> int:
     for item in args.env:
         name, _, value = item.partition("=")
         env[name] = value
-    print(f"{args.case} {' '.join(args.set)}; {os.cpu_count()} cores; OMP_NUM_THREADS={env.get('OMP_NUM_THREADS')}; "
-          f"extra env: {' '.join(args.env) or 'none'}; {args.busy} busy processes")
+    print(
+        f"{args.case} {' '.join(args.set)}; {os.cpu_count()} cores; OMP_NUM_THREADS={env.get('OMP_NUM_THREADS')}; "
+        f"extra env: {' '.join(args.env) or 'none'}; {args.busy} busy processes"
+    )
     print("| repeat | quiet s | loaded s | loaded / quiet |\n|---|---|---|---|")
     ratios = []
     with tempfile.TemporaryDirectory() as tmp:

@@ -24,8 +24,7 @@
 #include <mutex>
 #include <utility>
 
-namespace sphcore
-{
+namespace sphcore {
 /// An NVTX range (Nsight Systems shows it on the timeline) for as long as it lives: a profile reads by phase
 /// (the step's pieces open one each) and by kernel (every launch is named after its functor).
 class ProfileRange
@@ -36,10 +35,12 @@ class ProfileRange
     ProfileRange(const ProfileRange&) = delete;
     ProfileRange& operator=(const ProfileRange&) = delete;
 };
-inline ProfileRange profile_range(Cuda, const char* name) { return ProfileRange(name); }
-
-namespace detail
+inline ProfileRange profile_range(Cuda, const char* name)
 {
+    return ProfileRange(name);
+}
+
+namespace detail {
 /// The readable name of a loop body's type (e.g. "sphcore::StageUpdate<float, 3>"), found once per type.
 template <class F> const char* kernel_label()
 {
@@ -63,8 +64,7 @@ template <class F> __global__ void for_each_kernel(Index n, F f)
         f(i);
 }
 
-template <class T, class Op, class F>
-__global__ void reduce_kernel(Index n, T identity, Op op, F f, T* partial)
+template <class T, class Op, class F> __global__ void reduce_kernel(Index n, T identity, Op op, F f, T* partial)
 {
     using BlockReduce = cub::BlockReduce<T, cuda_block>;
     __shared__ typename BlockReduce::TempStorage temp;
@@ -118,7 +118,10 @@ inline Buffer<unsigned char, Cuda>& device_scratch(Scratch use, std::size_t byte
     return b;
 }
 
-inline Buffer<unsigned char, Cuda>& cub_scratch(std::size_t bytes) { return device_scratch(Scratch::Cub, bytes); }
+inline Buffer<unsigned char, Cuda>& cub_scratch(std::size_t bytes)
+{
+    return device_scratch(Scratch::Cub, bytes);
+}
 
 __global__ inline void rank_in_bin_kernel(const Index* key, Index n, Index* count, Index* rank)
 {
@@ -135,7 +138,10 @@ __global__ inline void scatter_by_rank_kernel(const Index* key, const Index* ran
         perm[bin_start[key[i]] + rank[i]] = i;
 }
 
-inline unsigned blocks_for(Index n) { return static_cast<unsigned>((n + cuda_block - 1) / cuda_block); }
+inline unsigned blocks_for(Index n)
+{
+    return static_cast<unsigned>((n + cuda_block - 1) / cuda_block);
+}
 } // namespace detail
 
 template <class F> void parallel_for(Cuda, Index n, const F& f)
@@ -152,11 +158,13 @@ template <class T, class Op, class F> T reduce(Cuda, Index n, T identity, Op op,
     if (n <= 0)
         return identity;
     const ProfileRange range(detail::kernel_label<F>());
-    const int blocks = static_cast<int>(std::min<Index>(detail::cuda_reduce_blocks, (n + detail::cuda_block - 1) / detail::cuda_block));
+    const int blocks = static_cast<int>(
+        std::min<Index>(detail::cuda_reduce_blocks, (n + detail::cuda_block - 1) / detail::cuda_block));
     // the partials live in this device's kept scratch (cudaMalloc aligns it for any T): no allocation per call
-    T* partial = reinterpret_cast<T*>(
-        detail::device_scratch(detail::Scratch::Reduce, sizeof(T) * static_cast<std::size_t>(detail::cuda_reduce_blocks))
-            .data());
+    T* partial =
+        reinterpret_cast<T*>(detail::device_scratch(detail::Scratch::Reduce,
+                                                    sizeof(T) * static_cast<std::size_t>(detail::cuda_reduce_blocks))
+                                 .data());
     detail::reduce_kernel<<<blocks, detail::cuda_block>>>(n, identity, op, f, partial);
     SPHCORE_CUDA_CHECK_LAUNCH("reduce");
     detail::reduce_partials_kernel<<<1, detail::cuda_block>>>(blocks, identity, op, partial);
@@ -221,7 +229,10 @@ inline void radix_sort_pairs(Cuda, Index* key, Index* value, Index n, int key_bi
     }
 }
 
-inline void synchronize(Cuda) { SPHCORE_CUDA_CHECK(cudaDeviceSynchronize()); }
+inline void synchronize(Cuda)
+{
+    SPHCORE_CUDA_CHECK(cudaDeviceSynchronize());
+}
 
 /// Scratch bytes counting_sort() keeps for nkeys bins (CUB's scan storage, grown by half as device_scratch does).
 inline std::size_t sort_scratch_bytes(Cuda, std::size_t, Index nkeys)
@@ -246,5 +257,8 @@ inline void activate_device(Cuda, int device)
         SPHCORE_CUDA_CHECK(cudaSetDevice(device));
 }
 /// The GPU this thread launches on now.
-inline int active_device(Cuda) { return detail::current_device(); }
+inline int active_device(Cuda)
+{
+    return detail::current_device();
+}
 } // namespace sphcore

@@ -10,8 +10,7 @@
 
 #include <string>
 
-namespace sphcore::cuda
-{
+namespace sphcore::cuda {
 inline void check(cudaError_t status, const char* what, const char* file, int line)
 {
     if (status != cudaSuccess)

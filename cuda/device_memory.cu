@@ -6,8 +6,7 @@
 #include "cuda_check.cuh"
 #include "sphcore/device_memory.hpp"
 
-namespace sphcore::cuda
-{
+namespace sphcore::cuda {
 void* allocate(std::size_t bytes)
 {
     void* p = nullptr;
@@ -40,8 +39,14 @@ void copy_on_device(void* dst, const void* src, std::size_t bytes)
 {
     SPHCORE_CUDA_CHECK(cudaMemcpy(dst, src, bytes, cudaMemcpyDeviceToDevice));
 }
-void fill_zero(void* dst, std::size_t bytes) { SPHCORE_CUDA_CHECK(cudaMemset(dst, 0, bytes)); }
-void synchronize() { SPHCORE_CUDA_CHECK(cudaDeviceSynchronize()); }
+void fill_zero(void* dst, std::size_t bytes)
+{
+    SPHCORE_CUDA_CHECK(cudaMemset(dst, 0, bytes));
+}
+void synchronize()
+{
+    SPHCORE_CUDA_CHECK(cudaDeviceSynchronize());
+}
 void memory_info(std::size_t& free_bytes, std::size_t& total_bytes)
 {
     SPHCORE_CUDA_CHECK(cudaMemGetInfo(&free_bytes, &total_bytes));
@@ -59,8 +64,8 @@ std::vector<std::string> visible_devices()
     {
         cudaDeviceProp prop{};
         if (cudaGetDeviceProperties(&prop, d) == cudaSuccess)
-            names.push_back(std::string(prop.name) + " (sm_" + std::to_string(prop.major) +
-                            std::to_string(prop.minor) + ", " + std::to_string(prop.totalGlobalMem >> 20) + " MiB)");
+            names.push_back(std::string(prop.name) + " (sm_" + std::to_string(prop.major) + std::to_string(prop.minor) +
+                            ", " + std::to_string(prop.totalGlobalMem >> 20) + " MiB)");
     }
     return names;
 }

@@ -3,8 +3,7 @@
 #include "cuda/backend_cuda.cuh"
 #include "sphcore/neighbour_query.hpp"
 
-namespace sphcore
-{
+namespace sphcore {
 NeighbourQueryResult neighbour_query_cuda(const NeighbourQueryInput& in)
 {
     require(in.dim == 2 || in.dim == 3, "dim must be 2 or 3");

@@ -6,8 +6,7 @@
 #include "sphcore/device_memory.hpp"
 #include "sphcore/solver_impl.hpp"
 
-namespace sphcore
-{
+namespace sphcore {
 std::unique_ptr<Solver> make_cuda_solver(const SolverConfig& c)
 {
     if (c.device >= 0)

@@ -15,9 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sphcore import load_scene, run_scene
 from sphcore.cases.channel_inflow import measured_discharge
-from sphcore import load_scene
-from sphcore import run_scene
 
 HYDROGRAPH = "0:0.025,1.0:0.025,1.1:0.0375,3:0.0375"
 
@@ -30,6 +29,8 @@ if __name__ == "__main__":
     for name, window in (("plateau 1", (0.6, 1.0)), ("plateau 2", (1.8, 2.6))):
         q, q0 = measured_discharge(scene, gauges, *window)
         print(f"{name} {window}: section Q = {q:.5g} m^2/s, inlet Q = {q0:.5g} m^2/s ({(q / q0 - 1) * 100:+.2f} %)")
-    print(f"balance: {len(scene.fluid)} initial + {record['particles_in']} in - {record['particles_out']} out - "
-          f"{record['particles_lost']} lost = "
-          f"{record['n_fluid_final']} fluid particles at t = {record['t_end_s']:.4g} s")
+    print(
+        f"balance: {len(scene.fluid)} initial + {record['particles_in']} in - {record['particles_out']} out - "
+        f"{record['particles_lost']} lost = "
+        f"{record['n_fluid_final']} fluid particles at t = {record['t_end_s']:.4g} s"
+    )

@@ -17,9 +17,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from sphcore import load_scene
-from sphcore import ForceGauge, LevelGauge, LevelLineGauge, PointGauge
-from sphcore import run_scene
+from sphcore import ForceGauge, LevelGauge, LevelLineGauge, PointGauge, load_scene, run_scene
 
 RHO0, G = 1000.0, 9.81
 
@@ -43,11 +41,15 @@ if __name__ == "__main__":
     print(f"level           {mean['level_H_m']:.4f} m      exact {H:.4f} m (dx/2 = {scene.dx / 2:g} m)")
     for name, z in (("deep", 0.1), ("mid", 0.25)):
         exact = RHO0 * G * (H - z)
-        print(f"p at z = {z:<5}   {mean[f'p_{name}_Pa']:8.1f} Pa   exact {exact:8.1f} Pa "
-              f"({(mean[f'p_{name}_Pa'] / exact - 1) * 100:+.2f} %)")
+        print(
+            f"p at z = {z:<5}   {mean[f'p_{name}_Pa']:8.1f} Pa   exact {exact:8.1f} Pa "
+            f"({(mean[f'p_{name}_Pa'] / exact - 1) * 100:+.2f} %)"
+        )
     exact = 0.5 * RHO0 * G * H**2
-    print(f"wall force      {-mean['fx_left_N_m']:8.1f} N/m  exact {exact:8.1f} N/m "
-          f"({(-mean['fx_left_N_m'] / exact - 1) * 100:+.2f} %)")
+    print(
+        f"wall force      {-mean['fx_left_N_m']:8.1f} N/m  exact {exact:8.1f} N/m "
+        f"({(-mean['fx_left_N_m'] / exact - 1) * 100:+.2f} %)"
+    )
     with h5py.File(out / "gauges.h5", "r") as f:
         profile = f["surface/level_m"][-1]
         print("surface profile at t_end:", np.round(profile, 4).tolist(), "at x =", f["surface/positions_m"][:, 0])

@@ -15,8 +15,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from sphcore import load_scene
-from sphcore import resume_run, run_scene
+from sphcore import load_scene, resume_run, run_scene
 
 if __name__ == "__main__":
     out = Path(sys.argv[1] if len(sys.argv) > 1 else "runs/restart_run")

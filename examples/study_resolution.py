@@ -15,7 +15,8 @@ from sphcore import run_study
 
 if __name__ == "__main__":
     out = sys.argv[1] if len(sys.argv) > 1 else "studies/resolution"
-    rows = run_study("dam-break-2d", {"dx": ["0.02", "0.01", "0.005"]}, overrides={"t_end": "0.4"}, out=out,
-                     overwrite=True)
+    rows = run_study(
+        "dam-break-2d", {"dx": ["0.02", "0.01", "0.005"]}, overrides={"t_end": "0.4"}, out=out, overwrite=True
+    )
     for r in rows:
         print({k: r[k] for k in r if k in ("member", "dx", "status", "metric", "wall_time_s")})

@@ -51,8 +51,17 @@ def build(overrides: dict):
     tank, obstacle = write_geometry(Path("geometry"))
     dx = 0.02
     margin = 4 * dx
-    b = SceneBuilder(3, dx, lo=-margin * np.ones(3), hi=TANK + margin, case="tank-with-obstacle",
-                     t_end=0.5, output_interval=0.05, gauge_interval=0.005, overrides=overrides)
+    b = SceneBuilder(
+        3,
+        dx,
+        lo=-margin * np.ones(3),
+        hi=TANK + margin,
+        case="tank-with-obstacle",
+        t_end=0.5,
+        output_interval=0.05,
+        gauge_interval=0.005,
+        overrides=overrides,
+    )
     b.fluid_box((0, 0, 0), COLUMN)
     b.wall_mesh(tank, resample=True, fluid_side="inside")
     b.wall_mesh(obstacle, resample=True, fluid_side="outside")
@@ -75,5 +84,7 @@ if __name__ == "__main__":
     scene = build(over)
     scene.validate()
     record = run_scene(scene, Path("runs") / "tank_with_obstacle", source=__file__)
-    print(f"{record['status']}: {len(scene.fluid)} fluid, {len(scene.walls)} wall particles, "
-          f"t = {scene.params['t_end']} s")
+    print(
+        f"{record['status']}: {len(scene.fluid)} fluid, {len(scene.walls)} wall particles, "
+        f"t = {scene.params['t_end']} s"
+    )

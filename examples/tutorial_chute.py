@@ -68,24 +68,37 @@ def write_mesh(path: Path, quads) -> Path:
 
 
 def write_meshes(folder: Path) -> tuple[Path, Path]:
-    return (write_mesh(folder / "chute.stl", chute_quads()),
-            write_mesh(folder / "baffle.stl", box_quads(BAFFLE_LO, BAFFLE_HI)))
+    return (
+        write_mesh(folder / "chute.stl", chute_quads()),
+        write_mesh(folder / "baffle.stl", box_quads(BAFFLE_LO, BAFFLE_HI)),
+    )
 
 
 def build(overrides: dict):
     dx = float(overrides.get("dx", 0.01))
     chute, baffle = write_meshes(Path("geometry"))
     m = 4 * dx
-    b = SceneBuilder(3, dx, lo=(-m, -m, -m), hi=(LENGTH + APRON + m, WIDTH + m, DROP + WALL + m),
-                     case="tutorial-chute", t_end=2.0, output_interval=0.1, gauge_interval=0.01,
-                     overrides=overrides)
+    b = SceneBuilder(
+        3,
+        dx,
+        lo=(-m, -m, -m),
+        hi=(LENGTH + APRON + m, WIDTH + m, DROP + WALL + m),
+        case="tutorial-chute",
+        t_end=2.0,
+        output_interval=0.1,
+        gauge_interval=0.01,
+        overrides=overrides,
+    )
     b.wall_mesh(chute, resample=True, fluid_side=None)  # normals by the triangles' winding: into the channel
     b.wall_mesh(baffle, resample=True, fluid_side="outside")
     b.inlet((0.03, 0.5 * WIDTH, float(floor_z(0.03)) + 0.05), (1, 0, 0), discharge=Q, width=0.16, height=0.04)
     b.outlet((LENGTH + APRON + 2 * dx, 0.0, 0.0), (1, 0, 0), name="end")
     x_q, z_q = 0.5 * LENGTH, float(floor_z(0.5 * LENGTH))
-    b.discharge_gauge("chute", [(x_q, 0.0, z_q), (x_q, WIDTH, z_q), (x_q, WIDTH, z_q + WALL),
-                                (x_q, 0.0, z_q + WALL)], direction=(1, 0, 0))
+    b.discharge_gauge(
+        "chute",
+        [(x_q, 0.0, z_q), (x_q, WIDTH, z_q), (x_q, WIDTH, z_q + WALL), (x_q, 0.0, z_q + WALL)],
+        direction=(1, 0, 0),
+    )
     b.level_gauge("chute", (0.3, 0.5 * WIDTH), bottom=float(floor_z(0.3)) - dx, top=DROP + WALL)
     b.level_gauge("apron", (1.1, 0.5 * WIDTH), bottom=-dx, top=WALL)
     b.point_gauge("apron", (1.1, 0.5 * WIDTH, 0.01))

@@ -7,8 +7,7 @@
 
 namespace py = pybind11;
 
-namespace sphcore::bindings
-{
+namespace sphcore::bindings {
 void bind_build_info(py::module_& m)
 {
     m.def(

@@ -2,7 +2,8 @@
 // Copyright (c) 2026 the sphcore developers
 /// \file bind_domains.cpp
 /// \brief The domain boxes' geometry on the host (cpp/sphcore/domain_boxes.hpp, the same code the solvers run on
-/// their devices), for python/sphcore/engine/layout.py: which domain owns each position, which positions are near a box.
+/// their devices), for python/sphcore/engine/layout.py: which domain owns each position, which positions are near a
+/// box.
 #include "bindings.hpp"
 #include "sphcore/domain_boxes.hpp"
 #include "sphcore/error.hpp"
@@ -13,10 +14,8 @@
 
 namespace py = pybind11;
 
-namespace sphcore::bindings
-{
-namespace
-{
+namespace sphcore::bindings {
+namespace {
 using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
 using Flags = py::array_t<bool, py::array::c_style | py::array::forcecast>;
 

@@ -18,12 +18,11 @@
 
 namespace py = pybind11;
 
-namespace sphcore::bindings
-{
-namespace
-{
+namespace sphcore::bindings {
+namespace {
 /// f(kernel, r) for the kernel and dimension named, in double.
-template <class F> py::array_t<double> with_kernel(const std::string& kernel, int dim, double h, py::array_t<double> r, F f)
+template <class F>
+py::array_t<double> with_kernel(const std::string& kernel, int dim, double h, py::array_t<double> r, F f)
 {
     require(dim == 2 || dim == 3, "dim must be 2 or 3");
     require(h > 0 && std::isfinite(h), "h must be a positive length");

@@ -12,8 +12,7 @@
 
 namespace py = pybind11;
 
-namespace sphcore::bindings
-{
+namespace sphcore::bindings {
 void bind_grid(py::module_& m)
 {
     m.def(
@@ -22,7 +21,8 @@ void bind_grid(py::module_& m)
            std::vector<double> hi, double radius, std::vector<bool> periodic, const std::string& backend,
            bool deterministic, bool radix, int cells_per_support,
            std::optional<py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>> ids) {
-            require(pos.ndim() == 2 && (pos.shape(1) == 2 || pos.shape(1) == 3), "positions must have shape (n, 2) or (n, 3)");
+            require(pos.ndim() == 2 && (pos.shape(1) == 2 || pos.shape(1) == 3),
+                    "positions must have shape (n, 2) or (n, 3)");
             const int dim = static_cast<int>(pos.shape(1));
             require(static_cast<int>(lo.size()) == dim && static_cast<int>(hi.size()) == dim &&
                         static_cast<int>(periodic.size()) == dim,
@@ -68,7 +68,8 @@ void bind_grid(py::module_& m)
             d["first"] = py::array_t<std::uint64_t>(static_cast<py::ssize_t>(r.first.size()), r.first.data());
             d["second"] = py::array_t<std::uint64_t>(static_cast<py::ssize_t>(r.second.size()), r.second.data());
             d["order"] = py::array_t<std::uint64_t>(static_cast<py::ssize_t>(r.order.size()), r.order.data());
-            d["cell_start"] = py::array_t<std::int32_t>(static_cast<py::ssize_t>(r.cell_start.size()), r.cell_start.data());
+            d["cell_start"] =
+                py::array_t<std::int32_t>(static_cast<py::ssize_t>(r.cell_start.size()), r.cell_start.data());
             d["inside"] = r.stats.inside;
             d["outside"] = r.stats.outside;
             d["nan"] = r.stats.nan;
@@ -78,7 +79,8 @@ void bind_grid(py::module_& m)
         py::arg("backend") = "omp", py::arg("deterministic") = false, py::arg("radix") = false,
         py::arg("cells_per_support") = 1, py::arg("ids") = py::none(),
         "All id pairs (i, j), i != j, closer than radius, found through the cell grid. Particle ids are the "
-        "row numbers of pos, or `ids` (one per row, unique). Returns a dict with first, second, order (ids in cell order), cell_start, inside, "
+        "row numbers of pos, or `ids` (one per row, unique). Returns a dict with first, second, order (ids in cell "
+        "order), cell_start, inside, "
         "outside, nan.");
 }
 } // namespace sphcore::bindings

@@ -12,10 +12,8 @@
 
 namespace py = pybind11;
 
-namespace sphcore::bindings
-{
-namespace
-{
+namespace sphcore::bindings {
+namespace {
 /// A numpy array over buffer memory that keeps that memory alive (not the store) through a capsule.
 template <class T> py::array view_of(T* data, std::shared_ptr<void> owner, std::vector<py::ssize_t> shape)
 {
@@ -48,7 +46,8 @@ template <class Real, int Dim> void bind_store(py::module_& m, const char* name)
                 if (!vel.is_none())
                 {
                     v = vel.cast<py::array_t<Real, py::array::c_style | py::array::forcecast>>();
-                    require(v.ndim() == 2 && v.shape(0) == n && v.shape(1) == Dim, "velocities must match positions' shape");
+                    require(v.ndim() == 2 && v.shape(0) == n && v.shape(1) == Dim,
+                            "velocities must match positions' shape");
                 }
                 if (!rho.is_none())
                 {

@@ -18,14 +18,13 @@
 
 namespace py = pybind11;
 
-namespace sphcore::bindings
-{
-namespace
-{
+namespace sphcore::bindings {
+namespace {
 template <class T> void read_array(const py::dict& d, const char* key, T* out, int n)
 {
     auto v = d[key].cast<std::vector<T>>();
-    require(static_cast<int>(v.size()) >= n, std::string("config '") + key + "' needs " + std::to_string(n) + " entries");
+    require(static_cast<int>(v.size()) >= n,
+            std::string("config '") + key + "' needs " + std::to_string(n) + " entries");
     for (int i = 0; i < n; ++i)
         out[i] = v[i];
 }
@@ -128,12 +127,12 @@ struct ConfigField
     std::function<void(SolverConfig&, const py::handle&)> set;
 };
 
-template <class T> ConfigField scalar_field(const char* name, T SolverConfig::*member, const char* doc)
+template <class T> ConfigField scalar_field(const char* name, T SolverConfig::* member, const char* doc)
 {
     return {name, doc, [member](const SolverConfig& c) { return py::cast(c.*member); },
             [member](SolverConfig& c, const py::handle& v) { c.*member = v.cast<T>(); }};
 }
-template <class E> ConfigField choice_field(const char* name, E SolverConfig::*member, const char* doc)
+template <class E> ConfigField choice_field(const char* name, E SolverConfig::* member, const char* doc)
 {
     return {name, doc, [member](const SolverConfig& c) { return py::cast(std::string(name_of(c.*member))); },
             [member, name](SolverConfig& c, const py::handle& v) { c.*member = choice_from<E>(v, name); }};
@@ -149,7 +148,8 @@ ConfigField array_field(const char* name, T (SolverConfig::*member)[N], const ch
             [member, name](SolverConfig& c, const py::handle& h) {
                 const auto v = h.cast<std::vector<T>>();
                 require(v.size() >= static_cast<std::size_t>(c.dim) && v.size() <= N,
-                        std::string("config '") + name + "' needs " + std::to_string(c.dim) + " entries (set dim first)");
+                        std::string("config '") + name + "' needs " + std::to_string(c.dim) +
+                            " entries (set dim first)");
                 for (std::size_t i = 0; i < N; ++i)
                     (c.*member)[i] = i < v.size() ? v[i] : T{};
             }};
@@ -195,9 +195,11 @@ std::vector<ConfigField> make_config_fields()
         choice_field("density_filter", &SolverConfig::density_filter, "none, global or hydrostatic"),
         scalar_field("device", &SolverConfig::device, "CUDA: the GPU this solver runs on (-1: the current one)"),
         scalar_field("wall_band_over_dx", &SolverConfig::wall_band_over_dx, "width of the wall band over dx"),
-        scalar_field("wall_band", &SolverConfig::wall_band, "the hydrostatic filter and delta-SPH leave the band alone"),
+        scalar_field("wall_band", &SolverConfig::wall_band,
+                     "the hydrostatic filter and delta-SPH leave the band alone"),
         scalar_field("filter_level", &SolverConfig::filter_level, "still-water level of the hydrostatic filter (m)"),
-        scalar_field("dt_acoustic_coef", &SolverConfig::dt_acoustic_coef, "C_a of dt <= C_a h / (c0 (1 + 0.6 alpha) + |v|max)"),
+        scalar_field("dt_acoustic_coef", &SolverConfig::dt_acoustic_coef,
+                     "C_a of dt <= C_a h / (c0 (1 + 0.6 alpha) + |v|max)"),
         scalar_field("dt_force_coef", &SolverConfig::dt_force_coef, "C_f of dt <= C_f sqrt(L / |a|max)"),
         scalar_field("dt_fixed", &SolverConfig::dt_fixed, "> 0: this dt, ignoring the criteria (s)"),
         scalar_field("dt_max", &SolverConfig::dt_max, "never exceed this dt (s)"),
@@ -221,7 +223,8 @@ std::vector<ConfigField> make_config_fields()
              c.outlet_count = static_cast<int>(rows.size());
              for (std::size_t k = 0; k < rows.size(); ++k)
              {
-                 require(static_cast<int>(rows[k].size()) == 2 * c.dim, "an outlet is a point and a normal, 2 x dim values");
+                 require(static_cast<int>(rows[k].size()) == 2 * c.dim,
+                         "an outlet is a point and a normal, 2 x dim values");
                  for (int d = 0; d < c.dim; ++d)
                  {
                      c.outlet_point[k][d] = rows[k][d];
@@ -229,13 +232,14 @@ std::vector<ConfigField> make_config_fields()
                  }
              }
          }},
-        scalar_field("deterministic", &SolverConfig::deterministic, "order each cell by id (bitwise-reproducible runs)"),
+        scalar_field("deterministic", &SolverConfig::deterministic,
+                     "order each cell by id (bitwise-reproducible runs)"),
         scalar_field("cells_per_support", &SolverConfig::cells_per_support, "grid cells of side 2h (1) or h (2)"),
         scalar_field("density_band", &SolverConfig::density_band, "a density outside rho0 (1 +- band) is a divergence"),
     };
     for (const EffectParameterInfo& info : effect_parameters()) // effects.json's parameters of the choices
     {
-        double EffectParameters::*member = info.member;
+        double EffectParameters::* member = info.member;
         fields.push_back({info.name, info.doc, [member](const SolverConfig& c) { return py::cast(c.*member); },
                           [member](SolverConfig& c, const py::handle& v) { c.*member = v.cast<double>(); }});
     }
@@ -820,7 +824,8 @@ void bind_solver(py::module_& m)
              }),
              py::arg("dt"), py::arg("criterion"))
         .def_readwrite("dt", &DtChoice::dt)
-        .def_property_readonly("criterion", [](const DtChoice& d) { return std::string(dt_criterion_name(d.criterion)); })
+        .def_property_readonly("criterion",
+                               [](const DtChoice& d) { return std::string(dt_criterion_name(d.criterion)); })
         .def("__repr__", [](const DtChoice& d) {
             return "DtChoice(dt=" + std::to_string(d.dt) + ", criterion='" + dt_criterion_name(d.criterion) + "')";
         });
@@ -837,7 +842,10 @@ void bind_solver(py::module_& m)
       public:
         bool after_binning(bool begun) override { PYBIND11_OVERRIDE(bool, StepHooks, after_binning, begun); }
         void before_pass(int stage) override { PYBIND11_OVERRIDE(void, StepHooks, before_pass, stage); }
-        DtChoice combine_dt(const DtChoice& local) override { PYBIND11_OVERRIDE(DtChoice, StepHooks, combine_dt, local); }
+        DtChoice combine_dt(const DtChoice& local) override
+        {
+            PYBIND11_OVERRIDE(DtChoice, StepHooks, combine_dt, local);
+        }
         FilterMoments combine_filter(const FilterMoments& local) override
         {
             PYBIND11_OVERRIDE(FilterMoments, StepHooks, combine_filter, local);
@@ -922,11 +930,12 @@ void bind_solver(py::module_& m)
     py::class_<SolverConfig> config(m, "SolverConfig",
                                     "What a solver needs, in SI units; the defaults are C++'s (physics_params.hpp). "
                                     "SolverConfig(**fields), to_dict(), replace(**fields), fields().");
-    config.def(py::init([](const py::kwargs& kwargs) {
-                   SolverConfig c;
-                   apply_settings(c, kwargs);
-                   return c;
-               }))
+    config
+        .def(py::init([](const py::kwargs& kwargs) {
+            SolverConfig c;
+            apply_settings(c, kwargs);
+            return c;
+        }))
         .def("to_dict", &config_to_dict, "Every field and its value.")
         .def(
             "replace",
@@ -948,9 +957,8 @@ void bind_solver(py::module_& m)
         .def("__getitem__", [](const SolverConfig& c, const std::string& key) { return config_field(key).get(c); })
         .def("__setitem__",
              [](SolverConfig& c, const std::string& key, const py::object& v) { config_field(key).set(c, v); })
-        .def("__eq__", [](const SolverConfig& a, const SolverConfig& b) {
-            return config_to_dict(a).equal(config_to_dict(b));
-        })
+        .def("__eq__",
+             [](const SolverConfig& a, const SolverConfig& b) { return config_to_dict(a).equal(config_to_dict(b)); })
         .def("__repr__", [](const SolverConfig& c) {
             SolverConfig defaults;
             defaults.dim = c.dim; // the vectors compare at the same length

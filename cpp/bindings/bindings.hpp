@@ -6,8 +6,7 @@
 
 #include <pybind11/pybind11.h>
 
-namespace sphcore::bindings
-{
+namespace sphcore::bindings {
 void bind_build_info(pybind11::module_& m);
 void bind_particles(pybind11::module_& m);
 void bind_grid(pybind11::module_& m);

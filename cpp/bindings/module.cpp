@@ -2,14 +2,14 @@
 // Copyright (c) 2026 the sphcore developers
 /// \file module.cpp
 /// \brief The extension module sphcore._core. C++ InputError arrives in Python as sphcore.CoreInputError
-/// (an InputError, hence a ValueError), other std::runtime_error as RuntimeError; sphcore/model/errors.py documents both.
+/// (an InputError, hence a ValueError), other std::runtime_error as RuntimeError; sphcore/model/errors.py documents
+/// both.
 #include "bindings.hpp"
 #include "sphcore/error.hpp"
 
 namespace py = pybind11;
 
-namespace
-{
+namespace {
 /// sphcore.CoreInputError, or a ValueError subclass of this module's own when the module is loaded
 /// outside the package (a build tree): a new reference, kept for the life of the process.
 PyObject* input_error_type()

@@ -11,15 +11,17 @@
 
 #include "config.hpp"
 
-namespace sphcore
-{
+namespace sphcore {
 /// Which backend: what configurations and registry entries say.
 enum class BackendId : int
 {
     omp = 0,
     cuda = 1,
 };
-inline const char* name_of(BackendId b) { return b == BackendId::omp ? "omp" : "cuda"; }
+inline const char* name_of(BackendId b)
+{
+    return b == BackendId::omp ? "omp" : "cuda";
+}
 
 /// Runs on the CPU, threads from OpenMP.
 struct Host

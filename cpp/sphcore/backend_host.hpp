@@ -19,10 +19,8 @@
 #endif
 #include <parallel/algorithm>
 
-namespace sphcore
-{
-namespace detail
-{
+namespace sphcore {
+namespace detail {
 /// Chunk length of deterministic reductions and scans; independent of the thread count on purpose.
 constexpr Index host_chunk = 4096;
 
@@ -99,8 +97,7 @@ inline Index exclusive_scan(Host, const Index* in, Index* out, Index n)
 /// Writes perm (sorted position -> original index) and bin_start (nkeys + 1 entries).
 /// Per-thread histograms over contiguous chunks keep the order within a bin equal to the input order,
 /// whatever the thread count. `rank` is scratch of n entries (unused here, used by the CUDA backend).
-inline void counting_sort(Host, const Index* key, Index n, Index nkeys, Index* bin_start, Index* /*rank*/,
-                          Index* perm)
+inline void counting_sort(Host, const Index* key, Index n, Index nkeys, Index* bin_start, Index* /*rank*/, Index* perm)
 {
     const int threads = std::max(1, std::min(detail::host_threads(), static_cast<int>((n + 1023) / 1024)));
     const size_t stride = static_cast<size_t>(nkeys);
@@ -164,15 +161,23 @@ inline std::size_t sort_scratch_bytes(Host, std::size_t n, Index nkeys)
     return sizeof(Index) * static_cast<std::size_t>(nkeys) * threads;
 }
 /// Scratch bytes reduce() keeps between calls (none on the host: its chunk partials are a few kB per call).
-inline std::size_t reduce_scratch_bytes(Host, std::size_t) { return 0; }
+inline std::size_t reduce_scratch_bytes(Host, std::size_t)
+{
+    return 0;
+}
 
 /// Profile ranges (NVTX on CUDA) cost nothing on the host.
 struct NoProfileRange
+{};
+inline NoProfileRange profile_range(Host, const char*)
 {
-};
-inline NoProfileRange profile_range(Host, const char*) { return {}; }
+    return {};
+}
 
 /// The host is one device: nothing to select.
 inline void activate_device(Host, int) {}
-inline int active_device(Host) { return 0; }
+inline int active_device(Host)
+{
+    return 0;
+}
 } // namespace sphcore

@@ -18,8 +18,7 @@
 #include <new>
 #include <utility>
 
-namespace sphcore
-{
+namespace sphcore {
 template <class T, class Backend> class Buffer;
 
 /// Host memory, 64-byte aligned, zero-initialised, shareable with numpy.
@@ -55,7 +54,11 @@ template <class T> class Buffer<T, Host>
         std::swap(m_data, other.m_data);
         std::swap(m_size, other.m_size);
     }
-    void fill_zero() { if (m_size) std::memset(static_cast<void*>(m_data.get()), 0, sizeof(T) * m_size); }
+    void fill_zero()
+    {
+        if (m_size)
+            std::memset(static_cast<void*>(m_data.get()), 0, sizeof(T) * m_size);
+    }
 
     /// Copies n elements from host memory into this buffer at offset.
     void copy_from_host(const T* src, std::size_t n, std::size_t offset = 0)
@@ -98,8 +101,7 @@ template <class T> class Buffer<T, Cuda>
     Buffer(Buffer&& o) noexcept
         : m_data(std::exchange(o.m_data, nullptr)), m_size(std::exchange(o.m_size, 0)),
           m_counter(std::move(o.m_counter))
-    {
-    }
+    {}
     Buffer& operator=(Buffer&& o) noexcept
     {
         if (this != &o)
@@ -144,7 +146,11 @@ template <class T> class Buffer<T, Cuda>
         std::swap(m_size, other.m_size);
         std::swap(m_counter, other.m_counter);
     }
-    void fill_zero() { if (m_size) cuda::fill_zero(m_data, sizeof(T) * m_size); }
+    void fill_zero()
+    {
+        if (m_size)
+            cuda::fill_zero(m_data, sizeof(T) * m_size);
+    }
     void copy_from_host(const T* src, std::size_t n, std::size_t offset = 0)
     {
         if (n)

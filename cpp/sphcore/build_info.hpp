@@ -7,8 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace sphcore
-{
+namespace sphcore {
 struct BuildInfo
 {
     std::string version;
@@ -16,9 +15,9 @@ struct BuildInfo
     std::vector<std::string> precisions; ///< "float", "double"
     std::vector<std::string> effect_sets;
     std::string cxx_compiler;
-    std::string cuda_version;            ///< empty without CUDA
+    std::string cuda_version; ///< empty without CUDA
     std::string cuda_architectures;
-    std::vector<std::string> gpus;       ///< visible GPUs (empty without CUDA or without a device)
+    std::vector<std::string> gpus; ///< visible GPUs (empty without CUDA or without a device)
     int openmp_threads = 1;
 };
 

@@ -18,8 +18,7 @@
 #define SPHCORE_LAMBDA [=]
 #endif
 
-namespace sphcore
-{
+namespace sphcore {
 // Unqualified math calls inside sphcore pick the overload of the argument's type (float stays float on the
 // host too; nvcc provides the same overloads on the device).
 using std::fabs;

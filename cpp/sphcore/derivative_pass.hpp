@@ -14,8 +14,7 @@
 #include "particle_store.hpp"
 #include "physics_params.hpp"
 
-namespace sphcore
-{
+namespace sphcore {
 template <class Real, int Dim, class Effects> struct DerivativePass
 {
     using Kernel = typename Effects::template Kernel<Real, Dim>;
@@ -39,7 +38,13 @@ template <class Real, int Dim, class Effects> struct DerivativePass
     static DerivativePass make(const ParticleView<Real, Dim>& p, const GridView<Real, Dim>& grid,
                                const PhysicsParams<Real, Dim>& prm, const Derivatives<Real, Dim>& out)
     {
-        return {p, grid, prm, Kernel::make(prm.h), out, ViscosityTerm::make(prm, out), WallTerm::make(prm, out),
+        return {p,
+                grid,
+                prm,
+                Kernel::make(prm.h),
+                out,
+                ViscosityTerm::make(prm, out),
+                WallTerm::make(prm, out),
                 DiffusionTerm::make(prm, out)};
     }
 
@@ -87,7 +92,8 @@ template <class Real, int Dim, class Effects> struct DerivativePass
                     {
                         ArtificialViscosity<Real> visc = prm.viscosity;
                         visc.alpha = viscosity_term.pair_alpha(viscosity_state, b, visc.alpha);
-                        pi = visc.pi_ab(dot(P.v_ab, r_ab), r2, Real(0.5) * (A.sound_speed + prm.eos.sound_speed(P.rho_b)),
+                        pi = visc.pi_ab(dot(P.v_ab, r_ab), r2,
+                                        Real(0.5) * (A.sound_speed + prm.eos.sound_speed(P.rho_b)),
                                         Real(0.5) * (rho_a + P.rho_b));
                     }
                     sums.acc -= grad * (m * (A.pressure_term + pb_term + pi));

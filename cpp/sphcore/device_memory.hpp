@@ -9,8 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace sphcore::cuda
-{
+namespace sphcore::cuda {
 void* allocate(std::size_t bytes);
 void release(void* pointer) noexcept;
 void copy_to_device(void* device_dst, const void* host_src, std::size_t bytes);

@@ -16,8 +16,7 @@
 #include <utility>
 #include <vector>
 
-namespace sphcore
-{
+namespace sphcore {
 template <class Backend, class Real, int Dim> class Diagnostics
 {
   public:
@@ -61,11 +60,11 @@ template <class Backend, class Real, int Dim> class Diagnostics
         }
         // A particle through a wall of spacing s has a wall particle within s/2 across in 2D, s/sqrt(2) in 3D.
         const double spacing = c.config.wall_spacing > 0 ? c.config.wall_spacing : c.config.dx;
-        const WallSums walls = reduce(
-            Backend{}, p.n, WallSums{}, CombineOp<WallSums>{},
-            WallSumsOf<Real, Dim>{p, grid, mass, c.params.wall, m_wall_count > 0 ? m_wall_normals.data() : nullptr,
-                                  m_wall_id_base, static_cast<ParticleId>(m_wall_count),
-                                  1.1 * 0.25 * spacing * spacing * (Dim - 1)});
+        const WallSums walls = reduce(Backend{}, p.n, WallSums{}, CombineOp<WallSums>{},
+                                      WallSumsOf<Real, Dim>{p, grid, mass, c.params.wall,
+                                                            m_wall_count > 0 ? m_wall_normals.data() : nullptr,
+                                                            m_wall_id_base, static_cast<ParticleId>(m_wall_count),
+                                                            1.1 * 0.25 * spacing * spacing * (Dim - 1)});
         MonitorSample out;
         out.kinetic = sums.kinetic;
         out.potential = sums.potential;

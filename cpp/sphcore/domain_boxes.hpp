@@ -15,15 +15,14 @@
 
 #include "config.hpp"
 
-namespace sphcore
-{
+namespace sphcore {
 template <int Dim> struct DomainBoxes
 {
     const double* lo = nullptr; ///< count x Dim lower corners (-inf where an axis is not cut)
     const double* hi = nullptr; ///< count x Dim upper corners (+inf where an axis is not cut)
     int count = 1;
-    double width = 0;             ///< the halo width
-    double period_lo[Dim] = {};   ///< the scene's box on periodic axes
+    double width = 0;           ///< the halo width
+    double period_lo[Dim] = {}; ///< the scene's box on periodic axes
     double period_hi[Dim] = {};
     bool periodic[Dim] = {};
 

@@ -14,8 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace sphcore
-{
+namespace sphcore {
 template <class Backend, class Real, int Dim> class DomainExchange
 {
   public:
@@ -161,7 +160,8 @@ template <class Backend, class Real, int Dim> class DomainExchange
 
     /// Appends k packed rows with their ids as fluid or halos through append(k, pos, vel, rho, kinds, ids) (the
     /// solver's own), then the exchanged fields from the rows.
-    template <class Append> void add_mobile(Index k, const double* rows, const ParticleId* ids, Kind kind, Append append)
+    template <class Append>
+    void add_mobile(Index k, const double* rows, const ParticleId* ids, Kind kind, Append append)
     {
         require(kind != Kind::Wall, "add_mobile: fluid or halo rows only (walls stay resident)");
         const int w = packed_width();

@@ -12,8 +12,7 @@
 
 #include <vector>
 
-namespace sphcore
-{
+namespace sphcore {
 template <class Real, int Dim> struct PassEntry
 {
     BackendId backend;

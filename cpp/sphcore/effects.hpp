@@ -15,8 +15,7 @@
 #include "physics/pair_terms.hpp"
 #include "sphcore/effect_terms.hpp" // the headers effects.json names: the tags and terms of the choices
 
-namespace sphcore
-{
+namespace sphcore {
 // The choices that add no term (the core of the loop) have their tags here; every other choice's tag is in the
 // header effects.json names for it (kernels.hpp, physics/*.hpp), beside its term.
 
@@ -53,7 +52,7 @@ struct EffectTraits
     bool vorticity_alpha = false; ///< keeps the field alpha (two buffers), read and written by every pass
     bool laminar = false;         ///< walls are in the viscous sum
     bool friction = false;
-    bool delta = false;           ///< reads the wall band
+    bool delta = false; ///< reads the wall band
 
     template <class E> static constexpr EffectTraits of()
     {

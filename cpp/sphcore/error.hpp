@@ -7,8 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace sphcore
-{
+namespace sphcore {
 /// Bad input from the user: the message says what is wrong and how to fix it.
 struct InputError : std::invalid_argument
 {

@@ -11,8 +11,7 @@
 
 #include <cstdint>
 
-namespace sphcore
-{
+namespace sphcore {
 /// How many exchanged scalar fields a packed row carries at most.
 constexpr int max_packed_scalars = 4;
 

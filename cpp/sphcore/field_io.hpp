@@ -11,8 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace sphcore
-{
+namespace sphcore {
 template <class Backend, class Real, int Dim> class FieldIO
 {
   public:

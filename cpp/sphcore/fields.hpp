@@ -13,8 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace sphcore
-{
+namespace sphcore {
 enum class FieldShape : std::uint8_t
 {
     Vector = 0, ///< dim values per particle (doubles outside the solver)
@@ -42,7 +41,8 @@ inline const std::vector<FieldInfo>& builtin_fields()
         {"pos", FieldShape::Vector, true, true, true, "m", "position"},
         {"vel", FieldShape::Vector, true, true, true, "m/s", "velocity"},
         {"rho", FieldShape::Scalar, true, true, true, "kg/m^3", "density"},
-        {"id", FieldShape::Id, true, true, false, "", "stable particle identity (the exchange sends it beside the rows)"},
+        {"id", FieldShape::Id, true, true, false, "",
+         "stable particle identity (the exchange sends it beside the rows)"},
         {"kind", FieldShape::Kind, true, true, false, "", "0 fluid, 1 wall, 2 halo copy of another domain's fluid"},
         {"pressure", FieldShape::Scalar, false, false, false, "Pa", "pressure from the equation of state"},
         {"acc", FieldShape::Vector, true, false, false, "m/s^2", "dv/dt of the last derivative pass"},

@@ -22,8 +22,7 @@
 
 #include <vector>
 
-namespace sphcore
-{
+namespace sphcore {
 constexpr int max_section_vertices = 16;
 
 /// A discharge section: a polygon in the plane through `centre` with unit normal `normal`; vertices in the
@@ -109,36 +108,38 @@ template <class Backend, class Real, int Dim>
 void sample_probes(const ParticleView<Real, Dim>& p, const GridView<Real, Dim>& grid, const WendlandC2<Real, Dim>& w,
                    Real mass, const TaitEos<Real>& eos, const Vec<Real, Dim>* probes, Index n, double* out)
 {
-    parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index k) {
-        double s0 = 0, sp = 0, sv[Dim];
-        for (int d = 0; d < Dim; ++d)
-            sv[d] = 0;
-        grid.for_each_neighbour(probes[k], [&](Index b, const Vec<Real, Dim>&, Real r2) {
-            if (p.kind[b] == Kind::Wall)
-                return; // fluid and halo copies: a domain reads a probe in its slab as the undivided run does
-            const double vw = double(mass / p.rho[b]) * double(w.W(sqrt(r2)));
-            s0 += vw;
-            sp += vw * double(eos.pressure(p.rho[b]));
+    parallel_for(
+        Backend{}, n, SPHCORE_LAMBDA(Index k) {
+            double s0 = 0, sp = 0, sv[Dim];
             for (int d = 0; d < Dim; ++d)
-                sv[d] += vw * double(p.vel[b][d]);
+                sv[d] = 0;
+            grid.for_each_neighbour(probes[k], [&](Index b, const Vec<Real, Dim>&, Real r2) {
+                if (p.kind[b] == Kind::Wall)
+                    return; // fluid and halo copies: a domain reads a probe in its slab as the undivided run does
+                const double vw = double(mass / p.rho[b]) * double(w.W(sqrt(r2)));
+                s0 += vw;
+                sp += vw * double(eos.pressure(p.rho[b]));
+                for (int d = 0; d < Dim; ++d)
+                    sv[d] += vw * double(p.vel[b][d]);
+            });
+            double* o = out + k * (Dim + 2);
+            for (int d = 0; d < Dim; ++d)
+                o[d] = s0 > 0 ? sv[d] / s0 : 0.0;
+            o[Dim] = s0 > 0 ? sp / s0 : 0.0;
+            o[Dim + 1] = s0;
         });
-        double* o = out + k * (Dim + 2);
-        for (int d = 0; d < Dim; ++d)
-            o[d] = s0 > 0 ? sv[d] / s0 : 0.0;
-        o[Dim] = s0 > 0 ? sp / s0 : 0.0;
-        o[Dim + 1] = s0;
-    });
 }
 
 /// Q through one section.
 template <class Backend, class Real, int Dim>
 double sample_section(const ParticleView<Real, Dim>& p, const SectionView<Real, Dim>& s, Real mass)
 {
-    const double flux = reduce(Backend{}, p.n, 0.0, SumOp<double>{}, SPHCORE_LAMBDA(Index b)->double {
-        if (p.kind[b] != Kind::Fluid || !s.contains(p.pos[b]))
-            return 0.0;
-        return double(mass / p.rho[b]) * double(dot(p.vel[b], s.normal));
-    });
+    const double flux = reduce(
+        Backend{}, p.n, 0.0, SumOp<double>{}, SPHCORE_LAMBDA(Index b)->double {
+            if (p.kind[b] != Kind::Fluid || !s.contains(p.pos[b]))
+                return 0.0;
+            return double(mass / p.rho[b]) * double(dot(p.vel[b], s.normal));
+        });
     return flux * double(s.inv_thickness);
 }
 
@@ -150,22 +151,23 @@ Vec<double, Dim> sample_patch(const ParticleView<Real, Dim>& p, const GridView<R
                               const Vec<Real, Dim>& hi)
 {
     using Force = Vec<double, Dim>;
-    return reduce(Backend{}, p.n, Force::zero(), SumOp<Force>{}, SPHCORE_LAMBDA(Index b)->Force {
-        Force f = Force::zero();
-        if (p.kind[b] != Kind::Wall)
-            return f;
-        for (int d = 0; d < Dim; ++d)
-            if (p.pos[b][d] < lo[d] || p.pos[b][d] > hi[d])
+    return reduce(
+        Backend{}, p.n, Force::zero(), SumOp<Force>{}, SPHCORE_LAMBDA(Index b)->Force {
+            Force f = Force::zero();
+            if (p.kind[b] != Kind::Wall)
                 return f;
-        // r = x_b - x_a: the push on fluid a is mass factor (x_a - x_b), so its reaction on b is mass factor r.
-        grid.for_each_neighbour(p.pos[b], [&](Index a, const Vec<Real, Dim>& r, Real r2) {
-            if (p.kind[a] != Kind::Fluid)
-                return; // a domain's own fluid only: the patch's force is the sum over domains
-            const double factor = double(mass) * double(lj.factor(r2));
             for (int d = 0; d < Dim; ++d)
-                f[d] += factor * double(r[d]);
+                if (p.pos[b][d] < lo[d] || p.pos[b][d] > hi[d])
+                    return f;
+            // r = x_b - x_a: the push on fluid a is mass factor (x_a - x_b), so its reaction on b is mass factor r.
+            grid.for_each_neighbour(p.pos[b], [&](Index a, const Vec<Real, Dim>& r, Real r2) {
+                if (p.kind[a] != Kind::Fluid)
+                    return; // a domain's own fluid only: the patch's force is the sum over domains
+                const double factor = double(mass) * double(lj.factor(r2));
+                for (int d = 0; d < Dim; ++d)
+                    f[d] += factor * double(r[d]);
+            });
+            return f;
         });
-        return f;
-    });
 }
 } // namespace sphcore

@@ -13,18 +13,17 @@
 #include <cmath>
 #include <string>
 
-namespace sphcore
-{
+namespace sphcore {
 /// Geometry of the cell grid. Built on the host by make_grid_geometry(), then copied into kernels.
 template <class Real, int Dim> struct GridGeometry
 {
-    Vec<Real, Dim> lo;        ///< lower corner of the domain
-    Vec<Real, Dim> length;    ///< domain extent per axis
-    Vec<Real, Dim> cell;      ///< cell side per axis (>= the kernel support)
-    Vec<Real, Dim> inv_cell;  ///< 1 / cell
-    int ncell[Dim];           ///< cells per axis
-    bool periodic[Dim];       ///< periodic axes
-    Index total_cells;        ///< product of ncell
+    Vec<Real, Dim> lo;       ///< lower corner of the domain
+    Vec<Real, Dim> length;   ///< domain extent per axis
+    Vec<Real, Dim> cell;     ///< cell side per axis (>= the kernel support)
+    Vec<Real, Dim> inv_cell; ///< 1 / cell
+    int ncell[Dim];          ///< cells per axis
+    bool periodic[Dim];      ///< periodic axes
+    Index total_cells;       ///< product of ncell
 
     /// Cell coordinate of x along axis d, or -1 / ncell when outside a non-periodic axis.
     /// A point exactly on the upper face of a non-periodic domain belongs to the last cell.
@@ -102,9 +101,9 @@ GridGeometry<Real, Dim> make_grid_geometry(const double* lo, const double* hi, d
                                            int reach = 1)
 {
     static const char* axis = "xyz";
-    require(std::isfinite(min_cell) && min_cell > 0,
-            "the cell size must be a positive number (got " + std::to_string(min_cell) +
-                "); it is the kernel support, 2h: check h_over_dx and dx");
+    require(std::isfinite(min_cell) && min_cell > 0, "the cell size must be a positive number (got " +
+                                                         std::to_string(min_cell) +
+                                                         "); it is the kernel support, 2h: check h_over_dx and dx");
     GridGeometry<Real, Dim> g{};
     long long total = 1;
     for (int d = 0; d < Dim; ++d)
@@ -118,10 +117,10 @@ GridGeometry<Real, Dim> make_grid_geometry(const double* lo, const double* hi, d
         if (periodic[d])
         {
             n = static_cast<int>(std::floor(length / min_cell * (1 + 1e-12)));
-            require(n >= 2 * reach + 1,
-                    std::string("the periodic axis ") + axis[d] + " is " + std::to_string(length) +
-                        " m long, less than 3 kernel supports (" + std::to_string((2 * reach + 1) * min_cell) +
-                        " m): make the periodic domain longer or the particles smaller");
+            require(n >= 2 * reach + 1, std::string("the periodic axis ") + axis[d] + " is " + std::to_string(length) +
+                                            " m long, less than 3 kernel supports (" +
+                                            std::to_string((2 * reach + 1) * min_cell) +
+                                            " m): make the periodic domain longer or the particles smaller");
             cell = length / n;
         }
         else

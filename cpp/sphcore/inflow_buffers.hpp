@@ -9,8 +9,7 @@
 #include "config.hpp"
 #include "vec.hpp"
 
-namespace sphcore
-{
+namespace sphcore {
 constexpr int max_inflow_buffers = 4;
 
 template <class Real, int Dim> struct InflowBuffers

@@ -10,8 +10,7 @@
 
 #include "config.hpp"
 
-namespace sphcore
-{
+namespace sphcore {
 /// Wendland C2 (Wendland 1995): W = sigma (1 - q/2)^4 (2q + 1), q = r/h < 2.
 /// sigma = 7/(4 pi h^2) in 2D, 21/(16 pi h^3) in 3D. Positive everywhere in its support (no pairing instability).
 template <class Real, int Dim> struct WendlandC2

@@ -16,8 +16,7 @@
 #include <cstdint>
 #include <memory>
 
-namespace sphcore
-{
+namespace sphcore {
 /// What a counter has seen.
 struct MemoryStats
 {
@@ -39,7 +38,10 @@ class MemoryCounter
         }
         m_allocations.fetch_add(1, std::memory_order_relaxed);
     }
-    void released(std::size_t bytes) { m_current.fetch_sub(static_cast<std::int64_t>(bytes), std::memory_order_relaxed); }
+    void released(std::size_t bytes)
+    {
+        m_current.fetch_sub(static_cast<std::int64_t>(bytes), std::memory_order_relaxed);
+    }
     MemoryStats stats() const
     {
         return {m_current.load(std::memory_order_relaxed), m_peak.load(std::memory_order_relaxed),
@@ -52,8 +54,7 @@ class MemoryCounter
     std::atomic<std::int64_t> m_current{0}, m_peak{0}, m_allocations{0};
 };
 
-namespace detail
-{
+namespace detail {
 inline std::shared_ptr<MemoryCounter>& scoped_counter()
 {
     thread_local std::shared_ptr<MemoryCounter> counter;

@@ -11,8 +11,7 @@
 #include "physics/tait_eos.hpp"
 #include "physics/wall_lennard_jones.hpp"
 
-namespace sphcore
-{
+namespace sphcore {
 template <class Real, int Dim> struct ParticleSumsOf
 {
     ParticleView<Real, Dim> p;

@@ -13,8 +13,7 @@
 
 #include <limits>
 
-namespace sphcore
-{
+namespace sphcore {
 /// One evaluation of the monitors (energies in J, or J per metre of width in 2D).
 struct MonitorSample
 {
@@ -53,7 +52,8 @@ struct ParticleSums
         r.volume = volume + o.volume;
         r.nonfinite = nonfinite + o.nonfinite;
         r.fluid = fluid + o.fluid;
-        const bool fast = o.speed2_max > speed2_max || (o.speed2_max == speed2_max && o.speed_at >= 0 && o.speed_at < speed_at);
+        const bool fast =
+            o.speed2_max > speed2_max || (o.speed2_max == speed2_max && o.speed_at >= 0 && o.speed_at < speed_at);
         r.speed2_max = fast ? o.speed2_max : speed2_max;
         r.speed_at = fast ? o.speed_at : speed_at;
         const bool lo = o.rho_min < rho_min || (o.rho_min == rho_min && o.rho_min_at >= 0 && o.rho_min_at < rho_min_at);

@@ -17,8 +17,7 @@
 
 #include <cmath>
 
-namespace sphcore
-{
+namespace sphcore {
 enum class BinningMethod
 {
     CountingSort, ///< atomics/histogram counting sort (the method's choice)
@@ -85,25 +84,25 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
 
         // One loop (one parallel region or launch): wrap, key, and count what is not finite and what is beyond
         // an outlet.
-        const Vec<Index, 2> counts = reduce(Backend{}, n, Vec<Index, 2>::zero(), SumOp<Vec<Index, 2>>{},
-                                            SPHCORE_LAMBDA(Index i)->Vec<Index, 2> {
-            Vec<Index, 2> c = Vec<Index, 2>::zero();
-            Vec<Real, Dim> x = p.pos[i];
-            bool finite = true;
-            for (int d = 0; d < Dim; ++d)
-                finite = finite && (x[d] == x[d]) && fabs(x[d]) <= Real(1e30);
-            if (finite)
-            {
-                x = g.wrap(x);
-                p.pos[i] = x;
-            }
-            // halo copies beyond an outlet go too (their owner drops the original), but only fluid is counted out
-            const bool beyond = outlets.count > 0 && p.kind[i] != Kind::Wall && outlets.beyond(x);
-            key[i] = beyond ? g.total_cells : g.cell_of(x);
-            c[0] = finite ? 0 : 1;
-            c[1] = finite && beyond && p.kind[i] == Kind::Fluid ? 1 : 0;
-            return c;
-        });
+        const Vec<Index, 2> counts = reduce(
+            Backend{}, n, Vec<Index, 2>::zero(), SumOp<Vec<Index, 2>>{}, SPHCORE_LAMBDA(Index i)->Vec<Index, 2> {
+                Vec<Index, 2> c = Vec<Index, 2>::zero();
+                Vec<Real, Dim> x = p.pos[i];
+                bool finite = true;
+                for (int d = 0; d < Dim; ++d)
+                    finite = finite && (x[d] == x[d]) && fabs(x[d]) <= Real(1e30);
+                if (finite)
+                {
+                    x = g.wrap(x);
+                    p.pos[i] = x;
+                }
+                // halo copies beyond an outlet go too (their owner drops the original), but only fluid is counted out
+                const bool beyond = outlets.count > 0 && p.kind[i] != Kind::Wall && outlets.beyond(x);
+                key[i] = beyond ? g.total_cells : g.cell_of(x);
+                c[0] = finite ? 0 : 1;
+                c[1] = finite && beyond && p.kind[i] == Kind::Fluid ? 1 : 0;
+                return c;
+            });
         BinningStats stats;
         stats.nan = counts[0];
         stats.out = stats.nan == 0 ? counts[1] : 0;
@@ -125,12 +124,13 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
             // Cell starts from the sorted keys: the first slot of each key run marks where it begins.
             parallel_for(Backend{}, nkeys + 1, SPHCORE_LAMBDA(Index c) { start[c] = n; });
             const Index* sorted = key;
-            parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index j) {
-                const Index k = sorted[j];
-                const Index previous = j == 0 ? -1 : sorted[j - 1];
-                for (Index c = previous + 1; c <= k; ++c)
-                    start[c] = j;
-            });
+            parallel_for(
+                Backend{}, n, SPHCORE_LAMBDA(Index j) {
+                    const Index k = sorted[j];
+                    const Index previous = j == 0 ? -1 : sorted[j - 1];
+                    for (Index c = previous + 1; c <= k; ++c)
+                        start[c] = j;
+                });
         }
         if (m_deterministic)
             order_cells_by_id(store, nkeys);
@@ -155,7 +155,6 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
     /// Start index of every cell (total_cells + 2 entries), on the backend.
     const Buffer<Index, Backend>& cell_start() const { return m_cell_start; }
 
-
   private:
     void ensure_scratch(Index n)
     {
@@ -169,7 +168,10 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
         }
     }
 
-    void copy_cell_start_entries(Index cell, Index* out) const { m_cell_start.copy_to_host(out, 2, static_cast<std::size_t>(cell)); }
+    void copy_cell_start_entries(Index cell, Index* out) const
+    {
+        m_cell_start.copy_to_host(out, 2, static_cast<std::size_t>(cell));
+    }
 
   public:
     // Public only because CUDA extended lambdas cannot live in private member functions.
@@ -179,21 +181,22 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
         const Index* start = m_cell_start.data();
         Index* perm = m_perm.data();
         const ParticleId* id = store.view().id;
-        parallel_for(Backend{}, nkeys, SPHCORE_LAMBDA(Index c) {
-            const Index b = start[c], e = start[c + 1];
-            for (Index j = b + 1; j < e; ++j)
-            {
-                const Index moving = perm[j];
-                const ParticleId moving_id = id[moving];
-                Index k = j;
-                while (k > b && id[perm[k - 1]] > moving_id)
+        parallel_for(
+            Backend{}, nkeys, SPHCORE_LAMBDA(Index c) {
+                const Index b = start[c], e = start[c + 1];
+                for (Index j = b + 1; j < e; ++j)
                 {
-                    perm[k] = perm[k - 1];
-                    --k;
+                    const Index moving = perm[j];
+                    const ParticleId moving_id = id[moving];
+                    Index k = j;
+                    while (k > b && id[perm[k - 1]] > moving_id)
+                    {
+                        perm[k] = perm[k - 1];
+                        --k;
+                    }
+                    perm[k] = moving;
                 }
-                perm[k] = moving;
-            }
-        });
+            });
     }
 
   private:

@@ -11,14 +11,13 @@
 #include <cstdint>
 #include <vector>
 
-namespace sphcore
-{
+namespace sphcore {
 struct NeighbourQueryResult
 {
     std::vector<std::uint64_t> first, second; ///< id pairs (i, j), i != j, |x_i - x_j| < radius
     BinningStats stats;
-    std::vector<std::uint64_t> order;         ///< ids in binned (cell) order
-    std::vector<std::int32_t> cell_start;     ///< total_cells + 2 entries
+    std::vector<std::uint64_t> order;     ///< ids in binned (cell) order
+    std::vector<std::int32_t> cell_start; ///< total_cells + 2 entries
 };
 
 /// Everything the query needs, in doubles; positions n x dim.
@@ -58,34 +57,36 @@ template <class Backend, int Dim> NeighbourQueryResult neighbour_query(const Nei
 
     NeighbourQueryResult result;
     result.stats = grid.bin(store);
-    require(result.stats.nan == 0, std::to_string(result.stats.nan) +
-                                       " particle(s) have a NaN or infinite position: fix the input positions");
+    require(result.stats.nan == 0,
+            std::to_string(result.stats.nan) + " particle(s) have a NaN or infinite position: fix the input positions");
     const Index inside = result.stats.inside;
     const GridView<Real, Dim> view = grid.view(store);
     const ParticleView<Real, Dim> p = store.view();
 
     Buffer<Index, Backend> count(static_cast<std::size_t>(inside) + 1);
     Index* c = count.data();
-    parallel_for(Backend{}, inside, SPHCORE_LAMBDA(Index i) {
-        Index k = 0;
-        view.for_each_neighbour(p.pos[i], [&](Index j, const Vec<Real, Dim>&, Real) { k += (j != i) ? 1 : 0; });
-        c[i] = k;
-    });
+    parallel_for(
+        Backend{}, inside, SPHCORE_LAMBDA(Index i) {
+            Index k = 0;
+            view.for_each_neighbour(p.pos[i], [&](Index j, const Vec<Real, Dim>&, Real) { k += (j != i) ? 1 : 0; });
+            c[i] = k;
+        });
     const Index total = exclusive_scan(Backend{}, c, c, inside);
     Buffer<ParticleId, Backend> first(static_cast<std::size_t>(total) + 1), second(static_cast<std::size_t>(total) + 1);
     ParticleId* f = first.data();
     ParticleId* s = second.data();
-    parallel_for(Backend{}, inside, SPHCORE_LAMBDA(Index i) {
-        Index k = c[i];
-        view.for_each_neighbour(p.pos[i], [&](Index j, const Vec<Real, Dim>&, Real) {
-            if (j != i)
-            {
-                f[k] = p.id[i];
-                s[k] = p.id[j];
-                ++k;
-            }
+    parallel_for(
+        Backend{}, inside, SPHCORE_LAMBDA(Index i) {
+            Index k = c[i];
+            view.for_each_neighbour(p.pos[i], [&](Index j, const Vec<Real, Dim>&, Real) {
+                if (j != i)
+                {
+                    f[k] = p.id[i];
+                    s[k] = p.id[j];
+                    ++k;
+                }
+            });
         });
-    });
     result.first.resize(static_cast<std::size_t>(total));
     result.second.resize(static_cast<std::size_t>(total));
     first.copy_to_host(result.first.data(), static_cast<std::size_t>(total));

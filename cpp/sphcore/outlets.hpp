@@ -9,8 +9,7 @@
 #include "config.hpp"
 #include "vec.hpp"
 
-namespace sphcore
-{
+namespace sphcore {
 constexpr int max_outlets = 4;
 
 /// Up to max_outlets planes, each a point and a unit normal pointing out of the domain: a fluid particle x

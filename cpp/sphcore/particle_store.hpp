@@ -21,8 +21,7 @@
 #include <string>
 #include <vector>
 
-namespace sphcore
-{
+namespace sphcore {
 /// Raw pointers to the fields of a store, captured by value in kernels. Valid until the store changes size.
 template <class Real, int Dim> struct ParticleView
 {
@@ -121,12 +120,16 @@ template <class Backend, class Real, int Dim> class ParticleStore
         return -1;
     }
     /// After a pass wrote field k's next value into its spare buffer: that becomes the value.
-    void take_next(int k) { m_scalars[static_cast<std::size_t>(k)].value.swap(m_scalars[static_cast<std::size_t>(k)].spare); }
+    void take_next(int k)
+    {
+        m_scalars[static_cast<std::size_t>(k)].value.swap(m_scalars[static_cast<std::size_t>(k)].spare);
+    }
 
     /// Appends n particles from host arrays (vel and rho may be null: zero velocity, density rho_default).
     /// New particles get consecutive new ids. Capacity grows by at least half when it runs out, so a steady
     /// inflow reallocates O(log N) times, not every step.
-    void append(Index n, const VecT* pos, const VecT* vel, const Real* rho, const Kind* kind, Real rho_default = Real(1))
+    void append(Index n, const VecT* pos, const VecT* vel, const Real* rho, const Kind* kind,
+                Real rho_default = Real(1))
     {
         if (n <= 0)
         {
@@ -177,10 +180,11 @@ template <class Backend, class Real, int Dim> class ParticleStore
         const Index kept = exclusive_scan(Backend{}, dest, dest, n);
         Buffer<Index, Backend> source_buffer(static_cast<std::size_t>(std::max<Index>(kept, 1)));
         Index* source = source_buffer.data();
-        parallel_for(Backend{}, n, SPHCORE_LAMBDA(Index i) {
-            if (!remove_flag[i])
-                source[dest[i]] = i;
-        });
+        parallel_for(
+            Backend{}, n, SPHCORE_LAMBDA(Index i) {
+                if (!remove_flag[i])
+                    source[dest[i]] = i;
+            });
         permute(source, kept);
         m_count = kept;
         return source_buffer;
@@ -200,12 +204,13 @@ template <class Backend, class Real, int Dim> class ParticleStore
     void permute(const Index* perm, Index n_out)
     {
         ParticleView<Real, Dim> v = view();
-        parallel_for(Backend{}, n_out, SPHCORE_LAMBDA(Index j) {
-            const Index from = perm[j];
-            v.pos0[j] = v.pos[from];
-            v.vel0[j] = v.vel[from];
-            v.rho0[j] = v.rho[from];
-        });
+        parallel_for(
+            Backend{}, n_out, SPHCORE_LAMBDA(Index j) {
+                const Index from = perm[j];
+                v.pos0[j] = v.pos[from];
+                v.vel0[j] = v.vel[from];
+                v.rho0[j] = v.rho[from];
+            });
         m_pos.swap(m_pos0);
         m_vel.swap(m_vel0);
         m_rho.swap(m_rho0);
@@ -214,14 +219,16 @@ template <class Backend, class Real, int Dim> class ParticleStore
         v = view();
         auto* id_tmp = reinterpret_cast<ParticleId*>(v.pos0);
         auto* kind_tmp = reinterpret_cast<Kind*>(v.vel0);
-        parallel_for(Backend{}, n_out, SPHCORE_LAMBDA(Index j) {
-            id_tmp[j] = v.id[perm[j]];
-            kind_tmp[j] = v.kind[perm[j]];
-        });
-        parallel_for(Backend{}, n_out, SPHCORE_LAMBDA(Index j) {
-            v.id[j] = id_tmp[j];
-            v.kind[j] = kind_tmp[j];
-        });
+        parallel_for(
+            Backend{}, n_out, SPHCORE_LAMBDA(Index j) {
+                id_tmp[j] = v.id[perm[j]];
+                kind_tmp[j] = v.kind[perm[j]];
+            });
+        parallel_for(
+            Backend{}, n_out, SPHCORE_LAMBDA(Index j) {
+                v.id[j] = id_tmp[j];
+                v.kind[j] = kind_tmp[j];
+            });
         for (ScalarField& f : m_scalars)
         {
             parallel_for(Backend{}, n_out, GatherByPermutation<Real>{f.spare.data(), f.value.data(), perm});
@@ -231,8 +238,8 @@ template <class Backend, class Real, int Dim> class ParticleStore
 
     ParticleView<Real, Dim> view()
     {
-        return {m_pos.data(), m_vel.data(), m_rho.data(), m_pos0.data(), m_vel0.data(), m_rho0.data(),
-                m_id.data(), m_kind.data(), m_count};
+        return {m_pos.data(),  m_vel.data(), m_rho.data(),  m_pos0.data(), m_vel0.data(),
+                m_rho0.data(), m_id.data(),  m_kind.data(), m_count};
     }
 
     Buffer<VecT, Backend>& pos() { return m_pos; }
@@ -240,7 +247,6 @@ template <class Backend, class Real, int Dim> class ParticleStore
     Buffer<Real, Backend>& rho() { return m_rho; }
     Buffer<ParticleId, Backend>& id() { return m_id; }
     Buffer<Kind, Backend>& kind() { return m_kind; }
-
 
   private:
     void grow_scalar(ScalarField& f, std::size_t n)

@@ -17,8 +17,7 @@
 
 #include <string>
 
-namespace sphcore
-{
+namespace sphcore {
 /// The statistical density filter run after each step (METHOD.md "Density filter").
 enum class DensityFilter : int
 {
@@ -55,15 +54,15 @@ struct SolverConfig : EffectParameters // the effect choices' parameters (effect
     double gravity[3] = {0, 0, 0};
 
     double alpha = 0.01, beta = 0.0, eta2_over_h2 = 0.01; ///< artificial viscosity
-    double lj_d0 = 1, lj_r0 = 0.005;                       ///< Lennard-Jones wall
-    double wall_spacing = 0;                               ///< wall particle spacing (0: dx), for the monitors
+    double lj_d0 = 1, lj_r0 = 0.005;                      ///< Lennard-Jones wall
+    double wall_spacing = 0;                              ///< wall particle spacing (0: dx), for the monitors
     int lj_p1 = 4, lj_p2 = 2;
 
     DensityFilter density_filter = DensityFilter::none;
-    int device = -1;                   ///< CUDA: the GPU this solver runs on (-1: the current one)
-    double wall_band_over_dx = 2.0;    ///< fluid within this many dx of a wall particle is in the band
-    bool wall_band = true; ///< the hydrostatic filter and delta-SPH leave fluid with a wall in its support alone
-    double filter_level = 0;             ///< still-water level for the hydrostatic filter (m)
+    int device = -1;                ///< CUDA: the GPU this solver runs on (-1: the current one)
+    double wall_band_over_dx = 2.0; ///< fluid within this many dx of a wall particle is in the band
+    bool wall_band = true;   ///< the hydrostatic filter and delta-SPH leave fluid with a wall in its support alone
+    double filter_level = 0; ///< still-water level for the hydrostatic filter (m)
 
     double dt_acoustic_coef = 0.4; ///< dt <= coef h / (c0 (1 + 0.6 alpha) + |v|max)
     double dt_force_coef = 0.25;   ///< dt <= coef sqrt(h / |a|max)
@@ -72,12 +71,12 @@ struct SolverConfig : EffectParameters // the effect choices' parameters (effect
     double dt_force_length = 0;    ///< the length L of the force criterion dt = C sqrt(L / |a|) (default: h)
     double dt_floor = 0;           ///< a variable dt below this stops the run (the onset of a blow-up)
 
-    int outlet_count = 0;                       ///< outlet planes (outlets.hpp), at most max_outlets
+    int outlet_count = 0; ///< outlet planes (outlets.hpp), at most max_outlets
     double outlet_point[max_outlets][3] = {}, outlet_normal[max_outlets][3] = {}; ///< a point and outward normal
 
-    bool deterministic = false;    ///< order each cell by id (parity and restart tests)
-    int cells_per_support = 2;     ///< grid cells of side 2h (1) or h (2, fewer distance checks)
-    double density_band = 0.5;     ///< a fluid density outside rho0 (1 +- band) stops the run as diverged
+    bool deterministic = false; ///< order each cell by id (parity and restart tests)
+    int cells_per_support = 2;  ///< grid cells of side 2h (1) or h (2, fewer distance checks)
+    double density_band = 0.5;  ///< a fluid density outside rho0 (1 +- band) stops the run as diverged
 
     EffectKey effects() const { return {kernel, viscosity, wall, diffusion}; }
 };
@@ -86,7 +85,8 @@ struct SolverConfig : EffectParameters // the effect choices' parameters (effect
 /// (alpha_max where alpha follows the vorticity): the one home of the formula (the Python estimate calls it).
 inline double acoustic_dt(const SolverConfig& c, double v_max)
 {
-    const double alpha = c.viscosity == Viscosity::vorticity ? (c.alpha > c.alpha_max ? c.alpha : c.alpha_max) : c.alpha;
+    const double alpha =
+        c.viscosity == Viscosity::vorticity ? (c.alpha > c.alpha_max ? c.alpha : c.alpha_max) : c.alpha;
     return c.dt_acoustic_coef * c.h / (c.c0 * (1 + 0.6 * alpha) + v_max);
 }
 
@@ -100,8 +100,8 @@ template <class Real, int Dim> struct PhysicsParams
     LaminarViscosity<Real> laminar;
     VorticityAlpha<Real> vorticity;
     Real c_rough;
-    Real delta_coef;            ///< 2 delta h c0
-    Real hydrostatic_coef;      ///< rho0 / c0^2, times g . r_ab: the hydrostatic density difference
+    Real delta_coef;       ///< 2 delta h c0
+    Real hydrostatic_coef; ///< rho0 / c0^2, times g . r_ab: the hydrostatic density difference
     Vec<Real, Dim> gravity;
     EffectParameters effect; ///< the effect choices' parameters as given (a new term converts what it reads)
 

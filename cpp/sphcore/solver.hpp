@@ -20,8 +20,7 @@
 #include <utility>
 #include <vector>
 
-namespace sphcore
-{
+namespace sphcore {
 /// Why the time step had the value it had.
 enum class DtCriterion : int
 {
@@ -73,7 +72,7 @@ struct FilterMoments
 struct Divergence
 {
     bool diverged = false;
-    std::string field;     ///< e.g. "acceleration", "density", "position"
+    std::string field; ///< e.g. "acceleration", "density", "position"
     ParticleId id = 0;
     double position[3] = {0, 0, 0};
     double value = 0;
@@ -275,7 +274,7 @@ class DomainAccess
 /// One buffer (or group of buffers) of a solver and its size.
 struct MemoryItem
 {
-    std::string part;   ///< store, grid, solver, effects, monitors or scratch
+    std::string part; ///< store, grid, solver, effects, monitors or scratch
     std::string what;
     std::size_t bytes = 0;
 };

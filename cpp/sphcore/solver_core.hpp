@@ -20,8 +20,7 @@
 #include <cstdint>
 #include <limits>
 
-namespace sphcore
-{
+namespace sphcore {
 template <class Backend, class Real, int Dim> struct SolverCore
 {
     using VecT = Vec<Real, Dim>;
@@ -29,9 +28,9 @@ template <class Backend, class Real, int Dim> struct SolverCore
 
     SolverCore(const SolverConfig& c, const EffectTraits& effect_traits, DerivativePassFn<Real, Dim> derivative_pass)
         : config(c), params(PhysicsParams<Real, Dim>::make(c)), traits(effect_traits), pass(derivative_pass),
-          grid(make_grid_geometry<Real, Dim>(c.lo, c.hi, 2 * c.h / c.cells_per_support, c.periodic,
-                                             c.cells_per_support),
-               Real(2 * c.h), c.cells_per_support)
+          grid(
+              make_grid_geometry<Real, Dim>(c.lo, c.hi, 2 * c.h / c.cells_per_support, c.periodic, c.cells_per_support),
+              Real(2 * c.h), c.cells_per_support)
     {
         grid.set_deterministic(c.deterministic);
         dt.min = std::numeric_limits<double>::infinity();
@@ -57,11 +56,11 @@ template <class Backend, class Real, int Dim> struct SolverCore
     DerivativePassFn<Real, Dim> pass;
     ParticleStore<Backend, Real, Dim> store;
     NeighbourGrid<Backend, Real, Dim> grid;
-    Buffer<VecT, Backend> acc;                 ///< dv/dt of the last pass
-    Buffer<Real, Backend> drho;                ///< drho/dt of the last pass
-    Buffer<std::uint8_t, Backend> wall_band;   ///< 1: fluid with a wall in its support (after each binning)
-    bool uses_wall_band = false;               ///< the hydrostatic filter or delta-SPH leave the band alone
-    int alpha = -1;                            ///< the store's scalar field of the vorticity viscosity, or -1
+    Buffer<VecT, Backend> acc;               ///< dv/dt of the last pass
+    Buffer<Real, Backend> drho;              ///< drho/dt of the last pass
+    Buffer<std::uint8_t, Backend> wall_band; ///< 1: fluid with a wall in its support (after each binning)
+    bool uses_wall_band = false;             ///< the hydrostatic filter or delta-SPH leave the band alone
+    int alpha = -1;                          ///< the store's scalar field of the vorticity viscosity, or -1
     OutletPlanes<Real, Dim> outlets;
     InflowBuffers<Real, Dim> buffers;
 
@@ -73,8 +72,8 @@ template <class Backend, class Real, int Dim> struct SolverCore
     PhaseTimes phase;
     bool profiling = false;
     Divergence divergence;
-    bool binned = false;              ///< the grid describes the store (a step or a query built it)
-    std::uint64_t store_version = 0;  ///< changes with the store's order or content (what the exchange caches)
+    bool binned = false;             ///< the grid describes the store (a step or a query built it)
+    std::uint64_t store_version = 0; ///< changes with the store's order or content (what the exchange caches)
 
     /// The store changed (particles added, removed, reordered): the grid no longer describes it.
     void store_changed()

@@ -20,8 +20,7 @@
 #include <string>
 #include <vector>
 
-namespace sphcore
-{
+namespace sphcore {
 template <class Backend, class Real, int Dim> class SolverImpl final : public Solver, public DomainAccess
 {
   public:
@@ -45,8 +44,8 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
                                                Index walls)
     {
         const auto n = static_cast<std::size_t>(std::max<Index>(capacity, 16));
-        const auto geometry = make_grid_geometry<Real, Dim>(c.lo, c.hi, 2 * c.h / c.cells_per_support, c.periodic,
-                                                            c.cells_per_support);
+        const auto geometry =
+            make_grid_geometry<Real, Dim>(c.lo, c.hi, 2 * c.h / c.cells_per_support, c.periodic, c.cells_per_support);
         const auto cells = static_cast<std::size_t>(geometry.total_cells);
         const std::size_t grid_scratch = n + n / 4 + 16; // NeighbourGrid::ensure_scratch
         std::vector<MemoryItem> items = {
@@ -346,11 +345,10 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     void add_mobile(Index k, const double* rows, const ParticleId* ids, Kind kind) override
     {
         const auto entry = enter();
-        m_exchange.add_mobile(k, rows, ids, kind,
-                              [this](Index n, const double* pos, const double* vel, const double* rho,
-                                     const std::uint8_t* kinds, const ParticleId* given) {
-                                  add_particles_with_ids(n, pos, vel, rho, kinds, given);
-                              });
+        m_exchange.add_mobile(
+            k, rows, ids, kind,
+            [this](Index n, const double* pos, const double* vel, const double* rho, const std::uint8_t* kinds,
+                   const ParticleId* given) { add_particles_with_ids(n, pos, vel, rho, kinds, given); });
     }
 
   private:
@@ -399,7 +397,8 @@ template <class Real, int Dim> const PassEntry<Real, Dim>& find_pass(const Solve
     }
     throw InputError("the effect set " + c.effects().name() + " is not compiled for " + name_of(c.backend) + " " +
                      std::to_string(c.dim) + "D " + c.precision + " (compiled: " + compiled + "); add \"" +
-                     c.effects().spec() + "\" to the CMake option SPHCORE_EFFECT_SETS and reinstall (README, "
+                     c.effects().spec() +
+                     "\" to the CMake option SPHCORE_EFFECT_SETS and reinstall (README, "
                      "'Compiled effect sets')");
 }
 

@@ -13,8 +13,7 @@
 
 #include <cstdint>
 
-namespace sphcore
-{
+namespace sphcore {
 /// Per-step maxima over fluid particles, reduced in one pass.
 template <class Real> struct StepExtremes
 {

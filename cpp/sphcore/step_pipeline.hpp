@@ -20,8 +20,7 @@
 #include <cmath>
 #include <vector>
 
-namespace sphcore
-{
+namespace sphcore {
 template <class Backend, class Real, int Dim> class StepPipeline
 {
   public:
@@ -53,8 +52,8 @@ template <class Backend, class Real, int Dim> class StepPipeline
         if (c.uses_wall_band)
         {
             const double width = c.config.wall_band_over_dx * c.config.dx;
-            parallel_for(Backend{}, p.n, WallBandMarker<Real, Dim>{p, c.grid.view(c.store), c.wall_band.data(),
-                                                                   Real(width * width)});
+            parallel_for(Backend{}, p.n,
+                         WallBandMarker<Real, Dim>{p, c.grid.view(c.store), c.wall_band.data(), Real(width * width)});
             c.mark(c.phase.binning, t0);
         }
         parallel_for(Backend{}, p.n, CopyStageStart<Real, Dim>{p});
@@ -255,8 +254,7 @@ template <class Backend, class Real, int Dim> class StepPipeline
     FilterReference<Real, Dim> filter_reference() const
     {
         const Core& c = m_core;
-        return {c.config.density_filter == DensityFilter::hydrostatic, Real(c.config.filter_level),
-                c.params.eos.rho0,
+        return {c.config.density_filter == DensityFilter::hydrostatic, Real(c.config.filter_level), c.params.eos.rho0,
                 Real(c.params.eos.rho0 * std::sqrt(double(norm2(c.params.gravity))) / double(c.params.eos.B))};
     }
 
@@ -270,7 +268,9 @@ template <class Backend, class Real, int Dim> class StepPipeline
     void report_divergence(Index i)
     {
         Core& c = m_core;
-        const auto one = [&](auto& buffer, auto& value) { buffer.copy_to_host(&value, 1, static_cast<std::size_t>(i)); };
+        const auto one = [&](auto& buffer, auto& value) {
+            buffer.copy_to_host(&value, 1, static_cast<std::size_t>(i));
+        };
         VecT acc, pos, vel;
         Real rho, drho;
         ParticleId id;

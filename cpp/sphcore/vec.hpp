@@ -8,8 +8,7 @@
 
 #include <cmath>
 
-namespace sphcore
-{
+namespace sphcore {
 template <class Real, int Dim> struct Vec
 {
     Real c[Dim];
@@ -52,8 +51,14 @@ template <class Real, int Dim> SPHCORE_INLINE Vec<Real, Dim> operator-(Vec<Real,
 {
     return a -= b;
 }
-template <class Real, int Dim> SPHCORE_INLINE Vec<Real, Dim> operator*(Vec<Real, Dim> a, Real s) { return a *= s; }
-template <class Real, int Dim> SPHCORE_INLINE Vec<Real, Dim> operator*(Real s, Vec<Real, Dim> a) { return a *= s; }
+template <class Real, int Dim> SPHCORE_INLINE Vec<Real, Dim> operator*(Vec<Real, Dim> a, Real s)
+{
+    return a *= s;
+}
+template <class Real, int Dim> SPHCORE_INLINE Vec<Real, Dim> operator*(Real s, Vec<Real, Dim> a)
+{
+    return a *= s;
+}
 
 template <class Real, int Dim> SPHCORE_INLINE Real dot(const Vec<Real, Dim>& a, const Vec<Real, Dim>& b)
 {
@@ -62,5 +67,8 @@ template <class Real, int Dim> SPHCORE_INLINE Real dot(const Vec<Real, Dim>& a, 
         s += a.c[i] * b.c[i];
     return s;
 }
-template <class Real, int Dim> SPHCORE_INLINE Real norm2(const Vec<Real, Dim>& a) { return dot(a, a); }
+template <class Real, int Dim> SPHCORE_INLINE Real norm2(const Vec<Real, Dim>& a)
+{
+    return dot(a, a);
+}
 } // namespace sphcore

@@ -20,8 +20,7 @@
 #define SPHCORE_CUDA_ARCHS ""
 #endif
 
-namespace sphcore
-{
+namespace sphcore {
 BuildInfo build_info()
 {
     BuildInfo info;

@@ -9,8 +9,7 @@
 
 #include <cmath>
 
-namespace sphcore
-{
+namespace sphcore {
 std::vector<MemoryItem> memory_plan(const SolverConfig& c, Index capacity, Index walls)
 {
     require(capacity >= 0 && walls >= 0 && walls <= capacity, "memory_plan: 0 <= walls <= capacity");

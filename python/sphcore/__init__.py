@@ -21,7 +21,7 @@ from ._core import build_info as _build_info  # noqa: E402
 __version__ = _build_info()["version"]
 
 # The public API: what examples, docs and users import, from here (ARCHITECTURE.md lists the layers behind it).
-from . import _compat  # noqa: E402  (the import paths of the last release, for one release)
+from . import _compat  # noqa: E402, F401  (the import paths of the last release, for one release)
 from .apps.study import run_study  # noqa: E402
 from .cases import case_names  # noqa: E402
 from .cases.loader import load_scene  # noqa: E402

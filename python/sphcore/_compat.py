@@ -73,8 +73,12 @@ class _Finder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
 
     def create_module(self, spec):
         old = spec.name.split(".")[1]
-        warnings.warn(f"sphcore.{old} is deprecated: import from sphcore (the public API) or "
-                      f"{_where(old)}; the old path goes in the next release", DeprecationWarning, stacklevel=3)
+        warnings.warn(
+            f"sphcore.{old} is deprecated: import from sphcore (the public API) or "
+            f"{_where(old)}; the old path goes in the next release",
+            DeprecationWarning,
+            stacklevel=3,
+        )
         return _Alias(old)
 
     def exec_module(self, module):

@@ -12,8 +12,7 @@
 #include <string>
 #include <vector>
 
-namespace sphcore::test
-{
+namespace sphcore::test {
 inline int& failures()
 {
     static int f = 0;
@@ -52,45 +51,45 @@ inline int run_tests(const char* suite)
 }
 } // namespace sphcore::test
 
-#define SPHCORE_CHECK(cond)                                                                                  \
-    do                                                                                                       \
-    {                                                                                                        \
-        if (!(cond))                                                                                         \
-        {                                                                                                    \
-            std::printf("  check failed: %s (%s:%d)\n", #cond, __FILE__, __LINE__);                          \
-            ++::sphcore::test::failures();                                                                   \
-        }                                                                                                    \
+#define SPHCORE_CHECK(cond)                                                                                            \
+    do                                                                                                                 \
+    {                                                                                                                  \
+        if (!(cond))                                                                                                   \
+        {                                                                                                              \
+            std::printf("  check failed: %s (%s:%d)\n", #cond, __FILE__, __LINE__);                                    \
+            ++::sphcore::test::failures();                                                                             \
+        }                                                                                                              \
     } while (0)
 
-#define SPHCORE_CHECK_CLOSE(a, b, tol)                                                                       \
-    do                                                                                                       \
-    {                                                                                                        \
-        const double sphcore_a_ = double(a), sphcore_b_ = double(b);                                         \
-        if (!(std::fabs(sphcore_a_ - sphcore_b_) <= (tol)))                                                  \
-        {                                                                                                    \
-            std::printf("  check failed: %s = %.12g vs %s = %.12g (tol %g) (%s:%d)\n", #a, sphcore_a_, #b,   \
-                        sphcore_b_, double(tol), __FILE__, __LINE__);                                        \
-            ++::sphcore::test::failures();                                                                   \
-        }                                                                                                    \
+#define SPHCORE_CHECK_CLOSE(a, b, tol)                                                                                 \
+    do                                                                                                                 \
+    {                                                                                                                  \
+        const double sphcore_a_ = double(a), sphcore_b_ = double(b);                                                   \
+        if (!(std::fabs(sphcore_a_ - sphcore_b_) <= (tol)))                                                            \
+        {                                                                                                              \
+            std::printf("  check failed: %s = %.12g vs %s = %.12g (tol %g) (%s:%d)\n", #a, sphcore_a_, #b, sphcore_b_, \
+                        double(tol), __FILE__, __LINE__);                                                              \
+            ++::sphcore::test::failures();                                                                             \
+        }                                                                                                              \
     } while (0)
 
-#define SPHCORE_CHECK_THROWS(expr, ExceptionType)                                                            \
-    do                                                                                                       \
-    {                                                                                                        \
-        bool sphcore_thrown_ = false;                                                                        \
-        try                                                                                                  \
-        {                                                                                                    \
-            expr;                                                                                            \
-        }                                                                                                    \
-        catch (const ExceptionType&)                                                                         \
-        {                                                                                                    \
-            sphcore_thrown_ = true;                                                                          \
-        }                                                                                                    \
-        if (!sphcore_thrown_)                                                                                \
-        {                                                                                                    \
-            std::printf("  expected %s from %s (%s:%d)\n", #ExceptionType, #expr, __FILE__, __LINE__);       \
-            ++::sphcore::test::failures();                                                                   \
-        }                                                                                                    \
+#define SPHCORE_CHECK_THROWS(expr, ExceptionType)                                                                      \
+    do                                                                                                                 \
+    {                                                                                                                  \
+        bool sphcore_thrown_ = false;                                                                                  \
+        try                                                                                                            \
+        {                                                                                                              \
+            expr;                                                                                                      \
+        }                                                                                                              \
+        catch (const ExceptionType&)                                                                                   \
+        {                                                                                                              \
+            sphcore_thrown_ = true;                                                                                    \
+        }                                                                                                              \
+        if (!sphcore_thrown_)                                                                                          \
+        {                                                                                                              \
+            std::printf("  expected %s from %s (%s:%d)\n", #ExceptionType, #expr, __FILE__, __LINE__);                 \
+            ++::sphcore::test::failures();                                                                             \
+        }                                                                                                              \
     } while (0)
 
 #define SPHCORE_TEST_CAT2(a, b) a##b

@@ -10,8 +10,7 @@
 #include <numeric>
 #include <random>
 
-namespace sphcore::test
-{
+namespace sphcore::test {
 inline const std::vector<Index> sizes = {0, 1, 2, 7, 4095, 4097, 100003, 1 << 20};
 
 template <class B> void backend_parallel_for()
@@ -45,7 +44,8 @@ template <class B> void backend_reduce()
         const double sum = reduce(B{}, n, 0.0, SumOp<double>{}, SPHCORE_LAMBDA(Index i) { return p[i]; });
         const double mx = reduce(B{}, n, -1e300, MaxOp<double>{}, SPHCORE_LAMBDA(Index i) { return p[i]; });
         const double mn = reduce(B{}, n, 1e300, MinOp<double>{}, SPHCORE_LAMBDA(Index i) { return p[i]; });
-        const Index count = reduce(B{}, n, Index(0), SumOp<Index>{}, SPHCORE_LAMBDA(Index i)->Index { return p[i] > 0; });
+        const Index count =
+            reduce(B{}, n, Index(0), SumOp<Index>{}, SPHCORE_LAMBDA(Index i)->Index { return p[i] > 0; });
         double ref_sum = 0, ref_max = -1e300, ref_min = 1e300;
         Index ref_count = 0;
         for (double x : h)
@@ -104,7 +104,8 @@ template <class B> void backend_sorts()
         std::vector<Index> key(static_cast<std::size_t>(n));
         for (auto& k : key)
             k = static_cast<Index>(rng() % nkeys);
-        Buffer<Index, B> dkey(key.size() + 1), rank(key.size() + 1), perm(key.size() + 1), start(static_cast<std::size_t>(nkeys) + 1);
+        Buffer<Index, B> dkey(key.size() + 1), rank(key.size() + 1), perm(key.size() + 1),
+            start(static_cast<std::size_t>(nkeys) + 1);
         dkey.copy_from_host(key.data(), key.size());
         counting_sort(B{}, dkey.data(), n, nkeys, start.data(), rank.data(), perm.data());
         std::vector<Index> p(key.size()), st(static_cast<std::size_t>(nkeys) + 1);
@@ -144,7 +145,8 @@ template <class B> void backend_sorts()
         rval.copy_to_host(sv.data(), sv.size());
         bool radix_ok = true;
         for (Index j = 0; j < n; ++j)
-            radix_ok = radix_ok && key[sv[j]] == sk[j] && (j == 0 || (sk[j - 1] < sk[j] || (sk[j - 1] == sk[j] && sv[j - 1] < sv[j])));
+            radix_ok = radix_ok && key[sv[j]] == sk[j] &&
+                       (j == 0 || (sk[j - 1] < sk[j] || (sk[j - 1] == sk[j] && sv[j - 1] < sv[j])));
         SPHCORE_CHECK(radix_ok);
     }
 }

@@ -13,10 +13,8 @@
 #include <random>
 #include <vector>
 
-namespace sphcore::test
-{
-namespace
-{
+namespace sphcore::test {
+namespace {
 constexpr double inf = std::numeric_limits<double>::infinity();
 
 /// 3 x 2 boxes of [0, 1) x [0, 0.5): three slabs along x, each cut in two along y at its own place.
@@ -104,10 +102,19 @@ void near_against_brute_force(bool periodic)
     }
     SPHCORE_CHECK((round_the_period > 0) == periodic); // the first slab's halos reach past the far end
 }
-void near_open() { near_against_brute_force(false); }
-void near_periodic() { near_against_brute_force(true); }
+void near_open()
+{
+    near_against_brute_force(false);
+}
+void near_periodic()
+{
+    near_against_brute_force(true);
+}
 SPHCORE_TEST("near a box exactly within the halo width of it, against brute force", near_open);
 SPHCORE_TEST("the same round a periodic axis", near_periodic);
 } // namespace sphcore::test
 
-int main() { return sphcore::test::run_tests("decomposition/omp"); }
+int main()
+{
+    return sphcore::test::run_tests("decomposition/omp");
+}

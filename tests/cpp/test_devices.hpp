@@ -13,8 +13,7 @@
 #include <type_traits>
 #include <vector>
 
-namespace sphcore::test
-{
+namespace sphcore::test {
 /// A 2D water column (dx = 0.01 m) on a floor in a 0.4 x 0.3 m box, in deterministic mode.
 struct Column
 {

@@ -11,8 +11,7 @@
 
 #include <functional>
 
-namespace sphcore::test
-{
+namespace sphcore::test {
 using Real = double;
 constexpr int D = 2;
 using V2 = Vec<Real, D>;
@@ -96,7 +95,10 @@ void one_pass(const LatticeCase& c, std::vector<V2>& acc, std::vector<Real>& drh
     }
 }
 
-inline bool interior(const V2& x, double lo, double hi) { return x[0] > lo && x[0] < hi && x[1] > lo && x[1] < hi; }
+inline bool interior(const V2& x, double lo, double hi)
+{
+    return x[0] > lo && x[0] < hi && x[1] > lo && x[1] < hi;
+}
 
 template <class B> void vorticity_alpha_law()
 {
@@ -124,8 +126,8 @@ template <class B> void vorticity_alpha_law()
     SPHCORE_CHECK(worst < 1e-6);
     // Rigid rotation with angular speed W: |curl| = 2 W; alpha = alpha0 + 8 C^2 h 2W / c0 in 2D.
     const double W = 50.0;
-    auto spin = lattice(n, dx, [&](V2 x) { return V2{{-W * (x[1] - L / 2), W * (x[0] - L / 2)}}; },
-                        [](V2) { return 1000.0; }, false);
+    auto spin = lattice(
+        n, dx, [&](V2 x) { return V2{{-W * (x[1] - L / 2), W * (x[0] - L / 2)}}; }, [](V2) { return 1000.0; }, false);
     spin.config.alpha = 0.01;
     spin.config.c_vorticity = 0.15;
     spin.config.alpha_max = 10;
@@ -157,7 +159,8 @@ template <class B> void laminar_viscosity_laplacian()
     std::vector<Real> drho, alpha;
     // u = (U y^2 / L^2, 0): grad^2 u = 2 U / L^2, so dv/dt = nu 2 U / L^2 in the interior (no gravity).
     const double U = 1.0, nu = 1e-3;
-    auto c = lattice(n, dx, [&](V2 x) { return V2{{U * x[1] * x[1] / (L * L), 0.0}}; }, [](V2) { return 1000.0; }, false);
+    auto c =
+        lattice(n, dx, [&](V2 x) { return V2{{U * x[1] * x[1] / (L * L), 0.0}}; }, [](V2) { return 1000.0; }, false);
     c.config.nu = nu;
     one_pass<B, E>(c, acc, drho, alpha);
     const double expect = nu * 2 * U / (L * L);
@@ -203,7 +206,8 @@ template <class B> void wall_friction_term()
             ++near_wall;
             right = right && std::fabs(diff - expect) < 1e-9 * std::fabs(expect);
             if (!(std::fabs(diff - expect) < 1e-9 * std::fabs(expect)))
-                std::printf("  near-wall particle %d: friction %.12g, expected %.12g (y: %.6g)\n", i, diff, expect, acc1[i][1] - acc0[i][1]);
+                std::printf("  near-wall particle %d: friction %.12g, expected %.12g (y: %.6g)\n", i, diff, expect,
+                            acc1[i][1] - acc0[i][1]);
         }
         else
         {
@@ -224,12 +228,13 @@ template <class B> void delta_sph_diffusion()
     std::vector<V2> acc;
     std::vector<Real> drho, alpha;
     // A density bump at the centre diffuses: its centre loses density, no particle gains more than it loses.
-    auto bump = lattice(n, dx, [](V2) { return V2::zero(); },
-                        [&](V2 x) {
-                            const double r2 = (x[0] - L / 2) * (x[0] - L / 2) + (x[1] - L / 2) * (x[1] - L / 2);
-                            return 1000.0 + 5.0 * std::exp(-r2 / (4 * dx * dx));
-                        },
-                        false);
+    auto bump = lattice(
+        n, dx, [](V2) { return V2::zero(); },
+        [&](V2 x) {
+            const double r2 = (x[0] - L / 2) * (x[0] - L / 2) + (x[1] - L / 2) * (x[1] - L / 2);
+            return 1000.0 + 5.0 * std::exp(-r2 / (4 * dx * dx));
+        },
+        false);
     bump.config.delta = 0.1;
     one_pass<B, E>(bump, acc, drho, alpha);
     double centre = 0;
@@ -238,7 +243,8 @@ template <class B> void delta_sph_diffusion()
             centre = std::min(centre, drho[i]);
     SPHCORE_CHECK(centre < 0);
     // A hydrostatic column (linear density in z, consistent with gravity) gives no diffusion in the interior.
-    auto column = lattice(n, dx, [](V2) { return V2::zero(); }, [&](V2 x) { return 1000.0 * (1 + 9.81 * (L - x[1]) / 100.0); }, false);
+    auto column = lattice(
+        n, dx, [](V2) { return V2::zero(); }, [&](V2 x) { return 1000.0 * (1 + 9.81 * (L - x[1]) / 100.0); }, false);
     column.config.gravity[1] = -9.81;
     one_pass<B, E>(column, acc, drho, alpha);
     double worst = 0;
@@ -256,8 +262,7 @@ template <class B> void walls_not_in_sph_sums()
     using E = EffectSet<KernelWendland, ViscosityArtificial, WallLennardJones>;
     const int n = 8;
     const double dx = 0.01;
-    auto with_walls = lattice(n, dx, [](V2 x) { return V2{{x[1], -x[0]}}; },
-                              [](V2 x) { return 1000.0 + x[0]; }, true);
+    auto with_walls = lattice(n, dx, [](V2 x) { return V2{{x[1], -x[0]}}; }, [](V2 x) { return 1000.0 + x[0]; }, true);
     LatticeCase without = with_walls;
     without.pos.resize(n * n);
     without.vel.resize(n * n);
@@ -289,9 +294,13 @@ template <class B> void walls_not_in_sph_sums()
     SPHCORE_CHECK(rest_same);
 }
 
-SPHCORE_TEST("walls are not in the SPH sums: only the Lennard-Jones push within r0", walls_not_in_sph_sums<TestBackend>);
-SPHCORE_TEST("vorticity alpha: base value without vorticity, the law under rotation, the cap", vorticity_alpha_law<TestBackend>);
-SPHCORE_TEST("laminar viscosity: Morris operator gives grad^2 u of a parabola", laminar_viscosity_laplacian<TestBackend>);
-SPHCORE_TEST("wall friction: C_rough = 0 is bitwise frictionless; C v^2/r0 once per near-wall particle", wall_friction_term<TestBackend>);
+SPHCORE_TEST("walls are not in the SPH sums: only the Lennard-Jones push within r0",
+             walls_not_in_sph_sums<TestBackend>);
+SPHCORE_TEST("vorticity alpha: base value without vorticity, the law under rotation, the cap",
+             vorticity_alpha_law<TestBackend>);
+SPHCORE_TEST("laminar viscosity: Morris operator gives grad^2 u of a parabola",
+             laminar_viscosity_laplacian<TestBackend>);
+SPHCORE_TEST("wall friction: C_rough = 0 is bitwise frictionless; C v^2/r0 once per near-wall particle",
+             wall_friction_term<TestBackend>);
 SPHCORE_TEST("delta-SPH: a bump diffuses, a hydrostatic column does not", delta_sph_diffusion<TestBackend>);
 } // namespace sphcore::test

@@ -11,8 +11,7 @@
 #include <algorithm>
 #include <random>
 
-namespace sphcore::test
-{
+namespace sphcore::test {
 using Pairs = std::vector<std::pair<std::uint64_t, std::uint64_t>>;
 
 inline Pairs brute_force(const NeighbourQueryInput& in)

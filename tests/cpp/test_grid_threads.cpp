@@ -10,8 +10,7 @@
 
 #include <random>
 
-namespace sphcore::test
-{
+namespace sphcore::test {
 void same_with_one_and_two_threads()
 {
     std::mt19937 rng(2);
@@ -49,4 +48,7 @@ void same_with_one_and_two_threads()
 SPHCORE_TEST("binning identical with 1 and 2 threads; sorted input is the identity", same_with_one_and_two_threads);
 } // namespace sphcore::test
 
-int main() { return sphcore::test::run_tests("grid_threads/omp"); }
+int main()
+{
+    return sphcore::test::run_tests("grid_threads/omp");
+}

@@ -9,8 +9,7 @@
 
 #include <random>
 
-namespace sphcore::test
-{
+namespace sphcore::test {
 template <class K, int Dim> void kernel_properties(const char* name)
 {
     const double dx = 0.01;

@@ -9,8 +9,7 @@
 #include <random>
 #include <set>
 
-namespace sphcore::test
-{
+namespace sphcore::test {
 template <class B> std::vector<Vec<double, 3>> host_positions(ParticleStore<B, double, 3>& s)
 {
     std::vector<Vec<double, 3>> x(static_cast<std::size_t>(s.size()));

@@ -37,8 +37,12 @@ def main() -> int:
     args = ap.parse_args()
     comm = MPI.COMM_WORLD
     out = Path(args.out)
-    sets = [f"t_end={args.t_end}", "deterministic=true", f"output_interval={args.output_interval}",
-            f"density_treatment={args.treatment}"] + ([f"dx={args.dx}"] if args.dx else [])
+    sets = [
+        f"t_end={args.t_end}",
+        "deterministic=true",
+        f"output_interval={args.output_interval}",
+        f"density_treatment={args.treatment}",
+    ] + ([f"dx={args.dx}"] if args.dx else [])
     argv = ["dam-break-2d", "--backend", args.backend, "--precision", args.precision, "--quiet", "--overwrite"]
     argv += [x for s in sets for x in ("--set", s)]
     code = sphcore_main(["run", *argv, "--mpi", "--out", str(out / "ranks")])
@@ -49,10 +53,23 @@ def main() -> int:
     a, b = checkpoint(out / "ranks"), checkpoint(out / "one")
     equal = {k: bool(np.array_equal(a[k], b[k])) for k in a}
     equal["time"] = ranks["t_end_s"] == one["t_end_s"] and ranks["steps"] == one["steps"]
-    print(json.dumps({"ranks": comm.Get_size(), "domains": ranks["domains"], "backend": args.backend,
-                      "precision": args.precision, "steps": ranks["steps"], "counts": ranks["domain_fluid_counts"],
-                      "migrated": ranks["migrated"], "n_fluid": ranks["n_fluid"], "equal": equal,
-                      "returncode": code}), flush=True)
+    print(
+        json.dumps(
+            {
+                "ranks": comm.Get_size(),
+                "domains": ranks["domains"],
+                "backend": args.backend,
+                "precision": args.precision,
+                "steps": ranks["steps"],
+                "counts": ranks["domain_fluid_counts"],
+                "migrated": ranks["migrated"],
+                "n_fluid": ranks["n_fluid"],
+                "equal": equal,
+                "returncode": code,
+            }
+        ),
+        flush=True,
+    )
     return 0 if code == 0 and all(equal.values()) else 1
 
 

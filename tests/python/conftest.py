@@ -50,8 +50,7 @@ def channel_inflow_run(tmp_path_factory):
     discharge and balance, test_gauges' discharge gauge): (scene, run.json record, gauges.csv columns, folder)."""
     import numpy as np
 
-    from sphcore import load_scene
-    from sphcore import run_scene
+    from sphcore import load_scene, run_scene
 
     out = tmp_path_factory.mktemp("channel-inflow")
     scene = load_scene("channel-inflow", {"output_interval": 0.0})
@@ -60,8 +59,9 @@ def channel_inflow_run(tmp_path_factory):
     return scene, record, {k: rows[k] for k in rows.dtype.names}, out
 
 
-def run_cli(*args: str, cwd: str | os.PathLike | None = None, timeout: float = 120, process: bool = False,
-            **kwargs) -> subprocess.CompletedProcess:
+def run_cli(
+    *args: str, cwd: str | os.PathLike | None = None, timeout: float = 120, process: bool = False, **kwargs
+) -> subprocess.CompletedProcess:
     """The `sphcore` command with ARGS, as a completed process (exit code, text stdout and stderr).
 
     In this interpreter by default (sphcore.apps.cli.main with the streams captured and cwd changed, as `python -m
@@ -71,8 +71,15 @@ def run_cli(*args: str, cwd: str | os.PathLike | None = None, timeout: float = 1
     if process:
         env = dict(os.environ)
         env.setdefault("OMP_NUM_THREADS", "2")
-        return subprocess.run([sys.executable, "-m", "sphcore", *args], capture_output=True, text=True, cwd=cwd,
-                              env=env, timeout=timeout, **kwargs)
+        return subprocess.run(
+            [sys.executable, "-m", "sphcore", *args],
+            capture_output=True,
+            text=True,
+            cwd=cwd,
+            env=env,
+            timeout=timeout,
+            **kwargs,
+        )
     import contextlib
     import io
     import traceback
@@ -98,8 +105,9 @@ def run_cli(*args: str, cwd: str | os.PathLike | None = None, timeout: float = 1
                 code = 1
     finally:
         os.chdir(here)
-    return subprocess.CompletedProcess(["sphcore", *args], code if code is not None else 0, out.getvalue(),
-                                       err.getvalue())
+    return subprocess.CompletedProcess(
+        ["sphcore", *args], code if code is not None else 0, out.getvalue(), err.getvalue()
+    )
 
 
 def assert_bad_input(proc: subprocess.CompletedProcess, *words: str) -> None:

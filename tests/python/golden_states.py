@@ -40,8 +40,10 @@ VARIANTS: dict[str, tuple[str, dict]] = {
     "dam-break-2d+cubic": ("dam-break-2d", {"dx": 0.05715 / 10, "kernel": "cubic"}),
     "dam-break-2d+vorticity": ("dam-break-2d", {"dx": 0.05715 / 10, "viscosity": "vorticity"}),
     "dam-break-2d+friction": ("dam-break-2d", {"dx": 0.05715 / 10, "c_rough": 0.01}),
-    "dam-break-2d+vorticity+friction": ("dam-break-2d", {"dx": 0.05715 / 10, "viscosity": "vorticity",
-                                                         "c_rough": 0.01}),
+    "dam-break-2d+vorticity+friction": (
+        "dam-break-2d",
+        {"dx": 0.05715 / 10, "viscosity": "vorticity", "c_rough": 0.01},
+    ),
     "still-tank-2d+delta": ("still-tank-2d", {"dx": 0.05, "density_treatment": "delta"}),
     "still-tank-2d+global": ("still-tank-2d", {"dx": 0.05, "density_treatment": "global"}),
     "still-tank-2d+hydrostatic": ("still-tank-2d", {"dx": 0.05, "density_treatment": "hydrostatic"}),
@@ -62,9 +64,8 @@ def all_names() -> list[str]:
 
 def run_case(name: str) -> dict:
     """The final state of a golden run (a case or a variant) after STEPS steps, and its checksum."""
-    from sphcore import load_scene
+    from sphcore import load_scene, make_solver
     from sphcore.engine.inflow import Inflow
-    from sphcore import make_solver
 
     case, settings = settings_of(name)
     precision = settings.pop("precision", "double")
@@ -125,13 +126,17 @@ def main(argv: list[str] | None = None) -> int:
         if args.write:
             GOLDEN_DIR.mkdir(parents=True, exist_ok=True)
             path_of(case).write_text(json.dumps(state, indent=2) + "\n")
-            print(f"{case}: wrote {state['sha256'][:16]}... ({state['n_particles']} particles, t = {state['time_s']:.6g} s)")
+            print(
+                f"{case}: wrote {state['sha256'][:16]}... ({state['n_particles']} particles, t = {state['time_s']:.6g} s)"
+            )
             continue
         golden = json.loads(path_of(case).read_text())
         same = golden["sha256"] == state["sha256"]
         differ += not same
-        print(f"{case}: {'same' if same else 'DIFFERENT'}"
-              + ("" if same else f" (mean fluid position {golden['fluid_mean_pos']} -> {state['fluid_mean_pos']})"))
+        print(
+            f"{case}: {'same' if same else 'DIFFERENT'}"
+            + ("" if same else f" (mean fluid position {golden['fluid_mean_pos']} -> {state['fluid_mean_pos']})")
+        )
     return 1 if differ else 0
 
 

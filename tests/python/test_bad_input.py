@@ -18,11 +18,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import assert_bad_input, run_cli
 
 #: A valid scene (test_template_scene_is_valid); "# DEFECT" is replaced by one statement that breaks it.
-SCENE = '''
+SCENE = """
 import numpy as np
 from sphcore import geometry
 from sphcore.model.parameters import COMMON, resolve
@@ -39,7 +38,7 @@ def build(overrides):
     # DEFECT
     return Scene(case="bad-scene", dim=2, params=params, lo=lo, hi=hi, fluid=fluid, walls=walls,
                  gravity=np.array([0.0, -9.81]), depth_max=0.1, **extra)
-'''
+"""
 DEPTH, G = 0.1, 9.81
 
 
@@ -79,11 +78,15 @@ def test_template_scene_is_valid(tmp_path):
 
 
 # ---- dx and h ----------------------------------------------------------------------------------------------
-@pytest.mark.parametrize("value, words", [
-    ("0", ["dx=0.0", "must be a positive finite number"]),
-    ("-1", ["dx=-1.0", "must be a positive finite number"]),
-    ("nan", ["dx=nan", "is not a number (NaN)", "give a positive finite number"]),
-], ids=["zero", "negative", "nan"])
+@pytest.mark.parametrize(
+    "value, words",
+    [
+        ("0", ["dx=0.0", "must be a positive finite number"]),
+        ("-1", ["dx=-1.0", "must be a positive finite number"]),
+        ("nan", ["dx=nan", "is not a number (NaN)", "give a positive finite number"]),
+    ],
+    ids=["zero", "negative", "nan"],
+)
 def test_bad_dx(tmp_path, value, words):
     p, out = run(tmp_path, "dam-break-2d", "--set", f"dx={value}")
     refused(p, out, *words, "initial particle spacing")
@@ -95,10 +98,14 @@ def test_nan_dx_in_a_scene_file(tmp_path):
     refused(p, out, "bad-scene", "dx=nan", "is not a number (NaN)", "give a positive finite number")
 
 
-@pytest.mark.parametrize("value, words", [
-    ("0.5", ["h_over_dx=0.5", "h = 0.5 dx", "too small for dx", "[1.0, 3.0]"]),
-    ("5", ["h_over_dx=5.0", "h = 5 dx", "too large for dx", "[1.0, 3.0]"]),
-], ids=["too_small", "too_large"])
+@pytest.mark.parametrize(
+    "value, words",
+    [
+        ("0.5", ["h_over_dx=0.5", "h = 0.5 dx", "too small for dx", "[1.0, 3.0]"]),
+        ("5", ["h_over_dx=5.0", "h = 5 dx", "too large for dx", "[1.0, 3.0]"]),
+    ],
+    ids=["too_small", "too_large"],
+)
 def test_bad_h_over_dx(tmp_path, value, words):
     p, out = run(tmp_path, "dam-break-2d", "--set", f"h_over_dx={value}")
     refused(p, out, *words)
@@ -129,10 +136,14 @@ def test_fluid_overlapping_walls(tmp_path):
     refused(p, out, "bad-scene", "fluid overlaps the walls", "fluid particle 0", "move the fluid region")
 
 
-@pytest.mark.parametrize("defect, words", [
-    ("fluid[0] = [0.5, 0.05]", ["1 fluid particle(s) lie outside the domain", "[0.5  0.05]"]),
-    ("walls = np.vstack([walls, [[0.1, 0.5], [0.1, 0.6]]])", ["2 wall particle(s) lie outside the domain"]),
-], ids=["fluid", "wall"])
+@pytest.mark.parametrize(
+    "defect, words",
+    [
+        ("fluid[0] = [0.5, 0.05]", ["1 fluid particle(s) lie outside the domain", "[0.5  0.05]"]),
+        ("walls = np.vstack([walls, [[0.1, 0.5], [0.1, 0.6]]])", ["2 wall particle(s) lie outside the domain"]),
+    ],
+    ids=["fluid", "wall"],
+)
 def test_particles_outside_the_domain(tmp_path, defect, words):
     p, out = run(tmp_path, str(scene_file(tmp_path, defect)))
     refused(p, out, "bad-scene", *words, "enlarge the domain")
@@ -143,16 +154,26 @@ def test_empty_scene(tmp_path):
     refused(p, out, "bad-scene", "has no fluid particles", "a smaller dx")
 
 
-@pytest.mark.parametrize("defect, words", [
-    ("fluid[3, 1] = np.nan", ["fluid position 3 is NaN or infinite", "fix the input arrays"]),
-    ("walls[2, 0] = np.nan", ["walls position 2 is NaN or infinite", "fix the input arrays"]),
-    ('extra["fluid_vel"] = np.zeros_like(fluid); extra["fluid_vel"][5, 0] = np.nan',
-     ["fluid velocity 5 is NaN or infinite", "fix fluid_vel"]),
-    ('extra["wall_vel"] = np.zeros_like(walls); extra["wall_vel"][4, 1] = np.inf',
-     ["wall velocity 4 is NaN or infinite", "fix wall_vel"]),
-    ('extra["fluid_rho"] = np.full(len(fluid), 1000.0); extra["fluid_rho"][7] = np.nan',
-     ["fluid density 7 is nan", "not a positive finite number", "fix fluid_rho"]),
-], ids=["fluid_pos", "wall_pos", "fluid_vel", "wall_vel", "fluid_rho"])
+@pytest.mark.parametrize(
+    "defect, words",
+    [
+        ("fluid[3, 1] = np.nan", ["fluid position 3 is NaN or infinite", "fix the input arrays"]),
+        ("walls[2, 0] = np.nan", ["walls position 2 is NaN or infinite", "fix the input arrays"]),
+        (
+            'extra["fluid_vel"] = np.zeros_like(fluid); extra["fluid_vel"][5, 0] = np.nan',
+            ["fluid velocity 5 is NaN or infinite", "fix fluid_vel"],
+        ),
+        (
+            'extra["wall_vel"] = np.zeros_like(walls); extra["wall_vel"][4, 1] = np.inf',
+            ["wall velocity 4 is NaN or infinite", "fix wall_vel"],
+        ),
+        (
+            'extra["fluid_rho"] = np.full(len(fluid), 1000.0); extra["fluid_rho"][7] = np.nan',
+            ["fluid density 7 is nan", "not a positive finite number", "fix fluid_rho"],
+        ),
+    ],
+    ids=["fluid_pos", "wall_pos", "fluid_vel", "wall_vel", "fluid_rho"],
+)
 def test_nan_in_input_arrays(tmp_path, defect, words):
     p, out = run(tmp_path, str(scene_file(tmp_path, defect)))
     refused(p, out, "bad-scene", *words)
@@ -171,20 +192,34 @@ def test_unknown_parameter(tmp_path, builtin):
     refused(p, out, "unknown parameter no_such_key", "valid keys", "dx", "h_over_dx", "t_end")
 
 
-@pytest.mark.parametrize("setting, words", [
-    ("viscosity=foo", ["viscosity='foo' is not valid", "choose one of artificial, vorticity, laminar"]),
-    ("density_treatment=bar", ["density_treatment='bar' is not valid", "choose one of none, global, hydrostatic, delta"]),
-    ("kernel=quintic", ["kernel='quintic' is not valid", "choose one of wendland, cubic"]),
-], ids=["viscosity", "density_treatment", "kernel"])
+@pytest.mark.parametrize(
+    "setting, words",
+    [
+        ("viscosity=foo", ["viscosity='foo' is not valid", "choose one of artificial, vorticity, laminar"]),
+        (
+            "density_treatment=bar",
+            ["density_treatment='bar' is not valid", "choose one of none, global, hydrostatic, delta"],
+        ),
+        ("kernel=quintic", ["kernel='quintic' is not valid", "choose one of wendland, cubic"]),
+    ],
+    ids=["viscosity", "density_treatment", "kernel"],
+)
 def test_unknown_effect_value(tmp_path, setting, words):
     p, out = run(tmp_path, "dam-break-2d", "--set", setting)
     refused(p, out, *words)
 
 
-@pytest.mark.parametrize("defect, words", [
-    ('extra["viscosity"] = "foo"', ["unknown viscosity effect 'foo'", "choose one of artificial, vorticity, laminar"]),
-    ('extra["wall_model"] = "foo"', ["unknown wall effect 'foo'", "choose one of lj, lj_friction"]),
-], ids=["viscosity", "wall"])
+@pytest.mark.parametrize(
+    "defect, words",
+    [
+        (
+            'extra["viscosity"] = "foo"',
+            ["unknown viscosity effect 'foo'", "choose one of artificial, vorticity, laminar"],
+        ),
+        ('extra["wall_model"] = "foo"', ["unknown wall effect 'foo'", "choose one of lj, lj_friction"]),
+    ],
+    ids=["viscosity", "wall"],
+)
 def test_unknown_effect_in_a_scene_file(tmp_path, defect, words):
     p, out = run(tmp_path, str(scene_file(tmp_path, defect)))
     refused(p, out, "bad-scene", *words)
@@ -208,6 +243,7 @@ def test_unwritable_output_directory(tmp_path, inside, monkeypatch):
                 if self == locked or locked in self.parents:
                     raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(self))
                 return method(self, *args, **kwargs)
+
             return guarded
 
         for name in ("mkdir", "write_text", "write_bytes", "touch"):
@@ -219,8 +255,14 @@ def test_unwritable_output_directory(tmp_path, inside, monkeypatch):
             p, out = run(tmp_path, str(scene_file(tmp_path)), "--overwrite", out=locked)
     finally:
         locked.chmod(0o700)
-    refused(p, out, "cannot write to the output folder", "Permission denied", "choose a writable --out",
-            before=None if inside else [])
+    refused(
+        p,
+        out,
+        "cannot write to the output folder",
+        "Permission denied",
+        "choose a writable --out",
+        before=None if inside else [],
+    )
 
 
 def test_output_parent_is_a_file(tmp_path):
@@ -242,25 +284,31 @@ def test_corrupt_checkpoint(tmp_path):
     folder = tmp_path / "run"
     folder.mkdir()
     n = 4
-    fields = {"pos": np.zeros((n, 2)), "vel": np.zeros((n, 2)), "rho": np.full(n, 1000.0),
-              "kind": np.zeros(n, np.uint8), "id": np.arange(n)}
+    fields = {
+        "pos": np.zeros((n, 2)),
+        "vel": np.zeros((n, 2)),
+        "rho": np.full(n, 1000.0),
+        "kind": np.zeros(n, np.uint8),
+        "id": np.arange(n),
+    }
     write_checkpoint(folder / NAME, {"case": "bad-scene"}, {"time": 0.0}, {}, fields, [])
     with h5py.File(folder / NAME, "a") as f:
         f["fields"]["rho"][2] += 1.0
     before = sorted(os.listdir(folder))
     data = (folder / NAME).read_bytes()
     p = run_cli("run", "--resume", str(folder), "--set", "t_end=0.1", "--quiet", cwd=tmp_path)
-    refused(p, folder, "checkpoint.h5 is corrupt", "field 'rho' fails its checksum", "without --resume",
-            before=before)
+    refused(p, folder, "checkpoint.h5 is corrupt", "field 'rho' fails its checksum", "without --resume", before=before)
     assert (folder / NAME).read_bytes() == data
-
 
 
 def test_refusal_by_the_core_leaves_no_folder(tmp_path):
     """Input that only the C++ core refuses (here a domain box too large for its cell grid) comes after the output
     folder was made: the command removes the empty folders it made, so nothing is written either."""
-    p, out = run(tmp_path, str(scene_file(tmp_path, "lo, hi = np.array([-1e4, -1e4]), np.array([1e4, 1e4])")),
-                 out=tmp_path / "a" / "b" / "run")
+    p, out = run(
+        tmp_path,
+        str(scene_file(tmp_path, "lo, hi = np.array([-1e4, -1e4]), np.array([1e4, 1e4])")),
+        out=tmp_path / "a" / "b" / "run",
+    )
     refused(p, out, "the cell grid would have", "shrink the domain box")
     assert not (tmp_path / "a").exists()
 

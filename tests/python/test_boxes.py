@@ -14,11 +14,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sphcore import load_scene
+from sphcore import InputError, load_scene, make_solver, resume_run, run_scene
 from sphcore.engine.domains import DomainSet
-from sphcore import InputError
 from sphcore.engine.layout import BoxLayout, parse_boxes
-from sphcore import make_solver, resume_run, run_scene
 
 
 def test_layout_owns_every_point_once_in_equal_shares():
@@ -56,11 +54,14 @@ def whole_run(case: str, steps: int, **overrides):
     return solver.time, {k: solver.field(k, scene.dim)[order] for k in ("pos", "vel", "rho", "kind")}
 
 
-@pytest.mark.parametrize("case,steps,boxes,overrides", [
-    ("dam-break-2d", 600, (2, 2), {"dx": 0.05715 / 20}),
-    ("dam-break-2d", 300, (2, 2), {"dx": 0.05715 / 20, "density_treatment": "delta"}),
-    ("still-tank-3d", 60, (2, 2), {"alpha": 0.1}),
-])
+@pytest.mark.parametrize(
+    "case,steps,boxes,overrides",
+    [
+        ("dam-break-2d", 600, (2, 2), {"dx": 0.05715 / 20}),
+        ("dam-break-2d", 300, (2, 2), {"dx": 0.05715 / 20, "density_treatment": "delta"}),
+        ("still-tank-3d", 60, (2, 2), {"alpha": 0.1}),
+    ],
+)
 def test_boxes_match_the_undivided_run(case, steps, boxes, overrides):
     time, whole = whole_run(case, steps, **overrides)
     scene = load_scene(case, dict({"deterministic": True, "output_interval": 0.0}, **overrides))
@@ -92,8 +93,9 @@ def test_halos_reach_round_a_periodic_axis():
     for d in range(6):
         lo, hi = np.maximum(layout.lo[d], [0.0, -np.inf]), np.minimum(layout.hi[d], [1.0, np.inf])
         gap = np.maximum(np.maximum(lo - pos, pos - hi), 0.0)  # per axis, outside the box
-        gap_x = np.minimum.reduce([np.maximum(np.maximum(lo[0] - x, x - hi[0]), 0.0)
-                                   for x in (pos[:, 0], pos[:, 0] - 1.0, pos[:, 0] + 1.0)])
+        gap_x = np.minimum.reduce(
+            [np.maximum(np.maximum(lo[0] - x, x - hi[0]), 0.0) for x in (pos[:, 0], pos[:, 0] - 1.0, pos[:, 0] + 1.0)]
+        )
         expected = (gap_x < 0.06) & (gap[:, 1] < 0.06)
         assert np.array_equal(layout.near(pos, d), expected), d
     first = np.argmin(layout.lo[:, 0])  # a box at x = 0 holds halos from the far end
@@ -125,7 +127,6 @@ def test_a_periodic_axis_cut_matches_the_undivided_run(n, boxes):
         assert np.array_equal(state[k], solver.field(k, 2)[order]), k
 
 
-
 def checkpoint_fields(folder) -> dict:
     import h5py
 
@@ -145,7 +146,7 @@ def test_moving_walls_over_domains(tmp_path):
     whole = {k: solver.field(k, 2)[order] for k in ("id", "kind", "pos", "vel", "rho")}
     scene = load_scene("couette-2d", params)
     start = np.concatenate([scene.fluid, scene.walls])
-    assert np.any(whole["pos"][whole["kind"] == 1] != start[len(scene.fluid):])  # the lid moved
+    assert np.any(whole["pos"][whole["kind"] == 1] != start[len(scene.fluid) :])  # the lid moved
     for n, axis in ((2, 1), (3, 0)):
         domains = DomainSet(load_scene("couette-2d", params), n, axis=axis)
         domains.advance(1e30, 300)

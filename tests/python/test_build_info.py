@@ -4,17 +4,17 @@
 from __future__ import annotations
 
 import json
-import os
 import math
+import os
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from conftest import run_cli
 
 import sphcore
-from conftest import run_cli
 from sphcore import load_scene
 
 CONTRACT_KEYS = ("backends", "precisions", "effect_sets", "cuda_version", "gpus")
@@ -146,8 +146,13 @@ def test_openmp_threads_sleep_instead_of_spinning():
     env = {k: v for k, v in os.environ.items() if k not in ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT", "KMP_BLOCKTIME")}
 
     def shown(**extra) -> str:
-        done = subprocess.run([sys.executable, "-c", code], env=dict(env, OMP_DISPLAY_ENV="verbose", **extra),
-                              capture_output=True, text=True, timeout=60)
+        done = subprocess.run(
+            [sys.executable, "-c", code],
+            env=dict(env, OMP_DISPLAY_ENV="verbose", **extra),
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
         assert done.returncode == 0, done.stderr
         return done.stderr
 

@@ -16,8 +16,11 @@ import pytest
 
 meshio = pytest.importorskip("meshio")
 
-from sphcore import SceneBuilder, load_mesh  # noqa: E402
-from sphcore import InputError  # noqa: E402
+from sphcore import (  # noqa: E402
+    InputError,  # noqa: E402
+    SceneBuilder,
+    load_mesh,
+)
 from sphcore.engine.host_gauges import surge_front  # noqa: E402
 
 
@@ -93,8 +96,11 @@ def test_millimetre_mesh_warns_with_the_bounding_box(tmp_path):
     path = tmp_path / "tank.stl"
     meshio.write(path, box_mesh((0, 0, 0), (1200, 300, 500), top=False))
     b = SceneBuilder(3, 0.02, (-0.1, -0.1, -0.1), (1.3, 0.4, 0.6))
-    with pytest.warns(UserWarning, match=r"tank.stl spans 1200 x 300 x 500 .*bounding box \[0.0, 0.0, 0.0\] to "
-                                         r"\[1200.0, 300.0, 500.0\].*millimetres.*scale=0.001"):
+    with pytest.warns(
+        UserWarning,
+        match=r"tank.stl spans 1200 x 300 x 500 .*bounding box \[0.0, 0.0, 0.0\] to "
+        r"\[1200.0, 300.0, 500.0\].*millimetres.*scale=0.001",
+    ):
         with pytest.raises(InputError, match=r"would make about .* wall particles: is it in millimetres"):
             b.wall_mesh(path)  # resampled at dx/2: refused before it fills the memory
     with warnings.catch_warnings():
@@ -192,8 +198,15 @@ def test_2d_dam_break_from_the_builder_equals_the_builtin_case(tmp_path):
     over = {"dx": L / 10, "t_end": 0.15, "output_interval": 0.0, "gauge_interval": 0.01}
     ref = dam_break_2d.build(resolve(spec, over, "dam-break-2d-ko"), "koshizuka-oka")
     dx, length, height = L / 10, 4 * L, 2 * L
-    b = SceneBuilder(2, dx, (-4 * dx, -4 * dx), (length + 4 * dx, 2 * height), case="dam-break-2d-ko", spec=spec,
-                     **{k: v for k, v in over.items() if k != "dx"})
+    b = SceneBuilder(
+        2,
+        dx,
+        (-4 * dx, -4 * dx),
+        (length + 4 * dx, 2 * height),
+        case="dam-break-2d-ko",
+        spec=spec,
+        **{k: v for k, v in over.items() if k != "dx"},
+    )
     b.wall_box((0, 0), (length, 1.5 * height))
     b.fluid_box((0, 0), (L, height))
     scene = b.build()
@@ -219,8 +232,16 @@ def test_3d_dam_break_stl_tank_vs_wall_box(tmp_path):
     meshio.write(path, box_mesh((0, 0, 0), tank, top=False))
     scenes = []
     for from_mesh in (True, False):
-        b = SceneBuilder(3, dx, -4 * dx * np.ones(3), tank + 4 * dx, t_end=0.2, output_interval=0.0,
-                         gauge_interval=0.01, wall_dx_over_dx=0.5)
+        b = SceneBuilder(
+            3,
+            dx,
+            -4 * dx * np.ones(3),
+            tank + 4 * dx,
+            t_end=0.2,
+            output_interval=0.0,
+            gauge_interval=0.01,
+            wall_dx_over_dx=0.5,
+        )
         if from_mesh:
             b.wall_mesh(path, resample=True, fluid_side="inside")
         else:
@@ -230,8 +251,9 @@ def test_3d_dam_break_stl_tank_vs_wall_box(tmp_path):
     mesh_scene, box_scene = scenes
     assert len(mesh_scene.walls) == len(box_scene.walls)
     key = lambda w: np.lexsort(np.round(w, 9).T)  # noqa: E731
-    np.testing.assert_allclose(mesh_scene.walls[key(mesh_scene.walls)], box_scene.walls[key(box_scene.walls)],
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        mesh_scene.walls[key(mesh_scene.walls)], box_scene.walls[key(box_scene.walls)], atol=1e-12
+    )
     f_mesh = _run_front(_front(mesh_scene), tmp_path / "mesh")
     f_box = _run_front(_front(box_scene), tmp_path / "box")
     print(f"front at 0.2 s: STL tank {f_mesh:.5f} m, wall_box tank {f_box:.5f} m")
@@ -266,7 +288,8 @@ def test_cli_reports_a_missing_mesh(tmp_path):
         "    b = SceneBuilder(3, 0.02, (-0.1, -0.1, -0.1), (0.5, 0.5, 0.5), overrides=overrides)\n"
         "    b.fluid_box((0, 0, 0), (0.1, 0.1, 0.1))\n"
         "    b.wall_mesh('nowhere/tank.stl')\n"
-        "    return b.build()\n")
+        "    return b.build()\n"
+    )
     p = run_cli("run", str(scene), "--out", str(tmp_path / "out"), "--quiet", cwd=tmp_path)
     assert p.returncode == 2, p.stderr
     assert "Traceback" not in p.stderr

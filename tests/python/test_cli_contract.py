@@ -12,16 +12,38 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import assert_bad_input, run_cli
 
 import sphcore
-from conftest import assert_bad_input, run_cli
 
 DX = "0.0028575"  # a / 20
 SHORT = ["--set", f"dx={DX}", "--set", "t_end=0.05", "--set", "output_interval=0.025"]
-RUN_JSON_KEYS = ("status", "case", "backend", "precision", "kernel", "effects", "parameters", "n_fluid", "n_wall",
-                 "steps", "t_end_s", "wall_time_s", "particle_steps_per_s", "force_passes", "dt",
-                 "volume_initial_m3", "volume_final_m3", "density_min", "density_max", "particles_in",
-                 "particles_out", "particles_lost", "monitors", "sphcore_version")
+RUN_JSON_KEYS = (
+    "status",
+    "case",
+    "backend",
+    "precision",
+    "kernel",
+    "effects",
+    "parameters",
+    "n_fluid",
+    "n_wall",
+    "steps",
+    "t_end_s",
+    "wall_time_s",
+    "particle_steps_per_s",
+    "force_passes",
+    "dt",
+    "volume_initial_m3",
+    "volume_final_m3",
+    "density_min",
+    "density_max",
+    "particles_in",
+    "particles_out",
+    "particles_lost",
+    "monitors",
+    "sphcore_version",
+)
 
 
 @pytest.fixture(scope="module")
@@ -141,6 +163,7 @@ def test_particles_h5_and_xdmf(short_run):
 
 # ---- exit codes -------------------------------------------------------------------------------------
 
+
 def test_unknown_case(tmp_path):
     out = tmp_path / "out"
     p = run_cli("run", "no-such-case", "--out", str(out), "--quiet")
@@ -155,8 +178,9 @@ def test_unknown_set_key_lists_valid_keys(tmp_path):
     assert not out.exists()
 
 
-@pytest.mark.parametrize("setting", ["dx=-1", "dx=nan", "dx=0", "dx=inf", "t_end=-0.1", "kernel=quintic",
-                                     "h_over_dx=0.5", "dx=abc", "dx"])
+@pytest.mark.parametrize(
+    "setting", ["dx=-1", "dx=nan", "dx=0", "dx=inf", "t_end=-0.1", "kernel=quintic", "h_over_dx=0.5", "dx=abc", "dx"]
+)
 def test_bad_values_write_nothing(tmp_path, setting):
     out = tmp_path / "out"
     p = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", "--set", setting)
@@ -204,8 +228,21 @@ def test_cuda_backend_without_cuda(tmp_path):
 
 def test_output_files_respect_umask(tmp_path):
     out = tmp_path / "run"
-    p = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", "--set", f"dx={DX}", "--set", "t_end=0.002",
-                "--set", "output_interval=0.001", umask=0o022, process=True)
+    p = run_cli(
+        "run",
+        "dam-break-2d",
+        "--out",
+        str(out),
+        "--quiet",
+        "--set",
+        f"dx={DX}",
+        "--set",
+        "t_end=0.002",
+        "--set",
+        "output_interval=0.001",
+        umask=0o022,
+        process=True,
+    )
     assert p.returncode == 0, p.stderr
     files = [f for f in out.rglob("*") if f.is_file()]
     modes = {str(f.relative_to(out)): f.stat().st_mode & 0o777 for f in files}
@@ -217,8 +254,9 @@ def test_python_run_function_exists(tmp_path):
     import sphcore
 
     assert callable(sphcore.run)
-    record = sphcore.run("dam-break-2d", out=tmp_path / "py", progress=False, dx=0.0028575, t_end=0.01,
-                         output_interval=0.0)
+    record = sphcore.run(
+        "dam-break-2d", out=tmp_path / "py", progress=False, dx=0.0028575, t_end=0.01, output_interval=0.0
+    )
     assert record["status"] == "ok" and record["case"] == "dam-break-2d" and record["steps"] > 0
     assert json.loads((tmp_path / "py" / "run.json").read_text())["steps"] == record["steps"]
 
@@ -254,9 +292,21 @@ def test_summary_of_a_run_too_short_for_the_unshifted_front(capsys):
     (it raised a TypeError, a traceback after a run that had succeeded)."""
     from sphcore.apps.cli import _print_summary
 
-    record = {"case": "dam-break-2d", "steps": 600, "t_end_s": 0.065, "wall_time_s": 1.0, "particle_steps_per_s": 1e6,
-              "validation": {"front": {"reference": "Martin & Moyce", "rms_rel_error": 0.05, "shift_T": 0.1,
-                                       "rms_rel_error_unshifted": None}}}
+    record = {
+        "case": "dam-break-2d",
+        "steps": 600,
+        "t_end_s": 0.065,
+        "wall_time_s": 1.0,
+        "particle_steps_per_s": 1e6,
+        "validation": {
+            "front": {
+                "reference": "Martin & Moyce",
+                "rms_rel_error": 0.05,
+                "shift_T": 0.1,
+                "rms_rel_error_unshifted": None,
+            }
+        },
+    }
     _print_summary(record, Path("runs/x"))
     out = capsys.readouterr().out
     assert "RMS error 5.0 %" in out and "unshifted: too few" in out

@@ -26,10 +26,9 @@ import math
 
 import numpy as np
 import pytest
-
 from conftest import data_path
-from sphcore import load_scene
-from sphcore import run_scene
+
+from sphcore import load_scene, run_scene
 from sphcore.model.validation import front_error
 
 G = 9.81
@@ -69,8 +68,10 @@ def test_front_against_experiment(dam_run):
     assert T[-1] >= T_END * 0.999
     T_ref, Z_ref = read_reference(ref)
     err = front_error(T, Z, T_ref, Z_ref, T_max=2.5, max_shift=0.25)
-    print(f"\n{case} dx = {dx * 1000:.4g} mm: RMS {err['rms_rel_error'] * 100:.2f} % after dT = {err['shift_T']:+.3f}, "
-          f"{err['rms_rel_error_unshifted'] * 100:.2f} % unshifted ({err['points']} reference points)")
+    print(
+        f"\n{case} dx = {dx * 1000:.4g} mm: RMS {err['rms_rel_error'] * 100:.2f} % after dT = {err['shift_T']:+.3f}, "
+        f"{err['rms_rel_error_unshifted'] * 100:.2f} % unshifted ({err['points']} reference points)"
+    )
     assert err["points"] >= 5
     assert abs(err["shift_T"]) <= 0.25
     assert err["rms_rel_error"] <= 0.10
@@ -114,8 +115,10 @@ def test_no_nan(dam_run):
     _, _, _, _, record, gauges = dam_run
     for name, values in gauges.items():
         assert np.all(np.isfinite(values)), f"gauge {name} has NaN or inf"
-    numbers = [record[k] for k in ("t_end_s", "wall_time_s", "volume_initial_m3", "volume_final_m3",
-                                    "density_min", "density_max")]
+    numbers = [
+        record[k]
+        for k in ("t_end_s", "wall_time_s", "volume_initial_m3", "volume_final_m3", "density_min", "density_max")
+    ]
     numbers += [record["dt"][k] for k in ("min_s", "max_s", "mean_s")]
     numbers += [v for v in record["monitors"].values() if isinstance(v, float)]
     assert all(math.isfinite(x) for x in numbers)

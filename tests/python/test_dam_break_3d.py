@@ -10,17 +10,18 @@ import math
 import numpy as np
 import pytest
 
+from sphcore import run_scene
 from sphcore.cases import dam_break_3d
 from sphcore.model.parameters import resolve
-from sphcore import run_scene
 
 G, H = 9.81, 0.3
 
 
 @pytest.mark.validate
 def test_first_impact_time(tmp_path):
-    params = resolve(dam_break_3d.parameters("lobovsky"), {"dx": 0.025, "t_end": 0.5, "output_interval": 0.0},
-                     "dam-break-3d")
+    params = resolve(
+        dam_break_3d.parameters("lobovsky"), {"dx": 0.025, "t_end": 0.5, "output_interval": 0.0}, "dam-break-3d"
+    )
     scene = dam_break_3d.build(params)
     scene.validate()
     record = run_scene(scene, tmp_path, progress=False, snapshots=False)

@@ -8,17 +8,33 @@ from __future__ import annotations
 import json
 
 import h5py
-
 from conftest import run_cli
 
 
 def test_forced_divergence_is_diagnosed(tmp_path):
     out = tmp_path / "div"
-    proc = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", "--set", "dx=0.0057", "--set", "t_end=0.2",
-                   "--set", "dt_fixed=0.004", "--set", "output_interval=0.001",
-                   # the monitors would stop it first (test_monitors.py); here the solver's own check must
-                   "--set", "monitor_energy_growth=100", "--set", "monitor_volume_change=10",
-                   "--set", "monitor_wall_depth_over_dx=100")
+    proc = run_cli(
+        "run",
+        "dam-break-2d",
+        "--out",
+        str(out),
+        "--quiet",
+        "--set",
+        "dx=0.0057",
+        "--set",
+        "t_end=0.2",
+        "--set",
+        "dt_fixed=0.004",
+        "--set",
+        "output_interval=0.001",
+        # the monitors would stop it first (test_monitors.py); here the solver's own check must
+        "--set",
+        "monitor_energy_growth=100",
+        "--set",
+        "monitor_volume_change=10",
+        "--set",
+        "monitor_wall_depth_over_dx=100",
+    )
     assert proc.returncode == 3, proc.stderr
     assert "diverged" in proc.stderr and "Traceback" not in proc.stderr
     record = json.loads((out / "run.json").read_text())
@@ -35,5 +51,7 @@ def test_forced_divergence_is_diagnosed(tmp_path):
         assert len(f.keys()) >= 1
         first = f[sorted(f.keys())[0]]
         assert first["pos"].shape[0] == record["n_fluid"] + record["n_wall"]
-    assert (out / "particles.xdmf").read_text().count("<Grid Name=\"snapshot_") == len(h5py.File(out / "particles.h5", "r").keys())
+    assert (out / "particles.xdmf").read_text().count('<Grid Name="snapshot_') == len(
+        h5py.File(out / "particles.h5", "r").keys()
+    )
     assert (out / "gauges.csv").read_text().startswith("t_s,")

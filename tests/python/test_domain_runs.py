@@ -15,11 +15,8 @@ import h5py
 import numpy as np
 import pytest
 
-from sphcore import load_scene
+from sphcore import ForceGauge, InputError, LevelGauge, PointGauge, load_scene, make_solver, resume_run, run_scene
 from sphcore.engine.domain_solver import combine_monitors
-from sphcore import InputError
-from sphcore import ForceGauge, LevelGauge, PointGauge
-from sphcore import make_solver, resume_run, run_scene
 
 
 def particles(out) -> dict:
@@ -70,14 +67,17 @@ def test_a_domain_checkpoint_resumes_on_another_count(undivided_channel, tmp_pat
 
 
 def still_tank(**overrides):
-    scene = load_scene("still-tank-2d", dict({"t_end": 0.3, "deterministic": True, "output_interval": 0.0},
-                                             **overrides))
+    scene = load_scene(
+        "still-tank-2d", dict({"t_end": 0.3, "deterministic": True, "output_interval": 0.0}, **overrides)
+    )
     x_lo, x_hi = float(scene.walls[:, 0].min()), float(scene.walls[:, 0].max())
-    scene.device_gauges = [LevelGauge("H", (0.5,)), *(PointGauge(f"p{i}", (x, 0.1)) for i, x in
-                                                      enumerate(np.linspace(0.05, 0.95, 19))),
-                           ForceGauge("left", (x_lo - 0.1, -0.1), (x_lo + 1e-9, 0.75)),
-                           ForceGauge("right", (x_hi - 1e-9, -0.1), (x_hi + 0.1, 0.75)),
-                           ForceGauge("floor", (x_lo - 0.1, -0.1), (x_hi + 0.1, 1e-9))]
+    scene.device_gauges = [
+        LevelGauge("H", (0.5,)),
+        *(PointGauge(f"p{i}", (x, 0.1)) for i, x in enumerate(np.linspace(0.05, 0.95, 19))),
+        ForceGauge("left", (x_lo - 0.1, -0.1), (x_lo + 1e-9, 0.75)),
+        ForceGauge("right", (x_hi - 1e-9, -0.1), (x_hi + 0.1, 0.75)),
+        ForceGauge("floor", (x_lo - 0.1, -0.1), (x_hi + 0.1, 1e-9)),
+    ]
     return scene
 
 
@@ -107,8 +107,9 @@ def test_global_density_filter_over_domains(tmp_path_factory):
     assert np.abs(a["rho"] - b["rho"]).max() < 1e-7 * 1000.0  # measured 2.4e-5 kg/m^3 (2.4e-8 rho0)
     assert np.abs(a["pos"] - b["pos"]).max() < 1e-7  # measured 3.9e-9 m
     filtered = make_solver(still_tank(density_treatment="global"), domains=3)
-    assert filtered.n_domains == 3 and sum(np.asarray(s.density_filter_moments())[0] > 0
-                                           for s in filtered.d.solvers) == 3  # every domain filters
+    assert (
+        filtered.n_domains == 3 and sum(np.asarray(s.density_filter_moments())[0] > 0 for s in filtered.d.solvers) == 3
+    )  # every domain filters
 
 
 def test_monitors_of_several_domains_combine_into_the_whole():
@@ -116,8 +117,17 @@ def test_monitors_of_several_domains_combine_into_the_whole():
     whole = make_solver(scene)
     split = make_solver(still_tank(), domains=3)
     m1, m3 = whole.monitor(), split.monitor()
-    for k in ("fluid_count", "nonfinite", "near_wall", "density_min", "density_max", "density_min_id",
-              "density_max_id", "wall_distance_min_m", "speed_max_m_s"):
+    for k in (
+        "fluid_count",
+        "nonfinite",
+        "near_wall",
+        "density_min",
+        "density_max",
+        "density_min_id",
+        "density_max_id",
+        "wall_distance_min_m",
+        "speed_max_m_s",
+    ):
         assert m1[k] == m3[k], k
     for k in ("kinetic_J", "potential_J", "internal_J", "wall_J", "volume_m3"):
         assert m3[k] == pytest.approx(m1[k], rel=1e-12, abs=1e-12), k

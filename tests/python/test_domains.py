@@ -13,10 +13,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sphcore import load_scene
+from sphcore import InputError, load_scene, make_solver, resume_run, run_scene
 from sphcore.engine.domains import DomainSet
-from sphcore import InputError
-from sphcore import make_solver, resume_run, run_scene
 
 STEPS = 600
 
@@ -139,10 +137,22 @@ def test_a_checkpoint_of_the_old_domain_driver_is_refused_with_why(tmp_path):
     from sphcore import __version__
     from sphcore.run.checkpoint import CheckpointError, write_checkpoint
 
-    meta = {"case": "dam-break-2d", "domains": 2, "backend": "omp", "precision": "double", "dim": 2,
-            "parameters": {}, "sphcore_version": __version__}
-    state = {"pos": np.zeros((1, 2)), "vel": np.zeros((1, 2)), "rho": np.ones(1), "id": np.zeros(1, np.uint64),
-             "kind": np.zeros(1, np.uint8)}
+    meta = {
+        "case": "dam-break-2d",
+        "domains": 2,
+        "backend": "omp",
+        "precision": "double",
+        "dim": 2,
+        "parameters": {},
+        "sphcore_version": __version__,
+    }
+    state = {
+        "pos": np.zeros((1, 2)),
+        "vel": np.zeros((1, 2)),
+        "rho": np.ones(1),
+        "id": np.zeros(1, np.uint64),
+        "kind": np.zeros(1, np.uint8),
+    }
     write_checkpoint(tmp_path / "checkpoint.h5", meta, {"time": 0.01, "steps": 10, "domains": 2}, {}, state, [])
     with pytest.raises(CheckpointError, match=r"written by Domains.run of an earlier sphcore.*--domains N"):
         resume_run(tmp_path, progress=False)
@@ -189,8 +199,14 @@ def test_packed_rows_are_the_mobile_fields(backend, precision):
     solver = domains.solvers[1]
     packed = solver.pack_mobile()
     assert solver.packed_width == 2 * 2 + 2 and packed.shape == (len(solver.mobile_field("id", 2)), 6)
-    expected = np.column_stack([solver.mobile_field("pos", 2), solver.mobile_field("vel", 2),
-                                solver.mobile_field("rho", 2), solver.mobile_field("alpha", 2)])
+    expected = np.column_stack(
+        [
+            solver.mobile_field("pos", 2),
+            solver.mobile_field("vel", 2),
+            solver.mobile_field("rho", 2),
+            solver.mobile_field("alpha", 2),
+        ]
+    )
     assert np.array_equal(packed, expected)
     at = np.array([len(packed) - 1, 0, 7])
     assert np.array_equal(solver.pack_mobile(at), packed[at])

@@ -12,9 +12,7 @@ import warnings
 
 import pytest
 
-from sphcore import load_scene
-from sphcore import DivergedError
-from sphcore import run_scene
+from sphcore import DivergedError, load_scene, run_scene
 
 CASES = {"still-tank-2d": {"t_end": 1.0}, "dam-break-2d": {"dx": 0.005, "t_end": 0.6}}
 

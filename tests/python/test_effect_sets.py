@@ -10,9 +10,7 @@ import numpy as np
 import pytest
 
 import sphcore
-from sphcore import _core
-from sphcore import load_scene
-from sphcore import run_scene
+from sphcore import _core, load_scene, run_scene
 
 A = 0.05715
 DX = A / 20
@@ -76,12 +74,14 @@ def test_solver_config_without_effect_names_is_the_default_set():
 
 #: sets of the vocabulary that the default build does not compile (laminar is compiled by default; cubic with
 #: laminar viscosity, or vorticity with delta-SPH, are not), so none skips in CI
-@pytest.mark.parametrize("change", [{"kernel": "cubic", "viscosity": "laminar"},
-                                    {"viscosity": "vorticity", "diffusion": "delta"}])
+@pytest.mark.parametrize(
+    "change", [{"kernel": "cubic", "viscosity": "laminar"}, {"viscosity": "vorticity", "diffusion": "delta"}]
+)
 def test_effect_set_not_compiled(change):
     config = short_scene().solver_config("omp", "double").replace(**change)
-    name = "-".join((config["kernel"], config["viscosity"], config["wall"])) + \
-        ("-" + config["diffusion"] if config["diffusion"] != "none" else "")
+    name = "-".join((config["kernel"], config["viscosity"], config["wall"])) + (
+        "-" + config["diffusion"] if config["diffusion"] != "none" else ""
+    )
     if name in sphcore.build_info()["effect_sets"]:
         pytest.skip(f"{name} is compiled in this build (SPHCORE_EFFECT_SETS)")
     with pytest.raises(ValueError, match="SPHCORE_EFFECT_SETS") as info:
@@ -91,8 +91,13 @@ def test_effect_set_not_compiled(change):
     assert "wendland-artificial-lj" in msg  # and what was compiled
 
 
-@pytest.mark.parametrize("change, words", [({"kernel": "quintic"}, "unknown kernel 'quintic': choose wendland or cubic"),
-                                           ({"wall": "dynamic"}, "unknown wall 'dynamic': choose lj or lj_friction")])
+@pytest.mark.parametrize(
+    "change, words",
+    [
+        ({"kernel": "quintic"}, "unknown kernel 'quintic': choose wendland or cubic"),
+        ({"wall": "dynamic"}, "unknown wall 'dynamic': choose lj or lj_friction"),
+    ],
+)
 def test_an_effect_outside_the_vocabulary_is_refused(change, words):
     """The effect axes are the vocabulary of cpp/sphcore/effects.json: a choice outside it is refused by name."""
     with pytest.raises(ValueError, match=words):
@@ -106,8 +111,9 @@ def test_float_and_double_agree(tmp_path):
     RMS 1 dx, final front within 5 % (measured 0.1285 m vs 0.1326 m, 3.2 %)."""
     runs = {}
     for precision in ("double", "float"):
-        rec = run_scene(short_scene(t_end=0.1), tmp_path / precision, precision=precision, progress=False,
-                        snapshots=False)
+        rec = run_scene(
+            short_scene(t_end=0.1), tmp_path / precision, precision=precision, progress=False, snapshots=False
+        )
         assert rec["status"] == "ok" and rec["precision"] == precision
         assert rec["kernel"] == "wendland-artificial-lj"
         runs[precision] = read_gauges(tmp_path / precision / "gauges.csv")
@@ -116,8 +122,10 @@ def test_float_and_double_agree(tmp_path):
     diff = front_f - d["front_x_m"]
     max_dx = float(np.abs(diff).max() / DX)
     rms_dx = float(np.sqrt(np.mean(diff**2)) / DX)
-    print(f"\nfloat - double front: max {max_dx:.3f} dx, RMS {rms_dx:.3f} dx, final {d['front_x_m'][-1]:.5f} m "
-          f"vs {f['front_x_m'][-1]:.5f} m")
+    print(
+        f"\nfloat - double front: max {max_dx:.3f} dx, RMS {rms_dx:.3f} dx, final {d['front_x_m'][-1]:.5f} m "
+        f"vs {f['front_x_m'][-1]:.5f} m"
+    )
     assert max_dx <= 3.0
     assert rms_dx <= 1.0
     assert f["front_x_m"][-1] == pytest.approx(d["front_x_m"][-1], rel=0.05)
@@ -128,8 +136,8 @@ def test_fields_are_declared_once_and_the_solver_lists_them():
     """cpp/sphcore/fields.hpp: the built-in fields, then what the effect set adds (the vorticity viscosity's
     alpha: checkpointed, carried by the domain exchange, new particles at the base alpha); the runner writes and
     restores, and the exchange packs, exactly what this lists."""
-    from sphcore.engine.solver import effect_fields
     from sphcore import make_solver
+    from sphcore.engine.solver import effect_fields
 
     plain = make_solver(short_scene())
     vorticity = make_solver(short_scene(viscosity="vorticity", alpha=0.02))

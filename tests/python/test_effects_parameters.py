@@ -9,16 +9,13 @@ import json
 
 import numpy as np
 import pytest
+from conftest import run_cli
 
 import sphcore
-from sphcore import _core
-from conftest import run_cli
+from sphcore import InputError, _core, load_scene, make_solver, run_scene
 from sphcore.cases import CASES, lookup
-from sphcore import load_scene
-from sphcore import InputError
-from sphcore.model.parameters import COMMON
-from sphcore import make_solver, run_scene
 from sphcore.engine.solver import state_of
+from sphcore.model.parameters import COMMON
 
 EFFECT_KEYS = ("viscosity", "nu", "alpha_max", "c_vorticity", "c_rough", "density_treatment", "delta")
 CONTRACT_KEYS = ("dx", "t_end", "h_over_dx", "kernel", "dt_preset")
@@ -27,8 +24,15 @@ COMPILED = sphcore.build_info()["effect_sets"]
 
 def test_common_has_the_effect_parameters():
     defaults = {k: COMMON[k].default for k in EFFECT_KEYS}
-    assert defaults == {"viscosity": "artificial", "nu": 1e-6, "alpha_max": 1.0, "c_vorticity": 0.15, "c_rough": 0.0,
-                        "density_treatment": "none", "delta": 0.1}
+    assert defaults == {
+        "viscosity": "artificial",
+        "nu": 1e-6,
+        "alpha_max": 1.0,
+        "c_vorticity": 0.15,
+        "c_rough": 0.0,
+        "density_treatment": "none",
+        "delta": 0.1,
+    }
     assert COMMON["viscosity"].choices == ("artificial", "vorticity", "laminar")
     assert COMMON["density_treatment"].choices == ("none", "global", "hydrostatic", "delta")
 
@@ -55,31 +59,51 @@ def test_new_cases_build_and_validate(case):
     assert row and all(np.isfinite(v) for v in row.values())
 
 
-@pytest.mark.parametrize("overrides, effects, effect_set", [
-    ({}, ["kernel:wendland", "viscosity:artificial", "wall:lj"], "wendland-artificial-lj"),
-    ({"density_treatment": "delta"}, ["kernel:wendland", "viscosity:artificial", "wall:lj", "density:delta"],
-     "wendland-artificial-lj-delta"),
-    ({"density_treatment": "global"}, ["kernel:wendland", "viscosity:artificial", "wall:lj", "density:global"],
-     "wendland-artificial-lj"),
-    ({"density_treatment": "hydrostatic"},
-     ["kernel:wendland", "viscosity:artificial", "wall:lj", "density:hydrostatic"], "wendland-artificial-lj"),
-    ({"c_rough": 0.005}, ["kernel:wendland", "viscosity:artificial", "wall:lj_friction"],
-     "wendland-artificial-lj_friction"),
-    ({"viscosity": "vorticity", "c_rough": 0.005}, ["kernel:wendland", "viscosity:vorticity", "wall:lj_friction"],
-     "wendland-vorticity-lj_friction"),
-    # a frictionless wall with vorticity viscosity runs the set without friction
-    ({"viscosity": "vorticity"}, ["kernel:wendland", "viscosity:vorticity", "wall:lj"],
-     "wendland-vorticity-lj"),
-    ({"viscosity": "laminar"}, ["kernel:wendland", "viscosity:laminar", "wall:lj"], "wendland-laminar-lj"),
-    ({"kernel": "cubic"}, ["kernel:cubic", "viscosity:artificial", "wall:lj"], "cubic-artificial-lj"),
-])
+@pytest.mark.parametrize(
+    "overrides, effects, effect_set",
+    [
+        ({}, ["kernel:wendland", "viscosity:artificial", "wall:lj"], "wendland-artificial-lj"),
+        (
+            {"density_treatment": "delta"},
+            ["kernel:wendland", "viscosity:artificial", "wall:lj", "density:delta"],
+            "wendland-artificial-lj-delta",
+        ),
+        (
+            {"density_treatment": "global"},
+            ["kernel:wendland", "viscosity:artificial", "wall:lj", "density:global"],
+            "wendland-artificial-lj",
+        ),
+        (
+            {"density_treatment": "hydrostatic"},
+            ["kernel:wendland", "viscosity:artificial", "wall:lj", "density:hydrostatic"],
+            "wendland-artificial-lj",
+        ),
+        (
+            {"c_rough": 0.005},
+            ["kernel:wendland", "viscosity:artificial", "wall:lj_friction"],
+            "wendland-artificial-lj_friction",
+        ),
+        (
+            {"viscosity": "vorticity", "c_rough": 0.005},
+            ["kernel:wendland", "viscosity:vorticity", "wall:lj_friction"],
+            "wendland-vorticity-lj_friction",
+        ),
+        # a frictionless wall with vorticity viscosity runs the set without friction
+        ({"viscosity": "vorticity"}, ["kernel:wendland", "viscosity:vorticity", "wall:lj"], "wendland-vorticity-lj"),
+        ({"viscosity": "laminar"}, ["kernel:wendland", "viscosity:laminar", "wall:lj"], "wendland-laminar-lj"),
+        ({"kernel": "cubic"}, ["kernel:cubic", "viscosity:artificial", "wall:lj"], "cubic-artificial-lj"),
+    ],
+)
 def test_effects_and_solver_config(overrides, effects, effect_set):
     scene = load_scene("still-tank-2d", dict(overrides, dx=0.05))
     assert scene.effects == effects
     assert scene.effect_set() == effect_set
     config = scene.solver_config("omp", "double")
-    assert "-".join([config["kernel"], config["viscosity"], config["wall"]]) + (
-        "-delta" if config["diffusion"] == "delta" else "") == effect_set
+    assert (
+        "-".join([config["kernel"], config["viscosity"], config["wall"]])
+        + ("-delta" if config["diffusion"] == "delta" else "")
+        == effect_set
+    )
     treatment = overrides.get("density_treatment", "none")
     assert config["diffusion"] == ("delta" if treatment == "delta" else "none")
     assert config["density_filter"] == (treatment if treatment in ("global", "hydrostatic") else "none")
@@ -98,16 +122,21 @@ def test_laminar_gets_a_viscous_step_limit():
     assert config["dt_max"] == pytest.approx(0.125 * scene.h**2 / 1e-6)
     assert scene.estimated_dt() == pytest.approx(config["dt_max"])
     # no viscous limit without the laminar viscosity: the dt cap stays C++'s default
-    assert load_scene("still-tank-2d", {"dx": 0.05}).solver_config("omp", "double")["dt_max"] == \
-        _core.SolverConfig().dt_max
+    assert (
+        load_scene("still-tank-2d", {"dx": 0.05}).solver_config("omp", "double")["dt_max"]
+        == _core.SolverConfig().dt_max
+    )
 
 
-@pytest.mark.parametrize("overrides, needs", [
-    ({"viscosity": "laminar", "c_rough": 0.01}, "wendland-laminar-lj_friction"),
-    ({"viscosity": "vorticity", "density_treatment": "delta"}, "wendland-vorticity-lj-delta"),
-    ({"kernel": "cubic", "density_treatment": "delta"}, "cubic-artificial-lj-delta"),
-    ({"c_rough": 0.01, "density_treatment": "delta"}, "wendland-artificial-lj_friction-delta"),
-])
+@pytest.mark.parametrize(
+    "overrides, needs",
+    [
+        ({"viscosity": "laminar", "c_rough": 0.01}, "wendland-laminar-lj_friction"),
+        ({"viscosity": "vorticity", "density_treatment": "delta"}, "wendland-vorticity-lj-delta"),
+        ({"kernel": "cubic", "density_treatment": "delta"}, "cubic-artificial-lj-delta"),
+        ({"c_rough": 0.01, "density_treatment": "delta"}, "wendland-artificial-lj_friction-delta"),
+    ],
+)
 def test_effect_set_not_compiled_is_input_error(overrides, needs):
     if needs in COMPILED:
         pytest.skip(f"{needs} is compiled in this build")
@@ -146,9 +175,20 @@ def test_scene_attribute_wins_and_is_recorded():
     scene = load_scene("still-tank-2d", {"dx": 0.05})
     from sphcore import Scene
 
-    again = Scene(case="x", dim=2, params=scene.params, lo=scene.lo, hi=scene.hi, fluid=scene.fluid,
-                  walls=scene.walls, gravity=scene.gravity, depth_max=0.5, viscosity="laminar",
-                  density_treatment="delta", still_water_level=0.5)
+    again = Scene(
+        case="x",
+        dim=2,
+        params=scene.params,
+        lo=scene.lo,
+        hi=scene.hi,
+        fluid=scene.fluid,
+        walls=scene.walls,
+        gravity=scene.gravity,
+        depth_max=0.5,
+        viscosity="laminar",
+        density_treatment="delta",
+        still_water_level=0.5,
+    )
     assert again.params["viscosity"] == "laminar" and again.params["density_treatment"] == "delta"
     assert scene.params["viscosity"] == "artificial"  # the original dict is not changed
     with pytest.raises(InputError, match="wendland-laminar-lj-delta"):

@@ -14,13 +14,21 @@ import pytest
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
-@pytest.mark.parametrize("script, args, expect", [
-    ("inflow_3d_jet.py", [], "discharge gauge through the jet"),
-    ("restart_run.py", [], "particle fields bitwise equal: True; gauges.csv byte for byte: True"),
-    ("gauges_still_tank.py", ["0.4"], "wall force"),  # 0.4 s of the 2 s it runs by default (test_gauges: 2 s)
-])
+@pytest.mark.parametrize(
+    "script, args, expect",
+    [
+        ("inflow_3d_jet.py", [], "discharge gauge through the jet"),
+        ("restart_run.py", [], "particle fields bitwise equal: True; gauges.csv byte for byte: True"),
+        ("gauges_still_tank.py", ["0.4"], "wall force"),  # 0.4 s of the 2 s it runs by default (test_gauges: 2 s)
+    ],
+)
 def test_example_runs(tmp_path, script, args, expect):
-    p = subprocess.run([sys.executable, str(EXAMPLES / script), str(tmp_path / "out"), *args], cwd=tmp_path,
-                       capture_output=True, text=True, timeout=300)
+    p = subprocess.run(
+        [sys.executable, str(EXAMPLES / script), str(tmp_path / "out"), *args],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert p.returncode == 0, p.stderr[-2000:]
     assert expect in p.stdout, p.stdout

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from sphcore import _core
-from sphcore.model import geometry
 from sphcore.engine.host_gauges import shepard
+from sphcore.model import geometry
 
 
 @pytest.mark.parametrize("kernel", ["wendland", "cubic"])

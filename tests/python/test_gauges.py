@@ -8,14 +8,21 @@ import h5py
 import numpy as np
 import pytest
 
-from sphcore import _core
-from sphcore import SceneBuilder
-from sphcore import load_scene
-from sphcore import InputError
-from sphcore import DischargeGauge, ForceGauge, LevelGauge, LevelLineGauge, PointGauge
+from sphcore import (
+    DischargeGauge,
+    ForceGauge,
+    InputError,
+    LevelGauge,
+    LevelLineGauge,
+    PointGauge,
+    SceneBuilder,
+    _core,
+    load_scene,
+    make_solver,
+    run_scene,
+)
 from sphcore.engine.gauge_set import GaugeSet
 from sphcore.engine.host_gauges import shepard
-from sphcore import make_solver, run_scene
 from sphcore.engine.solver import state_of
 
 RHO0, G = 1000.0, 9.81
@@ -33,9 +40,13 @@ def still_tank(tmp_path_factory):
     out = tmp_path_factory.mktemp("still")
     scene = load_scene("still-tank-2d", {"t_end": 2.0, "output_interval": 0.0})
     x_wall = float(scene.walls[:, 0].min())
-    scene.device_gauges = [LevelGauge("H", (0.5,)), PointGauge("deep", (0.5, 0.1)), PointGauge("mid", (0.5, 0.25)),
-                           ForceGauge("left", (x_wall - 0.1, -0.1), (x_wall + 1e-9, 0.75)),
-                           LevelLineGauge("surface", (0.1,), (0.9,), 5)]
+    scene.device_gauges = [
+        LevelGauge("H", (0.5,)),
+        PointGauge("deep", (0.5, 0.1)),
+        PointGauge("mid", (0.5, 0.25)),
+        ForceGauge("left", (x_wall - 0.1, -0.1), (x_wall + 1e-9, 0.75)),
+        LevelLineGauge("surface", (0.1,), (0.9,), 5),
+    ]
     record = run_scene(scene, out, progress=False)
     g = read_csv(out / "gauges.csv")
     late = g["t_s"] >= 1.5
@@ -83,7 +94,6 @@ def test_gauges_h5_holds_the_csv_columns(still_tank):
 @pytest.mark.parametrize("dim", [2, 3])
 def test_device_sums_match_a_host_computation(dim):
     """Probe values, discharge and force of a disturbed scene against numpy sums over the same particles."""
-    rng = np.random.default_rng(7)
     dx = 0.02
     hi = (0.4, 0.2) if dim == 2 else (0.3, 0.2, 0.2)
     b = SceneBuilder(dim, dx, lo=(-0.06,) * dim, hi=tuple(h + 0.06 for h in hi), case=f"sums-{dim}d", t_end=0.1)
@@ -95,11 +105,17 @@ def test_device_sums_match_a_host_computation(dim):
     state = state_of(solver, dim)
     probe = np.array([[0.07, 0.05], [0.15, 0.11]]) if dim == 2 else np.array([[0.07, 0.05, 0.04], [0.1, 0.1, 0.1]])
     x_sec = 0.09
-    section = [(x_sec, 0.0), (x_sec, 0.15)] if dim == 2 else [(x_sec, 0.0, 0.0), (x_sec, 0.15, 0.0),
-                                                             (x_sec, 0.15, 0.15), (x_sec, 0.0, 0.15)]
-    scene.device_gauges = [PointGauge("a", tuple(probe[0])), PointGauge("b", tuple(probe[1])),
-                           DischargeGauge("s", section, (1.0,) + (0.0,) * (dim - 1), thickness=0.05),
-                           ForceGauge("floor", (-0.1,) * dim, tuple(h + 0.1 for h in hi[:-1]) + (1e-9,))]
+    section = (
+        [(x_sec, 0.0), (x_sec, 0.15)]
+        if dim == 2
+        else [(x_sec, 0.0, 0.0), (x_sec, 0.15, 0.0), (x_sec, 0.15, 0.15), (x_sec, 0.0, 0.15)]
+    )
+    scene.device_gauges = [
+        PointGauge("a", tuple(probe[0])),
+        PointGauge("b", tuple(probe[1])),
+        DischargeGauge("s", section, (1.0,) + (0.0,) * (dim - 1), thickness=0.05),
+        ForceGauge("floor", (-0.1,) * dim, tuple(h + 0.1 for h in hi[:-1]) + (1e-9,)),
+    ]
     gauges = GaugeSet(scene)
     gauges.attach(solver)
     row = gauges.sample(solver)
@@ -134,14 +150,17 @@ def test_device_sums_match_a_host_computation(dim):
     assert f_host[-1] < 0  # the water pushes the floor down
 
 
-@pytest.mark.parametrize("gauge, words", [
-    (PointGauge("p", (2.0, 0.1)), "outside the domain box"),
-    (PointGauge("bad name", (0.5, 0.1)), "letters, digits"),
-    (LevelGauge("l", (0.5,), bottom=0.3, top=0.2), "top > bottom"),
-    (DischargeGauge("q", [(0.5, 0.0), (0.5, 0.3)], (0.0, 1.0)), "lies in the section"),
-    (DischargeGauge("q", [(0.5, 0.0)], (1.0, 0.0)), "segment of two distinct points"),
-    (ForceGauge("f", (0.3, 0.3), (0.4, 0.4)), "no wall particle"),
-])
+@pytest.mark.parametrize(
+    "gauge, words",
+    [
+        (PointGauge("p", (2.0, 0.1)), "outside the domain box"),
+        (PointGauge("bad name", (0.5, 0.1)), "letters, digits"),
+        (LevelGauge("l", (0.5,), bottom=0.3, top=0.2), "top > bottom"),
+        (DischargeGauge("q", [(0.5, 0.0), (0.5, 0.3)], (0.0, 1.0)), "lies in the section"),
+        (DischargeGauge("q", [(0.5, 0.0)], (1.0, 0.0)), "segment of two distinct points"),
+        (ForceGauge("f", (0.3, 0.3), (0.4, 0.4)), "no wall particle"),
+    ],
+)
 def test_bad_gauges_are_clear_errors(gauge, words):
     scene = load_scene("still-tank-2d", {})
     scene.device_gauges = [gauge]
@@ -158,8 +177,9 @@ def test_two_gauges_with_one_name_are_refused():
 
 def test_a_non_planar_section_is_refused():
     scene = load_scene("still-tank-3d", {})
-    scene.device_gauges = [DischargeGauge("q", [(0.1, 0.0, 0.0), (0.1, 0.1, 0.0), (0.15, 0.1, 0.1), (0.1, 0.0, 0.1)],
-                                          (1.0, 0.0, 0.0))]
+    scene.device_gauges = [
+        DischargeGauge("q", [(0.1, 0.0, 0.0), (0.1, 0.1, 0.0), (0.15, 0.1, 0.1), (0.1, 0.0, 0.1)], (1.0, 0.0, 0.0))
+    ]
     with pytest.raises(InputError, match="not in one plane"):
         scene.validate()
 

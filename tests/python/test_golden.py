@@ -9,7 +9,6 @@ from __future__ import annotations
 import json
 
 import pytest
-
 from golden_states import CASES, all_names, path_of, run_case
 
 
@@ -22,7 +21,8 @@ def test_final_state_is_the_golden_one(case):
     assert state["sha256"] == golden["sha256"], (
         f"{case}: the final state changed (mean fluid position {golden['fluid_mean_pos']} -> "
         f"{state['fluid_mean_pos']}, mean density {golden['fluid_mean_rho']} -> {state['fluid_mean_rho']}); if "
-        f"on purpose, regenerate with tests/python/golden_states.py --write and say why in the commit")
+        f"on purpose, regenerate with tests/python/golden_states.py --write and say why in the commit"
+    )
 
 
 def test_every_built_in_case_has_a_golden_state():

@@ -13,11 +13,14 @@ import pytest
 
 from sphcore import _core
 
-VARIANTS = [pytest.param(det, radix, id=f"{'det' if det else 'plain'}-{'radix' if radix else 'counting'}")
-            for det, radix in itertools.product((False, True), (False, True))]
+VARIANTS = [
+    pytest.param(det, radix, id=f"{'det' if det else 'plain'}-{'radix' if radix else 'counting'}")
+    for det, radix in itertools.product((False, True), (False, True))
+]
 
 
 # ---- brute force, in the grid's own arithmetic ------------------------------------------------------------
+
 
 def wrapped(pos: np.ndarray, lo, hi, periodic) -> np.ndarray:
     """Positions mapped into [lo, hi) on periodic axes, by the same double operations as GridGeometry::wrap."""
@@ -75,8 +78,17 @@ def expected_cells(length: float, radius: float, periodic: bool) -> int:
 
 def query(pos, lo, hi, radius, periodic, backend, det, radix, ids=None):
     pos = np.asarray(pos, dtype=float).reshape(-1, len(lo))
-    return _core.neighbour_pairs(pos, list(map(float, lo)), list(map(float, hi)), float(radius),
-                                 [bool(p) for p in periodic], backend, det, radix, ids=ids)
+    return _core.neighbour_pairs(
+        pos,
+        list(map(float, lo)),
+        list(map(float, hi)),
+        float(radius),
+        [bool(p) for p in periodic],
+        backend,
+        det,
+        radix,
+        ids=ids,
+    )
 
 
 def against_the_rows(n: int) -> np.ndarray:
@@ -92,8 +104,10 @@ def check_against_brute_force(pos, lo, hi, radius, periodic, backend, det, radix
     expect = brute_force_pairs(pos, lo, hi, radius, periodic)
     got = grid_pairs(r)
     missing, extra = expect - got, got - expect
-    assert not missing and not extra, (f"{len(missing)} pairs missing (e.g. {sorted(missing)[:3]}), "
-                                       f"{len(extra)} extra (e.g. {sorted(extra)[:3]}) of {len(expect)}")
+    assert not missing and not extra, (
+        f"{len(missing)} pairs missing (e.g. {sorted(missing)[:3]}), "
+        f"{len(extra)} extra (e.g. {sorted(extra)[:3]}) of {len(expect)}"
+    )
     # symmetric
     assert all((j, i) in got for i, j in got)
     # order is a permutation of the ids; cell_start has total_cells + 2 non-decreasing entries
@@ -107,12 +121,13 @@ def check_against_brute_force(pos, lo, hi, radius, periodic, backend, det, radix
     assert cs[cells] == r["inside"]
     if det:
         for c in range(cells + 1):
-            slice_ = order[cs[c]:cs[c + 1]]
+            slice_ = order[cs[c] : cs[c + 1]]
             assert np.all(np.diff(slice_) > 0), f"cell {c} not ordered by id in deterministic mode"
     return r, expect
 
 
 # ---- against brute force ------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("det,radix", VARIANTS)
 @pytest.mark.parametrize("periodic", [False, True], ids=["walls", "periodic"])
@@ -157,8 +172,7 @@ def test_lattice_on_cell_faces(backend, dim, periodic, spacing, radius, det, rad
     m = int(round(1.0 / spacing)) + (0 if periodic else 1)
     axis = spacing * np.arange(m)
     pos = np.stack(np.meshgrid(*[axis] * dim, indexing="ij"), axis=-1).reshape(-1, dim)
-    r, expect = check_against_brute_force(pos, [0.0] * dim, [1.0] * dim, radius, [periodic] * dim, backend, det,
-                                          radix)
+    r, expect = check_against_brute_force(pos, [0.0] * dim, [1.0] * dim, radius, [periodic] * dim, backend, det, radix)
     assert r["outside"] == 0
     if spacing == radius:
         # exact ties: lattice neighbours at exactly the radius are not neighbours
@@ -193,6 +207,7 @@ def test_domain_not_whole_number_of_cells(backend, dim, det, radix):
 
 # ---- outside particles -------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("det,radix", VARIANTS)
 def test_outside_particles_counted(backend, det, radix):
     pos = np.array([[0.5, 0.5], [1.5, 0.5], [-0.1, 0.2], [0.7, 0.7], [0.6, 0.6], [-0.05, 0.45], [0.5, 3.0]])
@@ -217,6 +232,7 @@ def test_points_just_above_upper_face_are_outside(backend):
 
 
 # ---- bad input -------------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
 def test_nan_positions_raise(backend, bad):
@@ -255,6 +271,7 @@ def test_other_bad_input_raises(backend):
 
 # ---- deterministic order ---------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("radix", [False, True])
 def test_deterministic_order_repeats(backend, radix):
     rng = np.random.default_rng(1)
@@ -271,7 +288,7 @@ def test_deterministic_order_repeats(backend, radix):
     counts = np.diff(cs)
     assert np.count_nonzero(counts > 1) > 100
     for c in range(len(cs) - 1):
-        assert np.all(np.diff(order[cs[c]:cs[c + 1]]) > 0)
+        assert np.all(np.diff(order[cs[c] : cs[c + 1]]) > 0)
     # the pairs are still the brute-force ones, named by id
     rows = brute_force_pairs(pos, [0, 0, 0], [1, 1, 1], 0.05, [False] * 3)
     assert grid_pairs(a) == {(int(ids[i]), int(ids[j])) for i, j in rows}

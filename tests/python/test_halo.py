@@ -14,8 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sphcore import load_scene
-from sphcore import make_solver
+from sphcore import load_scene, make_solver
 
 FLUID, WALL, HALO = 0, 1, 2
 

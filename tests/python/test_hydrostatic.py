@@ -36,9 +36,8 @@ import math
 import numpy as np
 import pytest
 
+from sphcore import load_scene, run_scene
 from sphcore.cases import still_tank
-from sphcore import load_scene
-from sphcore import run_scene
 
 G = 9.81
 RUNS: dict = {}
@@ -58,8 +57,10 @@ def tank_run(tmp_path_factory, case: str, treatment: str, **overrides):
 
 def summary(case, treatment, v) -> str:
     probes = ", ".join(f"{k} {p['error'] * 100:+.2f}" for k, p in v["probes"].items())
-    return (f"\n{case} {treatment}: bulk {v['max_error_bulk'] * 100:.2f} %, wall band {v['max_error_wall'] * 100:.2f} "
-            f"%, speed {v['speed_max_over_sqrt_gH'] * 100:.2f} % of sqrt(gH); probes (%): {probes}")
+    return (
+        f"\n{case} {treatment}: bulk {v['max_error_bulk'] * 100:.2f} %, wall band {v['max_error_wall'] * 100:.2f} "
+        f"%, speed {v['speed_max_over_sqrt_gH'] * 100:.2f} % of sqrt(gH); probes (%): {probes}"
+    )
 
 
 def band_errors(v, band):
@@ -108,8 +109,11 @@ def test_still_tank_2d_other_treatments(tmp_path_factory, treatment):
     scene, record = tank_run(tmp_path_factory, "still-tank-2d", treatment, t_end=3.0)
     v = check_common(scene, record)
     print(summary("still-tank-2d", treatment, v))
-    expected = {"global": "wendland-artificial-lj", "hydrostatic": "wendland-artificial-lj",
-                "delta": "wendland-artificial-lj-delta"}[treatment]
+    expected = {
+        "global": "wendland-artificial-lj",
+        "hydrostatic": "wendland-artificial-lj",
+        "delta": "wendland-artificial-lj-delta",
+    }[treatment]
     assert record["kernel"] == expected
     bulk, wall, speed = TREATMENTS_2D[treatment]
     assert v["max_error_bulk"] < bulk

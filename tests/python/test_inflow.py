@@ -21,9 +21,8 @@ import h5py
 import numpy as np
 import pytest
 
+from sphcore import load_scene, resume_run, run_scene
 from sphcore.cases.channel_inflow import measured_discharge
-from sphcore import load_scene
-from sphcore import resume_run, run_scene
 
 
 def run(out, **params):
@@ -67,8 +66,10 @@ def test_hydrograph_two_plateaus(tmp_path):
     q1, t1 = measured_discharge(scene, gauges, 0.6, 1.0)
     q2, t2 = measured_discharge(scene, gauges, 1.8, 2.6)
     assert t1 == pytest.approx(0.025, rel=1e-3) and t2 == pytest.approx(0.0375, rel=1e-3)
-    msg = f"plateau 1: {q1:.5g} vs {t1:.5g} ({(q1 / t1 - 1) * 100:+.2f} %), plateau 2: {q2:.5g} vs {t2:.5g} " \
-          f"({(q2 / t2 - 1) * 100:+.2f} %)"
+    msg = (
+        f"plateau 1: {q1:.5g} vs {t1:.5g} ({(q1 / t1 - 1) * 100:+.2f} %), plateau 2: {q2:.5g} vs {t2:.5g} "
+        f"({(q2 / t2 - 1) * 100:+.2f} %)"
+    )
     print("\nhydrograph " + msg)
     assert abs(q1 / t1 - 1) < 0.02 and abs(q2 / t2 - 1) < 0.02, msg
     assert_balance(record, gauges, len(scene.fluid))
@@ -82,8 +83,11 @@ def fields(out):
     return data
 
 
-@pytest.mark.parametrize("inlet", [{}, {"inlet_height": 0.0, "initial_depth": 0.05, "buffer_over_dx": 4.0}],
-                         ids=["spout", "submerged-buffer"])
+@pytest.mark.parametrize(
+    "inlet",
+    [{}, {"inlet_height": 0.0, "initial_depth": 0.05, "buffer_over_dx": 4.0}],
+    ids=["spout", "submerged-buffer"],
+)
 def test_restart_with_inflow_is_bitwise(tmp_path, inlet):
     a, b = tmp_path / "a", tmp_path / "b"
     base = dict(inlet, output_interval=0.05, dx=0.005)
@@ -99,8 +103,15 @@ def test_restart_with_inflow_is_bitwise(tmp_path, inlet):
         else:
             assert np.array_equal(fa[k], fb[k]), f"checkpoint field {k} differs"
     assert (a / "gauges.csv").read_bytes() == (b / "gauges.csv").read_bytes()
-    for key in ("steps", "t_end_s", "particles_in", "particles_out", "particles_lost", "n_fluid_final",
-                "volume_final_m3"):
+    for key in (
+        "steps",
+        "t_end_s",
+        "particles_in",
+        "particles_out",
+        "particles_lost",
+        "n_fluid_final",
+        "volume_final_m3",
+    ):
         assert ra[key] == rb[key], key
     assert ra["particles_in"] > 150 and ra["particles_out"] > 0
     with h5py.File(a / "particles.h5", "r") as f, h5py.File(b / "particles.h5", "r") as g:
@@ -113,11 +124,28 @@ def test_restart_with_inflow_is_bitwise(tmp_path, inlet):
                 assert np.array_equal(f[s][k][()], g[s][k][()]), (s, k)
 
 
-@pytest.mark.parametrize("setting, words", [("inlet_x_over_dx=-10", "outside the domain box"),
-                                            ("inlet_x_over_dx=0", "overlaps a wall")])
+@pytest.mark.parametrize(
+    "setting, words", [("inlet_x_over_dx=-10", "outside the domain box"), ("inlet_x_over_dx=0", "overlaps a wall")]
+)
 def test_bad_inlet_is_a_clear_error(tmp_path, setting, words):
-    p = subprocess.run([sys.executable, "-m", "sphcore", "run", "channel-inflow", "--set", setting, "--set",
-                        "t_end=0.01", "--out", str(tmp_path / "bad")], capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sphcore",
+            "run",
+            "channel-inflow",
+            "--set",
+            setting,
+            "--set",
+            "t_end=0.01",
+            "--out",
+            str(tmp_path / "bad"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 2, p.stderr
     assert words in p.stderr and "inlet" in p.stderr, p.stderr
     assert "Traceback" not in p.stderr
@@ -145,16 +173,17 @@ def test_submerged_inlet_with_its_buffer_zone_delivers_q(tmp_path):
     scene, record, gauges = run(tmp_path / "buffered", **dict(SUBMERGED, t_end=3.0, buffer_over_dx=4.0))
     assert record["status"] == "ok"
     q, q0 = measured_discharge(scene, gauges, 1.2, 3.0)
-    print(f"\nsubmerged inlet: section Q {(q / q0 - 1) * 100:+.2f} %, device gauge "
-          f"{(gauges['q_section_m2s'][gauges['t_s'] >= 1.2].mean() / q0 - 1) * 100:+.2f} %")
+    print(
+        f"\nsubmerged inlet: section Q {(q / q0 - 1) * 100:+.2f} %, device gauge "
+        f"{(gauges['q_section_m2s'][gauges['t_s'] >= 1.2].mean() / q0 - 1) * 100:+.2f} %"
+    )
     assert abs(q / q0 - 1) < 0.02, f"section Q {q:.5g} vs inlet {q0:.5g} m^2/s ({(q / q0 - 1) * 100:+.2f} %)"
     steady = gauges["t_s"] >= 1.2
     assert abs(gauges["q_section_m2s"][steady].mean() / q0 - 1) < 0.02
 
 
 def test_hydrograph_from_a_csv_file(tmp_path):
-    from sphcore import InputError
-    from sphcore import parse_hydrograph
+    from sphcore import InputError, parse_hydrograph
 
     f = tmp_path / "q.csv"
     f.write_text("t_s,Q_m2s\n# a two-plateau hydrograph\n0,0.025\n1.0,0.025\n1.1,0.0375\n")

@@ -10,10 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from sphcore import SceneBuilder
-from sphcore import InputError
-from sphcore import Inlet
-from sphcore import run_scene
+from sphcore import Inlet, InputError, SceneBuilder, run_scene
 
 DX = 0.01
 
@@ -62,8 +59,17 @@ def test_emission_follows_the_hydrograph_exactly():
 
 def jet_scene(shape: str, t_end: float, **over):
     """A free jet from an inlet on the left, falling onto a floor, leaving through an outlet plane at x = 0.2."""
-    b = SceneBuilder(3, DX, lo=(-0.04, -0.06, -0.04), hi=(0.24, 0.12, 0.12), case=f"jet-{shape}", t_end=t_end,
-                     gauge_interval=0.0013, output_interval=0.1, **over)
+    b = SceneBuilder(
+        3,
+        DX,
+        lo=(-0.04, -0.06, -0.04),
+        hi=(0.24, 0.12, 0.12),
+        case=f"jet-{shape}",
+        t_end=t_end,
+        gauge_interval=0.0013,
+        output_interval=0.1,
+        **over,
+    )
     b.wall_plane((0.1, 0.03, 0.0), (0, 0, 1), (0.12, 0.22))  # floor: 0.22 m along x, 0.12 m along y
     if shape == "rectangle":
         inlet = b.inlet((0.01, 0.03, 0.08), (1, 0, 0), discharge=8e-4, width=0.04, height=0.02)
@@ -104,8 +110,17 @@ def test_jet_delivers_q_and_leaves_through_the_outlet(tmp_path, shape):
 def test_outlet_counts_out_and_the_box_counts_lost(tmp_path):
     """Two blocks without gravity: one crosses the outlet plane (particles_out), the other leaves the domain
     box on the far side (particles_lost)."""
-    b = SceneBuilder(2, DX, lo=(-0.3, -0.1), hi=(0.3, 0.1), case="two-blocks", t_end=0.12, gravity=(0.0, 0.0),
-                     gauge_interval=0.01, output_interval=0.0)
+    b = SceneBuilder(
+        2,
+        DX,
+        lo=(-0.3, -0.1),
+        hi=(0.3, 0.1),
+        case="two-blocks",
+        t_end=0.12,
+        gravity=(0.0, 0.0),
+        gauge_interval=0.01,
+        output_interval=0.0,
+    )
     right = b.fluid_box((0.05, -0.03), (0.11, 0.03))
     left = b.fluid_box((-0.11, -0.03), (-0.05, 0.03))
     b.outlet((0.2, 0.0), (1.0, 0.0))
@@ -118,13 +133,16 @@ def test_outlet_counts_out_and_the_box_counts_lost(tmp_path):
     assert record["n_fluid_final"] == 0
 
 
-@pytest.mark.parametrize("change, words", [
-    ({"outlet_point": (0.05, 0.03, 0.02)}, "start beyond it"),
-    ({"outlet_point": (0.5, 0.0, 0.0)}, "outside the domain box"),
-    ({"inlet_size": {"width": 0.005, "height": 0.02}}, "width 0.005 m must be at least dx"),
-    ({"inlet_size": {"width": 0.04}}, "height 0 m must be at least dx"),
-    ({"inlet_centre": (0.01, 0.03, 0.0), "inlet_size": {"width": 0.04, "height": 0.01}}, "overlaps a wall"),
-])
+@pytest.mark.parametrize(
+    "change, words",
+    [
+        ({"outlet_point": (0.05, 0.03, 0.02)}, "start beyond it"),
+        ({"outlet_point": (0.5, 0.0, 0.0)}, "outside the domain box"),
+        ({"inlet_size": {"width": 0.005, "height": 0.02}}, "width 0.005 m must be at least dx"),
+        ({"inlet_size": {"width": 0.04}}, "height 0 m must be at least dx"),
+        ({"inlet_centre": (0.01, 0.03, 0.0), "inlet_size": {"width": 0.04, "height": 0.01}}, "overlaps a wall"),
+    ],
+)
 def test_bad_inlets_and_outlets_are_clear_errors(change, words):
     b = SceneBuilder(3, DX, lo=(-0.04, -0.06, -0.04), hi=(0.24, 0.12, 0.12), case="bad", t_end=0.1)
     b.fluid_box((0.0, 0.0, 0.01), (0.1, 0.06, 0.03))

@@ -33,13 +33,18 @@ def imports(name: str, path: Path):
     """(target module, imported names, line, inside a function) for each sphcore import of a module."""
     tree = ast.parse(path.read_text())
     package = name.split(".") if path.name == "__init__.py" else name.split(".")[:-1]
-    functions = {id(n) for f in ast.walk(tree) if isinstance(f, (ast.FunctionDef, ast.AsyncFunctionDef))
-                 for n in ast.walk(f) if n is not f}
+    functions = {
+        id(n)
+        for f in ast.walk(tree)
+        if isinstance(f, (ast.FunctionDef, ast.AsyncFunctionDef))
+        for n in ast.walk(f)
+        if n is not f
+    }
     for node in ast.walk(tree):
         local = id(node) in functions
         if isinstance(node, ast.ImportFrom):
             if node.level:
-                base = package[:len(package) - node.level + 1]
+                base = package[: len(package) - node.level + 1]
                 target = ".".join(base + ([node.module] if node.module else []))
             else:
                 target = node.module or ""
@@ -84,8 +89,11 @@ def test_imports_go_down(name):
 
 @pytest.mark.parametrize("name", list(MODULES))
 def test_no_deferred_imports(name):
-    bad = [f"line {line}: {target}" for target, _, line, local in imports(name, MODULES[name])
-           if local and target.split(".")[0] not in DEFERRED_OK]
+    bad = [
+        f"line {line}: {target}"
+        for target, _, line, local in imports(name, MODULES[name])
+        if local and target.split(".")[0] not in DEFERRED_OK
+    ]
     assert not bad, f"{name} imports inside functions (move them to the top):\n" + "\n".join(bad)
 
 
@@ -106,7 +114,7 @@ def test_no_import_cycle():
         stack.append(m)
         for d in graph[m]:
             if state.get(d) == 1:
-                raise AssertionError("import cycle: " + " -> ".join(stack[stack.index(d):] + [d]))
+                raise AssertionError("import cycle: " + " -> ".join(stack[stack.index(d) :] + [d]))
             if d not in state:
                 visit(d)
         stack.pop()

@@ -9,23 +9,24 @@ from __future__ import annotations
 import json
 
 import pytest
-
-from sphcore import _core
-from sphcore import load_scene
-from sphcore import make_solver, run_scene
-
 from conftest import run_cli
 
-CASES = [("dam-break-2d", {"dx": 0.05715 / 10}), ("still-tank-3d", {"dx": 0.05}),
-         ("dam-break-2d", {"dx": 0.05715 / 10, "viscosity": "vorticity"}),
-         ("still-tank-2d", {"dx": 0.05, "density_treatment": "delta"}),
-         ("still-tank-2d", {"dx": 0.05, "density_treatment": "hydrostatic"})]
+from sphcore import _core, load_scene, make_solver, run_scene
+
+CASES = [
+    ("dam-break-2d", {"dx": 0.05715 / 10}),
+    ("still-tank-3d", {"dx": 0.05}),
+    ("dam-break-2d", {"dx": 0.05715 / 10, "viscosity": "vorticity"}),
+    ("still-tank-2d", {"dx": 0.05, "density_treatment": "delta"}),
+    ("still-tank-2d", {"dx": 0.05, "density_treatment": "hydrostatic"}),
+]
 IDS = ["dam-break-2d", "still-tank-3d", "vorticity", "delta", "hydrostatic-filter"]
 
 
 def plan_total(scene, precision: str, capacity: int, backend: str = "omp") -> int:
-    return sum(item["bytes"] for item in _core.memory_plan(scene.solver_config(backend, precision), capacity,
-                                                           len(scene.walls)))
+    return sum(
+        item["bytes"] for item in _core.memory_plan(scene.solver_config(backend, precision), capacity, len(scene.walls))
+    )
 
 
 @pytest.mark.parametrize("precision", ["float", "double"])
@@ -78,8 +79,9 @@ def test_info_reports_the_plan():
     scene = load_scene("still-tank-3d", {"dx": 0.05})
     n = len(scene.fluid) + len(scene.walls)
     for precision in ("float", "double"):
-        assert out["estimated_memory_MiB"][precision] == pytest.approx(plan_total(scene, precision, n) / 2**20,
-                                                                         abs=1e-3)
+        assert out["estimated_memory_MiB"][precision] == pytest.approx(
+            plan_total(scene, precision, n) / 2**20, abs=1e-3
+        )
 
 
 def test_plan_refuses_nonsense():

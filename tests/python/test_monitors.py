@@ -10,12 +10,10 @@ import json
 import h5py
 import numpy as np
 import pytest
-
 from conftest import run_cli
-from sphcore import _core
-from sphcore import load_scene
+
+from sphcore import _core, load_scene, make_solver, run_scene
 from sphcore.model.geometry import estimate_wall_normals
-from sphcore import make_solver, run_scene
 
 DX = 0.005  # dam-break-2d: 712 particles
 
@@ -46,8 +44,9 @@ def test_monitor_values_match_numpy():
     g = np.asarray(scene.gravity)[:2]
     assert m["kinetic_J"] == pytest.approx(0.5 * mass * np.sum(vel[f] ** 2), rel=1e-12)
     assert m["potential_J"] == pytest.approx(-mass * np.sum(pos[f] @ g), rel=1e-12)
-    assert m["internal_J"] == pytest.approx(mass * np.sum(tait_internal_energy(rho[f], cfg["rho0"], cfg["c0"])),
-                                            rel=1e-9)
+    assert m["internal_J"] == pytest.approx(
+        mass * np.sum(tait_internal_energy(rho[f], cfg["rho0"], cfg["c0"])), rel=1e-9
+    )
     assert m["volume_m3"] == pytest.approx(np.sum(mass / rho[f]), rel=1e-12)
     assert m["density_min"] == rho[f].min() and m["density_max"] == rho[f].max()
     assert m["density_min_id"] == ids[f][np.argmin(rho[f])]
@@ -89,9 +88,20 @@ def test_every_run_records_its_monitors(tmp_path):
     scene = load_scene("dam-break-2d", {"dx": DX, "t_end": 0.2, "output_interval": 0.0})
     record = run_scene(scene, tmp_path / "ok", progress=False)
     m = record["monitors"]
-    for key in ("energy_initial_J", "energy_min_J", "energy_growth_max_over_scale", "volume_change_min",
-                "volume_change_max", "density_min", "density_max", "wall_distance_min_over_dx", "nonfinite_max",
-                "speed_max_m_s", "thresholds", "energy_budget_checked"):
+    for key in (
+        "energy_initial_J",
+        "energy_min_J",
+        "energy_growth_max_over_scale",
+        "volume_change_min",
+        "volume_change_max",
+        "density_min",
+        "density_max",
+        "wall_distance_min_over_dx",
+        "nonfinite_max",
+        "speed_max_m_s",
+        "thresholds",
+        "energy_budget_checked",
+    ):
         assert key in m, key
     assert m["samples"] == 201 and m["energy_budget_checked"]
     assert m["energy_min_J"] < 0.9 * m["energy_initial_J"]  # viscosity and impacts dissipate
@@ -123,8 +133,21 @@ def _stopped(proc, out, monitor):
 def test_energy_monitor_trips(tmp_path):
     """A fixed dt ten times the acoustic limit pumps energy in at the first step."""
     out = tmp_path / "e"
-    proc = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", "--set", f"dx={DX}", "--set", "t_end=0.1",
-                   "--set", "dt_fixed=0.004", "--set", "monitor_volume_change=10")
+    proc = run_cli(
+        "run",
+        "dam-break-2d",
+        "--out",
+        str(out),
+        "--quiet",
+        "--set",
+        f"dx={DX}",
+        "--set",
+        "t_end=0.1",
+        "--set",
+        "dt_fixed=0.004",
+        "--set",
+        "monitor_volume_change=10",
+    )
     d = _stopped(proc, out, "energy growth")
     assert d["step"] == 1 and d["value"] > 0.05 and d["threshold"] == 0.05
 
@@ -132,16 +155,40 @@ def test_energy_monitor_trips(tmp_path):
 def test_wall_penetration_monitor_trips(tmp_path):
     """A Lennard-Jones wall a million times too weak lets the column sink through the floor."""
     out = tmp_path / "w"
-    proc = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", "--set", f"dx={DX}", "--set", "t_end=0.5",
-                   "--set", "lj_d0_over_gH=1e-6", "--set", "output_interval=0.01")
+    proc = run_cli(
+        "run",
+        "dam-break-2d",
+        "--out",
+        str(out),
+        "--quiet",
+        "--set",
+        f"dx={DX}",
+        "--set",
+        "t_end=0.5",
+        "--set",
+        "lj_d0_over_gH=1e-6",
+        "--set",
+        "output_interval=0.01",
+    )
     d = _stopped(proc, out, "wall penetration")
     assert d["value"] < -0.25 * DX and d["particle_id"] is not None and d["position_m"][1] < 0.01
 
 
 def test_volume_monitor_trips(tmp_path):
     out = tmp_path / "v"
-    proc = run_cli("run", "dam-break-2d", "--out", str(out), "--quiet", "--set", f"dx={DX}", "--set", "t_end=0.1",
-                   "--set", "monitor_volume_change=1e-5")
+    proc = run_cli(
+        "run",
+        "dam-break-2d",
+        "--out",
+        str(out),
+        "--quiet",
+        "--set",
+        f"dx={DX}",
+        "--set",
+        "t_end=0.1",
+        "--set",
+        "monitor_volume_change=1e-5",
+    )
     d = _stopped(proc, out, "fluid volume")
     assert abs(d["value"]) > 1e-5 and d["threshold"] == 1e-5
 
@@ -183,8 +230,9 @@ def test_speed_monitor_catches_a_driven_flow_blowing_up(tmp_path):
     """A driven periodic flow has no energy budget; a fixed dt far past the viscous limit blows it up, and the
     speed monitor (speed > monitor_mach c0) stops it. The fixed dt is warned about first."""
     out = tmp_path / "p"
-    proc = run_cli("run", "poiseuille-2d", "--out", str(out), "--quiet", "--set", "dt_fixed=0.05", "--set",
-                   "output_interval=0.01")
+    proc = run_cli(
+        "run", "poiseuille-2d", "--out", str(out), "--quiet", "--set", "dt_fixed=0.05", "--set", "output_interval=0.01"
+    )
     assert "dt_fixed = 0.05 s is" in proc.stderr and "viscous limit" in proc.stderr
     d = _stopped(proc, out, "speed")
     assert d["value"] > 1.0 and d["threshold"] == 1.0 and d["particle_id"] is not None

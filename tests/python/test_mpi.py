@@ -37,8 +37,20 @@ DX = 0.05715 / 20
 
 def run_ranks(tmp_path, n: int, t_end: float, treatment: str = "none", output_interval: float = 0.0) -> dict:
     """tests/mpi/run_domains.py on n ranks: `sphcore run dam-break-2d --mpi` against the undivided run."""
-    cmd = mpirun(n) + [sys.executable, str(SCRIPT), "--out", str(tmp_path), "--t-end", str(t_end), "--treatment",
-                       treatment, "--dx", str(DX), "--output-interval", str(output_interval)]
+    cmd = mpirun(n) + [
+        sys.executable,
+        str(SCRIPT),
+        "--out",
+        str(tmp_path),
+        "--t-end",
+        str(t_end),
+        "--treatment",
+        treatment,
+        "--dx",
+        str(DX),
+        "--output-interval",
+        str(output_interval),
+    ]
     env = dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg")
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=env)
     lines = [line for line in done.stdout.splitlines() if line.startswith("{")]
@@ -49,8 +61,9 @@ def run_ranks(tmp_path, n: int, t_end: float, treatment: str = "none", output_in
 
 
 # t_end 0.033 s is 300 steps of the undivided run at this dx, 0.065 s 600, 0.045 s about 400
-@pytest.mark.parametrize("ranks,t_end,treatment", [(1, 0.033, "none"), (2, 0.065, "none"), (4, 0.045, "none"),
-                                                   (3, 0.033, "delta")])
+@pytest.mark.parametrize(
+    "ranks,t_end,treatment", [(1, 0.033, "none"), (2, 0.065, "none"), (4, 0.045, "none"), (3, 0.033, "delta")]
+)
 def test_ranks_match_the_undivided_run(tmp_path, ranks, t_end, treatment):
     r = run_ranks(tmp_path, ranks, t_end, treatment)
     print(f"\n{ranks} ranks, {treatment}: {r}")
@@ -60,7 +73,9 @@ def test_ranks_match_the_undivided_run(tmp_path, ranks, t_end, treatment):
     assert sum(r["counts"]) == r["n_fluid"] and len(r["counts"]) == ranks
     assert max(r["counts"]) - min(r["counts"]) <= 10
     if ranks == 4:
-        assert r["migrated"] > 0  # measured 109 at 400 steps (dx = a/20): the collapsing column carries particles across the cuts
+        assert (
+            r["migrated"] > 0
+        )  # measured 109 at 400 steps (dx = a/20): the collapsing column carries particles across the cuts
 
 
 def test_ranks_write_one_series_like_the_undivided_run(tmp_path):
@@ -84,12 +99,19 @@ def run_both(tmp_path, case: str, ranks: int, sets: list[str], options: tuple = 
     """`sphcore run CASE --mpi` over `ranks` ranks into tmp_path/ranks and in one process into tmp_path/one;
     returns the ranks' completed process."""
     env = dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg")
-    runs = {"ranks": mpirun(ranks) + [sys.executable, "-m", "sphcore", "run", case, "--mpi", *options],
-            "one": [sys.executable, "-m", "sphcore", "run", case]}
+    runs = {
+        "ranks": mpirun(ranks) + [sys.executable, "-m", "sphcore", "run", case, "--mpi", *options],
+        "one": [sys.executable, "-m", "sphcore", "run", case],
+    }
     done = {}
     for name, argv in runs.items():
-        done[name] = subprocess.run(argv + ["--quiet", "--out", str(tmp_path / name), *sets], capture_output=True,
-                                    text=True, timeout=600, env=env)
+        done[name] = subprocess.run(
+            argv + ["--quiet", "--out", str(tmp_path / name), *sets],
+            capture_output=True,
+            text=True,
+            timeout=600,
+            env=env,
+        )
         assert done[name].returncode == 0, done[name].stderr
     return done["ranks"]
 

@@ -17,8 +17,7 @@ import numpy as np
 import pytest
 
 import sphcore
-from sphcore import load_scene
-from sphcore import make_solver
+from sphcore import load_scene, make_solver
 
 HAVE_GPU = "cuda" in sphcore.build_info()["backends"] and bool(sphcore.build_info()["gpus"])
 pytestmark = [pytest.mark.cuda, pytest.mark.skipif(not HAVE_GPU, reason="no CUDA backend or no visible GPU")]
@@ -36,12 +35,15 @@ def state_after(case: str, backend: str, precision: str, steps: int, overrides: 
 
 
 @pytest.mark.parametrize("precision", ["double", "float"])
-@pytest.mark.parametrize("case,overrides", [
-    ("dam-break-2d", {"dx": 0.0028575}),
-    # the wall band (physics/wall_band.hpp): its marking, delta-SPH without it and the filter's selection
-    ("wedge-tank-2d", {"density_treatment": "delta"}),
-    ("wedge-tank-2d", {"density_treatment": "hydrostatic"}),
-])
+@pytest.mark.parametrize(
+    "case,overrides",
+    [
+        ("dam-break-2d", {"dx": 0.0028575}),
+        # the wall band (physics/wall_band.hpp): its marking, delta-SPH without it and the filter's selection
+        ("wedge-tank-2d", {"density_treatment": "delta"}),
+        ("wedge-tank-2d", {"density_treatment": "hydrostatic"}),
+    ],
+)
 def test_cpu_gpu_parity(case, overrides, precision):
     scene, cpu, a, ids_a = state_after(case, "omp", precision, 100, overrides)
     _, gpu, b, ids_b = state_after(case, "cuda", precision, 100, overrides)
@@ -53,8 +55,10 @@ def test_cpu_gpu_parity(case, overrides, precision):
     dpos = np.abs(a["pos"] - b["pos"]).max() / dx
     dvel = np.abs(a["vel"] - b["vel"]).max() / v_scale
     drho = np.abs(a["rho"] - b["rho"]).max() / scene.params["rho0"]
-    print(f"{case} {precision}: max |dx|/dx = {dpos:.3g}, max |dv|/v = {dvel:.3g}, max |drho|/rho0 = {drho:.3g}, "
-          f"t_cpu = {cpu.time:.9g}, t_gpu = {gpu.time:.9g}")
+    print(
+        f"{case} {precision}: max |dx|/dx = {dpos:.3g}, max |dv|/v = {dvel:.3g}, max |drho|/rho0 = {drho:.3g}, "
+        f"t_cpu = {cpu.time:.9g}, t_gpu = {gpu.time:.9g}"
+    )
     assert dpos < tol and dvel < tol and drho < tol
     assert abs(cpu.time - gpu.time) < tol * cpu.time
 
@@ -71,9 +75,21 @@ def test_cpu_gpu_parity_3d(precision):
         for j in range(int(0.1 / ws) + 1):
             walls.append((i * ws, j * ws, 0.0))
     walls = np.array(walls)
-    config = {"dim": 3, "precision": precision, "backend": "omp", "lo": [-0.1, -0.1, -0.1], "hi": [0.5, 0.2, 0.4],
-              "h": 1.5 * dx, "dx": dx, "c0": 20.0, "fluid_mass": 1000 * dx**3, "gravity": [0.0, 0.0, -9.81],
-              "lj_d0": 5 * 9.81 * 0.2, "lj_r0": 0.5 * dx, "deterministic": True}
+    config = {
+        "dim": 3,
+        "precision": precision,
+        "backend": "omp",
+        "lo": [-0.1, -0.1, -0.1],
+        "hi": [0.5, 0.2, 0.4],
+        "h": 1.5 * dx,
+        "dx": dx,
+        "c0": 20.0,
+        "fluid_mass": 1000 * dx**3,
+        "gravity": [0.0, 0.0, -9.81],
+        "lj_d0": 5 * 9.81 * 0.2,
+        "lj_r0": 0.5 * dx,
+        "deterministic": True,
+    }
     pos = np.concatenate([fluid, walls])
     kind = np.concatenate([np.zeros(len(fluid), np.uint8), np.ones(len(walls), np.uint8)])
     out = {}
@@ -97,10 +113,13 @@ def test_gauges_cpu_gpu_parity(precision):
     rows = []
     for backend in ("omp", "cuda"):
         scene, solver, _, _ = state_after("dam-break-2d", backend, precision, 50, {"dx": 0.0028575})
-        scene.device_gauges = [PointGauge("p", (0.1, 0.05)), LevelGauge("l", (0.2,)),
-                               LevelLineGauge("line", (0.05,), (0.5,), 4),
-                               DischargeGauge("q", [(0.3, 0.0), (0.3, 0.2)], (1.0, 0.0)),
-                               ForceGauge("floor", (-0.1, -0.1), (2.0, 1e-9))]
+        scene.device_gauges = [
+            PointGauge("p", (0.1, 0.05)),
+            LevelGauge("l", (0.2,)),
+            LevelLineGauge("line", (0.05,), (0.5,), 4),
+            DischargeGauge("q", [(0.3, 0.0), (0.3, 0.2)], (1.0, 0.0)),
+            ForceGauge("floor", (-0.1, -0.1), (2.0, 1e-9)),
+        ]
         gauges = GaugeSet(scene)
         gauges.attach(solver)
         rows.append(gauges.sample(solver))

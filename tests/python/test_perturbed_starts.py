@@ -13,10 +13,9 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from sphcore import Scene, make_solver
 from sphcore.model import geometry
 from sphcore.model.parameters import COMMON, resolve
-from sphcore import make_solver
-from sphcore import Scene
 
 G = 9.81
 WIDTH, DEPTH = 0.2, 0.1
@@ -38,21 +37,37 @@ def tank(dx: float, h_over_dx: float, clearance: float, jitter: float, seed: int
     fluid += rng.uniform(-jitter * dx, jitter * dx, fluid.shape)
     fluid = np.clip(fluid, [gap, gap], [WIDTH - gap, np.inf])  # the clearance holds after the jitter
     wall_top = 2 * DEPTH
-    walls = geometry.wall_polyline([(0.0, wall_top), (0.0, 0.0), (WIDTH, 0.0), (WIDTH, wall_top)],
-                                   params["wall_dx_over_dx"] * dx)
+    walls = geometry.wall_polyline(
+        [(0.0, wall_top), (0.0, 0.0), (WIDTH, 0.0), (WIDTH, wall_top)], params["wall_dx_over_dx"] * dx
+    )
     lo, hi = np.array([-4 * dx, -4 * dx]), np.array([WIDTH + 4 * dx, 3 * DEPTH])
     surface = fluid[:, 1].max() + 0.5 * dx
-    scene = Scene(case="perturbed-tank", dim=2, params=params, lo=lo, hi=hi, fluid=fluid, walls=walls,
-                  gravity=np.array([0.0, -G]), depth_max=surface)
+    scene = Scene(
+        case="perturbed-tank",
+        dim=2,
+        params=params,
+        lo=lo,
+        hi=hi,
+        fluid=fluid,
+        walls=walls,
+        gravity=np.array([0.0, -G]),
+        depth_max=surface,
+    )
     scene.fluid_rho = geometry.hydrostatic_density(fluid[:, 1], surface, params["rho0"], scene.sound_speed, G)
     scene.validate()
     return scene
 
 
 @settings(max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
-@given(dx=st.sampled_from([0.005, 0.00625, 0.008, 0.01]), h_over_dx=st.floats(1.2, 2.5),
-       clearance=st.floats(Scene.MIN_WALL_CLEARANCE, 1.0), jitter=st.floats(0.0, 0.2), seed=st.integers(0, 2**31),
-       kernel=st.sampled_from(["wendland", "cubic"]), precision=st.sampled_from(["double", "float"]))
+@given(
+    dx=st.sampled_from([0.005, 0.00625, 0.008, 0.01]),
+    h_over_dx=st.floats(1.2, 2.5),
+    clearance=st.floats(Scene.MIN_WALL_CLEARANCE, 1.0),
+    jitter=st.floats(0.0, 0.2),
+    seed=st.integers(0, 2**31),
+    kernel=st.sampled_from(["wendland", "cubic"]),
+    precision=st.sampled_from(["double", "float"]),
+)
 def test_perturbed_tank_keeps_every_monitor(dx, h_over_dx, clearance, jitter, seed, kernel, precision):
     from sphcore.engine.monitors import RunMonitors
 

@@ -67,8 +67,11 @@ def sphcore_imports(source: str):
 
 def private_uses(source: str) -> list[str]:
     # the built-in cases' modules are public too: their parameters and helpers (sphcore.cases.channel_inflow)
-    return [f"{m}: {names}" for m, names in sphcore_imports(source)
-            if not m.startswith("sphcore.cases.") and (m != "sphcore" or any(n not in sphcore.__all__ for n in names))]
+    return [
+        f"{m}: {names}"
+        for m, names in sphcore_imports(source)
+        if not m.startswith("sphcore.cases.") and (m != "sphcore" or any(n not in sphcore.__all__ for n in names))
+    ]
 
 
 @pytest.mark.parametrize("path", sorted((ROOT / "examples").glob("*.py")), ids=lambda p: p.name)
@@ -103,8 +106,9 @@ def test_the_committed_stub_describes_the_module():
             declared |= {t.id for t in node.targets if isinstance(t, ast.Name)}
     actual = {n for n in dir(_core) if not n.startswith("_")}
     assert actual - declared == set(), f"in _core but not in _core.pyi: {sorted(actual - declared)}"
-    assert {n for n in declared - actual if not n.startswith("_")} == set(), \
+    assert {n for n in declared - actual if not n.startswith("_")} == set(), (
         f"in _core.pyi but not in _core: {sorted(declared - actual)}"
+    )
 
 
 def test_a_scene_is_declared():
@@ -121,12 +125,26 @@ def test_a_scene_leaves_its_inlets_and_parameters_as_given():
     """Scene() takes the user's objects as they are: an inlet without a spacing gets the scene's in the scene's
     copy, the run's emitted layers are the run's; the parameters dict passed in is not changed."""
     base = sphcore.load_scene("channel-inflow", {})
-    inlet = sphcore.Inlet(centre=base.inlets[0].centre, normal=base.inlets[0].normal, width=base.inlets[0].width,
-                          discharge=base.inlets[0].discharge)
+    inlet = sphcore.Inlet(
+        centre=base.inlets[0].centre,
+        normal=base.inlets[0].normal,
+        width=base.inlets[0].width,
+        discharge=base.inlets[0].discharge,
+    )
     params = dict(base.params, viscosity="artificial")
     before = dict(params)
-    scene = sphcore.Scene(case="mine", dim=base.dim, params=params, lo=base.lo, hi=base.hi, fluid=base.fluid,
-                          walls=base.walls, gravity=base.gravity, depth_max=base.depth_max, inlets=[inlet],
-                          viscosity="vorticity")
+    scene = sphcore.Scene(
+        case="mine",
+        dim=base.dim,
+        params=params,
+        lo=base.lo,
+        hi=base.hi,
+        fluid=base.fluid,
+        walls=base.walls,
+        gravity=base.gravity,
+        depth_max=base.depth_max,
+        inlets=[inlet],
+        viscosity="vorticity",
+    )
     assert inlet.dx == 0.0 and scene.inlets[0].dx == scene.dx and scene.inlets[0] is not inlet
     assert params == before and scene.params["viscosity"] == "vorticity"

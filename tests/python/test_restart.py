@@ -24,11 +24,10 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
-
 from conftest import assert_bad_input
-from sphcore import load_scene
+
+from sphcore import load_scene, resume_run, run_scene
 from sphcore.run.checkpoint import CheckpointError
-from sphcore import resume_run, run_scene
 
 # dam-break-2d at dx = 5 mm: 712 particles, about 270 steps per 0.05 s; snapshots every 0.02 s.
 BASE = {"dx": 0.005, "output_interval": 0.02}
@@ -36,8 +35,9 @@ T1, T2 = 0.05, 0.1
 
 
 def cli(*args, env=None, cwd=None):
-    return subprocess.run([sys.executable, "-m", "sphcore", *args], capture_output=True, text=True, env=env, cwd=cwd,
-                          timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "sphcore", *args], capture_output=True, text=True, env=env, cwd=cwd, timeout=300
+    )
 
 
 def run_direct(out, t_end, **extra):
@@ -123,8 +123,11 @@ def test_float_snapshots_are_float32(tmp_path):
 
 
 # ---- bitwise restart -----------------------------------------------------------------------------------
-@pytest.mark.parametrize("precision,extra", [("double", {}), ("float", {}), ("double", {"viscosity": "vorticity"})],
-                         ids=["double", "float", "vorticity"])
+@pytest.mark.parametrize(
+    "precision,extra",
+    [("double", {}), ("float", {}), ("double", {"viscosity": "vorticity"})],
+    ids=["double", "float", "vorticity"],
+)
 def test_resume_is_bitwise_the_uninterrupted_run(tmp_path, precision, extra):
     whole, parts = tmp_path / "whole", tmp_path / "parts"
     for out, t_end in ((whole, T2), (parts, T1)):
@@ -141,8 +144,17 @@ def test_resume_is_bitwise_the_uninterrupted_run(tmp_path, precision, extra):
 def test_resume_with_a_checkpoint_interval(tmp_path):
     """Checkpoints every 0.03 s without snapshots; the run is cut by a kill after its second checkpoint."""
     whole, cut = tmp_path / "whole", tmp_path / "cut"
-    args = ["--set", "dx=0.005", "--set", "t_end=0.1", "--set", "output_interval=0", "--set",
-            "checkpoint_interval=0.03", "--quiet"]
+    args = [
+        "--set",
+        "dx=0.005",
+        "--set",
+        "t_end=0.1",
+        "--set",
+        "output_interval=0",
+        "--set",
+        "checkpoint_interval=0.03",
+        "--quiet",
+    ]
     assert cli("run", "dam-break-2d", "--out", str(whole), *args).returncode == 0
     env = dict(os.environ, SPHCORE_TEST_KILL_BEFORE_RENAME="checkpoint.h5:3")
     proc = cli("run", "dam-break-2d", "--out", str(cut), *args, env=env)
@@ -161,8 +173,22 @@ def test_wall_clock_checkpoints(tmp_path, uninterrupted):
     """checkpoint_wall_interval checkpoints by wall time (here: at every loop turn) without changing the run."""
     out = tmp_path / "wall"
     env = dict(os.environ, SPHCORE_TEST_KILL_BEFORE_RENAME="checkpoint.h5:40")
-    proc = cli("run", "dam-break-2d", "--out", str(out), "--set", "dx=0.005", "--set", f"t_end={T2}", "--quiet",
-               "--set", "output_interval=0.02", "--set", "checkpoint_wall_interval=1e-9", env=env)
+    proc = cli(
+        "run",
+        "dam-break-2d",
+        "--out",
+        str(out),
+        "--set",
+        "dx=0.005",
+        "--set",
+        f"t_end={T2}",
+        "--quiet",
+        "--set",
+        "output_interval=0.02",
+        "--set",
+        "checkpoint_wall_interval=1e-9",
+        env=env,
+    )
     assert proc.returncode == -signal.SIGKILL
     t_cut = json.loads(h5py.File(out / "checkpoint.h5", "r").attrs["counters"])["time"]
     assert 0.03 < t_cut < 0.05  # the 39th checkpoint: one per gauge sample (every 1 ms)
@@ -174,8 +200,22 @@ def test_wall_clock_checkpoints(tmp_path, uninterrupted):
 @pytest.fixture(scope="module")
 def uninterrupted(tmp_path_factory):
     out = tmp_path_factory.mktemp("restart") / "whole"
-    assert cli("run", "dam-break-2d", "--out", str(out), "--set", "dx=0.005", "--set", f"t_end={T2}", "--quiet",
-               "--set", "output_interval=0.02").returncode == 0
+    assert (
+        cli(
+            "run",
+            "dam-break-2d",
+            "--out",
+            str(out),
+            "--set",
+            "dx=0.005",
+            "--set",
+            f"t_end={T2}",
+            "--quiet",
+            "--set",
+            "output_interval=0.02",
+        ).returncode
+        == 0
+    )
     return out
 
 
@@ -183,8 +223,20 @@ def uninterrupted(tmp_path_factory):
 def test_killed_while_writing_leaves_readable_resumable_output(tmp_path, uninterrupted, victim):
     out = tmp_path / "killed"
     env = dict(os.environ, SPHCORE_TEST_KILL_BEFORE_RENAME=victim)
-    proc = cli("run", "dam-break-2d", "--out", str(out), "--set", "dx=0.005", "--set", f"t_end={T2}", "--quiet",
-               "--set", "output_interval=0.02", env=env)
+    proc = cli(
+        "run",
+        "dam-break-2d",
+        "--out",
+        str(out),
+        "--set",
+        "dx=0.005",
+        "--set",
+        f"t_end={T2}",
+        "--quiet",
+        "--set",
+        "output_interval=0.02",
+        env=env,
+    )
     assert proc.returncode == -signal.SIGKILL
     assert list(out.glob(".*.tmp")) or list((out / "particles").glob(".*.tmp"))  # the interrupted write
     steps = check_xdmf(out)  # the previous index and every snapshot it names are intact
@@ -201,9 +253,26 @@ def test_killed_while_writing_leaves_readable_resumable_output(tmp_path, uninter
 def test_killed_from_outside_is_resumable(tmp_path, uninterrupted):
     """A SIGKILL at an arbitrary moment (shortly after the first checkpoint appears)."""
     out = tmp_path / "killed"
-    proc = subprocess.Popen([sys.executable, "-m", "sphcore", "run", "dam-break-2d", "--out", str(out), "--set",
-                             "dx=0.005", "--set", f"t_end={T2}", "--set", "output_interval=0.02", "--quiet"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "sphcore",
+            "run",
+            "dam-break-2d",
+            "--out",
+            str(out),
+            "--set",
+            "dx=0.005",
+            "--set",
+            f"t_end={T2}",
+            "--set",
+            "output_interval=0.02",
+            "--quiet",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     deadline = time.monotonic() + 120
     while not (out / "checkpoint.h5").exists() and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.005)
@@ -232,7 +301,9 @@ def test_truncated_checkpoint_is_refused(finished):
     path = finished / "checkpoint.h5"
     data = path.read_bytes()
     path.write_bytes(data[: len(data) // 2])
-    assert_bad_input(cli("run", "--resume", str(finished), "--set", "t_end=0.2"), "checkpoint.h5", "truncated or corrupt")
+    assert_bad_input(
+        cli("run", "--resume", str(finished), "--set", "t_end=0.2"), "checkpoint.h5", "truncated or corrupt"
+    )
 
 
 def test_foreign_checkpoint_is_refused(finished):
@@ -256,8 +327,11 @@ def test_other_version_or_case_is_refused(finished):
     assert_bad_input(cli("run", "--resume", str(finished), "--set", "t_end=0.2"), "written by sphcore 0.0.1")
     with h5py.File(finished / "checkpoint.h5", "a") as f:
         f.attrs["meta"] = json.dumps(meta)
-    assert_bad_input(cli("run", "still-tank-2d", "--resume", str(finished), "--set", "t_end=0.2"), "dam-break-2d",
-             "not still-tank-2d")
+    assert_bad_input(
+        cli("run", "still-tank-2d", "--resume", str(finished), "--set", "t_end=0.2"),
+        "dam-break-2d",
+        "not still-tank-2d",
+    )
 
 
 def test_resume_refuses_changes_and_finished_runs(finished, tmp_path):

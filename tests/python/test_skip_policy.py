@@ -7,11 +7,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import pytest
-
 pytest_plugins = ["pytester"]
 
-FILE = '''
+FILE = """
 import pytest
 
 def test_runs():
@@ -23,11 +21,11 @@ def test_needs_a_gpu():
 
 def test_gpu_by_reason():
     pytest.skip("no CUDA backend or no visible GPU")
-'''
-MPI_SKIP = '''
+"""
+MPI_SKIP = """
 def test_mpi():
     pytest.skip("no mpirun (Open MPI) on this machine")
-'''
+"""
 
 
 def run(pytester, monkeypatch, strict: bool, body: str):

@@ -7,8 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sphcore import load_scene
-from sphcore import make_solver
+from sphcore import load_scene, make_solver
 
 DX = 0.05715 / 20
 STEPS = 50
@@ -81,8 +80,9 @@ def test_deterministic_mode_independent_of_thread_count():
     digests = []
     for threads in ("1", "2"):
         env = dict(os.environ, OMP_NUM_THREADS=threads)
-        p = subprocess.run([sys.executable, "-c", SCRIPT % (DX, STEPS)], capture_output=True, text=True, env=env,
-                           timeout=120)
+        p = subprocess.run(
+            [sys.executable, "-c", SCRIPT % (DX, STEPS)], capture_output=True, text=True, env=env, timeout=120
+        )
         assert p.returncode == 0, p.stderr
         digests.append(p.stdout.strip())
     assert digests[0] == digests[1], f"1 thread: {digests[0]}, 2 threads: {digests[1]}"

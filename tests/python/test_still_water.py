@@ -14,8 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sphcore import load_scene
-from sphcore import run_scene
+from sphcore import load_scene, run_scene
 
 G = 9.81
 
@@ -41,10 +40,12 @@ def test_still_tank_3d_two_seconds(tmp_path):
     scale = scene.params["rho0"] * G * scene.params["depth"]
     probes = [n for n in data.dtype.names if n.startswith("p_")]
     drift = [abs(mean(data[n], 1.5, 2.0) - mean(data[n], 1.0, 1.5)) / scale for n in probes]
-    print(f"\nstill-tank-3d 2 s: kinetic energy {mean(ke, 0.0, 0.25):.3g} J (0-0.25 s), {mean(ke, 1.0, 1.5):.3g} J "
-          f"(1-1.5 s), {mean(ke, 1.5, 2.0):.3g} J (1.5-2 s); volume {m['volume_change_min'] * 100:+.2f} / "
-          f"{m['volume_change_max'] * 100:+.2f} %; closest approach {m['wall_distance_min_over_dx']:.3f} dx; probe "
-          f"drift at most {max(drift) * 100:.1f} % of rho0 g H")
+    print(
+        f"\nstill-tank-3d 2 s: kinetic energy {mean(ke, 0.0, 0.25):.3g} J (0-0.25 s), {mean(ke, 1.0, 1.5):.3g} J "
+        f"(1-1.5 s), {mean(ke, 1.5, 2.0):.3g} J (1.5-2 s); volume {m['volume_change_min'] * 100:+.2f} / "
+        f"{m['volume_change_max'] * 100:+.2f} %; closest approach {m['wall_distance_min_over_dx']:.3f} dx; probe "
+        f"drift at most {max(drift) * 100:.1f} % of rho0 g H"
+    )
     # measured 0.031 from the body-centred start lattice (the default since it settles at the right depth; it
     # starts a dx taller and spreads, docs/physics.md), 0.014 from the cubic one
     assert max(drift) < 0.04, dict(zip(probes, drift))

@@ -21,8 +21,8 @@ import textwrap
 
 import numpy as np
 import pytest
-
 from conftest import run_cli
+
 from sphcore.apps import metrics, study
 
 T_END = "0.12"
@@ -56,8 +56,18 @@ def test_plans_count_runs():
 
 def test_convergence_study_cli(tmp_path):
     out = tmp_path / "st"
-    res = run_cli("study", "poiseuille-2d", "--grid", "dx=0.0002,0.0001", "h_over_dx=1.5,2.0", "--set",
-                  f"t_end={T_END}", "--out", str(out), timeout=120)
+    res = run_cli(
+        "study",
+        "poiseuille-2d",
+        "--grid",
+        "dx=0.0002,0.0001",
+        "h_over_dx=1.5,2.0",
+        "--set",
+        f"t_end={T_END}",
+        "--out",
+        str(out),
+        timeout=120,
+    )
     assert res.returncode == 0, res.stderr
     assert "2 x 2 = 4 runs" in res.stdout.splitlines()[0]  # the plan comes first
     rows = csv_rows(out / "study.csv")
@@ -96,8 +106,14 @@ def test_convergence_study_cli(tmp_path):
 def test_failed_member_is_reported(tmp_path):
     """dx = 0.0003 m does not divide the 1 mm channel: the scene refuses it in its member; the rest runs."""
     out = tmp_path / "st"
-    rows = study.run_study("poiseuille-2d", {"dx": ["0.0002", "0.0003"], "h_over_dx": [1.5, 2.0]}, mode="oat",
-                           out=out, overrides={"t_end": T_END}, progress=False)
+    rows = study.run_study(
+        "poiseuille-2d",
+        {"dx": ["0.0002", "0.0003"], "h_over_dx": [1.5, 2.0]},
+        mode="oat",
+        out=out,
+        overrides={"t_end": T_END},
+        progress=False,
+    )
     status = {r["member"]: r["status"] for r in rows}
     assert list(status.values()) == ["ok", "failed", "ok"], status
     bad = rows[1]
@@ -115,7 +131,8 @@ def test_crashed_member_and_user_metric(tmp_path):
     """A scene file whose member kills its own process (SIGKILL) is reported from the exit status; a user metric
     from a file is used by name."""
     scene = tmp_path / "crashy.py"
-    scene.write_text(textwrap.dedent("""
+    scene.write_text(
+        textwrap.dedent("""
         import os, signal
         from sphcore import load_scene
 
@@ -124,18 +141,33 @@ def test_crashed_member_and_user_metric(tmp_path):
             if o.pop("crash") == "yes":
                 os.kill(os.getpid(), signal.SIGKILL)
             return load_scene("poiseuille-2d", o)
-        """))
+        """)
+    )
     metric = tmp_path / "mine.py"
-    metric.write_text(textwrap.dedent("""
+    metric.write_text(
+        textwrap.dedent("""
         import json
 
         def centre_speed_error(run_dir):
             v = json.loads((run_dir / "run.json").read_text())["validation"]
             return v["final_error"]
-        """))
+        """)
+    )
     out = tmp_path / "st"
-    res = run_cli("study", str(scene), "--oat", "crash=no,yes", "--set", "dx=0.0002", "--set", "t_end=0.05",
-                  "--metric-file", f"{metric}:centre_speed_error", "--out", str(out))
+    res = run_cli(
+        "study",
+        str(scene),
+        "--oat",
+        "crash=no,yes",
+        "--set",
+        "dx=0.0002",
+        "--set",
+        "t_end=0.05",
+        "--metric-file",
+        f"{metric}:centre_speed_error",
+        "--out",
+        str(out),
+    )
     assert res.returncode == 0, res.stderr
     rows = csv_rows(out / "study.csv")
     assert [r["status"] for r in rows] == ["ok", "failed"]
@@ -144,16 +176,19 @@ def test_crashed_member_and_user_metric(tmp_path):
     assert_complete(rows)
 
 
-@pytest.mark.parametrize("args, words", [
-    (["--grid", "dxx=0.001,0.002"], "unknown factor dxx"),
-    (["--grid", "dx=0.0002,0.0002"], "lists a value twice"),
-    (["--grid", "kernel=wendland,spline"], "kernel='spline' is not valid"),
-    (["--grid", "dx=0.0002", "--metric", "front"], "metric front applies to"),
-    (["--grid", "dx=0.0002", "--metric", "nope"], "unknown metric"),
-    (["--grid", "dx=0.0002", "--metric-file", "missing.py:f"], "does not exist"),
-    (["--grid", "dx=0.0002", "--set", "dx=0.0001"], "both a factor and a fixed"),
-    (["--grid", "precision=half"], "not one of float, double"),
-])
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--grid", "dxx=0.001,0.002"], "unknown factor dxx"),
+        (["--grid", "dx=0.0002,0.0002"], "lists a value twice"),
+        (["--grid", "kernel=wendland,spline"], "kernel='spline' is not valid"),
+        (["--grid", "dx=0.0002", "--metric", "front"], "metric front applies to"),
+        (["--grid", "dx=0.0002", "--metric", "nope"], "unknown metric"),
+        (["--grid", "dx=0.0002", "--metric-file", "missing.py:f"], "does not exist"),
+        (["--grid", "dx=0.0002", "--set", "dx=0.0001"], "both a factor and a fixed"),
+        (["--grid", "precision=half"], "not one of float, double"),
+    ],
+)
 def test_bad_study_input(tmp_path, args, words):
     out = tmp_path / "st"
     res = run_cli("study", "poiseuille-2d", *args, "--out", str(out))

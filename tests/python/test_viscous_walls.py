@@ -21,13 +21,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sphcore import _core
-from sphcore.model import geometry
+from sphcore import Scene, _core, load_scene
 from sphcore.cases import channel_2d
-from sphcore import load_scene
-from sphcore.model.parameters import COMMON, resolve
 from sphcore.engine.solver import state_of
-from sphcore import Scene
+from sphcore.model import geometry
+from sphcore.model.parameters import COMMON, resolve
 from sphcore.model.scene import initial_arrays
 
 G = 9.81
@@ -127,21 +125,41 @@ def test_series_solutions():
 
 
 # ---- wall friction -----------------------------------------------------------------------------------------
-def friction_channel(c_rough: float = 0.0, U: float = 1.0, depth: float = 0.05, length: float = 0.2,
-                     dx: float = 0.005, wall_dx_over_dx: float = 0.25, **extra) -> Scene:
+def friction_channel(
+    c_rough: float = 0.0,
+    U: float = 1.0,
+    depth: float = 0.05,
+    length: float = 0.2,
+    dx: float = 0.005,
+    wall_dx_over_dx: float = 0.25,
+    **extra,
+) -> Scene:
     """A block of water, depth 0.05 m, sliding at U along a floor in a channel periodic along x (0.2 m), under
     gravity; the floor's wall particles are 0.25 dx apart so that the frictionless Lennard-Jones wall is smooth
     (at 0.5 dx the fluid's bottom row bumps over the wall particles and the block loses 6.5 % of its speed in
     0.3 s without any friction)."""
-    params = resolve(COMMON, dict(dx=dx, c_rough=c_rough, wall_dx_over_dx=wall_dx_over_dx, deterministic=True,
-                                  **extra), "friction-channel")
+    params = resolve(
+        COMMON,
+        dict(dx=dx, c_rough=c_rough, wall_dx_over_dx=wall_dx_over_dx, deterministic=True, **extra),
+        "friction-channel",
+    )
     fluid = geometry.lattice_box([0.0, 0.0], [length, depth], dx)
     ws = params["wall_dx_over_dx"] * dx
     n = int(round(length / ws))
     walls = np.column_stack([np.arange(n) * ws, np.zeros(n)])
-    scene = Scene(case="friction-channel", dim=2, params=params, lo=np.array([0.0, -4 * dx]),
-                  hi=np.array([length, 3 * depth]), fluid=fluid, walls=walls, gravity=np.array([0.0, -G]),
-                  depth_max=depth, speed_expected=U, periodic=(True, False, False))
+    scene = Scene(
+        case="friction-channel",
+        dim=2,
+        params=params,
+        lo=np.array([0.0, -4 * dx]),
+        hi=np.array([length, 3 * depth]),
+        fluid=fluid,
+        walls=walls,
+        gravity=np.array([0.0, -G]),
+        depth_max=depth,
+        speed_expected=U,
+        periodic=(True, False, False),
+    )
     scene.fluid_rho = geometry.hydrostatic_density(fluid[:, 1], depth, params["rho0"], scene.sound_speed, G)
     scene.fluid_vel = np.column_stack([np.full(len(fluid), U), np.zeros(len(fluid))])
     scene.validate()
@@ -218,8 +236,18 @@ def patch(velocity, dim: int = 2, n: int = 20, dx: float = 0.01, **extra) -> Sce
     params = resolve(COMMON, dict(dx=dx, viscosity="vorticity", c_s=10.0, **extra), "patch")
     half = 0.5 * n * dx
     fluid = geometry.lattice_box([-half] * dim, [half] * dim, dx)
-    scene = Scene(case="patch", dim=dim, params=params, lo=np.full(dim, -2 * half), hi=np.full(dim, 2 * half),
-                  fluid=fluid, walls=np.zeros((0, dim)), gravity=np.zeros(dim), depth_max=0.0, speed_expected=1.0)
+    scene = Scene(
+        case="patch",
+        dim=dim,
+        params=params,
+        lo=np.full(dim, -2 * half),
+        hi=np.full(dim, 2 * half),
+        fluid=fluid,
+        walls=np.zeros((0, dim)),
+        gravity=np.zeros(dim),
+        depth_max=0.0,
+        speed_expected=1.0,
+    )
     scene.fluid_vel = velocity(fluid)
     scene.validate()
     return scene
@@ -295,10 +323,12 @@ def test_alpha_is_the_base_alpha_without_vorticity(velocity, dim, n):
 
 def rankine(omega, radius):
     """Rankine vortex: rigid rotation inside `radius` (vorticity 2 omega), irrotational u = omega R^2 / r outside."""
+
     def velocity(x):
         r2 = np.maximum((x[:, :2] ** 2).sum(axis=1), 1e-30)
         scale = np.where(r2 < radius**2, omega, omega * radius**2 / r2)
         return np.column_stack([-scale * x[:, 1], scale * x[:, 0]])
+
     return velocity
 
 
@@ -314,8 +344,10 @@ def test_alpha_rises_in_the_core_and_falls_back_outside():
     core = r < R - 2 * scene.h
     outside = (r > R + 2 * scene.h) & interior
     law = 0.01 + 2 * 4 * 0.15**2 * scene.h * 20.0 / scene.sound_speed
-    print(f"\nRankine vortex: core alpha {alpha[core].mean():.6f} (law {law:.6f}); irrotational ring "
-          f"alpha - alpha0 in [{(alpha[outside] - 0.01).min():.2e}, {(alpha[outside] - 0.01).max():.2e}]")
+    print(
+        f"\nRankine vortex: core alpha {alpha[core].mean():.6f} (law {law:.6f}); irrotational ring "
+        f"alpha - alpha0 in [{(alpha[outside] - 0.01).min():.2e}, {(alpha[outside] - 0.01).max():.2e}]"
+    )
     assert core.sum() >= 50 and outside.sum() >= 200
     assert np.all(alpha[core] - 0.01 == pytest.approx(law - 0.01, rel=0.01))
     assert np.all(np.abs(alpha[outside] - 0.01) < 0.05 * (law - 0.01))

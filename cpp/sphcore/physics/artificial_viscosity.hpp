@@ -8,8 +8,7 @@
 
 #include "../vec.hpp"
 
-namespace sphcore
-{
+namespace sphcore {
 template <class Real> struct ArtificialViscosity
 {
     static constexpr const char* name = "artificial";

@@ -12,8 +12,7 @@
 
 #include <cstdint>
 
-namespace sphcore
-{
+namespace sphcore {
 template <class Real, int Dim> struct DeltaTerm : NoTerm<Real, Dim>
 {
     struct State

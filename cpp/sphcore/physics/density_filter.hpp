@@ -9,8 +9,7 @@
 
 #include "../vec.hpp"
 
-namespace sphcore
-{
+namespace sphcore {
 template <class Real, int Dim> struct FilterReference
 {
     bool hydrostatic;

@@ -20,8 +20,7 @@
 
 #include <cstdint>
 
-namespace sphcore
-{
+namespace sphcore {
 /// The fluid particle a whose derivatives the loop sums.
 template <class Real, int Dim> struct PairA
 {
@@ -72,15 +71,22 @@ template <class Real, int Dim> struct Derivatives
 template <class Real, int Dim> struct NoTerm
 {
     struct State
-    {
-    };
+    {};
     static constexpr bool walls_in_sph_sums = false;
     template <class Params> static NoTerm make(const Params&, const Derivatives<Real, Dim>&) { return {}; }
     SPHCORE_INLINE State begin(const PairA<Real, Dim>&) const { return {}; }
-    template <class S> SPHCORE_INLINE void before_momentum(S&, PairSums<Real, Dim>&, const SphPair<Real, Dim>&, const PairA<Real, Dim>&) const {}
+    template <class S>
+    SPHCORE_INLINE void before_momentum(S&, PairSums<Real, Dim>&, const SphPair<Real, Dim>&,
+                                        const PairA<Real, Dim>&) const
+    {}
     template <class S> SPHCORE_INLINE Real pair_alpha(const S&, Index, Real alpha) const { return alpha; }
-    template <class S> SPHCORE_INLINE void after_momentum(S&, PairSums<Real, Dim>&, const SphPair<Real, Dim>&, const PairA<Real, Dim>&) const {}
-    template <class S> SPHCORE_INLINE void wall_pair(S&, PairSums<Real, Dim>&, const WallPair<Real, Dim>&, const PairA<Real, Dim>&) const {}
+    template <class S>
+    SPHCORE_INLINE void after_momentum(S&, PairSums<Real, Dim>&, const SphPair<Real, Dim>&,
+                                       const PairA<Real, Dim>&) const
+    {}
+    template <class S>
+    SPHCORE_INLINE void wall_pair(S&, PairSums<Real, Dim>&, const WallPair<Real, Dim>&, const PairA<Real, Dim>&) const
+    {}
     template <class S> SPHCORE_INLINE void finish(S&, PairSums<Real, Dim>&, const PairA<Real, Dim>&) const {}
     SPHCORE_INLINE void not_fluid(Index) const {}
 };

@@ -11,8 +11,7 @@
 
 #include <cmath>
 
-namespace sphcore
-{
+namespace sphcore {
 template <class Real> struct TaitEos
 {
     Real rho0, inv_rho0, B, c0;

@@ -20,11 +20,15 @@
 
 #include <type_traits>
 
-namespace sphcore
-{
+namespace sphcore {
 /// The per-particle field the vorticity viscosity keeps (the store holds it, the exchange carries it, a
 /// checkpoint writes it).
-inline const FieldInfo alpha_field = {"alpha", FieldShape::Scalar, true, true, true, "",
+inline const FieldInfo alpha_field = {"alpha",
+                                      FieldShape::Scalar,
+                                      true,
+                                      true,
+                                      true,
+                                      "",
                                       "artificial viscosity coefficient of the vorticity-dependent viscosity"};
 
 /// 2D: the z component of a x b; 3D: the full cross product. Used for the SPH curl of the velocity.
@@ -36,8 +40,14 @@ template <class Real> SPHCORE_INLINE Vec<Real, 3> cross(const Vec<Real, 3>& a, c
 {
     return {{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}};
 }
-template <class Real> SPHCORE_INLINE Real magnitude(Real w) { return fabs(w); }
-template <class Real> SPHCORE_INLINE Real magnitude(const Vec<Real, 3>& w) { return sqrt(norm2(w)); }
+template <class Real> SPHCORE_INLINE Real magnitude(Real w)
+{
+    return fabs(w);
+}
+template <class Real> SPHCORE_INLINE Real magnitude(const Vec<Real, 3>& w)
+{
+    return sqrt(norm2(w));
+}
 
 template <class Real> struct VorticityAlpha
 {
@@ -75,7 +85,10 @@ template <class Real, int Dim> struct VorticityTerm : NoTerm<Real, Dim>
         return t;
     }
     SPHCORE_INLINE State begin(const PairA<Real, Dim>& a) const { return {Curl{}, alpha_in[a.a]}; }
-    SPHCORE_INLINE Real pair_alpha(const State& s, Index b, Real) const { return Real(0.5) * (s.alpha_a + alpha_in[b]); }
+    SPHCORE_INLINE Real pair_alpha(const State& s, Index b, Real) const
+    {
+        return Real(0.5) * (s.alpha_a + alpha_in[b]);
+    }
     SPHCORE_INLINE void after_momentum(State& s, PairSums<Real, Dim>&, const SphPair<Real, Dim>& pair,
                                        const PairA<Real, Dim>&) const
     {

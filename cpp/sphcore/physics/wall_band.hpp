@@ -13,8 +13,7 @@
 
 #include <cstdint>
 
-namespace sphcore
-{
+namespace sphcore {
 template <class Real, int Dim> struct WallBandMarker
 {
     ParticleView<Real, Dim> p;

@@ -9,8 +9,7 @@
 #include "../vec.hpp"
 #include "pair_terms.hpp"
 
-namespace sphcore
-{
+namespace sphcore {
 template <class Real, int Dim> struct FrictionTerm : NoTerm<Real, Dim>
 {
     struct State

@@ -9,8 +9,7 @@
 
 #include "../vec.hpp"
 
-namespace sphcore
-{
+namespace sphcore {
 template <class Real> struct LennardJonesWall
 {
     static constexpr const char* name = "lj";

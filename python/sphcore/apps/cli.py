@@ -31,36 +31,62 @@ def _parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run a built-in case or a scene file")
     run.add_argument("case", nargs="?", help="built-in case name (see `sphcore info`) or path of a Python scene file")
-    run.add_argument("--resume", metavar="DIR", help="continue the run in DIR from its checkpoint.h5 (only "
-                                                     "--set t_end=T may change, to extend it)")
+    run.add_argument(
+        "--resume",
+        metavar="DIR",
+        help="continue the run in DIR from its checkpoint.h5 (only --set t_end=T may change, to extend it)",
+    )
     run.add_argument("--out", help="output folder (default runs/CASE-YYYYmmdd-HHMMSS)")
     run.add_argument("--backend", choices=("omp", "cuda"), help="default omp (a resumed run keeps its own)")
     run.add_argument("--precision", choices=("float", "double"), help="default double (a resumed run keeps its own)")
     run.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a case parameter")
     run.add_argument("--overwrite", action="store_true", help="write into an existing --out folder")
     run.add_argument("--quiet", action="store_true", help="no progress output")
-    run.add_argument("--domains", type=int, metavar="N", help="split the run into N slab domains in this process "
-                     "(docs/decomposition.md; the result is the undivided run's)")
-    run.add_argument("--boxes", metavar="NXxNY[xNZ]", help="cut boxes instead of slabs, e.g. 2x2 (4 domains; "
-                     "with --mpi as many ranks)")
-    run.add_argument("--mpi", action="store_true", help="one slab domain per MPI rank: launch as `mpirun -n N "
-                     "python -m sphcore run CASE --mpi` (needs mpi4py)")
+    run.add_argument(
+        "--domains",
+        type=int,
+        metavar="N",
+        help="split the run into N slab domains in this process "
+        "(docs/decomposition.md; the result is the undivided run's)",
+    )
+    run.add_argument(
+        "--boxes",
+        metavar="NXxNY[xNZ]",
+        help="cut boxes instead of slabs, e.g. 2x2 (4 domains; with --mpi as many ranks)",
+    )
+    run.add_argument(
+        "--mpi",
+        action="store_true",
+        help="one slab domain per MPI rank: launch as `mpirun -n N python -m sphcore run CASE --mpi` (needs mpi4py)",
+    )
     info = sub.add_parser("info", help="what this build contains; with a case, its size and cost")
     info.add_argument("case", nargs="?")
     info.add_argument("--set", action="append", metavar="KEY=VALUE")
-    info.add_argument("--measure", choices=("omp", "cuda"), help="time a few steps on this backend to estimate the "
-                                                                "run time from a measured rate")
-    study = sub.add_parser("study", help="accuracy against cost: run a case under several configurations "
-                                         "(docs/accuracy-cost.md)")
+    info.add_argument(
+        "--measure",
+        choices=("omp", "cuda"),
+        help="time a few steps on this backend to estimate the run time from a measured rate",
+    )
+    study = sub.add_parser(
+        "study", help="accuracy against cost: run a case under several configurations (docs/accuracy-cost.md)"
+    )
     study.add_argument("case", nargs="?", help="built-in case name or path of a Python scene file")
     plan = study.add_mutually_exclusive_group()
-    plan.add_argument("--grid", nargs="+", metavar="KEY=V1,V2", help="full factorial of these factors "
-                                                                     "(prod of the value counts runs)")
-    plan.add_argument("--oat", nargs="+", metavar="KEY=V1,V2", help="one factor at a time around the baseline (the "
-                                                                    "first values): 1 + sum(count - 1) runs")
+    plan.add_argument(
+        "--grid", nargs="+", metavar="KEY=V1,V2", help="full factorial of these factors (prod of the value counts runs)"
+    )
+    plan.add_argument(
+        "--oat",
+        nargs="+",
+        metavar="KEY=V1,V2",
+        help="one factor at a time around the baseline (the first values): 1 + sum(count - 1) runs",
+    )
     study.add_argument("--metric", help="built-in metric (see --list-metrics; default: the case's)")
-    study.add_argument("--metric-file", metavar="PATH.py:FUNCTION", help="your own metric: a function of the run "
-                                                                         "folder returning an error")
+    study.add_argument(
+        "--metric-file",
+        metavar="PATH.py:FUNCTION",
+        help="your own metric: a function of the run folder returning an error",
+    )
     study.add_argument("--set", action="append", metavar="KEY=VALUE", help="fixed parameter of every member")
     study.add_argument("--out", help="study folder (default studies/CASE-YYYYmmdd-HHMMSS)")
     study.add_argument("--jobs", type=int, help="members at once (default 1 on omp, one per GPU on cuda)")
@@ -71,11 +97,13 @@ def _parser() -> argparse.ArgumentParser:
     study.add_argument("--overwrite", action="store_true", help="write into an existing study folder")
     study.add_argument("--dry-run", action="store_true", help="print the plan and stop")
     study.add_argument("--list-metrics", action="store_true", help="list the built-in metrics and stop")
-    study.add_argument("--rescore", metavar="DIR", help="score the members of the study in DIR with --metric or "
-                                                        "--metric-file, running nothing")
+    study.add_argument(
+        "--rescore",
+        metavar="DIR",
+        help="score the members of the study in DIR with --metric or --metric-file, running nothing",
+    )
     study.add_argument("--quiet", action="store_true", help="no line per finished member")
     return ap
-
 
 
 def _bad_input(message: str) -> int:
@@ -87,8 +115,10 @@ def _cmd_resume(args) -> int:
     overrides = parse_overrides(args.set)
     other = sorted(set(overrides) - {"t_end"})
     if other:
-        raise InputError(f"--resume continues a run with its own parameters; only t_end can change (to extend it), "
-                         f"not {', '.join(other)}: start a new run with another --out to change them")
+        raise InputError(
+            f"--resume continues a run with its own parameters; only t_end can change (to extend it), "
+            f"not {', '.join(other)}: start a new run with another --out to change them"
+        )
     t_end = None
     if "t_end" in overrides:
         try:
@@ -96,24 +126,40 @@ def _cmd_resume(args) -> int:
         except ValueError:
             raise InputError(f"--set t_end={overrides['t_end']}: expected a number of seconds") from None
     case = str(Path(args.case).resolve()) if args.case and args.case.endswith(".py") else args.case
-    record = resume_run(args.resume, t_end=t_end, progress=not args.quiet, case=case, backend=args.backend,
-                        precision=args.precision, domains=args.domains, mpi=args.mpi, boxes=_boxes(args))
+    record = resume_run(
+        args.resume,
+        t_end=t_end,
+        progress=not args.quiet,
+        case=case,
+        backend=args.backend,
+        precision=args.precision,
+        domains=args.domains,
+        mpi=args.mpi,
+        boxes=_boxes(args),
+    )
     if _is_root(args):
         _print_summary(record, Path(args.resume))
     return 0
 
 
 def _print_summary(record: dict, out: Path) -> None:
-    summary = (f"{record['case']}: {record['steps']} steps to t = {record['t_end_s']:.4g} s in "
-               f"{record['wall_time_s']:.1f} s ({record['particle_steps_per_s']:.3g} particle-steps/s); "
-               f"output in {out}")
+    summary = (
+        f"{record['case']}: {record['steps']} steps to t = {record['t_end_s']:.4g} s in "
+        f"{record['wall_time_s']:.1f} s ({record['particle_steps_per_s']:.3g} particle-steps/s); "
+        f"output in {out}"
+    )
     front = record.get("validation", {}).get("front")
     if front and front["rms_rel_error"] is not None:
         unshifted = front.get("rms_rel_error_unshifted")
-        summary += (f"\nfront vs {front['reference']}: RMS error {front['rms_rel_error'] * 100:.1f} % after a shift "
-                    f"dT = {front['shift_T']:+.3f}"
-                    + (f" ({unshifted * 100:.1f} % unshifted)" if unshifted is not None else
-                       " (unshifted: too few of the experiment's points inside the run)"))
+        summary += (
+            f"\nfront vs {front['reference']}: RMS error {front['rms_rel_error'] * 100:.1f} % after a shift "
+            f"dT = {front['shift_T']:+.3f}"
+            + (
+                f" ({unshifted * 100:.1f} % unshifted)"
+                if unshifted is not None
+                else " (unshifted: too few of the experiment's points inside the run)"
+            )
+        )
     print(summary)
 
 
@@ -125,8 +171,9 @@ def _boxes(args):
         raise InputError("--domains and --mpi: give one (under mpirun, --mpi makes one domain per rank)")
     boxes = parse_boxes(args.boxes) if args.boxes else None
     if boxes is not None and args.domains is not None and args.domains != int(math.prod(boxes)):
-        raise InputError(f"--boxes {args.boxes} makes {math.prod(boxes)} domains, --domains says {args.domains}: "
-                         f"give one of them")
+        raise InputError(
+            f"--boxes {args.boxes} makes {math.prod(boxes)} domains, --domains says {args.domains}: give one of them"
+        )
     return boxes
 
 
@@ -145,8 +192,9 @@ def _on_root(args, action):
     try:
         from mpi4py import MPI
     except ImportError:
-        raise InputError("--mpi needs mpi4py (pip install mpi4py, with an MPI such as Open MPI) and a launch under "
-                         "mpirun") from None
+        raise InputError(
+            "--mpi needs mpi4py (pip install mpi4py, with an MPI such as Open MPI) and a launch under mpirun"
+        ) from None
     comm = MPI.COMM_WORLD
     result = None
     if comm.Get_rank() == 0:
@@ -164,8 +212,9 @@ def _cmd_run(args) -> int:
     if args.resume:
         return _cmd_resume(args)
     if not args.case:
-        raise InputError("sphcore run needs a CASE (a built-in case, see `sphcore info`, or a scene file), or "
-                         "--resume DIR")
+        raise InputError(
+            "sphcore run needs a CASE (a built-in case, see `sphcore info`, or a scene file), or --resume DIR"
+        )
     args.backend = args.backend or "omp"
     args.precision = args.precision or "double"
     with warnings.catch_warnings(record=True) as caught:
@@ -194,8 +243,17 @@ def _cmd_run(args) -> int:
     out, created = _on_root(args, prepare_folder)  # over MPI: one folder, made by the first rank
     source = str(Path(args.case).resolve()) if args.case.endswith(".py") else args.case
     try:
-        record = run_scene(scene, out, backend=args.backend, precision=args.precision, progress=not args.quiet,
-                           source=source, domains=args.domains, mpi=args.mpi, boxes=boxes)
+        record = run_scene(
+            scene,
+            out,
+            backend=args.backend,
+            precision=args.precision,
+            progress=not args.quiet,
+            source=source,
+            domains=args.domains,
+            mpi=args.mpi,
+            boxes=boxes,
+        )
     except InputError:  # the C++ core refused the scene before it ran: leave no empty folders behind
         for d in created if _is_root(args) else []:
             if not d.is_dir() or any(d.iterdir()):
@@ -256,8 +314,13 @@ def _measure(scene, backend: str, particle_steps: float) -> dict:
     steps = solver.advance(1e30, 5)
     wall = time.perf_counter() - start
     rate = steps * solver.size / wall if wall > 0 else 0.0
-    return {"backend": backend, "precision": "double", "steps_timed": int(steps),
-            "particle_steps_per_s": rate, "estimated_run_time_s": particle_steps / rate if rate > 0 else None}
+    return {
+        "backend": backend,
+        "precision": "double",
+        "steps_timed": int(steps),
+        "particle_steps_per_s": rate,
+        "estimated_run_time_s": particle_steps / rate if rate > 0 else None,
+    }
 
 
 def _cmd_study(args) -> int:
@@ -272,14 +335,28 @@ def _cmd_study(args) -> int:
         rescore(args.rescore, args.metric_file or args.metric)
         return 0
     if not args.case:
-        raise InputError("sphcore study needs a CASE (a built-in case, see `sphcore info`, or a scene file) and "
-                         "factors: --grid KEY=V1,V2 ... or --oat KEY=V1,V2 ...")
+        raise InputError(
+            "sphcore study needs a CASE (a built-in case, see `sphcore info`, or a scene file) and "
+            "factors: --grid KEY=V1,V2 ... or --oat KEY=V1,V2 ..."
+        )
     mode = "oat" if args.oat else "grid"
     factors = parse_factors(args.oat or args.grid)
-    run_study(args.case, factors, mode=mode, metric=args.metric_file or args.metric, out=args.out, jobs=args.jobs,
-              overrides=parse_overrides(args.set), backend=args.backend, precision=args.precision,
-              timeout=args.timeout, snapshots=args.snapshots, overwrite=args.overwrite, progress=not args.quiet,
-              dry_run=args.dry_run)
+    run_study(
+        args.case,
+        factors,
+        mode=mode,
+        metric=args.metric_file or args.metric,
+        out=args.out,
+        jobs=args.jobs,
+        overrides=parse_overrides(args.set),
+        backend=args.backend,
+        precision=args.precision,
+        timeout=args.timeout,
+        snapshots=args.snapshots,
+        overwrite=args.overwrite,
+        progress=not args.quiet,
+        dry_run=args.dry_run,
+    )
     return 0
 
 

@@ -102,8 +102,12 @@ def lobovsky_levels(run_dir: Path) -> dict:
         sim.append(y)
         exp.append(ref[col][keep])
         per_probe[f"H{i + 1}"] = relative_rms(y, ref[col][keep])
-    return {"relative_rms": relative_rms(np.concatenate(sim), np.concatenate(exp)), "probes": per_probe,
-            "points": int(keep.sum()) * len(LEVEL_COLUMNS), "T_max": float(T[-1])}
+    return {
+        "relative_rms": relative_rms(np.concatenate(sim), np.concatenate(exp)),
+        "probes": per_probe,
+        "points": int(keep.sum()) * len(LEVEL_COLUMNS),
+        "T_max": float(T[-1]),
+    }
 
 
 def lobovsky_sensor2(run_dir: Path) -> dict:
@@ -123,8 +127,12 @@ def lobovsky_sensor2(run_dir: Path) -> dict:
     band_lo = np.interp(Tw, ref["t_nondim"], ref["p2_pct2p5_nondim"])
     band_hi = np.interp(Tw, ref["t_nondim"], ref["p2_pct97p5_nondim"])
     outside = (p < band_lo) | (p > band_hi)
-    return {"relative_rms": relative_rms(p, median), "outside_band": float(outside.mean()), "points": int(window.sum()),
-            "window_T": [float(Tw[0]), float(Tw[-1])]}
+    return {
+        "relative_rms": relative_rms(p, median),
+        "outside_band": float(outside.mean()),
+        "points": int(window.sum()),
+        "window_T": [float(Tw[0]), float(Tw[-1])],
+    }
 
 
 # ---- the built-in metrics --------------------------------------------------------------------------------
@@ -146,40 +154,80 @@ DAM_2D = ("dam-break-2d", "dam-break-2d-ko")
 TANKS = ("still-tank-2d", "still-tank-3d", "wedge-tank-2d")
 CHANNELS = ("poiseuille-2d", "couette-2d")
 
-METRICS: dict[str, Metric] = {m.name: m for m in (
-    Metric("front", _front("rms_rel_error"), "surge-front RMS relative error vs Martin & Moyce 1952 / Koshizuka & "
-           "Oka 1996 (T <= 2.5, best time shift |dT| <= 0.25)", DAM_2D),
-    Metric("front-unshifted", _front("rms_rel_error_unshifted"), "surge-front RMS relative error, no time shift",
-           DAM_2D),
-    Metric("hydrostatic", _key("max_error_bulk"), "largest bulk-probe pressure error vs rho0 g (H - z), over "
-           "rho0 g H", TANKS),
-    Metric("hydrostatic-wall", _key("max_error_wall"), "largest near-wall-probe pressure error, over rho0 g H", TANKS),
-    Metric("profile", _key("max_error"), "largest profile error max|u - u_exact| / u_ref over time vs the Morris et "
-           "al. 1997 series", CHANNELS),
-    Metric("profile-final", _key("final_error"), "profile error max|u - u_exact| / u_ref at the last sample",
-           CHANNELS),
-    Metric("lobovsky-level", lambda d: lobovsky_levels(d)["relative_rms"], "water levels H1-H4, relative RMS error "
-           "vs Lobovsky et al. 2014 Fig. 16", ("dam-break-3d",)),
-    Metric("lobovsky-p2", lambda d: lobovsky_sensor2(d)["relative_rms"], "sensor-2 pressure, relative RMS error vs "
-           "the median of the repetitions (Lobovsky et al. 2014 Fig. 31), t sqrt(g/H) in [2, 7.15]", ("dam-break-3d",)),
-    Metric("lobovsky-p2-band", lambda d: lobovsky_sensor2(d)["outside_band"], "fraction of sensor-2 samples outside "
-           "the 2.5-97.5 % band of the repetitions, t sqrt(g/H) in [2, 7.15]", ("dam-break-3d",)),
-)}
+METRICS: dict[str, Metric] = {
+    m.name: m
+    for m in (
+        Metric(
+            "front",
+            _front("rms_rel_error"),
+            "surge-front RMS relative error vs Martin & Moyce 1952 / Koshizuka & "
+            "Oka 1996 (T <= 2.5, best time shift |dT| <= 0.25)",
+            DAM_2D,
+        ),
+        Metric(
+            "front-unshifted",
+            _front("rms_rel_error_unshifted"),
+            "surge-front RMS relative error, no time shift",
+            DAM_2D,
+        ),
+        Metric(
+            "hydrostatic",
+            _key("max_error_bulk"),
+            "largest bulk-probe pressure error vs rho0 g (H - z), over rho0 g H",
+            TANKS,
+        ),
+        Metric(
+            "hydrostatic-wall", _key("max_error_wall"), "largest near-wall-probe pressure error, over rho0 g H", TANKS
+        ),
+        Metric(
+            "profile",
+            _key("max_error"),
+            "largest profile error max|u - u_exact| / u_ref over time vs the Morris et al. 1997 series",
+            CHANNELS,
+        ),
+        Metric(
+            "profile-final", _key("final_error"), "profile error max|u - u_exact| / u_ref at the last sample", CHANNELS
+        ),
+        Metric(
+            "lobovsky-level",
+            lambda d: lobovsky_levels(d)["relative_rms"],
+            "water levels H1-H4, relative RMS error vs Lobovsky et al. 2014 Fig. 16",
+            ("dam-break-3d",),
+        ),
+        Metric(
+            "lobovsky-p2",
+            lambda d: lobovsky_sensor2(d)["relative_rms"],
+            "sensor-2 pressure, relative RMS error vs "
+            "the median of the repetitions (Lobovsky et al. 2014 Fig. 31), t sqrt(g/H) in [2, 7.15]",
+            ("dam-break-3d",),
+        ),
+        Metric(
+            "lobovsky-p2-band",
+            lambda d: lobovsky_sensor2(d)["outside_band"],
+            "fraction of sensor-2 samples outside the 2.5-97.5 % band of the repetitions, t sqrt(g/H) in [2, 7.15]",
+            ("dam-break-3d",),
+        ),
+    )
+}
 
 #: The metric a study of a built-in case uses when none is given.
-DEFAULT_METRIC = {**{c: "front" for c in DAM_2D}, **{c: "hydrostatic" for c in TANKS},
-                  **{c: "profile" for c in CHANNELS}, "dam-break-3d": "lobovsky-p2"}
+DEFAULT_METRIC = {
+    **{c: "front" for c in DAM_2D},
+    **{c: "hydrostatic" for c in TANKS},
+    **{c: "profile" for c in CHANNELS},
+    "dam-break-3d": "lobovsky-p2",
+}
 
 
 def from_callable(function: Callable, name: str | None = None, description: str = "user metric") -> Metric:
-    return Metric(name or getattr(function, "metric_name", None) or getattr(function, "__name__", "metric"),
-                  function, description)
+    return Metric(
+        name or getattr(function, "metric_name", None) or getattr(function, "__name__", "metric"), function, description
+    )
 
 
 def load_metric_file(spec: str) -> Metric:
     """`path.py:function` -> Metric (InputError when the file or the function is not there)."""
     import importlib.util
-
 
     path, sep, name = spec.rpartition(":")
     if not sep or not path.endswith(".py") or not name:

@@ -76,8 +76,17 @@ from .metrics import DEFAULT_METRIC, METRICS, Metric, from_callable, load_metric
 
 RUN_OPTIONS = {"backend": ("omp", "cuda"), "precision": ("float", "double")}
 STATUSES = ("ok", "diverged", "stopped", "failed", "metric_failed")
-NUMBER_COLUMNS = ("metric", "wall_time_s", "member_time_s", "particle_steps_per_s", "force_passes", "steps",
-                  "n_particles", "peak_host_memory_bytes", "memory_peak_bytes")
+NUMBER_COLUMNS = (
+    "metric",
+    "wall_time_s",
+    "member_time_s",
+    "particle_steps_per_s",
+    "force_passes",
+    "steps",
+    "n_particles",
+    "peak_host_memory_bytes",
+    "memory_peak_bytes",
+)
 
 
 # ---- the plan --------------------------------------------------------------------------------------------
@@ -88,8 +97,9 @@ def parse_factors(items: list[str] | None) -> dict[str, list[str]]:
         key, sep, values = item.partition("=")
         key = key.strip()
         if not sep or not key:
-            raise InputError(f"factor {item!r}: write KEY=V1,V2,..., e.g. dx=0.002,0.001 (the case comes before "
-                             f"--grid / --oat)")
+            raise InputError(
+                f"factor {item!r}: write KEY=V1,V2,..., e.g. dx=0.002,0.001 (the case comes before --grid / --oat)"
+            )
         vals = [v.strip() for v in values.split(",")]
         if not vals or any(v == "" for v in vals):
             raise InputError(f"factor {item!r}: give one or more comma-separated values, e.g. {key}=0.002,0.001")
@@ -121,12 +131,16 @@ def describe_plan(factors: dict[str, list], mode: str) -> str:
         return "a single run (no factors)"
     if mode == "grid":
         n = math.prod(counts.values())
-        return (f"grid (full factorial) of {' x '.join(f'{k} ({c})' for k, c in counts.items())}: "
-                f"{' x '.join(map(str, counts.values()))} = {n} run{'s' * (n != 1)}")
+        return (
+            f"grid (full factorial) of {' x '.join(f'{k} ({c})' for k, c in counts.items())}: "
+            f"{' x '.join(map(str, counts.values()))} = {n} run{'s' * (n != 1)}"
+        )
     n = 1 + sum(c - 1 for c in counts.values())
     base = ", ".join(f"{k}={_fmt_value(v[0])}" for k, v in factors.items())
-    return (f"one factor at a time around the baseline {base}: 1 + "
-            f"{' + '.join(f'({c} - 1)' for c in counts.values())} = {n} run{'s' * (n != 1)}")
+    return (
+        f"one factor at a time around the baseline {base}: 1 + "
+        f"{' + '.join(f'({c} - 1)' for c in counts.values())} = {n} run{'s' * (n != 1)}"
+    )
 
 
 @dataclass
@@ -179,13 +193,19 @@ def typed_factors(case: str, factors: dict[str, list], overrides: dict) -> dict[
                 raise InputError(f"factor {key}: {', '.join(bad)} is not one of {', '.join(RUN_OPTIONS[key])}")
         elif spec is not None:
             if key not in spec:
-                raise InputError(f"unknown factor {key} for case {case}: a factor is a --set key of the case "
-                                 f"(valid keys: {', '.join(sorted(spec))}) or precision or backend")
+                raise InputError(
+                    f"unknown factor {key} for case {case}: a factor is a --set key of the case "
+                    f"(valid keys: {', '.join(sorted(spec))}) or precision or backend"
+                )
             default = spec[key].default
-            vals = [parse_value(key, v, default) if isinstance(v, str) and not isinstance(default, str) else v
-                    for v in values]
-            vals = [float(v) if isinstance(default, float) and isinstance(v, int) and not isinstance(v, bool) else v
-                    for v in vals]
+            vals = [
+                parse_value(key, v, default) if isinstance(v, str) and not isinstance(default, str) else v
+                for v in values
+            ]
+            vals = [
+                float(v) if isinstance(default, float) and isinstance(v, int) and not isinstance(v, bool) else v
+                for v in vals
+            ]
         else:
             vals = list(values)  # a scene file takes its overrides as given (strings from the command line)
         if len(set(map(repr, vals))) != len(vals):
@@ -194,8 +214,9 @@ def typed_factors(case: str, factors: dict[str, list], overrides: dict) -> dict[
     return out
 
 
-def plan_members(case: str, factors: dict[str, list], mode: str, overrides: dict, backend: str,
-                 precision: str) -> list[Member]:
+def plan_members(
+    case: str, factors: dict[str, list], mode: str, overrides: dict, backend: str, precision: str
+) -> list[Member]:
     """The members, each checked: run options available, parameters valid for a built-in case (resolve)."""
 
     spec = _case_spec(case)
@@ -226,8 +247,10 @@ def resolve_metric(metric, case: str) -> Metric:
     """A built-in name, 'path.py:function', a Metric or a callable; None: the case's default metric."""
     if metric is None:
         if case not in DEFAULT_METRIC:
-            raise InputError(f"case {case} has no built-in metric: give --metric NAME ({', '.join(METRICS)}) or "
-                             f"--metric-file PATH.py:FUNCTION")
+            raise InputError(
+                f"case {case} has no built-in metric: give --metric NAME ({', '.join(METRICS)}) or "
+                f"--metric-file PATH.py:FUNCTION"
+            )
         metric = DEFAULT_METRIC[case]
     if isinstance(metric, Metric):
         return metric
@@ -236,13 +259,17 @@ def resolve_metric(metric, case: str) -> Metric:
     if isinstance(metric, str) and ":" in metric and metric.split(":")[0].endswith(".py"):
         return load_metric_file(metric)
     if metric not in METRICS:
-        raise InputError(f"unknown metric {metric!r}: built-in metrics are {', '.join(METRICS)} (`sphcore study "
-                         f"--list-metrics`), or give --metric-file PATH.py:FUNCTION")
+        raise InputError(
+            f"unknown metric {metric!r}: built-in metrics are {', '.join(METRICS)} (`sphcore study "
+            f"--list-metrics`), or give --metric-file PATH.py:FUNCTION"
+        )
     m = METRICS[metric]
     if m.cases and not case.endswith(".py") and case not in m.cases:
         fits = [n for n, x in METRICS.items() if case in x.cases]
-        raise InputError(f"metric {metric} applies to {', '.join(m.cases)}, not {case}"
-                         + (f": for {case} use {', '.join(fits)}" if fits else ""))
+        raise InputError(
+            f"metric {metric} applies to {', '.join(m.cases)}, not {case}"
+            + (f": for {case} use {', '.join(fits)}" if fits else "")
+        )
     return m
 
 
@@ -267,9 +294,15 @@ def visible_gpus() -> list[str]:
 
 def machine() -> dict:
     info = _core.build_info()
-    return {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
-            "cpus_usable": available_cores(), "cpus_total": os.cpu_count(), "gpus": info["gpus"],
-            "python": platform.python_version(), "sphcore_version": info["version"]}
+    return {
+        "platform": platform.platform(),
+        "processor": platform.processor() or platform.machine(),
+        "cpus_usable": available_cores(),
+        "cpus_total": os.cpu_count(),
+        "gpus": info["gpus"],
+        "python": platform.python_version(),
+        "sphcore_version": info["version"],
+    }
 
 
 # ---- running ---------------------------------------------------------------------------------------------
@@ -290,22 +323,33 @@ def _member_env(threads: int, gpu: str | None) -> dict:
     return env
 
 
-def _start(member: Member, case: str, out: Path, slot: int, threads: int, gpus: list[str], snapshots: bool,
-           overwrite: bool) -> _Running:
+def _start(
+    member: Member, case: str, out: Path, slot: int, threads: int, gpus: list[str], snapshots: bool, overwrite: bool
+) -> _Running:
     run_dir = out / "runs" / member.name
     if run_dir.exists():
         if not overwrite:
             raise InputError(f"{run_dir} exists: choose another --out or add --overwrite")
         shutil.rmtree(run_dir)
     run_dir.mkdir(parents=True)
-    spec = {"case": case, "overrides": member.overrides, "backend": member.backend, "precision": member.precision,
-            "run_dir": str(run_dir.resolve()), "snapshots": snapshots}
+    spec = {
+        "case": case,
+        "overrides": member.overrides,
+        "backend": member.backend,
+        "precision": member.precision,
+        "run_dir": str(run_dir.resolve()),
+        "snapshots": snapshots,
+    }
     write_json(run_dir / "member_spec.json", spec)
     gpu = gpus[slot % len(gpus)] if member.backend == "cuda" and gpus else None
     log = open(run_dir / "member.log", "w")
-    proc = subprocess.Popen([sys.executable, "-m", "sphcore.apps.study_member", str(run_dir / "member_spec.json")],
-                            stdout=log, stderr=subprocess.STDOUT, env=_member_env(threads, gpu),
-                            start_new_session=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "sphcore.apps.study_member", str(run_dir / "member_spec.json")],
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        env=_member_env(threads, gpu),
+        start_new_session=True,
+    )
     member.threads, member.gpu = threads, gpu
     return _Running(member, proc, time.perf_counter(), slot, log)
 
@@ -334,16 +378,23 @@ def _last_line(path: Path) -> str:
     return lines[-1][:300] if lines else ""
 
 
-def collect(member: Member, out: Path, metric: Metric, returncode: int, elapsed: float,
-            timed_out: bool = False) -> dict:
+def collect(
+    member: Member, out: Path, metric: Metric, returncode: int, elapsed: float, timed_out: bool = False
+) -> dict:
     """The study row of a finished member: member.json, run.json and the metric."""
     run_dir = out / "runs" / member.name
     row = {"member": member.name, "status": "failed", **member.factors, "metric_name": metric.name}
     for c in NUMBER_COLUMNS:
         row[c] = math.nan
-    row.update(backend=member.backend, precision=member.precision, threads=member.threads,
-               gpu=member.gpu or "none", pareto=False,
-               run_dir=str(run_dir.relative_to(out)), error="")
+    row.update(
+        backend=member.backend,
+        precision=member.precision,
+        threads=member.threads,
+        gpu=member.gpu or "none",
+        pareto=False,
+        run_dir=str(run_dir.relative_to(out)),
+        error="",
+    )
     params = dict(member.parameters)
     row["member_time_s"] = elapsed
     result = {}
@@ -359,10 +410,14 @@ def collect(member: Member, out: Path, metric: Metric, returncode: int, elapsed:
     if record:
         params = dict(record.get("parameters", params))
         n = int(record.get("n_fluid", 0)) + int(record.get("n_wall", 0))
-        row.update(wall_time_s=_nan(record.get("wall_time_s")),
-                   particle_steps_per_s=_nan(record.get("particle_steps_per_s")),
-                   force_passes=int(record.get("force_passes", 0)), steps=int(record.get("steps", 0)),
-                   n_particles=n, memory_peak_bytes=int(record.get("memory_peak_bytes", 0)))
+        row.update(
+            wall_time_s=_nan(record.get("wall_time_s")),
+            particle_steps_per_s=_nan(record.get("particle_steps_per_s")),
+            force_passes=int(record.get("force_passes", 0)),
+            steps=int(record.get("steps", 0)),
+            n_particles=n,
+            memory_peak_bytes=int(record.get("memory_peak_bytes", 0)),
+        )
     if "peak_host_memory_bytes" in result:
         row["peak_host_memory_bytes"] = int(result["peak_host_memory_bytes"])
     if timed_out:
@@ -371,8 +426,11 @@ def collect(member: Member, out: Path, metric: Metric, returncode: int, elapsed:
         row["status"] = result.get("status", "failed")
         row["error"] = result.get("error") or ""
     else:
-        how = (f"was killed by signal {signal.Signals(-returncode).name}" if returncode < 0 else
-               f"exited with code {returncode}")
+        how = (
+            f"was killed by signal {signal.Signals(-returncode).name}"
+            if returncode < 0
+            else f"exited with code {returncode}"
+        )
         last = _last_line(run_dir / "member.log")
         row["error"] = f"the member process {how} before writing its result" + (f" ({last})" if last else "")
     if row["status"] not in STATUSES:
@@ -392,11 +450,23 @@ def collect(member: Member, out: Path, metric: Metric, returncode: int, elapsed:
     return row
 
 
-def run_study(case: str, factors: dict[str, list] | None = None, mode: str = "grid", metric=None,
-              out: str | os.PathLike | None = None, jobs: int | None = None, overrides: dict | None = None,
-              backend: str = "omp", precision: str = "double", timeout: float | None = None,
-              snapshots: bool = False, overwrite: bool = False, progress: bool = True,
-              dry_run: bool = False, stream=None) -> list[dict]:
+def run_study(
+    case: str,
+    factors: dict[str, list] | None = None,
+    mode: str = "grid",
+    metric=None,
+    out: str | os.PathLike | None = None,
+    jobs: int | None = None,
+    overrides: dict | None = None,
+    backend: str = "omp",
+    precision: str = "double",
+    timeout: float | None = None,
+    snapshots: bool = False,
+    overwrite: bool = False,
+    progress: bool = True,
+    dry_run: bool = False,
+    stream=None,
+) -> list[dict]:
     """Runs a study (module docstring) and returns its rows (one dict per member, as study.csv).
 
     case: a built-in case name or a scene file path. factors: {parameter: [values]} (strings are parsed to the
@@ -430,9 +500,12 @@ def run_study(case: str, factors: dict[str, list] | None = None, mode: str = "gr
         out = Path("studies") / f"{stem}-{_dt.datetime.now().strftime('%Y%m%d-%H%M%S')}"
     out = Path(out)
     plan = describe_plan(factors, mode)
-    head = (f"study of {Path(case).name if case.endswith('.py') else case}: {plan}; metric {metric.name}; "
-            f"{jobs} at a time, {threads} OpenMP thread{'s' * (threads != 1)} each"
-            + (f", GPUs {','.join(gpus)}" if gpus else "") + f"; output in {out}")
+    head = (
+        f"study of {Path(case).name if case.endswith('.py') else case}: {plan}; metric {metric.name}; "
+        f"{jobs} at a time, {threads} OpenMP thread{'s' * (threads != 1)} each"
+        + (f", GPUs {','.join(gpus)}" if gpus else "")
+        + f"; output in {out}"
+    )
     if not dry_run:
         _check_out(out, overwrite)
     print(head, file=stream, flush=True)
@@ -441,11 +514,21 @@ def run_study(case: str, factors: dict[str, list] | None = None, mode: str = "gr
             print(f"  {m.name}", file=stream)
         return []
     _make_out(out)
-    meta = {"case": case, "mode": mode, "plan": plan, "factors": factors, "overrides": overrides,
-            "metric": {"name": metric.name, "description": metric.description}, "jobs": jobs,
-            "threads_per_member": threads, "timeout_s": timeout, "machine": machine(),
-            "started": _dt.datetime.now().astimezone().isoformat(timespec="seconds"), "git_commit": _git_commit(),
-            "load_average_start": _load()}
+    meta = {
+        "case": case,
+        "mode": mode,
+        "plan": plan,
+        "factors": factors,
+        "overrides": overrides,
+        "metric": {"name": metric.name, "description": metric.description},
+        "jobs": jobs,
+        "threads_per_member": threads,
+        "timeout_s": timeout,
+        "machine": machine(),
+        "started": _dt.datetime.now().astimezone().isoformat(timespec="seconds"),
+        "git_commit": _git_commit(),
+        "load_average_start": _load(),
+    }
     rows: dict[int, dict] = {}
     pending = deque(members)
     running: dict[int, _Running] = {}
@@ -489,8 +572,9 @@ def run_study(case: str, factors: dict[str, list] | None = None, mode: str = "gr
     if failed:
         summary += "; not ok: " + ", ".join(f"{r['member']} ({r['status']})" for r in failed)
     for o in orders:
-        summary += (f"\nobserved order {o['order']:.2f} ({_group_label(o['group'])}, "
-                    f"dx {o['dx_min']:.4g}-{o['dx_max']:.4g})")
+        summary += (
+            f"\nobserved order {o['order']:.2f} ({_group_label(o['group'])}, dx {o['dx_min']:.4g}-{o['dx_max']:.4g})"
+        )
     print(summary + f"\nresults: {out / 'study.md'}, {out / 'study.csv'}", file=stream, flush=True)
     return ordered
 
@@ -511,8 +595,10 @@ def _check_out(out: Path, overwrite: bool) -> None:
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out} is a file, not a folder: choose another --out")
     if out.exists() and any(out.iterdir()) and not overwrite:
-        raise InputError(f"the study folder {out} exists: choose another --out or add --overwrite (members of this "
-                         f"plan are run again; other files stay)")
+        raise InputError(
+            f"the study folder {out} exists: choose another --out or add --overwrite (members of this "
+            f"plan are run again; other files stay)"
+        )
 
 
 def _make_out(out: Path) -> None:
@@ -540,8 +626,12 @@ def mark_pareto(rows: list[dict]) -> None:
     good = [r for r in rows if _ok(r)]
     for r in rows:
         r["pareto"] = _ok(r) and not any(
-            o is not r and o["wall_time_s"] <= r["wall_time_s"] and o["metric"] <= r["metric"]
-            and (o["wall_time_s"] < r["wall_time_s"] or o["metric"] < r["metric"]) for o in good)
+            o is not r
+            and o["wall_time_s"] <= r["wall_time_s"]
+            and o["metric"] <= r["metric"]
+            and (o["wall_time_s"] < r["wall_time_s"] or o["metric"] < r["metric"])
+            for o in good
+        )
 
 
 def observed_orders(rows: list[dict], factor_names: list[str]) -> list[dict]:
@@ -566,9 +656,16 @@ def observed_orders(rows: list[dict], factor_names: list[str]) -> list[dict]:
         x = np.log([float(r["dx"]) for r in members])
         y = np.log([r["metric"] for r in members])
         slope = float(np.polyfit(x, y, 1)[0])
-        out.append({"group": dict(key), "order": slope, "dx_min": dxs[0], "dx_max": dxs[-1],
-                    "members": [r["member"] for r in members],
-                    "points": sorted((float(r["dx"]), r["metric"]) for r in members)})
+        out.append(
+            {
+                "group": dict(key),
+                "order": slope,
+                "dx_min": dxs[0],
+                "dx_max": dxs[-1],
+                "members": [r["member"] for r in members],
+                "points": sorted((float(r["dx"]), r["metric"]) for r in members),
+            }
+        )
     return out
 
 
@@ -578,8 +675,18 @@ def _group_label(group: dict) -> str:
 
 # ---- outputs ---------------------------------------------------------------------------------------------
 def columns(factor_names: list[str]) -> list[str]:
-    fixed = ["metric_name", *NUMBER_COLUMNS, "backend", "precision", "threads", "gpu", "pareto", "run_dir", "error",
-             "parameters"]
+    fixed = [
+        "metric_name",
+        *NUMBER_COLUMNS,
+        "backend",
+        "precision",
+        "threads",
+        "gpu",
+        "pareto",
+        "run_dir",
+        "error",
+        "parameters",
+    ]
     return ["member", "status", *factor_names, *[c for c in fixed if c not in factor_names]]
 
 
@@ -607,42 +714,73 @@ def _md_num(v, fmt: str) -> str:
 
 def markdown(rows: list[dict], factor_names: list[str], meta: dict, orders: list[dict], plots: list[str]) -> str:
     m = meta["metric"]
-    lines = [f"# Study: {Path(meta['case']).name if meta['case'].endswith('.py') else meta['case']}", "",
-             f"- plan: {meta['plan']}",
-             f"- metric: `{m['name']}`, {m['description']} (smaller is better)",
-             f"- fixed parameters: {', '.join(f'{k}={_fmt_value(v)}' for k, v in meta['overrides'].items()) or 'none'}",
-             f"- machine: {meta['machine']['cpus_total']} CPUs ({meta['machine']['cpus_usable']} for the study: "
-             f"$OMP_NUM_THREADS or the CPUs it may use), "
-             f"{meta['machine']['processor']}, {meta['machine']['platform']}"
-             + (f", GPUs: {', '.join(meta['machine']['gpus'])}" if meta['machine']['gpus'] else ", no GPU"),
-             f"- {meta['jobs']} member(s) at a time, {meta['threads_per_member']} OpenMP thread(s) each",
-             f"- started {meta['started']}" + (f", finished {meta['finished']}" if meta.get("finished") else
-                                               " (in progress)")
-             + f", sphcore {meta['machine']['sphcore_version']}, commit {meta['git_commit'] or 'unknown'}",
-             f"- load average (1, 5, 15 min) at the start: {meta.get('load_average_start')}"
-             + (f", at the end: {meta['load_average_end']}" if meta.get("load_average_end") else ""), ""]
-    head = ["member", "status", *factor_names, m["name"], "wall s", "particle-steps/s", "force passes",
-            "particles", "peak host MiB", "solver memory MiB", "Pareto"]
+    lines = [
+        f"# Study: {Path(meta['case']).name if meta['case'].endswith('.py') else meta['case']}",
+        "",
+        f"- plan: {meta['plan']}",
+        f"- metric: `{m['name']}`, {m['description']} (smaller is better)",
+        f"- fixed parameters: {', '.join(f'{k}={_fmt_value(v)}' for k, v in meta['overrides'].items()) or 'none'}",
+        f"- machine: {meta['machine']['cpus_total']} CPUs ({meta['machine']['cpus_usable']} for the study: "
+        f"$OMP_NUM_THREADS or the CPUs it may use), "
+        f"{meta['machine']['processor']}, {meta['machine']['platform']}"
+        + (f", GPUs: {', '.join(meta['machine']['gpus'])}" if meta["machine"]["gpus"] else ", no GPU"),
+        f"- {meta['jobs']} member(s) at a time, {meta['threads_per_member']} OpenMP thread(s) each",
+        f"- started {meta['started']}"
+        + (f", finished {meta['finished']}" if meta.get("finished") else " (in progress)")
+        + f", sphcore {meta['machine']['sphcore_version']}, commit {meta['git_commit'] or 'unknown'}",
+        f"- load average (1, 5, 15 min) at the start: {meta.get('load_average_start')}"
+        + (f", at the end: {meta['load_average_end']}" if meta.get("load_average_end") else ""),
+        "",
+    ]
+    head = [
+        "member",
+        "status",
+        *factor_names,
+        m["name"],
+        "wall s",
+        "particle-steps/s",
+        "force passes",
+        "particles",
+        "peak host MiB",
+        "solver memory MiB",
+        "Pareto",
+    ]
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
-        cells = [r["member"], r["status"], *[_fmt_value(r[f]) for f in factor_names], _md_num(r["metric"], ".4g"),
-                 _md_num(r["wall_time_s"], ".3g"), _md_num(r["particle_steps_per_s"], ".3g"),
-                 _md_num(r["force_passes"], ".0f"), _md_num(r["n_particles"], ".0f"),
-                 _md_num(r["peak_host_memory_bytes"] / 2**20, ".0f"),
-                 _md_num(r["memory_peak_bytes"] / 2**20, ".2f"), "yes" if r["pareto"] else ""]
+        cells = [
+            r["member"],
+            r["status"],
+            *[_fmt_value(r[f]) for f in factor_names],
+            _md_num(r["metric"], ".4g"),
+            _md_num(r["wall_time_s"], ".3g"),
+            _md_num(r["particle_steps_per_s"], ".3g"),
+            _md_num(r["force_passes"], ".0f"),
+            _md_num(r["n_particles"], ".0f"),
+            _md_num(r["peak_host_memory_bytes"] / 2**20, ".0f"),
+            _md_num(r["memory_peak_bytes"] / 2**20, ".2f"),
+            "yes" if r["pareto"] else "",
+        ]
         lines.append("| " + " | ".join(cells) + " |")
-    lines += ["", "Wall time: the solver loop (run.json wall_time_s). Peak host memory: the member process's peak "
-              "resident set (Python and libraries included). Solver memory: run.json's memory_peak_bytes, every "
-              "buffer the solver allocated on its backend, counted at its high-water mark.", ""]
+    lines += [
+        "",
+        "Wall time: the solver loop (run.json wall_time_s). Peak host memory: the member process's peak "
+        "resident set (Python and libraries included). Solver memory: run.json's memory_peak_bytes, every "
+        "buffer the solver allocated on its backend, counted at its high-water mark.",
+        "",
+    ]
     lines += ["## Observed order of convergence", ""]
     if orders:
         for o in orders:
             pts = ", ".join(f"dx {dx:.4g}: {e:.4g}" for dx, e in o["points"])
-            lines.append(f"- {_group_label(o['group'])}: **p = {o['order']:.2f}** ({m['name']} ~ dx^p, least squares "
-                         f"over {len(o['points'])} members: {pts})")
+            lines.append(
+                f"- {_group_label(o['group'])}: **p = {o['order']:.2f}** ({m['name']} ~ dx^p, least squares "
+                f"over {len(o['points'])} members: {pts})"
+            )
     elif "dx" in factor_names:
-        lines.append("- none: fewer than two dx values finished with a positive metric in any group of members that "
-                     "differ only in dx")
+        lines.append(
+            "- none: fewer than two dx values finished with a positive metric in any group of members that "
+            "differ only in dx"
+        )
     else:
         lines.append("- none: dx is not a factor of this study")
     failed = [r for r in rows if r["status"] != "ok"]
@@ -660,15 +798,28 @@ def plot_error_vs_time(rows: list[dict], factor_names: list[str], metric_name: s
         return None
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 4.5), dpi=110)
-    ax.loglog([r["wall_time_s"] for r in good], [r["metric"] for r in good], "o", color="tab:blue", mfc="none",
-              label="member")
+    ax.loglog(
+        [r["wall_time_s"] for r in good], [r["metric"] for r in good], "o", color="tab:blue", mfc="none", label="member"
+    )
     front = sorted((r for r in good if r["pareto"]), key=lambda r: r["wall_time_s"])
     if front:
-        ax.loglog([r["wall_time_s"] for r in front], [r["metric"] for r in front], "s-", color="tab:red", ms=7,
-                  mfc="none", label="Pareto front")
+        ax.loglog(
+            [r["wall_time_s"] for r in front],
+            [r["metric"] for r in front],
+            "s-",
+            color="tab:red",
+            ms=7,
+            mfc="none",
+            label="Pareto front",
+        )
     for r in good:
-        ax.annotate(r["member"].split("_")[0], (r["wall_time_s"], r["metric"]), textcoords="offset points",
-                    xytext=(4, 4), fontsize=7)
+        ax.annotate(
+            r["member"].split("_")[0],
+            (r["wall_time_s"], r["metric"]),
+            textcoords="offset points",
+            xytext=(4, 4),
+            fontsize=7,
+        )
     ax.set_xlabel("wall time (s)")
     ax.set_ylabel(metric_name)
     ax.set_title(f"{metric_name} against wall time (labels: member numbers)", fontsize=10)
@@ -700,16 +851,18 @@ def plot_error_vs_dx(orders: list[dict], metric_name: str, path: Path) -> str | 
     return save_png(fig, path)
 
 
-def write_outputs(out: Path, rows: list[dict], factor_names: list[str], meta: dict, plots: bool,
-                  suffix: str = "") -> list[dict]:
+def write_outputs(
+    out: Path, rows: list[dict], factor_names: list[str], meta: dict, plots: bool, suffix: str = ""
+) -> list[dict]:
     """study.csv, study.md, study.json and (at the end) the plots; returns the observed orders. A suffix
     (rescore: _<metric>) goes before each file's extension."""
     orders = observed_orders(rows, factor_names)
     names = []
     if plots:
-        for name, make in (("error_vs_time", lambda p: plot_error_vs_time(rows, factor_names,
-                                                                          meta["metric"]["name"], p)),
-                           ("error_vs_dx", lambda p: plot_error_vs_dx(orders, meta["metric"]["name"], p))):
+        for name, make in (
+            ("error_vs_time", lambda p: plot_error_vs_time(rows, factor_names, meta["metric"]["name"], p)),
+            ("error_vs_dx", lambda p: plot_error_vs_dx(orders, meta["metric"]["name"], p)),
+        ):
             path = out / f"{name}{suffix}.png"
             path.unlink(missing_ok=True)  # a plot from an earlier study in this folder would mislead
             made = make(path)
@@ -717,9 +870,17 @@ def write_outputs(out: Path, rows: list[dict], factor_names: list[str], meta: di
                 names.append(made)
     write_text(out / f"study{suffix}.csv", csv_text(rows, factor_names))
     write_text(out / f"study{suffix}.md", markdown(rows, factor_names, meta, orders, names))
-    write_json(out / f"study{suffix}.json", dict(meta, orders=orders, plots=names,
-                                                 rows=[{k: (None if isinstance(v, float) and not math.isfinite(v)
-                                                            else v) for k, v in r.items()} for r in rows]))
+    write_json(
+        out / f"study{suffix}.json",
+        dict(
+            meta,
+            orders=orders,
+            plots=names,
+            rows=[
+                {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in r.items()} for r in rows
+            ],
+        ),
+    )
     return orders
 
 
@@ -751,15 +912,20 @@ def rescore(study_dir: str | os.PathLike, metric, stream=None) -> list[dict]:
                 r["status"], r["error"] = "metric_failed", f"metric {metric.name}: {type(exc).__name__}: {exc}"
         rows.append(r)
     mark_pareto(rows)
-    meta = dict(meta, metric={"name": metric.name, "description": metric.description},
-                rescored=_dt.datetime.now().astimezone().isoformat(timespec="seconds"))
+    meta = dict(
+        meta,
+        metric={"name": metric.name, "description": metric.description},
+        rescored=_dt.datetime.now().astimezone().isoformat(timespec="seconds"),
+    )
     for k in ("orders", "plots"):
         meta.pop(k, None)
     suffix = "_" + re.sub(r"[^A-Za-z0-9._+-]", "-", metric.name)
     orders = write_outputs(study_dir, rows, factor_names, meta, plots=True, suffix=suffix)
     for o in orders:
-        print(f"observed order {o['order']:.2f} ({_group_label(o['group'])}, dx {o['dx_min']:.4g}-{o['dx_max']:.4g})",
-              file=stream)
+        print(
+            f"observed order {o['order']:.2f} ({_group_label(o['group'])}, dx {o['dx_min']:.4g}-{o['dx_max']:.4g})",
+            file=stream,
+        )
     print(f"results: {study_dir / f'study{suffix}.md'}", file=stream, flush=True)
     return rows
 
@@ -771,9 +937,19 @@ def read_csv(path: str | os.PathLike) -> list[dict[str, str]]:
 
 
 def list_metrics() -> str:
-    return "\n".join(f"{m.name:18s} {m.description}" + (f" [{', '.join(m.cases)}]" if m.cases else "")
-                     for m in METRICS.values())
+    return "\n".join(
+        f"{m.name:18s} {m.description}" + (f" [{', '.join(m.cases)}]" if m.cases else "") for m in METRICS.values()
+    )
 
 
-__all__ = ["run_study", "rescore", "configurations", "describe_plan", "parse_factors", "observed_orders", "read_csv",
-           "list_metrics", "Member"]
+__all__ = [
+    "run_study",
+    "rescore",
+    "configurations",
+    "describe_plan",
+    "parse_factors",
+    "observed_orders",
+    "read_csv",
+    "list_metrics",
+    "Member",
+]

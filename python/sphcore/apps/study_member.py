@@ -36,14 +36,21 @@ def main(argv: list[str] | None = None) -> int:
     start = time.perf_counter()
     result = {"status": "failed", "error": None, "warnings": []}
     try:
-
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             try:
                 scene = load_scene(spec["case"], spec["overrides"])
                 check_backend(spec["backend"], spec["precision"])
-                record = run_scene(scene, out, backend=spec["backend"], precision=spec["precision"], progress=False,
-                                   snapshots=bool(spec.get("snapshots", False)), checkpoints=False, source=spec["case"])
+                record = run_scene(
+                    scene,
+                    out,
+                    backend=spec["backend"],
+                    precision=spec["precision"],
+                    progress=False,
+                    snapshots=bool(spec.get("snapshots", False)),
+                    checkpoints=False,
+                    source=spec["case"],
+                )
                 result["status"] = record["status"]
             except DivergedError as exc:
                 result["status"] = "stopped" if "monitor" in exc.diagnosis else "diverged"

@@ -28,6 +28,8 @@ def case_names() -> list[str]:
 
 def lookup(name: str):
     if name not in CASES:
-        raise InputError(f"unknown case {name!r}: built-in cases are {', '.join(case_names())}, or give the path "
-                         f"of a Python scene file")
+        raise InputError(
+            f"unknown case {name!r}: built-in cases are {', '.join(case_names())}, or give the path "
+            f"of a Python scene file"
+        )
     return CASES[name]

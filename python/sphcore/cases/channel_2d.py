@@ -55,23 +55,34 @@ MORRIS_TIMES = (0.0225, 0.045, 0.1125)
 def parameters(variant: str) -> dict[str, Parameter]:
     p = dict(COMMON)
     p.pop("wall_dx_over_dx")
-    p["viscosity"] = Parameter("laminar", "viscosity model (laminar: Morris et al. 1997, the one these flows test)",
-                               choices=COMMON["viscosity"].choices)
+    p["viscosity"] = Parameter(
+        "laminar",
+        "viscosity model (laminar: Morris et al. 1997, the one these flows test)",
+        choices=COMMON["viscosity"].choices,
+    )
     p["channel_width"] = Parameter(L_MORRIS, "distance L between the plates (m)", positive)
     p["dx"] = Parameter(L_MORRIS / 40, "initial particle spacing (m); L/40 by default", positive)
-    p["t_end"] = Parameter(1.0, "simulated time (s); L^2/nu = 1 s, the slowest mode has decayed to 5e-5 by then",
-                           positive)
-    p["periodic_length_over_dx"] = Parameter(12, "periodic channel length over dx (at least 3 cells of 2h)",
-                                             in_range(4, 10000))
+    p["t_end"] = Parameter(
+        1.0, "simulated time (s); L^2/nu = 1 s, the slowest mode has decayed to 5e-5 by then", positive
+    )
+    p["periodic_length_over_dx"] = Parameter(
+        12, "periodic channel length over dx (at least 3 cells of 2h)", in_range(4, 10000)
+    )
     p["wall_layers"] = Parameter(0, "rows of wall particles per plate (0: enough to cover 2h)", in_range(0, 100))
-    p["wall_offset_over_dx"] = Parameter(0.0, "distance from a plate to its first wall row over dx (0: where the "
-                                              "discrete viscous operator's no-slip plane falls on the plate; 0.5: "
-                                              "the fluid lattice continued through the plate)", in_range(0.0, 1.0))
+    p["wall_offset_over_dx"] = Parameter(
+        0.0,
+        "distance from a plate to its first wall row over dx (0: where the "
+        "discrete viscous operator's no-slip plane falls on the plate; 0.5: "
+        "the fluid lattice continued through the plate)",
+        in_range(0.0, 1.0),
+    )
     if variant == "poiseuille":
         p["body_force"] = Parameter(F_MORRIS, "body force per unit mass F along x (m/s^2)", positive)
     else:
         p["plate_speed"] = Parameter(V0_MORRIS, "speed V0 of the upper plate along x (m/s)", positive)
-    p["output_interval"] = Parameter(0.0, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check)
+    p["output_interval"] = Parameter(
+        0.0, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check
+    )
     p["gauge_interval"] = Parameter(0.0025, "seconds between gauge samples", positive)
     return p
 
@@ -130,9 +141,10 @@ def build(params: dict, variant: str) -> Scene:
     L = params["channel_width"]
     rows = int(round(L / dx))
     if rows < 4 or abs(rows * dx - L) > 1e-6 * L:
-
-        raise InputError(f"{variant}-2d: dx = {dx:g} m must divide the channel width L = {L:g} m into at least 4 "
-                         f"rows (e.g. dx = L/20, L/40)")
+        raise InputError(
+            f"{variant}-2d: dx = {dx:g} m must divide the channel width L = {L:g} m into at least 4 "
+            f"rows (e.g. dx = L/20, L/40)"
+        )
     nx = int(params["periodic_length_over_dx"])
     length = nx * dx
     layers = wall_layer_count(params)
@@ -165,11 +177,23 @@ def build(params: dict, variant: str) -> Scene:
         gravity = np.array([0.0, 0.0])
         u_ref = V0
         wall_vel = np.zeros_like(walls)
-        wall_vel[len(lower):, 0] = V0
+        wall_vel[len(lower) :, 0] = V0
         case = "couette-2d"
-    scene = Scene(case=case, dim=2, params=params, lo=lo, hi=hi, fluid=fluid, walls=walls, gravity=gravity,
-                  depth_max=L, speed_expected=u_ref, periodic=(True, False, False), wall_vel=wall_vel,
-                  coordinates="x along the flow (periodic), z across the channel from the lower plate")
+    scene = Scene(
+        case=case,
+        dim=2,
+        params=params,
+        lo=lo,
+        hi=hi,
+        fluid=fluid,
+        walls=walls,
+        gravity=gravity,
+        depth_max=L,
+        speed_expected=u_ref,
+        periodic=(True, False, False),
+        wall_vel=wall_vel,
+        coordinates="x along the flow (periodic), z across the channel from the lower plate",
+    )
     scene.data["u_ref"] = u_ref
     scene.data["row_z"] = z_fluid
     scene.data["exact"] = lambda z, t: exact_velocity(variant, z, t, params)
@@ -203,7 +227,8 @@ def poiseuille_velocity(z, t, F, nu, L, terms: int = 200):
     for n in range(terms):
         k = 2 * n + 1
         u = u - 4 * F * L * L / (nu * math.pi**3 * k**3) * np.sin(k * math.pi * z / L) * math.exp(
-            -k * k * math.pi**2 * nu * t / (L * L))
+            -k * k * math.pi**2 * nu * t / (L * L)
+        )
     return u
 
 
@@ -213,7 +238,8 @@ def couette_velocity(z, t, V0, nu, L, terms: int = 400):
     u = V0 * z / L
     for n in range(1, terms + 1):
         u = u + 2 * V0 / (n * math.pi) * (-1) ** n * np.sin(n * math.pi * z / L) * math.exp(
-            -nu * n * n * math.pi**2 * t / (L * L))
+            -nu * n * n * math.pi**2 * t / (L * L)
+        )
     return u
 
 
@@ -245,15 +271,22 @@ def profile_validation(scene: Scene, gauges: dict, variant: str) -> dict:
     t = np.asarray(gauges["t_s"])
     u = gauge_profiles(scene, gauges)
     errors = np.array([profile_error(scene, ti, ui) for ti, ui in zip(t, u)])
-    out = {"reference": "Morris, Fox & Zhu 1997 series (validation README 6.1-6.2)", "u_ref_m_s": scene.data["u_ref"],
-           "final_error": float(errors[-1]), "final_t_s": float(t[-1]), "max_error": float(errors[1:].max())
-           if len(errors) > 1 else None, "at_morris_times": {}}
+    out = {
+        "reference": "Morris, Fox & Zhu 1997 series (validation README 6.1-6.2)",
+        "u_ref_m_s": scene.data["u_ref"],
+        "final_error": float(errors[-1]),
+        "final_t_s": float(t[-1]),
+        "max_error": float(errors[1:].max()) if len(errors) > 1 else None,
+        "at_morris_times": {},
+    }
     if variant == "couette":
         lid = float(np.asarray(gauges["lid_u_m_s"])[-1])
         out["lid_u_m_s"] = lid
         if abs(lid - scene.params["plate_speed"]) > 1e-9 * scene.params["plate_speed"]:
-            out["note"] = (f"the upper plate moved at {lid:g} m/s, not V0 = {scene.params['plate_speed']:g} m/s: the "
-                           f"runner did not give the wall particles Scene.wall_vel (sphcore.model.scene.initial_arrays)")
+            out["note"] = (
+                f"the upper plate moved at {lid:g} m/s, not V0 = {scene.params['plate_speed']:g} m/s: the "
+                f"runner did not give the wall particles Scene.wall_vel (sphcore.model.scene.initial_arrays)"
+            )
     for tm in MORRIS_TIMES:
         if t[-1] >= tm:
             i = int(np.argmin(np.abs(t - tm)))
@@ -265,7 +298,6 @@ def profile_report(scene: Scene, run_dir, gauges: dict, variant: str) -> list[st
     """profile.png: the binned velocity profile at Morris' times and at the end against the series."""
     plt = pyplot()
 
-
     t = np.asarray(gauges["t_s"])
     u = gauge_profiles(scene, gauges)
     L = scene.params["channel_width"]
@@ -275,11 +307,18 @@ def profile_report(scene: Scene, run_dir, gauges: dict, variant: str) -> list[st
     for k, tm in enumerate(picks):
         i = int(np.argmin(np.abs(t - tm)))
         ax.plot(scene.data["exact"](zz, t[i]) / scene.data["u_ref"], zz / L, "-", color=f"C{k}", lw=1)
-        ax.plot(u[i] / scene.data["u_ref"], scene.data["row_z"] / L, "o", mfc="none", color=f"C{k}", ms=4, label=f"t = {t[i]:.4g} s")
+        ax.plot(
+            u[i] / scene.data["u_ref"],
+            scene.data["row_z"] / L,
+            "o",
+            mfc="none",
+            color=f"C{k}",
+            ms=4,
+            label=f"t = {t[i]:.4g} s",
+        )
     ax.set_xlabel("u / u_ref" + (" (u_ref = F L^2 / 8 nu)" if variant == "poiseuille" else " (u_ref = V0)"))
     ax.set_ylabel("z / L")
-    ax.set_title(f"{scene.case}, dx = L/{round(L / scene.dx)}: sphcore (circles) vs Morris et al. (lines)",
-                 fontsize=10)
+    ax.set_title(f"{scene.case}, dx = L/{round(L / scene.dx)}: sphcore (circles) vs Morris et al. (lines)", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()

@@ -41,19 +41,28 @@ def parameters(variant: str) -> dict[str, Parameter]:
     p["channel_length"] = Parameter(0.4, "floor length from the back wall (m); the water leaves beyond it", positive)
     p["inflow_depth"] = Parameter(0.05, "inlet depth d above the floor (m), also the initial water depth", positive)
     p["inflow_velocity"] = Parameter(0.5, "inlet velocity U (m/s) for a constant Q = U d", positive)
-    p["hydrograph"] = Parameter("", "Q(t) table 't:Q,t:Q,...' (s, m^2/s) or a .csv/.txt file of t, Q columns, "
-                                       "piecewise linear; empty: Q = U d")
-    p["inlet_x_over_dx"] = Parameter(0.5, "inlet line's x over dx (0.5: dx/2 off the back wall)",
-                                     in_range(-1e6, 1e6))
-    p["inlet_height"] = Parameter(0.1, "height of the inlet's lower end above the floor (m): the inlet is a spout "
-                                       "above the water, so its jet is free (no back pressure)", non_negative)
-    p["buffer_over_dx"] = Parameter(0.0, "length of the inlet's buffer zone over dx, moved at U (0: a free jet); "
-                                         "a submerged inlet (inlet_height=0) needs one, e.g. 4", non_negative)
-    p["initial_depth"] = Parameter(0.0425, "initial water depth in the channel (m), moving at Q(0) / depth",
-                                   positive)
+    p["hydrograph"] = Parameter(
+        "", "Q(t) table 't:Q,t:Q,...' (s, m^2/s) or a .csv/.txt file of t, Q columns, piecewise linear; empty: Q = U d"
+    )
+    p["inlet_x_over_dx"] = Parameter(0.5, "inlet line's x over dx (0.5: dx/2 off the back wall)", in_range(-1e6, 1e6))
+    p["inlet_height"] = Parameter(
+        0.1,
+        "height of the inlet's lower end above the floor (m): the inlet is a spout "
+        "above the water, so its jet is free (no back pressure)",
+        non_negative,
+    )
+    p["buffer_over_dx"] = Parameter(
+        0.0,
+        "length of the inlet's buffer zone over dx, moved at U (0: a free jet); "
+        "a submerged inlet (inlet_height=0) needs one, e.g. 4",
+        non_negative,
+    )
+    p["initial_depth"] = Parameter(0.0425, "initial water depth in the channel (m), moving at Q(0) / depth", positive)
     p["section_x"] = Parameter(0.2, "x of the measuring section (m)", positive)
     p["steady_from"] = Parameter(0.6, "start of the steady window of the validation (s)", non_negative)
-    p["output_interval"] = Parameter(0.1, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check)
+    p["output_interval"] = Parameter(
+        0.1, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check
+    )
     p["gauge_interval"] = Parameter(0.01, "seconds between gauge samples", positive)
     return p
 
@@ -67,8 +76,10 @@ def build(params: dict, variant: str) -> Scene:
     table = parse_hydrograph(params["hydrograph"]) if params["hydrograph"] else [(0.0, U * d)]
     u_max = max(q for _, q in table) / d
     if params["section_x"] >= length:
-        raise InputError(f"channel-inflow: section_x = {params['section_x']:g} m must lie on the channel "
-                         f"(< channel_length = {length:g} m)")
+        raise InputError(
+            f"channel-inflow: section_x = {params['section_x']:g} m must lie on the channel "
+            f"(< channel_length = {length:g} m)"
+        )
     z0 = params["inlet_height"]
     h0 = params["initial_depth"]
     wall_top = z0 + d + 2 * dx
@@ -77,13 +88,32 @@ def build(params: dict, variant: str) -> Scene:
     lo = np.array([-4 * dx, -4 * dx])
     hi = np.array([length + 4 * dx, wall_top + 2 * dx])
     x_in = params["inlet_x_over_dx"] * dx
-    inlet = Inlet(centre=[x_in, z0 + 0.5 * d], normal=[1.0, 0.0], width=d, discharge=table, dx=dx,
-                  name="inlet", buffer=params["buffer_over_dx"] * dx)
+    inlet = Inlet(
+        centre=[x_in, z0 + 0.5 * d],
+        normal=[1.0, 0.0],
+        width=d,
+        discharge=table,
+        dx=dx,
+        name="inlet",
+        buffer=params["buffer_over_dx"] * dx,
+    )
     vel = np.zeros_like(fluid)
     vel[:, 0] = inlet.q(0.0) / h0
-    scene = Scene(case="channel-inflow", dim=2, params=params, lo=lo, hi=hi, fluid=fluid, walls=walls,
-                  gravity=np.array([0.0, -G]), depth_max=max(h0, d), speed_expected=np.sqrt(u_max**2 + 2 * G * (z0 + d)),
-                  fluid_vel=vel, inlets=[inlet], outlets=[Outlet([length + 2 * dx, 0.0], [1.0, 0.0], name="end")])
+    scene = Scene(
+        case="channel-inflow",
+        dim=2,
+        params=params,
+        lo=lo,
+        hi=hi,
+        fluid=fluid,
+        walls=walls,
+        gravity=np.array([0.0, -G]),
+        depth_max=max(h0, d),
+        speed_expected=np.sqrt(u_max**2 + 2 * G * (z0 + d)),
+        fluid_vel=vel,
+        inlets=[inlet],
+        outlets=[Outlet([length + 2 * dx, 0.0], [1.0, 0.0], name="end")],
+    )
     scene.fluid_rho = geometry.hydrostatic_density(fluid[:, 1], h0, params["rho0"], scene.sound_speed, G)
     x_s = params["section_x"]
 
@@ -93,8 +123,10 @@ def build(params: dict, variant: str) -> Scene:
 
     scene.gauges.append(section_gauge)
     top = float(hi[1]) - 1e-9
-    scene.device_gauges = [DischargeGauge("section", [(x_s, 0.0), (x_s, top)], (1.0, 0.0)),
-                           LevelGauge("section", (x_s,), bottom=0.0, top=top)]
+    scene.device_gauges = [
+        DischargeGauge("section", [(x_s, 0.0), (x_s, top)], (1.0, 0.0)),
+        LevelGauge("section", (x_s,), bottom=0.0, top=top),
+    ]
     scene.validation = lambda g: discharge_validation(scene, g)
     return scene
 
@@ -117,5 +149,10 @@ def discharge_validation(scene: Scene, gauges: dict) -> dict:
     if t[-1] - t1 <= 0:
         return {"note": "no steady window: t_end <= steady_from"}
     q, q0 = measured_discharge(scene, gauges, t1, float(t[-1]))
-    return {"section_x_m": scene.params["section_x"], "window_s": [t1, float(t[-1])], "Q_measured_m2_s": q,
-            "Q_inlet_m2_s": q0, "Q_error": (q - q0) / q0 if q0 > 0 else None}
+    return {
+        "section_x_m": scene.params["section_x"],
+        "window_s": [t1, float(t[-1])],
+        "Q_measured_m2_s": q,
+        "Q_inlet_m2_s": q0,
+        "Q_error": (q - q0) / q0 if q0 > 0 else None,
+    }

@@ -42,7 +42,9 @@ def parameters(variant: str) -> dict[str, Parameter]:
         p["column_width"] = Parameter(L_KO, "column width L (m)", positive)
         p["tank_length_over_width"] = Parameter(4.0, "tank length over L", in_range(1.5, 50.0))
     p["column_aspect"] = Parameter(2.0, "column height over width (n^2)", in_range(0.25, 10.0))
-    p["output_interval"] = Parameter(0.02, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check)
+    p["output_interval"] = Parameter(
+        0.02, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check
+    )
     p["gauge_interval"] = Parameter(0.001, "seconds between gauge samples", positive)
     return p
 
@@ -71,8 +73,17 @@ def build(params: dict, variant: str) -> Scene:
         lo = np.array([-4 * dx, -4 * dx])
         hi = np.array([length + 4 * dx, 2.0 * height])
         case = "dam-break-2d-ko"
-    scene = Scene(case=case, dim=2, params=params, lo=lo, hi=hi, fluid=fluid, walls=walls,
-                  gravity=np.array([0.0, -G]), depth_max=height)
+    scene = Scene(
+        case=case,
+        dim=2,
+        params=params,
+        lo=lo,
+        hi=hi,
+        fluid=fluid,
+        walls=walls,
+        gravity=np.array([0.0, -G]),
+        depth_max=height,
+    )
     scene.fluid_rho = geometry.hydrostatic_density(fluid[:, 1], height, params["rho0"], scene.sound_speed, G)
     support = 2 * scene.h
 
@@ -110,7 +121,6 @@ def nondimensional_front(scene: Scene, t: np.ndarray, front: np.ndarray) -> tupl
 def front_report(scene: Scene, run_dir, gauges: dict, variant: str) -> list[str]:
     """front.png: the simulated front Z(T) against the experiment."""
     plt = pyplot()
-
 
     t = np.asarray(gauges["t_s"])
     T, Z = nondimensional_front(scene, t, np.asarray(gauges["front_x_m"]))

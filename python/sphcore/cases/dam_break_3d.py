@@ -37,7 +37,9 @@ def parameters(variant: str) -> dict[str, Parameter]:
     # Wall particles every dx/4: at dx/2 the corrugation of the Lennard-Jones wall drags the flow in this
     # narrow tank (measured at dx = 25 mm: front at H4 at t* = 2.40 against 2.17 at dx/4; experiment 2.15).
     p["wall_dx_over_dx"] = Parameter(0.25, "wall particle spacing over dx", COMMON["wall_dx_over_dx"].check)
-    p["output_interval"] = Parameter(0.05, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check)
+    p["output_interval"] = Parameter(
+        0.05, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check
+    )
     p["gauge_interval"] = Parameter(0.0025, "seconds between gauge samples", positive)
     return p
 
@@ -67,8 +69,17 @@ def build(params: dict, variant: str = "lobovsky") -> Scene:
     walls = tank_walls(L, W, params["wall_height"], ws)
     lo = np.array([-4 * dx, -4 * dx, -4 * dx])
     hi = np.array([L + 4 * dx, W + 4 * dx, max(params["wall_height"], 2 * cz) + 4 * dx])
-    scene = Scene(case="dam-break-3d", dim=3, params=params, lo=lo, hi=hi, fluid=fluid, walls=walls,
-                  gravity=np.array([0.0, 0.0, -G]), depth_max=cz)
+    scene = Scene(
+        case="dam-break-3d",
+        dim=3,
+        params=params,
+        lo=lo,
+        hi=hi,
+        fluid=fluid,
+        walls=walls,
+        gravity=np.array([0.0, 0.0, -G]),
+        depth_max=cz,
+    )
     scene.fluid_rho = geometry.hydrostatic_density(fluid[:, 2], cz, params["rho0"], scene.sound_speed, G)
     h = scene.h
     probes = np.array([[L - 1.5 * dx, W / 2, z] for z in SENSOR_Z])
@@ -105,15 +116,20 @@ def impact_validation(scene: Scene, g: dict) -> dict:
     # within one sample at t* = 2.445); the kernel-interpolated probe rises over a few dx of front travel.
     t_hit = first_impact_time(t, np.asarray(g["p_sensor1_Pa"]), 0.05 * scene.params["rho0"] * G * H)
     scaled = t_hit * math.sqrt(G / H) if t_hit is not None else None
-    return {"impact": {"t_s": t_hit, "t_nondim": scaled, "experiment_t_nondim": 2.4,
-                       "relative_error": abs(scaled - 2.4) / 2.4 if scaled is not None else None}}
+    return {
+        "impact": {
+            "t_s": t_hit,
+            "t_nondim": scaled,
+            "experiment_t_nondim": 2.4,
+            "relative_error": abs(scaled - 2.4) / 2.4 if scaled is not None else None,
+        }
+    }
 
 
 def report(scene: Scene, run_dir, g: dict) -> list[str]:
     """pressure.png (sensors 1-4 against the experiment's event 5 and sensor 2's percentile band) and
     levels.png (H1-H4 against Fig. 16)."""
     plt = pyplot()
-
 
     H = COLUMN[1]
     rgh = scene.params["rho0"] * G * H
@@ -124,8 +140,14 @@ def report(scene: Scene, run_dir, g: dict) -> list[str]:
     for i, ax in enumerate(axes):
         ax.plot(ev["t_nondim"], ev[f"p{i + 1}_nondim"], color="0.6", lw=0.8, label="Lobovsky et al. 2014, event 5")
         if i == 1:
-            ax.fill_between(pct["t_nondim"], pct["p2_pct2p5_nondim"], pct["p2_pct97p5_nondim"], color="tab:orange",
-                            alpha=0.3, label="2.5-97.5 % of repetitions")
+            ax.fill_between(
+                pct["t_nondim"],
+                pct["p2_pct2p5_nondim"],
+                pct["p2_pct97p5_nondim"],
+                color="tab:orange",
+                alpha=0.3,
+                label="2.5-97.5 % of repetitions",
+            )
         ax.plot(T, np.asarray(g[f"p_sensor{i + 1}_Pa"]) / rgh, color="tab:blue", lw=1.2, label="sphcore")
         ax.set_ylabel(f"p{i + 1} / (rho g H)")
         ax.grid(alpha=0.3)

@@ -32,14 +32,15 @@ def load_scene(case: str, overrides: dict | None = None) -> Scene:
         except InputError:
             raise
         except Exception as exc:  # the user's code: say where it failed, without a traceback
-
-            frames = [f for f in traceback.extract_tb(exc.__traceback__) if Path(f.filename) == path.resolve()
-                      or f.filename == str(path)]
+            frames = [
+                f
+                for f in traceback.extract_tb(exc.__traceback__)
+                if Path(f.filename) == path.resolve() or f.filename == str(path)
+            ]
             where = f" (line {frames[-1].lineno}: {frames[-1].line})" if frames else ""
             raise InputError(f"scene file {case}: build() failed{where}: {type(exc).__name__}: {exc}") from exc
         if not isinstance(scene, Scene):
-            raise InputError(f"scene file {case}: build() must return a sphcore.Scene, not "
-                             f"{type(scene).__name__}")
+            raise InputError(f"scene file {case}: build() must return a sphcore.Scene, not {type(scene).__name__}")
     else:
         module, variant = lookup(case)
         params = resolve(module.parameters(variant), overrides, case)

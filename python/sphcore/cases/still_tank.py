@@ -45,21 +45,33 @@ def parameters(variant: str) -> dict[str, Parameter]:
         p["tank_width"] = Parameter(0.2, "tank width along y (m)", positive)
         p["dx"] = Parameter(0.025, "initial particle spacing (m); H/12 by default (coarse)", positive)
         p["t_end"] = Parameter(1.5, "simulated time (s); about 2 periods of the first sloshing mode (0.72 s)", positive)
-        p["lattice"] = Parameter("bcc", "start lattice of the water: bcc (body-centred, number density 1/dx^3, dx/2 "
-                                        "from the walls) or cubic (the (i + 1/2) dx lattice, which repacks and "
-                                        "settles about 0.8 dx low)", choices=("bcc", "cubic"))
+        p["lattice"] = Parameter(
+            "bcc",
+            "start lattice of the water: bcc (body-centred, number density 1/dx^3, dx/2 "
+            "from the walls) or cubic (the (i + 1/2) dx lattice, which repacks and "
+            "settles about 0.8 dx low)",
+            choices=("bcc", "cubic"),
+        )
     else:
-        p["depth"] = Parameter(0.5, "water depth H (m) (wedge-tank-2d: still-water level above the deepest floor)",
-                               positive)
+        p["depth"] = Parameter(
+            0.5, "water depth H (m) (wedge-tank-2d: still-water level above the deepest floor)", positive
+        )
         p["tank_length"] = Parameter(1.0, "tank length along x (m)", positive)
         p["dx"] = Parameter(0.02, "initial particle spacing (m); H/25 by default", positive)
-        p["t_end"] = Parameter(3.0, "simulated time (s); about 2.5 periods of the first sloshing mode (1.18 s)", positive)
+        p["t_end"] = Parameter(
+            3.0, "simulated time (s); about 2.5 periods of the first sloshing mode (1.18 s)", positive
+        )
     if variant == "wedge":
         p["bed_toe"] = Parameter(0.1, "length of flat bed next to the left wall (m)", non_negative)
         p["bed_slope"] = Parameter(0.5, "bed slope (rise over run) towards the right wall", in_range(0.01, 10.0))
-    p["t_average"] = Parameter(0.0, "start of the time window the validation averages over (s; 0: the last third, "
-                                    "t >= 2 t_end / 3)", non_negative)
-    p["output_interval"] = Parameter(0.1, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check)
+    p["t_average"] = Parameter(
+        0.0,
+        "start of the time window the validation averages over (s; 0: the last third, t >= 2 t_end / 3)",
+        non_negative,
+    )
+    p["output_interval"] = Parameter(
+        0.1, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check
+    )
     p["gauge_interval"] = Parameter(0.01, "seconds between gauge samples", positive)
     return p
 
@@ -137,8 +149,10 @@ def build(params: dict, variant: str) -> Scene:
     for key, length in sides.items():
         n = length / dx
         if n < 4 or abs(n - round(n)) > 1e-6 * n:
-            raise InputError(f"{name}: dx = {dx:g} m must divide {key} = {length:g} m into at least 4 whole spacings "
-                             f"(the fluid fills the tank to its walls), e.g. dx = {length / max(4, round(n)):g} m")
+            raise InputError(
+                f"{name}: dx = {dx:g} m must divide {key} = {length:g} m into at least 4 whole spacings "
+                f"(the fluid fills the tank to its walls), e.g. dx = {length / max(4, round(n)):g} m"
+            )
     if variant == "3d":
         W = params["tank_width"]
         fluid = geometry.lattice_box([0.0, 0.0, 0.0], [L, W, H], dx)
@@ -146,7 +160,7 @@ def build(params: dict, variant: str) -> Scene:
             fluid = geometry.bcc_box([0.0, 0.0, 0.0], [L, W, H], dx, len(fluid), 0.5 * dx)
         fluid = np.clip(fluid, r0, [L - r0, W - r0, np.inf])
         panels = [
-            geometry.wall_rectangle([0, 0, 0], [L, 0, 0], [0, W, 0], ws),         # floor
+            geometry.wall_rectangle([0, 0, 0], [L, 0, 0], [0, W, 0], ws),  # floor
             geometry.wall_rectangle([0, 0, 0], [0, W, 0], [0, 0, wall_top], ws),  # x = 0
             geometry.wall_rectangle([L, 0, 0], [0, W, 0], [0, 0, wall_top], ws),  # x = L
             geometry.wall_rectangle([0, 0, 0], [L, 0, 0], [0, 0, wall_top], ws),  # y = 0
@@ -171,8 +185,18 @@ def build(params: dict, variant: str) -> Scene:
         lo = np.array([-4 * dx, -4 * dx])
         hi = np.array([L + 4 * dx, 1.5 * H])
         gravity = np.array([0.0, -G])
-    scene = Scene(case=name, dim=len(lo), params=params, lo=lo, hi=hi, fluid=fluid, walls=walls, gravity=gravity,
-                  depth_max=H, still_water_level=H)
+    scene = Scene(
+        case=name,
+        dim=len(lo),
+        params=params,
+        lo=lo,
+        hi=hi,
+        fluid=fluid,
+        walls=walls,
+        gravity=gravity,
+        depth_max=H,
+        still_water_level=H,
+    )
     scene.fluid_rho = geometry.hydrostatic_density(fluid[:, -1], H, params["rho0"], scene.sound_speed, G)
     scene.probes = probes(scene, variant)
     mass = scene.fluid_mass
@@ -194,8 +218,9 @@ def build(params: dict, variant: str) -> Scene:
 
     scene.gauges.append(tank_gauges)
     # the water surface the fluid settles to, at the tank's centre (docs/physics.md, "Where the surface settles")
-    centre = (0.5 * params["tank_length"],) if variant != "3d" else (0.5 * params["tank_length"],
-                                                                    0.5 * params["tank_width"])
+    centre = (
+        (0.5 * params["tank_length"],) if variant != "3d" else (0.5 * params["tank_length"], 0.5 * params["tank_width"])
+    )
     scene.device_gauges = [LevelGauge("surface", centre)]
     scene.reports.append(lambda sc, run_dir, g: pressure_report(sc, run_dir, g))
     scene.validation = lambda g: hydrostatic_validation(scene, g)
@@ -280,8 +305,13 @@ def hydrostatic_validation(scene: Scene, gauges: dict) -> dict:
         mean = float(np.nanmean(series)) if series.size else float("nan")
         exact = p["rho0"] * G * probe["depth"]
         err = (mean - exact) / scale
-        result["probes"][name] = {"pos_m": [float(v) for v in probe["pos"]], "band": probe["band"], "p_Pa": mean,
-                                  "p_exact_Pa": exact, "error": err}
+        result["probes"][name] = {
+            "pos_m": [float(v) for v in probe["pos"]],
+            "band": probe["band"],
+            "p_Pa": mean,
+            "p_exact_Pa": exact,
+            "error": err,
+        }
         worst[probe["band"]] = max(worst[probe["band"]], abs(err))
     result["max_error_bulk"] = worst["bulk"]
     result["max_error_wall"] = worst["wall"]
@@ -309,16 +339,15 @@ def pressure_report(scene: Scene, run_dir, gauges: dict) -> list[str]:
     """pressure.png: each probe's pressure over time against the hydrostatic value, normalised by rho0 g H."""
     plt = pyplot()
 
-
     p = scene.params
     scale = p["rho0"] * G * p["depth"]
     t = np.asarray(gauges["t_s"])
-    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(6.5, 6.5), dpi=110, sharex=True,
-                                  gridspec_kw={"height_ratios": [3, 1]})
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(6.5, 6.5), dpi=110, sharex=True, gridspec_kw={"height_ratios": [3, 1]})
     for i, (name, probe) in enumerate(scene.probes.items()):
         color = f"C{i % 10}"
-        ax.plot(t, np.asarray(gauges[f"p_{name}_Pa"]) / scale, "-", color=color, lw=1,
-                label=f"{name} ({probe['band']})")
+        ax.plot(
+            t, np.asarray(gauges[f"p_{name}_Pa"]) / scale, "-", color=color, lw=1, label=f"{name} ({probe['band']})"
+        )
         ax.axhline(probe["depth"] / p["depth"], color=color, ls="--", lw=0.8)
     ax.axvline(averaging_start(scene), color="0.5", lw=0.8)
     ax.set_ylabel("p / (rho0 g H)  (dashed: rho0 g (H - z))")

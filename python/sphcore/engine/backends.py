@@ -12,7 +12,8 @@ def check_backend(backend: str, precision: str) -> None:
     if backend not in info["backends"]:
         raise BackendNotAvailableError(
             f"backend {backend!r} is not in this build (built: {', '.join(info['backends'])}); for CUDA reinstall "
-            f"with SPHCORE_ENABLE_CUDA=ON (README, 'Building with CUDA')")
+            f"with SPHCORE_ENABLE_CUDA=ON (README, 'Building with CUDA')"
+        )
     if backend == "cuda" and not info["gpus"]:
         raise BackendNotAvailableError("backend 'cuda' is built but no GPU is visible: run with --backend omp")
     if precision not in info["precisions"]:

@@ -19,11 +19,23 @@ from ..model.scene import Scene
 from .domains import FLUID, Domains, LocalTransport, MpiTransport
 
 #: how the monitors of several domains combine: sums, and extremes carrying their particle's id (and position)
-_SUMS = ("kinetic_J", "potential_J", "internal_J", "wall_J", "energy_J", "volume_m3", "nonfinite", "near_wall",
-         "fluid_count")
-_EXTREMES = {"density_min": (min, ("density_min_id",)), "density_max": (max, ("density_max_id",)),
-             "wall_distance_min_m": (min, ("wall_distance_id", "wall_distance_position_m")),
-             "speed_max_m_s": (max, ("speed_max_id", "speed_max_position_m"))}
+_SUMS = (
+    "kinetic_J",
+    "potential_J",
+    "internal_J",
+    "wall_J",
+    "energy_J",
+    "volume_m3",
+    "nonfinite",
+    "near_wall",
+    "fluid_count",
+)
+_EXTREMES = {
+    "density_min": (min, ("density_min_id",)),
+    "density_max": (max, ("density_max_id",)),
+    "wall_distance_min_m": (min, ("wall_distance_id", "wall_distance_position_m")),
+    "speed_max_m_s": (max, ("speed_max_id", "speed_max_position_m")),
+}
 
 
 def combine_monitors(samples: list[dict]) -> dict:
@@ -100,8 +112,14 @@ class DomainSolver:
     # ---- counters (restart) -------------------------------------------------------------------------------
     def _all_counts(self) -> tuple[int, int, int]:
         """(fluid particles, out, lost) over all domains."""
-        mine = np.array([sum(self.d.local_counts()), sum(s.particles_out for s in self.d.solvers),
-                         sum(s.particles_lost for s in self.d.solvers)], dtype=np.int64)
+        mine = np.array(
+            [
+                sum(self.d.local_counts()),
+                sum(s.particles_out for s in self.d.solvers),
+                sum(s.particles_lost for s in self.d.solvers),
+            ],
+            dtype=np.int64,
+        )
         total = np.sum(self.d.transport.gather([mine]), axis=0)
         return int(total[0]), int(total[1]), int(total[2])
 
@@ -132,14 +150,23 @@ class DomainSolver:
     def counters(self) -> dict:
         _, out, lost = self._all_counts()
         dt = {k: v for k, v in self.d.solvers[0].counters().items() if k.startswith("dt_")}
-        return {"time": self.d.time, "steps": self.d.steps, "force_passes": self.force_passes,
-                "next_id": self.d.next_id, "lost": self._base["lost"] + lost, "out": self._base["out"] + out} | dt
+        return {
+            "time": self.d.time,
+            "steps": self.d.steps,
+            "force_passes": self.force_passes,
+            "next_id": self.d.next_id,
+            "lost": self._base["lost"] + lost,
+            "out": self._base["out"] + out,
+        } | dt
 
     def restore_counters(self, c: dict) -> None:
         self.d.time, self.d.steps = float(c["time"]), int(c["steps"])
         self.d.next_id = int(c["next_id"])
-        self._base = {"out": int(c.get("out", 0)), "lost": int(c["lost"]),
-                      "force_passes": int(c["force_passes"]) - 3 * int(c["steps"])}
+        self._base = {
+            "out": int(c.get("out", 0)),
+            "lost": int(c["lost"]),
+            "force_passes": int(c["force_passes"]) - 3 * int(c["steps"]),
+        }
         for s in self.d.solvers:  # the clock and the dt history; the counts of the run so far stay in _base
             s.restore_counters(dict(c, lost=0, out=0, force_passes=0))
 
@@ -187,21 +214,32 @@ class DomainSolver:
         domains = sorted(every)
         per_domain = np.stack([every[d]["probes"].reshape(-1, self.dim + 2) for d in domains])
         owner = self.d.owners(self._gauges)
-        return {"probes": per_domain[owner, np.arange(len(owner))].reshape(-1),
-                "discharge": np.sum([every[d]["discharge"] for d in domains], axis=0),
-                "force": np.sum([every[d]["force"] for d in domains], axis=0)}
+        return {
+            "probes": per_domain[owner, np.arange(len(owner))].reshape(-1),
+            "discharge": np.sum([every[d]["discharge"] for d in domains], axis=0),
+            "force": np.sum([every[d]["force"] for d in domains], axis=0),
+        }
 
 
-def make_domain_solver(scene: Scene, backend: str, precision: str, domains: int | None = None, mpi: bool = False,
-                       particles: dict | None = None, boxes: tuple[int, ...] | None = None) -> DomainSolver:
+def make_domain_solver(
+    scene: Scene,
+    backend: str,
+    precision: str,
+    domains: int | None = None,
+    mpi: bool = False,
+    particles: dict | None = None,
+    boxes: tuple[int, ...] | None = None,
+) -> DomainSolver:
     """`domains` domains in this process, or (mpi) one per MPI rank; slabs, or boxes of that shape
     (layout.py); from the scene's particles or a checkpoint's."""
     if mpi:
         try:
             transport = MpiTransport()
         except ImportError:
-            raise InputError("--mpi needs mpi4py (pip install mpi4py, with an MPI such as Open MPI installed) and "
-                             "a launch under mpirun") from None
+            raise InputError(
+                "--mpi needs mpi4py (pip install mpi4py, with an MPI such as Open MPI installed) and "
+                "a launch under mpirun"
+            ) from None
     else:
         if domains is None and boxes is not None:
             domains = int(np.prod(boxes))

@@ -52,8 +52,9 @@ class LocalTransport:
         """sends[i][d]: what local domain i sends to domain d; returns recv[i][s] from domain s."""
         return [[sends[s][d] for s in range(self.size)] for d in range(self.size)]
 
-    def exchange_rows(self, packed: list[np.ndarray], send_counts: list[list[int]],
-                      recv_counts: list[list[int]]) -> list[np.ndarray]:
+    def exchange_rows(
+        self, packed: list[np.ndarray], send_counts: list[list[int]], recv_counts: list[list[int]]
+    ) -> list[np.ndarray]:
         """packed[i]: local domain i's rows for every domain in turn (send_counts[i][d] rows for domain d); returns
         for each local domain the rows every domain sent it, in the order of the senders (recv_counts[i][s])."""
         segments = [_segments(c) for c in send_counts]
@@ -61,8 +62,10 @@ class LocalTransport:
         for d in range(self.size):
             parts = [packed[s][segments[s][d]] for s in range(self.size)]
             if [len(p) for p in parts] != list(recv_counts[d]):
-                raise RuntimeError(f"domains: domain {d} expects {list(recv_counts[d])} halo rows from the domains, "
-                                   f"which send {[len(p) for p in parts]}")
+                raise RuntimeError(
+                    f"domains: domain {d} expects {list(recv_counts[d])} halo rows from the domains, "
+                    f"which send {[len(p) for p in parts]}"
+                )
             out.append(np.concatenate(parts))
         return out
 
@@ -94,8 +97,9 @@ class MpiTransport:
     def exchange(self, sends: list[list]) -> list[list]:
         return [self.comm.alltoall(sends[0])]
 
-    def exchange_rows(self, packed: list[np.ndarray], send_counts: list[list[int]],
-                      recv_counts: list[list[int]]) -> list[np.ndarray]:
+    def exchange_rows(
+        self, packed: list[np.ndarray], send_counts: list[list[int]], recv_counts: list[list[int]]
+    ) -> list[np.ndarray]:
         """One MPI_Alltoallv of the packed rows (doubles, no pickling): the counts are known on both sides."""
         send = np.ascontiguousarray(packed[0], dtype=np.float64)
         width = send.shape[1]
@@ -171,9 +175,17 @@ class _DomainHooks(_core.StepHooks):
 class Domains:
     """The decomposition over a transport; see the module docstring."""
 
-    def __init__(self, scene: Scene, transport, backend: str = "omp", precision: str = "double",
-                 axis: int | None = None, rebalance_every: int = 10, particles: dict | None = None,
-                 boxes: tuple[int, ...] | None = None):
+    def __init__(
+        self,
+        scene: Scene,
+        transport,
+        backend: str = "omp",
+        precision: str = "double",
+        axis: int | None = None,
+        rebalance_every: int = 10,
+        particles: dict | None = None,
+        boxes: tuple[int, ...] | None = None,
+    ):
         check_backend(backend, precision)
         self.scene, self.dim, self.transport = scene, scene.dim, transport
         self.local = list(transport.local)
@@ -193,8 +205,10 @@ class Domains:
         self.n = transport.size
         shape = (self.n,) if boxes is None else tuple(int(b) for b in boxes)
         if int(np.prod(shape)) != self.n:
-            raise InputError(f"domains: boxes {'x'.join(map(str, shape))} make {int(np.prod(shape))} domains, not "
-                             f"{self.n}: give as many domains (MPI ranks) as boxes")
+            raise InputError(
+                f"domains: boxes {'x'.join(map(str, shape))} make {int(np.prod(shape))} domains, not "
+                f"{self.n}: give as many domains (MPI ranks) as boxes"
+            )
         extent = np.asarray(scene.hi, float) - np.asarray(scene.lo, float)
         axes = default_axes(extent, len(shape)) if axis is None else [int(axis)]
         self.axis = axes[0]
@@ -278,8 +292,9 @@ class Domains:
         """Local domain i (domain d) holds the walls within reach of its box, and nothing else."""
         walls, solver = self._near_walls[d], self.solvers[i]
         solver.clear_particles()
-        solver.add_particles_with_ids(walls["pos"], walls["vel"], walls["rho"],
-                                      np.full(len(walls["id"]), WALL, np.uint8), walls["id"])
+        solver.add_particles_with_ids(
+            walls["pos"], walls["vel"], walls["rho"], np.full(len(walls["id"]), WALL, np.uint8), walls["id"]
+        )
         self._loaded_walls[i] = walls
 
     # ---- particles as packed rows (Solver.pack_mobile's layout) ---------------------------------------------
@@ -292,7 +307,7 @@ class Domains:
         """Fields of packed rows (the inverse of _pack, without the ids)."""
         out, at = {}, 0
         for name, width in self.packed:
-            out[name] = rows[:, at:at + width] if width > 1 else rows[:, at]
+            out[name] = rows[:, at : at + width] if width > 1 else rows[:, at]
             at += width
         return out
 
@@ -313,7 +328,7 @@ class Domains:
         """Moves the boxes to the quantiles of all domains' fluid (of a sample of it, chosen by id on the devices,
         above BALANCE_SAMPLE particles); a domain whose box now reaches other walls reloads them (and its fluid)."""
         stride = max(1, math.ceil(sum(self.counts()) / BALANCE_SAMPLE))
-        xs = self.transport.gather([np.concatenate([s.sample_fluid(stride)[0][:, :self.dim] for s in self.solvers])])
+        xs = self.transport.gather([np.concatenate([s.sample_fluid(stride)[0][:, : self.dim] for s in self.solvers])])
         self._rebalance(np.concatenate(xs))
         for i, d in enumerate(self.local):
             if self._loaded_walls[i] is not self._near_walls[d]:
@@ -375,10 +390,16 @@ class Domains:
                 here = halo_ids[order[where]] == wanted if len(halo_ids) else np.zeros(0, bool)
                 recv_rows.append(halo_at[order[where[here]]])
                 recv_ids.append(wanted[here])
-            plans.append({"send_rows": np.concatenate(send_rows), "send_ids": send_ids,
-                          "send_counts": [len(r) for r in send_rows],
-                          "recv_rows": np.concatenate(recv_rows), "recv_ids": recv_ids,
-                          "recv_counts": [len(r) for r in recv_rows]})
+            plans.append(
+                {
+                    "send_rows": np.concatenate(send_rows),
+                    "send_ids": send_ids,
+                    "send_counts": [len(r) for r in send_rows],
+                    "recv_rows": np.concatenate(recv_rows),
+                    "recv_ids": recv_ids,
+                    "recv_counts": [len(r) for r in recv_rows],
+                }
+            )
         self._halo_plan = plans
         return plans
 
@@ -391,12 +412,15 @@ class Domains:
             received = self.transport.exchange([p["send_ids"] for p in plans])
             for i, (plan, got) in enumerate(zip(plans, received)):
                 if not all(np.array_equal(g, r) for g, r in zip(got, plan["recv_ids"])):
-                    raise RuntimeError(f"domains: the halos domain {self.local[i]} holds are not the particles the "
-                                       f"other domains send it (holds {plan['recv_counts']}, sent "
-                                       f"{[len(g) for g in got]})")
+                    raise RuntimeError(
+                        f"domains: the halos domain {self.local[i]} holds are not the particles the "
+                        f"other domains send it (holds {plan['recv_counts']}, sent "
+                        f"{[len(g) for g in got]})"
+                    )
         packed = [solver.pack_mobile(plan["send_rows"]) for solver, plan in zip(self.solvers, plans)]
-        received = self.transport.exchange_rows(packed, [p["send_counts"] for p in plans],
-                                                [p["recv_counts"] for p in plans])
+        received = self.transport.exchange_rows(
+            packed, [p["send_counts"] for p in plans], [p["recv_counts"] for p in plans]
+        )
         for solver, plan, rows in zip(self.solvers, plans, received):
             if len(rows):
                 solver.unpack_mobile(plan["recv_rows"], rows)
@@ -418,8 +442,13 @@ class Domains:
         finished, dt, criterion = _core.step_solvers(self.solvers, self._hooks)
         if not finished:
             self.diverged = self._first_divergence() or {
-                "field": "time step", "particle_id": None, "position_m": [0.0, 0.0, 0.0], "value": dt,
-                "step": self.steps, "time_s": self.time}
+                "field": "time step",
+                "particle_id": None,
+                "position_m": [0.0, 0.0, 0.0],
+                "value": dt,
+                "step": self.steps,
+                "time_s": self.time,
+            }
             return False
         self.last_dt = (dt, criterion)
         self.time += dt
@@ -484,7 +513,6 @@ class Domains:
         out["kind"] = kind[order]
         return out
 
-
     # ---- output -------------------------------------------------------------------------------------------
     def output_state(self, root_only: bool = False) -> dict:
         """What a snapshot holds (pos, vel, rho, pressure, id, kind, and the effects' fields), all
@@ -507,15 +535,29 @@ class Domains:
         return {k: v[order] for k, v in out.items()}
 
 
-def DomainSet(scene: Scene, n: int, backend: str = "omp", precision: str = "double", axis: int | None = None,
-              rebalance_every: int = 10, boxes: tuple[int, ...] | None = None) -> Domains:
+def DomainSet(
+    scene: Scene,
+    n: int,
+    backend: str = "omp",
+    precision: str = "double",
+    axis: int | None = None,
+    rebalance_every: int = 10,
+    boxes: tuple[int, ...] | None = None,
+) -> Domains:
     """All n domains in this process (slabs, or boxes of that shape: prod(boxes) == n)."""
     if n < 1:
         raise InputError(f"domains: the number of domains must be at least 1 (got {n})")
     return Domains(scene, LocalTransport(int(n)), backend, precision, axis, rebalance_every, boxes=boxes)
 
 
-def MpiDomains(scene: Scene, comm=None, backend: str = "omp", precision: str = "double", axis: int | None = None,
-               rebalance_every: int = 10, boxes: tuple[int, ...] | None = None) -> Domains:
+def MpiDomains(
+    scene: Scene,
+    comm=None,
+    backend: str = "omp",
+    precision: str = "double",
+    axis: int | None = None,
+    rebalance_every: int = 10,
+    boxes: tuple[int, ...] | None = None,
+) -> Domains:
     """One domain per MPI rank of comm (default MPI.COMM_WORLD); run under mpirun."""
     return Domains(scene, MpiTransport(comm), backend, precision, axis, rebalance_every, boxes=boxes)

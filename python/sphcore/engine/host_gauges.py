@@ -26,8 +26,9 @@ def surge_front(x: np.ndarray, x_start: float, dx: float, gap: float) -> float:
     return _connected_extent(x, x_start, gap) + 0.5 * dx
 
 
-def column_height(x: np.ndarray, z: np.ndarray, x_wall: float, width: float, dx: float, gap: float,
-                  z_floor: float = 0.0) -> float:
+def column_height(
+    x: np.ndarray, z: np.ndarray, x_wall: float, width: float, dx: float, gap: float, z_floor: float = 0.0
+) -> float:
     """Height of the water column at a wall: the highest fluid particle within `width` of the wall that is
     connected to the floor through particles closer than `gap` in z, plus dx/2."""
     near = np.abs(x - x_wall) <= width
@@ -36,8 +37,15 @@ def column_height(x: np.ndarray, z: np.ndarray, x_wall: float, width: float, dx:
     return _connected_extent(z[near], z_floor, gap) + 0.5 * dx - z_floor
 
 
-def shepard(points: np.ndarray, positions: np.ndarray, values: np.ndarray, volumes: np.ndarray, h: float,
-            kernel: str = "wendland", periodic_lengths=None) -> np.ndarray:
+def shepard(
+    points: np.ndarray,
+    positions: np.ndarray,
+    values: np.ndarray,
+    volumes: np.ndarray,
+    h: float,
+    kernel: str = "wendland",
+    periodic_lengths=None,
+) -> np.ndarray:
     """Shepard (zeroth-order normalised) SPH interpolation of particle values at probe points:
     f(x) = sum_b f_b V_b W(x - x_b) / sum_b V_b W(x - x_b), V_b = m_b / rho_b. NaN where no particle is
     within the support 2h. `periodic_lengths` (one entry per axis, 0 or None: not periodic) wraps distances."""

@@ -41,8 +41,11 @@ class Inflow:
         for inlet in self.inlets:
             pos, vel = inlet.emit(t)
             if len(pos):
-                rho = np.full(len(pos), float(self.scene.params["rho0"])) if inlet.density is None \
+                rho = (
+                    np.full(len(pos), float(self.scene.params["rho0"]))
+                    if inlet.density is None
                     else np.asarray(inlet.density(pos), dtype=float)
+                )
                 self.solver.add_particles(pos, vel, rho, np.zeros(len(pos), np.uint8))
                 added += len(pos)
         self.particles_in += added

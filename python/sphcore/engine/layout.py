@@ -25,8 +25,10 @@ from ..model.errors import InputError
 def default_axes(extent: np.ndarray, levels: int) -> list[int]:
     """The longest axes, longest first."""
     if levels > len(extent):
-        raise InputError(f"domains: {levels} cut axes asked for, but the scene has only {len(extent)} axes: cut "
-                         f"fewer axes (fewer box levels)")
+        raise InputError(
+            f"domains: {levels} cut axes asked for, but the scene has only {len(extent)} axes: cut "
+            f"fewer axes (fewer box levels)"
+        )
     return [int(a) for a in np.argsort(-np.asarray(extent), kind="stable")[:levels]]
 
 
@@ -44,8 +46,14 @@ def parse_boxes(text: str) -> tuple[int, ...]:
 class BoxLayout:
     """The boxes of n = prod(shape) domains; see the module docstring."""
 
-    def __init__(self, shape: tuple[int, ...], axes: list[int], dim: int, halo_width: float,
-                 periods: dict[int, tuple[float, float]] | None = None):
+    def __init__(
+        self,
+        shape: tuple[int, ...],
+        axes: list[int],
+        dim: int,
+        halo_width: float,
+        periods: dict[int, tuple[float, float]] | None = None,
+    ):
         """periods: {axis: (lo, hi)} of the periodic axes."""
         if len(shape) != len(axes) or len(set(axes)) != len(axes) or any(not 0 <= a < dim for a in axes):
             raise InputError(f"domains: boxes {shape} need as many distinct cut axes (< {dim}), got {axes}")

@@ -44,14 +44,21 @@ class RunMonitors:
     def first(self, m: dict) -> None:
         """The sample at t = 0: the reference values."""
         self.state = {
-            "energy_initial_J": m["energy_J"], "energy_min_J": m["energy_J"], "energy_max_J": m["energy_J"],
-            "energy_growth_max_J": 0.0, "energy_scale_J": self.energy_scale(m["volume_m3"]),
-            "volume_initial_m3": m["volume_m3"], "volume_change_min": 0.0, "volume_change_max": 0.0,
+            "energy_initial_J": m["energy_J"],
+            "energy_min_J": m["energy_J"],
+            "energy_max_J": m["energy_J"],
+            "energy_growth_max_J": 0.0,
+            "energy_scale_J": self.energy_scale(m["volume_m3"]),
+            "volume_initial_m3": m["volume_m3"],
+            "volume_change_min": 0.0,
+            "volume_change_max": 0.0,
             # None until there is fluid (a scene an inlet fills starts empty)
             "density_min": m["density_min"] if m["fluid_count"] else None,
             "density_max": m["density_max"] if m["fluid_count"] else None,
             "wall_distance_min_over_dx": _over(m["wall_distance_min_m"], self.scene.dx),
-            "nonfinite_max": m["nonfinite"], "speed_max_m_s": 0.0, "samples": 0,
+            "nonfinite_max": m["nonfinite"],
+            "speed_max_m_s": 0.0,
+            "samples": 0,
             "energy_growth_max_over_scale": 0.0,
         }
 
@@ -90,28 +97,56 @@ class RunMonitors:
         s["energy_growth_max_over_scale"] = s["energy_growth_max_J"] / s["energy_scale_J"]
         where = {"step": step, "time_s": time}
         if m["wall_distance_min_m"] < -self.wall_depth_max:
-            return dict(where, monitor="wall penetration", field="signed wall distance",
-                        value=m["wall_distance_min_m"], threshold=-self.wall_depth_max,
-                        particle_id=int(m["wall_distance_id"]), position_m=m["wall_distance_position_m"])
+            return dict(
+                where,
+                monitor="wall penetration",
+                field="signed wall distance",
+                value=m["wall_distance_min_m"],
+                threshold=-self.wall_depth_max,
+                particle_id=int(m["wall_distance_id"]),
+                position_m=m["wall_distance_position_m"],
+            )
         if abs(change) > self.volume_change_max:
-            return dict(where, monitor="fluid volume", field="volume change", value=change,
-                        threshold=self.volume_change_max, particle_id=None, position_m=None)
+            return dict(
+                where,
+                monitor="fluid volume",
+                field="volume change",
+                value=change,
+                threshold=self.volume_change_max,
+                particle_id=None,
+                position_m=None,
+            )
         if self.energy_on and growth > self.energy_growth_max * s["energy_scale_J"]:
-            return dict(where, monitor="energy growth", field="energy", value=growth / s["energy_scale_J"],
-                        threshold=self.energy_growth_max, particle_id=None, position_m=None)
+            return dict(
+                where,
+                monitor="energy growth",
+                field="energy",
+                value=growth / s["energy_scale_J"],
+                threshold=self.energy_growth_max,
+                particle_id=None,
+                position_m=None,
+            )
         if speed_max is not None and speed_max > self.speed_limit:
-            return dict(where, monitor="speed", field="speed / sound speed",
-                        value=speed_max / self.scene.sound_speed, threshold=self.speed_limit / self.scene.sound_speed,
-                        particle_id=int(m["speed_max_id"]), position_m=m["speed_max_position_m"][:self.scene.dim])
+            return dict(
+                where,
+                monitor="speed",
+                field="speed / sound speed",
+                value=speed_max / self.scene.sound_speed,
+                threshold=self.speed_limit / self.scene.sound_speed,
+                particle_id=int(m["speed_max_id"]),
+                position_m=m["speed_max_position_m"][: self.scene.dim],
+            )
         return None
 
     def summary(self) -> dict:
         out = dict(self.state)
         out["energy_budget_checked"] = self.energy_on
-        out["thresholds"] = {"energy_growth_over_scale": self.energy_growth_max,
-                             "volume_change": self.volume_change_max,
-                             "wall_depth_over_dx": self.wall_depth_max / self.scene.dx,
-                             "mach": self.speed_limit / self.scene.sound_speed}
+        out["thresholds"] = {
+            "energy_growth_over_scale": self.energy_growth_max,
+            "volume_change": self.volume_change_max,
+            "wall_depth_over_dx": self.wall_depth_max / self.scene.dx,
+            "mach": self.speed_limit / self.scene.sound_speed,
+        }
         return out
 
 

@@ -16,8 +16,15 @@ def effect_fields(solver) -> tuple[str, ...]:
     return tuple(f["name"] for f in solver.fields() if f["effect"] and f["checkpointed"])
 
 
-def make_solver(scene: Scene, backend: str = "omp", precision: str = "double", particles: dict | None = None,
-                domains: int | None = None, mpi: bool = False, boxes: tuple[int, ...] | None = None):
+def make_solver(
+    scene: Scene,
+    backend: str = "omp",
+    precision: str = "double",
+    particles: dict | None = None,
+    domains: int | None = None,
+    mpi: bool = False,
+    boxes: tuple[int, ...] | None = None,
+):
     """The solver of the scene with its particles: the scene's initial ones, or `particles` (a checkpoint's
     fields: pos, vel, rho, kind, id, and the effects' fields the run has) in the order given. With `domains` (> 1) or
     `mpi`, the same interface over a slab decomposition (domain_solver.py): that many domains in this process,

@@ -117,21 +117,26 @@ def load_mesh(source, scale: float = 1.0, dx: float | None = None, domain_extent
         if isinstance(source, (str, os.PathLike)):
             name = os.fspath(source)
             if not os.path.isfile(name):
-                raise InputError(f"mesh file {name} does not exist (or is not a file); sphcore reads {MESH_FORMATS} "
-                                 f"through meshio")
+                raise InputError(
+                    f"mesh file {name} does not exist (or is not a file); sphcore reads {MESH_FORMATS} through meshio"
+                )
 
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore", RuntimeWarning)  # meshio's STL probe of ASCII files
                     m = meshio.read(name)
             except Exception as exc:  # meshio raises many kinds
-                raise InputError(f"cannot read mesh file {name}: {type(exc).__name__}: {exc}; sphcore reads "
-                                 f"{MESH_FORMATS} through meshio (the format comes from the file's extension)") from None
+                raise InputError(
+                    f"cannot read mesh file {name}: {type(exc).__name__}: {exc}; sphcore reads "
+                    f"{MESH_FORMATS} through meshio (the format comes from the file's extension)"
+                ) from None
         elif hasattr(source, "points") and hasattr(source, "cells"):
             name, m = "meshio mesh", source
         else:
-            raise InputError(f"a mesh must be a file name, a meshio.Mesh or a sphcore.model.builder.TriMesh, not "
-                             f"{type(source).__name__}")
+            raise InputError(
+                f"a mesh must be a file name, a meshio.Mesh or a sphcore.model.builder.TriMesh, not "
+                f"{type(source).__name__}"
+            )
         tris = []
         for block in m.cells:
             data = np.asarray(block.data, dtype=np.int64)
@@ -142,8 +147,10 @@ def load_mesh(source, scale: float = 1.0, dx: float | None = None, domain_extent
         points = np.asarray(m.points, dtype=float)
         if points.ndim != 2 or points.shape[1] not in (2, 3) or not tris:
             kinds = ", ".join(sorted({b.type for b in m.cells})) or "none"
-            raise InputError(f"mesh {name} has no triangles or quads (cell types: {kinds}): sphcore needs a surface "
-                             f"mesh ({MESH_FORMATS})")
+            raise InputError(
+                f"mesh {name} has no triangles or quads (cell types: {kinds}): sphcore needs a surface "
+                f"mesh ({MESH_FORMATS})"
+            )
         if points.shape[1] == 2:
             points = np.column_stack([points, np.zeros(len(points))])
         if not np.all(np.isfinite(points)):
@@ -164,11 +171,14 @@ def _check_units(mesh: TriMesh, scale: float, domain_extent) -> None:
         big = True
     if big:
         spans = " x ".join(f"{e:.4g}" for e in ext)
-        warnings.warn(f"mesh {mesh.name} spans {spans} (bounding box {np.round(lo, 6).tolist()} to "
-                      f"{np.round(hi, 6).tolist()}"
-                      + (f", after scale={scale:g}" if scale != 1.0 else "")
-                      + "): is it in millimetres? sphcore works in metres; scale it with scale=0.001",
-                      UserWarning, stacklevel=3)
+        warnings.warn(
+            f"mesh {mesh.name} spans {spans} (bounding box {np.round(lo, 6).tolist()} to "
+            f"{np.round(hi, 6).tolist()}"
+            + (f", after scale={scale:g}" if scale != 1.0 else "")
+            + "): is it in millimetres? sphcore works in metres; scale it with scale=0.001",
+            UserWarning,
+            stacklevel=3,
+        )
 
 
 def winding_number(points: np.ndarray, mesh: TriMesh, chunk: int = 4_000_000) -> np.ndarray:
@@ -178,14 +188,18 @@ def winding_number(points: np.ndarray, mesh: TriMesh, chunk: int = 4_000_000) ->
     out = np.zeros(len(points))
     step = max(1, chunk // max(len(tri), 1))
     for s in range(0, len(points), step):
-        q = points[s:s + step, None, None, :]
+        q = points[s : s + step, None, None, :]
         r = tri[None, :, :, :] - q  # (p, m, 3, 3)
         a, b, c = r[:, :, 0], r[:, :, 1], r[:, :, 2]
         la, lb, lc = (np.linalg.norm(v, axis=-1) for v in (a, b, c))
         det = np.einsum("pmi,pmi->pm", a, np.cross(b, c))
-        den = (la * lb * lc + np.einsum("pmi,pmi->pm", a, b) * lc + np.einsum("pmi,pmi->pm", b, c) * la
-               + np.einsum("pmi,pmi->pm", c, a) * lb)
-        out[s:s + step] = 2.0 * np.arctan2(det, den).sum(axis=1) / (4.0 * math.pi)
+        den = (
+            la * lb * lc
+            + np.einsum("pmi,pmi->pm", a, b) * lc
+            + np.einsum("pmi,pmi->pm", b, c) * la
+            + np.einsum("pmi,pmi->pm", c, a) * lb
+        )
+        out[s : s + step] = 2.0 * np.arctan2(det, den).sum(axis=1) / (4.0 * math.pi)
     return out
 
 
@@ -195,14 +209,18 @@ def _oriented_faces(mesh: TriMesh, fluid_side: str | None, flip: bool, what: str
     fv = mesh.face_vectors()
     n = fv / np.maximum(np.linalg.norm(fv, axis=1), 1e-300)[:, None]
     if fluid_side not in (None, "inside", "outside"):
-        raise InputError(f"{what}: fluid_side={fluid_side!r}: choose 'inside' (a tank: the fluid is inside the "
-                         f"surface), 'outside' (an obstacle) or None (the triangles' winding as given)")
+        raise InputError(
+            f"{what}: fluid_side={fluid_side!r}: choose 'inside' (a tank: the fluid is inside the "
+            f"surface), 'outside' (an obstacle) or None (the triangles' winding as given)"
+        )
     if fluid_side is not None:
         bad = mesh.inconsistent_edges()
         if bad:
-            raise InputError(f"{what}: mesh {mesh.name} is not consistently oriented ({bad} edges are traversed the "
-                             f"same way by both their triangles): fix its triangle winding, or pass fluid_side=None "
-                             f"to take the normals as given")
+            raise InputError(
+                f"{what}: mesh {mesh.name} is not consistently oriented ({bad} edges are traversed the "
+                f"same way by both their triangles): fix its triangle winding, or pass fluid_side=None "
+                f"to take the normals as given"
+            )
         if mesh.open_edges() == 0:
             outward = mesh.signed_volume() >= 0
         else:
@@ -225,9 +243,21 @@ class SceneBuilder:
     hydrostatic density filter's level; parameters: any of sphcore.model.parameters.COMMON (effects included:
     viscosity=, c_rough=, density_treatment=, kernel=), defaults that `overrides` (`--set`) replace."""
 
-    def __init__(self, dim: int, dx: float, lo, hi, periodic=None, gravity=None, case: str = "my-scene",
-                 still_water_level: float | None = None, hydrostatic: bool = True, overrides: dict | None = None,
-                 spec: dict | None = None, **parameters):
+    def __init__(
+        self,
+        dim: int,
+        dx: float,
+        lo,
+        hi,
+        periodic=None,
+        gravity=None,
+        case: str = "my-scene",
+        still_water_level: float | None = None,
+        hydrostatic: bool = True,
+        overrides: dict | None = None,
+        spec: dict | None = None,
+        **parameters,
+    ):
         if dim not in (2, 3):
             raise InputError(f"scene {case}: dim must be 2 or 3, not {dim!r}")
         self.dim, self.case = dim, case
@@ -235,11 +265,15 @@ class SceneBuilder:
         self.lo = self._vector(lo, "lo")
         self.hi = self._vector(hi, "hi")
         if np.any(self.hi <= self.lo):
-            raise InputError(f"scene {case}: the domain box has no extent (lo {self.lo.tolist()}, hi "
-                             f"{self.hi.tolist()}): every hi must exceed its lo")
+            raise InputError(
+                f"scene {case}: the domain box has no extent (lo {self.lo.tolist()}, hi "
+                f"{self.hi.tolist()}): every hi must exceed its lo"
+            )
         if np.any(self.hi - self.lo < self.dx):
-            raise InputError(f"scene {case}: dx = {self.dx} m is larger than the domain "
-                             f"({(self.hi - self.lo).tolist()} m): choose a smaller dx")
+            raise InputError(
+                f"scene {case}: dx = {self.dx} m is larger than the domain "
+                f"({(self.hi - self.lo).tolist()} m): choose a smaller dx"
+            )
         periodic = tuple(bool(p) for p in (periodic or (False,) * dim))
         if len(periodic) != dim:
             raise InputError(f"scene {case}: periodic needs {dim} values (one per axis), got {len(periodic)}")
@@ -273,8 +307,10 @@ class SceneBuilder:
 
     def _need3d(self, what: str) -> None:
         if self.dim != 3:
-            raise InputError(f"scene {self.case}: {what} is 3D only (meshes are surfaces); in 2D use fluid_box, "
-                             f"wall_box and wall_polyline")
+            raise InputError(
+                f"scene {self.case}: {what} is 3D only (meshes are surfaces); in 2D use fluid_box, "
+                f"wall_box and wall_polyline"
+            )
 
     # ---- fluid ----------------------------------------------------------------------------------------------
     def fluid_box(self, lo, hi, lattice: str = "cubic") -> np.ndarray:
@@ -287,15 +323,21 @@ class SceneBuilder:
             raise InputError(f"scene {self.case}: fluid_box lattice must be 'cubic' or 'bcc' (got {lattice!r})")
         pts = geometry.lattice_box(lo, hi, self.dx)
         if len(pts) == 0:
-            raise InputError(f"scene {self.case}: fluid_box {lo.tolist()} to {hi.tolist()} holds no particle: it is "
-                             f"thinner than dx = {self.dx} m along some axis")
+            raise InputError(
+                f"scene {self.case}: fluid_box {lo.tolist()} to {hi.tolist()} holds no particle: it is "
+                f"thinner than dx = {self.dx} m along some axis"
+            )
         if lattice == "bcc":
             if self.dim != 3:
-                raise InputError(f"scene {self.case}: fluid_box(lattice='bcc') is 3D only (the square lattice is "
-                                 f"stable in 2D): leave lattice at 'cubic'")
+                raise InputError(
+                    f"scene {self.case}: fluid_box(lattice='bcc') is 3D only (the square lattice is "
+                    f"stable in 2D): leave lattice at 'cubic'"
+                )
             if np.any(hi[:2] - lo[:2] < 2 * self.dx):
-                raise InputError(f"scene {self.case}: fluid_box(lattice='bcc') needs a box at least 2 dx wide "
-                                 f"along x and y (got {(hi - lo)[:2].tolist()} m at dx = {self.dx} m)")
+                raise InputError(
+                    f"scene {self.case}: fluid_box(lattice='bcc') needs a box at least 2 dx wide "
+                    f"along x and y (got {(hi - lo)[:2].tolist()} m at dx = {self.dx} m)"
+                )
             pts = geometry.bcc_box(lo, hi, self.dx, len(pts), 0.5 * self.dx)
         self._fluid.append(pts)
         return pts
@@ -307,17 +349,21 @@ class SceneBuilder:
         m = load_mesh(mesh, scale, self.dx, self.hi - self.lo)
         open_edges = m.open_edges()
         if open_edges:
-            raise InputError(f"scene {self.case}: mesh {m.name} is not watertight: {open_edges} open edge(s) (edges "
-                             f"not shared by exactly two triangles), so its inside is undefined; fluid_inside_mesh "
-                             f"needs a closed surface: close the mesh, or fill with fluid_box")
+            raise InputError(
+                f"scene {self.case}: mesh {m.name} is not watertight: {open_edges} open edge(s) (edges "
+                f"not shared by exactly two triangles), so its inside is undefined; fluid_inside_mesh "
+                f"needs a closed surface: close the mesh, or fill with fluid_box"
+            )
         lo, hi = m.points.min(axis=0), m.points.max(axis=0)
         origin = lo if origin is None else self._vector(origin, "origin")
         start = origin + np.floor((lo - origin) / self.dx) * self.dx
         pts = geometry.lattice_box(start, hi + self.dx, self.dx)
         pts = pts[np.abs(winding_number(pts, m)) > 0.5]
         if len(pts) == 0:
-            raise InputError(f"scene {self.case}: mesh {m.name} holds no lattice point at dx = {self.dx} m (it spans "
-                             f"{m.extent.tolist()} m): choose a smaller dx")
+            raise InputError(
+                f"scene {self.case}: mesh {m.name} holds no lattice point at dx = {self.dx} m (it spans "
+                f"{m.extent.tolist()} m): choose a smaller dx"
+            )
         self._fluid.append(pts)
         return pts
 
@@ -341,7 +387,7 @@ class SceneBuilder:
         sign = 1.0 if fluid_side == "left" else -1.0
         points = [self._vector(p, "polyline point") for p in points]
         for i in range(len(points) - 1):
-            seg = geometry.wall_segment(points[i], points[i + 1], s)[(1 if i else 0):]
+            seg = geometry.wall_segment(points[i], points[i + 1], s)[(1 if i else 0) :]
             t = points[i + 1] - points[i]
             n = sign * np.array([-t[1], t[0]]) / max(np.linalg.norm(t), 1e-300)
             nrm = np.tile(n, (len(seg), 1))
@@ -396,8 +442,7 @@ class SceneBuilder:
         pts = geometry.wall_rectangle(point - 0.5 * a * u - 0.5 * b * v, a * u, b * v, s)
         return self._add_walls(pts, np.tile(normal, (len(pts), 1)))
 
-    def wall_mesh(self, mesh, resample=True, fluid_side: str | None = "inside", flip: bool = False,
-                  scale: float = 1.0):
+    def wall_mesh(self, mesh, resample=True, fluid_side: str | None = "inside", flip: bool = False, scale: float = 1.0):
         """3D: wall particles on a triangle mesh (file, meshio.Mesh or TriMesh). resample: True (the wall spacing
         wall_dx_over_dx dx), a spacing in m, or None/False (one particle per mesh node, as given). fluid_side:
         "inside" (a tank), "outside" (an obstacle) or None (normals by the triangles' winding, right-hand rule);
@@ -415,19 +460,25 @@ class SceneBuilder:
             edges, _, _ = m.edge_counts()
             longest = float(np.linalg.norm(m.points[edges[:, 0]] - m.points[edges[:, 1]], axis=1).max())
             if longest > 2.0 * self.wall_spacing:
-                warnings.warn(f"{what}: the nodes of mesh {m.name} are up to {longest:.3g} m apart, more than 2 x the "
-                              f"wall spacing {self.wall_spacing:.3g} m: fluid can pass between the wall particles; "
-                              f"use resample=True (or a finer mesh)", UserWarning, stacklevel=2)
+                warnings.warn(
+                    f"{what}: the nodes of mesh {m.name} are up to {longest:.3g} m apart, more than 2 x the "
+                    f"wall spacing {self.wall_spacing:.3g} m: fluid can pass between the wall particles; "
+                    f"use resample=True (or a finer mesh)",
+                    UserWarning,
+                    stacklevel=2,
+                )
             return self._add_walls(m.points.copy(), vn)
         s = self.wall_spacing if resample is True else float(resample)
         if not (math.isfinite(s) and s > 0):
             raise InputError(f"{what}: resample={resample!r} must be True, None or a positive spacing in m")
         estimate = 2.0 * m.area() / (s * s)
         if estimate > MAX_WALL_PARTICLES:
-            raise InputError(f"{what}: resampling mesh {m.name} (area {m.area():.4g} m^2, spans "
-                             f"{' x '.join(f'{e:.4g}' for e in m.extent)}) at {s:.3g} m would make about "
-                             f"{estimate:.3g} wall particles: is it in millimetres? scale it with scale=0.001, or "
-                             f"choose a larger spacing")
+            raise InputError(
+                f"{what}: resampling mesh {m.name} (area {m.area():.4g} m^2, spans "
+                f"{' x '.join(f'{e:.4g}' for e in m.extent)}) at {s:.3g} m would make about "
+                f"{estimate:.3g} wall particles: is it in millimetres? scale it with scale=0.001, or "
+                f"choose a larger spacing"
+            )
         pts, nrm = _resample(m, normals, s)
         return self._add_walls(pts, nrm)
 
@@ -439,25 +490,48 @@ class SceneBuilder:
             raise InputError(f"scene {self.case}: {what} must be a nonzero vector, got {v.tolist()}")
         return v / n
 
-    def inlet(self, centre, normal, discharge, width: float = 0.0, height: float = 0.0, diameter: float = 0.0,
-              tangent=None, name: str | None = None, density=None, buffer: float = 0.0) -> Inlet:
+    def inlet(
+        self,
+        centre,
+        normal,
+        discharge,
+        width: float = 0.0,
+        height: float = 0.0,
+        diameter: float = 0.0,
+        tangent=None,
+        name: str | None = None,
+        density=None,
+        buffer: float = 0.0,
+    ) -> Inlet:
         """An inlet (inflow.py) feeding `discharge` Q (m^2/s in 2D, m^3/s in 3D; a number or a table
         [(t, Q), ...], piecewise linear) along `normal` (into the domain; normalised here): 2D a segment of
         `width`; 3D a rectangle `width` x `height` (width along `tangent`, default horizontal) or, with
         `diameter`, a circle. `buffer`: the length (m) of the zone downstream of the inlet whose fluid moves at
         the inlet's velocity (a submerged inlet needs one, e.g. 4 dx; 0: a free jet)."""
-        inlet = Inlet(centre=self._vector(centre, "inlet centre"), normal=self._unit(normal, "inlet normal"),
-                      width=float(width), height=float(height), diameter=float(diameter), discharge=discharge,
-                      dx=self.dx, name=name or f"inlet{len(self._inlets) + 1}", density=density,
-                      tangent=None if tangent is None else self._unit(tangent, "inlet tangent"), buffer=float(buffer))
+        inlet = Inlet(
+            centre=self._vector(centre, "inlet centre"),
+            normal=self._unit(normal, "inlet normal"),
+            width=float(width),
+            height=float(height),
+            diameter=float(diameter),
+            discharge=discharge,
+            dx=self.dx,
+            name=name or f"inlet{len(self._inlets) + 1}",
+            density=density,
+            tangent=None if tangent is None else self._unit(tangent, "inlet tangent"),
+            buffer=float(buffer),
+        )
         self._inlets.append(inlet)
         return inlet
 
     def outlet(self, point, normal, name: str | None = None) -> Outlet:
         """An outlet plane (outflow.py) through `point`, `normal` pointing out of the domain (normalised here):
         fluid beyond it leaves the run and is counted in particles_out."""
-        outlet = Outlet(self._vector(point, "outlet point"), self._unit(normal, "outlet normal"),
-                        name=name or f"outlet{len(self._outlets) + 1}")
+        outlet = Outlet(
+            self._vector(point, "outlet point"),
+            self._unit(normal, "outlet normal"),
+            name=name or f"outlet{len(self._outlets) + 1}",
+        )
         self._outlets.append(outlet)
         return outlet
 
@@ -470,22 +544,33 @@ class SceneBuilder:
         """Free-surface level above a horizontal position (column level_<name>_m)."""
         return self._gauge(LevelGauge(name, tuple(np.atleast_1d(np.asarray(point, float))), bottom, top))
 
-    def level_line(self, name: str, start, end, n: int, bottom: float | None = None,
-                   top: float | None = None) -> LevelLineGauge:
+    def level_line(
+        self, name: str, start, end, n: int, bottom: float | None = None, top: float | None = None
+    ) -> LevelLineGauge:
         """Levels at n points from start to end (columns level_<name>_<k>_m; profiles in gauges.h5)."""
-        return self._gauge(LevelLineGauge(name, tuple(np.atleast_1d(np.asarray(start, float))),
-                                          tuple(np.atleast_1d(np.asarray(end, float))), int(n), bottom, top))
+        return self._gauge(
+            LevelLineGauge(
+                name,
+                tuple(np.atleast_1d(np.asarray(start, float))),
+                tuple(np.atleast_1d(np.asarray(end, float))),
+                int(n),
+                bottom,
+                top,
+            )
+        )
 
     def discharge_gauge(self, name: str, points, direction, thickness: float | None = None) -> DischargeGauge:
         """Discharge through a segment (2D: two points) or plane polygon (3D), positive along `direction`
         (column q_<name>_m2s in 2D, q_<name>_m3s in 3D)."""
-        return self._gauge(DischargeGauge(name, np.asarray(points, float), tuple(np.asarray(direction, float)),
-                                          thickness))
+        return self._gauge(
+            DischargeGauge(name, np.asarray(points, float), tuple(np.asarray(direction, float)), thickness)
+        )
 
     def force_gauge(self, name: str, lo, hi) -> ForceGauge:
         """The fluid's force on the wall particles in the box [lo, hi] (columns fx_<name>_N, ...)."""
-        return self._gauge(ForceGauge(name, tuple(self._vector(lo, f"gauge {name} lo")),
-                                      tuple(self._vector(hi, f"gauge {name} hi"))))
+        return self._gauge(
+            ForceGauge(name, tuple(self._vector(lo, f"gauge {name} lo")), tuple(self._vector(hi, f"gauge {name} hi")))
+        )
 
     def _gauge(self, gauge):
         self._gauges.append(gauge)
@@ -513,11 +598,23 @@ class SceneBuilder:
         else:
             surface = float(height.max()) + 0.5 * self.dx if len(fluid) else 0.0
         depth = max(surface - float(height.min()) + 0.5 * self.dx, self.dx) if len(fluid) else self.dx
-        scene = Scene(case=self.case, dim=d, params=dict(self.params), lo=self.lo.copy(), hi=self.hi.copy(),
-                      fluid=fluid, walls=walls, gravity=self.gravity.copy(), depth_max=depth,
-                      periodic=self.periodic, still_water_level=self.still_water_level,
-                      wall_normals=normals if len(walls) else None, inlets=list(self._inlets),
-                      outlets=list(self._outlets), device_gauges=list(self._gauges))
+        scene = Scene(
+            case=self.case,
+            dim=d,
+            params=dict(self.params),
+            lo=self.lo.copy(),
+            hi=self.hi.copy(),
+            fluid=fluid,
+            walls=walls,
+            gravity=self.gravity.copy(),
+            depth_max=depth,
+            periodic=self.periodic,
+            still_water_level=self.still_water_level,
+            wall_normals=normals if len(walls) else None,
+            inlets=list(self._inlets),
+            outlets=list(self._outlets),
+            device_gauges=list(self._gauges),
+        )
         if self.hydrostatic and g > 0 and len(fluid):
             scene.fluid_rho = geometry.hydrostatic_density(height, surface, self.params["rho0"], scene.sound_speed, g)
         with warnings.catch_warnings():

@@ -71,6 +71,7 @@ class _Gauge:
 class PointGauge(_Gauge):
     """Velocity and pressure at a point, Shepard-interpolated over the fluid within 2h; `dry` (NaN unless set)
     where no fluid is within 2h (a wall pressure sensor the water has not reached reads 0: dry=0.0)."""
+
     name: str
     point: tuple
     dry: float = float("nan")
@@ -80,22 +81,24 @@ class PointGauge(_Gauge):
         if p.shape != (1, scene.dim) or not np.all(np.isfinite(p)):
             raise InputError(f"{self._where(scene)}: point must have {scene.dim} coordinates, got {self.point}")
         if not _inside(scene, p):
-            raise InputError(f"{self._where(scene)}: point {p[0].tolist()} is outside the domain box (lo "
-                             f"{scene.lo.tolist()}, hi {scene.hi.tolist()})")
+            raise InputError(
+                f"{self._where(scene)}: point {p[0].tolist()} is outside the domain box (lo "
+                f"{scene.lo.tolist()}, hi {scene.hi.tolist()})"
+            )
         return p
 
     def columns(self, scene) -> list[str]:
-        return [f"v{a}_{self.name}_m_s" for a in _axis_names(scene.dim)] + \
-            [f"p_{self.name}_Pa"]
+        return [f"v{a}_{self.name}_m_s" for a in _axis_names(scene.dim)] + [f"p_{self.name}_Pa"]
 
     def values(self, scene, probes: np.ndarray) -> list[float]:
         v = probes[0]
         dry = not v[scene.dim + 1] > 0
-        return [float(self.dry) if dry else float(x) for x in v[:scene.dim + 1]]
+        return [float(self.dry) if dry else float(x) for x in v[: scene.dim + 1]]
 
 
 class _Columns(_Gauge):
     """Vertical columns of probes, bottom to top, dz apart, and the level read from their fill fractions."""
+
     bottom: float | None
     top: float | None
     dz: float | None
@@ -106,8 +109,9 @@ class _Columns(_Gauge):
         hi = scene.hi[axis] if self.top is None else float(self.top)
         dz = 0.25 * scene.dx if self.dz is None else float(self.dz)
         if not (hi > lo and dz > 0):
-            raise InputError(f"{self._where(scene)}: the column needs top > bottom and dz > 0 (got bottom {lo}, top "
-                             f"{hi}, dz {dz})")
+            raise InputError(
+                f"{self._where(scene)}: the column needs top > bottom and dz > 0 (got bottom {lo}, top {hi}, dz {dz})"
+            )
         return np.minimum(lo + dz * np.arange(int(np.floor((hi - lo) / dz + 1e-9)) + 1), hi)
 
     def _horizontal(self, scene, point) -> np.ndarray:
@@ -115,8 +119,10 @@ class _Columns(_Gauge):
         axis, _ = _vertical(scene)
         p = np.atleast_1d(np.asarray(point, dtype=float))
         if p.shape not in ((scene.dim - 1,), (scene.dim,)) or not np.all(np.isfinite(p)):
-            raise InputError(f"{self._where(scene)}: point must have {scene.dim - 1} (horizontal) or {scene.dim} "
-                             f"coordinates, got {point}")
+            raise InputError(
+                f"{self._where(scene)}: point must have {scene.dim - 1} (horizontal) or {scene.dim} "
+                f"coordinates, got {point}"
+            )
         return np.delete(p, axis) if p.shape == (scene.dim,) else p
 
     def _column(self, scene, horizontal: np.ndarray) -> np.ndarray:
@@ -124,8 +130,10 @@ class _Columns(_Gauge):
         z = self._heights(scene)
         pts = np.insert(np.repeat(horizontal.reshape(1, -1), len(z), axis=0), axis, z, axis=1)
         if not _inside(scene, pts):
-            raise InputError(f"{self._where(scene)}: the column at {horizontal.tolist()} from {z[0]:g} to {z[-1]:g} m "
-                             f"leaves the domain box (lo {scene.lo.tolist()}, hi {scene.hi.tolist()})")
+            raise InputError(
+                f"{self._where(scene)}: the column at {horizontal.tolist()} from {z[0]:g} to {z[-1]:g} m "
+                f"leaves the domain box (lo {scene.lo.tolist()}, hi {scene.hi.tolist()})"
+            )
         return pts
 
     @staticmethod
@@ -146,6 +154,7 @@ class LevelGauge(_Columns):
     """Free-surface elevation above a point: the highest height of the column where the fill fraction crosses
     1/2. `point`: the horizontal position (x in 2D; x, y in 3D), or a full point whose vertical coordinate is
     ignored. `bottom`, `top`: the column's extent (default: the domain box); `dz` its probe spacing (dx / 4)."""
+
     name: str
     point: tuple
     bottom: float | None = None
@@ -166,6 +175,7 @@ class LevelGauge(_Columns):
 class LevelLineGauge(_Columns):
     """Levels at n points evenly spaced from `start` to `end` (horizontal positions, as LevelGauge's point):
     columns level_<name>_<k>_m, and in gauges.h5 the profile per sample."""
+
     name: str
     start: tuple
     end: tuple
@@ -198,6 +208,7 @@ class DischargeGauge(_Gauge):
     order around it). `direction`: the sense counted positive (any vector with a component across the
     section). Q = sum_b V_b (v_b . n) / delta over the fluid within delta / 2 of the section (`thickness` delta,
     default 2h), a volume average of the flux over the slab."""
+
     name: str
     points: tuple
     direction: tuple
@@ -211,8 +222,9 @@ class DischargeGauge(_Gauge):
         if pts.ndim != 2 or pts.shape[1] != d or not np.all(np.isfinite(pts)) or direction.shape != (d,):
             raise InputError(f"{where}: points must be an (n, {d}) array and direction a {d}-vector")
         if not _inside(scene, pts):
-            raise InputError(f"{where}: the section leaves the domain box (lo {scene.lo.tolist()}, hi "
-                             f"{scene.hi.tolist()})")
+            raise InputError(
+                f"{where}: the section leaves the domain box (lo {scene.lo.tolist()}, hi {scene.hi.tolist()})"
+            )
         centre = pts.mean(axis=0)
         if d == 2:
             if len(pts) != 2 or np.linalg.norm(pts[1] - pts[0]) == 0:
@@ -228,18 +240,29 @@ class DischargeGauge(_Gauge):
             if np.max(np.abs((pts - centre) @ normal)) > 1e-6 * max(1.0, float(np.ptp(pts))):
                 raise InputError(f"{where}: the polygon's points are not in one plane")
         if abs(normal @ direction) < 1e-9 * max(np.linalg.norm(direction), 1e-300):
-            raise InputError(f"{where}: direction {direction.tolist()} lies in the section; give the sense of flow "
-                             f"to count positive (across it)")
+            raise InputError(
+                f"{where}: direction {direction.tolist()} lies in the section; give the sense of flow "
+                f"to count positive (across it)"
+            )
         if normal @ direction < 0:
             normal, v = -normal, -v
         thickness = 2.0 * scene.h if self.thickness is None else float(self.thickness)
         if not thickness > 0:
             raise InputError(f"{where}: thickness must be positive")
         rel = pts - centre
-        verts = [[float(a), 0.0] for a in sorted([rel[0] @ u, rel[1] @ u])] if d == 2 else \
-            [[float(p @ u), float(p @ v)] for p in rel]
-        return {"centre": _pad3(centre), "normal": _pad3(normal), "u": _pad3(u), "v": _pad3(v), "thickness": thickness,
-                "vertices": verts}
+        verts = (
+            [[float(a), 0.0] for a in sorted([rel[0] @ u, rel[1] @ u])]
+            if d == 2
+            else [[float(p @ u), float(p @ v)] for p in rel]
+        )
+        return {
+            "centre": _pad3(centre),
+            "normal": _pad3(normal),
+            "u": _pad3(u),
+            "v": _pad3(v),
+            "thickness": thickness,
+            "vertices": verts,
+        }
 
     def columns(self, scene) -> list[str]:
         return [f"q_{self.name}_{'m3s' if scene.dim == 3 else 'm2s'}"]
@@ -249,6 +272,7 @@ class DischargeGauge(_Gauge):
 class ForceGauge(_Gauge):
     """The fluid's force on the wall particles inside the box [lo, hi] (N; N per metre of width in 2D): minus
     their Lennard-Jones pushes on the fluid (the friction term, when on, is not included)."""
+
     name: str
     lo: tuple
     hi: tuple
@@ -259,8 +283,10 @@ class ForceGauge(_Gauge):
             raise InputError(f"{self._where(scene)}: lo and hi must be {scene.dim}-vectors with hi >= lo")
         inside = np.all((scene.walls >= lo) & (scene.walls <= hi), axis=1) if len(scene.walls) else np.zeros(0, bool)
         if not np.any(inside):
-            raise InputError(f"{self._where(scene)}: no wall particle lies in the box lo {lo.tolist()}, hi "
-                             f"{hi.tolist()}: put the box around the wall patch")
+            raise InputError(
+                f"{self._where(scene)}: no wall particle lies in the box lo {lo.tolist()}, hi "
+                f"{hi.tolist()}: put the box around the wall patch"
+            )
         return {"lo": _pad3(lo), "hi": _pad3(hi)}
 
     def columns(self, scene) -> list[str]:
@@ -274,14 +300,18 @@ def check_gauges(scene) -> list[str]:
     columns: list[str] = []
     for g in scene.device_gauges:
         if not isinstance(g, _Gauge):
-            raise InputError(f"scene {scene.case}: device_gauges holds {g!r}; use PointGauge, LevelGauge, "
-                             f"LevelLineGauge, DischargeGauge or ForceGauge")
+            raise InputError(
+                f"scene {scene.case}: device_gauges holds {g!r}; use PointGauge, LevelGauge, "
+                f"LevelLineGauge, DischargeGauge or ForceGauge"
+            )
         g.check_name(scene)
         own = g.columns(scene)
         clash = [c for c in own if c in names]
         if clash:
-            raise InputError(f"scene {scene.case}: two gauges are named {g.name!r} and both give the column "
-                             f"{clash[0]}: give each its own name")
+            raise InputError(
+                f"scene {scene.case}: two gauges are named {g.name!r} and both give the column "
+                f"{clash[0]}: give each its own name"
+            )
         names.update(own)
         columns += own
         if isinstance(g, (PointGauge, _Columns)):

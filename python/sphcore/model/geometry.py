@@ -61,7 +61,7 @@ def wall_segment(p0, p1, spacing: float) -> np.ndarray:
 
 def wall_polyline(points, spacing: float) -> np.ndarray:
     """Wall particles along a 2D polyline, shared corners once."""
-    pieces = [wall_segment(points[i], points[i + 1], spacing)[(1 if i else 0):] for i in range(len(points) - 1)]
+    pieces = [wall_segment(points[i], points[i + 1], spacing)[(1 if i else 0) :] for i in range(len(points) - 1)]
     return np.concatenate(pieces, axis=0)
 
 

@@ -61,8 +61,9 @@ def parse_hydrograph(text: str) -> list[tuple[float, float]]:
         try:
             t, q = (float(v) for v in item.split(":"))
         except ValueError:
-            raise InputError(f"hydrograph {text!r}: write T:Q pairs separated by commas, e.g. 0:0.02,1:0.02,1.2:0.03"
-                             ) from None
+            raise InputError(
+                f"hydrograph {text!r}: write T:Q pairs separated by commas, e.g. 0:0.02,1:0.02,1.2:0.03"
+            ) from None
         table.append((t, q))
     check_table(table, text)
     return table
@@ -105,8 +106,11 @@ class Inlet:
         self.normal = np.asarray(self.normal, dtype=float)
         if not self.shape:
             self.shape = "segment" if self.centre.size == 2 else ("circle" if self.diameter > 0 else "rectangle")
-        table = [(0.0, float(self.discharge))] if np.isscalar(self.discharge) else \
-            [(float(t), float(q)) for t, q in self.discharge]
+        table = (
+            [(0.0, float(self.discharge))]
+            if np.isscalar(self.discharge)
+            else [(float(t), float(q)) for t, q in self.discharge]
+        )
         check_table(table, self.name)
         t = np.array([a for a, _ in table])
         q = np.array([b for _, b in table])
@@ -222,10 +226,17 @@ class Inlet:
         to a wall particle, is an InputError."""
         d = scene.dim
         where = f"scene {scene.case}: {self.name}"
-        if self.centre.shape != (d,) or self.normal.shape != (d,) or not np.all(np.isfinite(self.centre)) \
-                or not np.all(np.isfinite(self.normal)) or abs(np.linalg.norm(self.normal) - 1) > 1e-9:
-            raise InputError(f"{where}: centre must be a point of {d} coordinates and normal a unit vector into the "
-                             f"domain, got centre {self.centre}, normal {self.normal}")
+        if (
+            self.centre.shape != (d,)
+            or self.normal.shape != (d,)
+            or not np.all(np.isfinite(self.centre))
+            or not np.all(np.isfinite(self.normal))
+            or abs(np.linalg.norm(self.normal) - 1) > 1e-9
+        ):
+            raise InputError(
+                f"{where}: centre must be a point of {d} coordinates and normal a unit vector into the "
+                f"domain, got centre {self.centre}, normal {self.normal}"
+            )
         allowed = ("segment",) if d == 2 else ("rectangle", "circle")
         if self.shape not in allowed:
             raise InputError(f"{where}: shape {self.shape!r} is not a {d}D inlet; use {' or '.join(allowed)}")
@@ -242,19 +253,22 @@ class Inlet:
         pts = self.layer_points()
         outside = np.any((pts < scene.lo) | (pts > scene.hi), axis=1)
         if np.any(outside):
-            raise InputError(f"{where} at {self.centre.tolist()} ({self.shape}) lies outside the domain box (lo "
-                             f"{scene.lo.tolist()}, hi {scene.hi.tolist()}): move the inlet inside it or enlarge "
-                             f"the domain")
+            raise InputError(
+                f"{where} at {self.centre.tolist()} ({self.shape}) lies outside the domain box (lo "
+                f"{scene.lo.tolist()}, hi {scene.hi.tolist()}): move the inlet inside it or enlarge "
+                f"the domain"
+            )
         if len(scene.walls):
-
             r0 = scene.params["lj_r0_over_dx"] * scene.dx
             limit = scene.MIN_WALL_CLEARANCE * r0
             near, _ = nearest_point(pts, scene.walls, max(limit, scene.dx))
             if np.any(near < limit):
                 i = int(np.argmin(near))
-                raise InputError(f"{where} overlaps a wall: its particle at {pts[i].tolist()} is "
-                                 f"{near[i]:.3g} m from a wall particle, less than {scene.MIN_WALL_CLEARANCE} x the "
-                                 f"wall range r0 = {r0:.3g} m; move the inlet off the wall")
+                raise InputError(
+                    f"{where} overlaps a wall: its particle at {pts[i].tolist()} is "
+                    f"{near[i]:.3g} m from a wall particle, less than {scene.MIN_WALL_CLEARANCE} x the "
+                    f"wall range r0 = {r0:.3g} m; move the inlet off the wall"
+                )
 
     # ---- the buffer zone ------------------------------------------------------------------------------
     def buffer_row(self) -> list[float]:
@@ -268,8 +282,12 @@ class Inlet:
         u = self.velocity(t_ref) * self.normal
         half_h = 0.5 * self.height if self.shape == "rectangle" else 0.0
         radius = 0.5 * self.diameter if self.shape == "circle" else 0.0
-        return [float(v) for part in (self.centre, self.normal, tangent, bitangent, u) for v in part] + \
-            [float(self.buffer), 0.5 * float(self.width), float(half_h), float(radius)]
+        return [float(v) for part in (self.centre, self.normal, tangent, bitangent, u) for v in part] + [
+            float(self.buffer),
+            0.5 * float(self.width),
+            float(half_h),
+            float(radius),
+        ]
 
     # ---- emission ------------------------------------------------------------------------------------
     def emit(self, time: float) -> tuple[np.ndarray, np.ndarray]:

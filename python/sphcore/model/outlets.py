@@ -34,22 +34,35 @@ class Outlet:
 
     def check(self, scene) -> None:
         d = scene.dim
-        if self.point.shape != (d,) or self.normal.shape != (d,) or not np.all(np.isfinite(self.point)) \
-                or not np.all(np.isfinite(self.normal)) or abs(np.linalg.norm(self.normal) - 1) > 1e-9:
-            raise InputError(f"scene {scene.case}: {self.name}: point must be a point of {d} coordinates and normal a "
-                             f"unit vector out of the domain, got point {self.point}, normal {self.normal}")
+        if (
+            self.point.shape != (d,)
+            or self.normal.shape != (d,)
+            or not np.all(np.isfinite(self.point))
+            or not np.all(np.isfinite(self.normal))
+            or abs(np.linalg.norm(self.normal) - 1) > 1e-9
+        ):
+            raise InputError(
+                f"scene {scene.case}: {self.name}: point must be a point of {d} coordinates and normal a "
+                f"unit vector out of the domain, got point {self.point}, normal {self.normal}"
+            )
         if np.any(self.point < scene.lo) or np.any(self.point > scene.hi):
-            raise InputError(f"scene {scene.case}: {self.name} at {self.point.tolist()} lies outside the domain box "
-                             f"(lo {scene.lo.tolist()}, hi {scene.hi.tolist()}): put the outlet plane inside it")
+            raise InputError(
+                f"scene {scene.case}: {self.name} at {self.point.tolist()} lies outside the domain box "
+                f"(lo {scene.lo.tolist()}, hi {scene.hi.tolist()}): put the outlet plane inside it"
+            )
         for axis in range(d):
             if scene.periodic[axis] and abs(self.normal[axis]) > 1e-12:
-                raise InputError(f"scene {scene.case}: {self.name}: its normal has a component along the periodic "
-                                 f"axis {'xyz'[axis]}; an outlet must be parallel to periodic axes")
+                raise InputError(
+                    f"scene {scene.case}: {self.name}: its normal has a component along the periodic "
+                    f"axis {'xyz'[axis]}; an outlet must be parallel to periodic axes"
+                )
         n = int(np.count_nonzero(self.beyond(scene.fluid))) if len(scene.fluid) else 0
         if n:
-            raise InputError(f"scene {scene.case}: {self.name}: {n} fluid particles start beyond it and would be "
-                             f"removed at the first step: move the plane downstream or check its normal (it points "
-                             f"out of the domain)")
+            raise InputError(
+                f"scene {scene.case}: {self.name}: {n} fluid particles start beyond it and would be "
+                f"removed at the first step: move the plane downstream or check its normal (it points "
+                f"out of the domain)"
+            )
 
     def config_row(self) -> list[float]:
         return [float(v) for v in self.point] + [float(v) for v in self.normal]

@@ -72,10 +72,14 @@ def smoothing_ratio(value) -> str | None:
     if msg is None or _is_nan(value) or not isinstance(value, (int, float)) or not math.isfinite(value):
         return msg
     if value < lo:
-        return (f"makes h = {value:g} dx, too small for dx: each particle sees too few neighbours for the kernel "
-                f"sums; give h_over_dx in [{lo}, {hi}] (1.5 is the default)")
-    return (f"makes h = {value:g} dx, too large for dx: the kernel smooths over {2 * value:g} spacings and the "
-            f"neighbour count grows as (h/dx)^d; give h_over_dx in [{lo}, {hi}] (1.5 is the default)")
+        return (
+            f"makes h = {value:g} dx, too small for dx: each particle sees too few neighbours for the kernel "
+            f"sums; give h_over_dx in [{lo}, {hi}] (1.5 is the default)"
+        )
+    return (
+        f"makes h = {value:g} dx, too large for dx: the kernel smooths over {2 * value:g} spacings and the "
+        f"neighbour count grows as (h/dx)^d; give h_over_dx in [{lo}, {hi}] (1.5 is the default)"
+    )
 
 
 #: Parameters every case accepts. Cases override defaults (dx, t_end, output and gauge intervals).
@@ -84,59 +88,95 @@ COMMON = {
     "t_end": Parameter(1.0, "simulated time to reach (s)", positive),
     "h_over_dx": Parameter(1.5, "smoothing length over dx (1 to 3; consistency suffers below 1.5)", smoothing_ratio),
     "kernel": Parameter(EFFECT_AXES["kernel"][1], "smoothing kernel", choices=EFFECT_AXES["kernel"][0]),
-    "dt_preset": Parameter("default", "time-step criteria: default (conservative) or paper (METHOD.md eq. 9)",
-                           choices=("default", "paper")),
+    "dt_preset": Parameter(
+        "default", "time-step criteria: default (conservative) or paper (METHOD.md eq. 9)", choices=("default", "paper")
+    ),
     "dt_acoustic_coef": Parameter(0.0, "override the preset's acoustic coefficient (0: preset)", non_negative),
     "dt_force_coef": Parameter(0.0, "override the preset's force coefficient (0: preset)", non_negative),
     "dt_fixed": Parameter(0.0, "fixed time step in s (0: variable)", non_negative),
-    "dt_viscous_coef": Parameter(0.125, "viscosity=laminar: dt <= coef h^2 / nu (Morris et al. 1997), on top of "
-                                        "the preset's criteria", in_range(0.001, 1.0)),
-    "alpha": Parameter(_SOLVER.alpha, "artificial viscosity alpha (METHOD.md: 0.01 for free-surface flows); the base alpha0 "
-                             "of viscosity=vorticity", in_range(0.0, 10.0)),
+    "dt_viscous_coef": Parameter(
+        0.125,
+        "viscosity=laminar: dt <= coef h^2 / nu (Morris et al. 1997), on top of the preset's criteria",
+        in_range(0.001, 1.0),
+    ),
+    "alpha": Parameter(
+        _SOLVER.alpha,
+        "artificial viscosity alpha (METHOD.md: 0.01 for free-surface flows); the base alpha0 of viscosity=vorticity",
+        in_range(0.0, 10.0),
+    ),
     "beta": Parameter(_SOLVER.beta, "artificial viscosity beta", in_range(0.0, 10.0)),
     # Effects a scene declares (docs/physics.md). They choose the compiled effect set and the solver settings.
-    "viscosity": Parameter(EFFECT_AXES["viscosity"][1], "viscosity model: artificial (Monaghan, one alpha), vorticity (alpha_vor "
-                                         "grows with the local vorticity) or laminar (Morris et al. 1997, nu)",
-                           choices=EFFECT_AXES["viscosity"][0]),
-    "density_treatment": Parameter("none", "density noise treatment: none, global (clip to mean +- 2 std, the "
-                                           "paper's filter), hydrostatic (the same on the deviation from the "
-                                           "hydrostatic density) or delta (delta-SPH diffusion)",
-                                   choices=("none", "global", "hydrostatic", "delta")),
-    "wall_band": Parameter(_SOLVER.wall_band, "density_treatment=hydrostatic and delta leave alone the fluid with a wall "
-                                 "particle inside its kernel support, whose density excess carries the wall's "
-                                 "pressure (docs/physics.md); false: treat all fluid"),
-    "wall_band_over_dx": Parameter(_SOLVER.wall_band_over_dx, "width of the wall band over dx, from the wall particles", in_range(0.0, 10.0)),
+    "viscosity": Parameter(
+        EFFECT_AXES["viscosity"][1],
+        "viscosity model: artificial (Monaghan, one alpha), vorticity (alpha_vor "
+        "grows with the local vorticity) or laminar (Morris et al. 1997, nu)",
+        choices=EFFECT_AXES["viscosity"][0],
+    ),
+    "density_treatment": Parameter(
+        "none",
+        "density noise treatment: none, global (clip to mean +- 2 std, the "
+        "paper's filter), hydrostatic (the same on the deviation from the "
+        "hydrostatic density) or delta (delta-SPH diffusion)",
+        choices=("none", "global", "hydrostatic", "delta"),
+    ),
+    "wall_band": Parameter(
+        _SOLVER.wall_band,
+        "density_treatment=hydrostatic and delta leave alone the fluid with a wall "
+        "particle inside its kernel support, whose density excess carries the wall's "
+        "pressure (docs/physics.md); false: treat all fluid",
+    ),
+    "wall_band_over_dx": Parameter(
+        _SOLVER.wall_band_over_dx, "width of the wall band over dx, from the wall particles", in_range(0.0, 10.0)
+    ),
     "c_s": Parameter(0.0, "sound speed in m/s (0: automatic, c_s_factor x the largest expected speed)", non_negative),
     "c_s_factor": Parameter(10.0, "automatic sound speed over the largest expected speed", in_range(1.0, 100.0)),
     "rho0": Parameter(_SOLVER.rho0, "reference density (kg/m^3)", positive),
     "lj_d0_over_gH": Parameter(5.0, "Lennard-Jones strength d0 over g H_max", positive),
-    "lj_r0_over_dx": Parameter(0.5, "Lennard-Jones range r0 over dx (fluid starts at least r0 from walls)",
-                               in_range(0.1, 2.0)),
+    "lj_r0_over_dx": Parameter(
+        0.5, "Lennard-Jones range r0 over dx (fluid starts at least r0 from walls)", in_range(0.1, 2.0)
+    ),
     "lj_p1": Parameter(_SOLVER.lj_p1, "Lennard-Jones repulsive exponent", in_range(1, 16)),
     "lj_p2": Parameter(_SOLVER.lj_p2, "Lennard-Jones attractive exponent (p2 < p1)", in_range(0, 15)),
     "wall_dx_over_dx": Parameter(0.5, "wall particle spacing over dx", in_range(0.1, 1.0)),
     "output_interval": Parameter(0.05, "seconds between particle snapshots (0: none)", non_negative),
     "gauge_interval": Parameter(0.002, "seconds between gauge samples", positive),
     "output_vtu": Parameter(False, "also write each snapshot as VTU (meshio) with a particles.pvd collection"),
-    "checkpoint_wall_interval": Parameter(600.0, "also checkpoint after this many seconds of wall time (0: never; "
-                                                 "a long run killed loses at most this much)", non_negative),
-    "checkpoint_interval": Parameter(0.0, "seconds between checkpoints (0: with every snapshot, and always at the "
-                                          "end; with snapshots off, only at the end)", non_negative),
+    "checkpoint_wall_interval": Parameter(
+        600.0,
+        "also checkpoint after this many seconds of wall time (0: never; a long run killed loses at most this much)",
+        non_negative,
+    ),
+    "checkpoint_interval": Parameter(
+        0.0,
+        "seconds between checkpoints (0: with every snapshot, and always at the "
+        "end; with snapshots off, only at the end)",
+        non_negative,
+    ),
     # Run monitors (sphcore.engine.monitors, docs/stability.md): a broken one stops the run with exit code 3.
-    "monitor_energy_growth": Parameter(0.05, "largest growth of the energy above its running minimum, over "
-                                             "rho0 g H V", in_range(0.0, 100.0)),
-    "monitor_volume_change": Parameter(0.03, "largest relative change of the fluid volume sum m/rho",
-                                       in_range(0.0, 10.0)),
-    "monitor_wall_depth_over_dx": Parameter(0.25, "deepest a fluid particle may be past the wall particles' "
-                                                  "surface, over dx", in_range(0.0, 100.0)),
-    "monitor_mach": Parameter(1.0, "largest fluid speed over the sound speed (weak compressibility needs far less)",
-                              in_range(0.01, 100.0)),
-    "monitor_dt_floor": Parameter(0.01, "smallest variable dt over the acoustic estimate (a collapse of the force "
-                                        "criterion is a blow-up)", in_range(0.0, 1.0)),
-    "deterministic": Parameter(_SOLVER.deterministic, "order particles in each cell by id (bitwise-reproducible GPU runs)"),
+    "monitor_energy_growth": Parameter(
+        0.05, "largest growth of the energy above its running minimum, over rho0 g H V", in_range(0.0, 100.0)
+    ),
+    "monitor_volume_change": Parameter(
+        0.03, "largest relative change of the fluid volume sum m/rho", in_range(0.0, 10.0)
+    ),
+    "monitor_wall_depth_over_dx": Parameter(
+        0.25, "deepest a fluid particle may be past the wall particles' surface, over dx", in_range(0.0, 100.0)
+    ),
+    "monitor_mach": Parameter(
+        1.0, "largest fluid speed over the sound speed (weak compressibility needs far less)", in_range(0.01, 100.0)
+    ),
+    "monitor_dt_floor": Parameter(
+        0.01,
+        "smallest variable dt over the acoustic estimate (a collapse of the force criterion is a blow-up)",
+        in_range(0.0, 1.0),
+    ),
+    "deterministic": Parameter(
+        _SOLVER.deterministic, "order particles in each cell by id (bitwise-reproducible GPU runs)"
+    ),
 }
 
 #: (acoustic, force) coefficients of the time step: the default is C++'s; the paper's is METHOD.md eq. 9
+
 
 def _effect_parameter(q: dict) -> "Parameter":
     check = positive if q["positive"] else in_range(q["min"], q["max"])
@@ -195,12 +235,16 @@ def resolve(spec: dict[str, Parameter], overrides: dict[str, Any], case: str) ->
         if isinstance(p.default, float) and isinstance(v, int) and not isinstance(v, bool):
             v = float(v)
         if p.choices is not None and v not in p.choices:
-            raise InputError(f"{key}={v!r} is not valid for case {case}: choose one of {', '.join(map(str, p.choices))}")
+            raise InputError(
+                f"{key}={v!r} is not valid for case {case}: choose one of {', '.join(map(str, p.choices))}"
+            )
         if p.check is not None:
             msg = p.check(v)
             if msg:
                 raise InputError(f"{key}={v!r} {msg} ({p.help})")
         values[key] = v
     if values.get("lj_p2", 0) >= values.get("lj_p1", 1):
-        raise InputError(f"lj_p2={values['lj_p2']} must be smaller than lj_p1={values['lj_p1']} (usually 4, 2 or 12, 4)")
+        raise InputError(
+            f"lj_p2={values['lj_p2']} must be smaller than lj_p1={values['lj_p1']} (usually 4, 2 or 12, 4)"
+        )
     return values

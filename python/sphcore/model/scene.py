@@ -4,9 +4,9 @@ and turned into the solver's settings (sound speed, smoothing length, wall const
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
-import dataclasses
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -64,7 +64,9 @@ class Scene:
     wall_energy_scale: float | None = None  # d0 / lj_d0_over_gH (m^2/s^2); None: max(g depth_max, v_expected^2/2)
     wall_normals: np.ndarray | None = None  # unit normals into the fluid, one per wall particle (None: estimated)
     energy_budget: bool = True  # False where energy is fed in (moving walls, driven periodic flows): no energy monitor
-    gauges: list = field(default_factory=list)  # Python gauges: callables (state) -> dict of column values (copy all fields)
+    gauges: list = field(
+        default_factory=list
+    )  # Python gauges: callables (state) -> dict of column values (copy all fields)
     device_gauges: list = field(default_factory=list)  # sphcore.model.gauges gauges, computed on the backend
     reports: list = field(default_factory=list)  # callables (scene, run_dir, gauges) -> list of PNG names
     inlets: list = field(default_factory=list)  # sphcore.Inlet: fluid fed in at a discharge Q(t)
@@ -79,8 +81,10 @@ class Scene:
     def __setattr__(self, name: str, value) -> None:
         # a declared Scene: a misspelt or undeclared attribute is an error, not a field nobody reads
         if not name.startswith("_") and name not in _FIELDS:
-            raise InputError(f"Scene has no field {name!r}: its fields are {', '.join(sorted(_FIELDS))} "
-                             f"(a case's own values go in data or probes, its check of the results in validation)")
+            raise InputError(
+                f"Scene has no field {name!r}: its fields are {', '.join(sorted(_FIELDS))} "
+                f"(a case's own values go in data or probes, its check of the results in validation)"
+            )
         object.__setattr__(self, name, value)
 
     def __post_init__(self) -> None:
@@ -195,15 +199,20 @@ class Scene:
         test_physics_ii.py)."""
         compiled = compiled_effect_sets() if compiled is None else compiled
         k, v, d = self.params["kernel"], self.viscosity, self.diffusion
-        if self.wall_model == "lj" and self.c_rough == 0.0 and effect_set_name(k, v, "lj", d) not in compiled \
-                and effect_set_name(k, v, "lj_friction", d) in compiled:
+        if (
+            self.wall_model == "lj"
+            and self.c_rough == 0.0
+            and effect_set_name(k, v, "lj", d) not in compiled
+            and effect_set_name(k, v, "lj_friction", d) in compiled
+        ):
             return "lj_friction"
         return self.wall_model
 
     def effect_set(self, compiled: list[str] | None = None) -> str:
         """Name of the compiled effect set this scene runs."""
-        return effect_set_name(self.params["kernel"], self.viscosity, self.compiled_wall_model(compiled),
-                               self.diffusion)
+        return effect_set_name(
+            self.params["kernel"], self.viscosity, self.compiled_wall_model(compiled), self.diffusion
+        )
 
     def dt_coefficients(self) -> tuple[float, float]:
         acoustic, force = DT_PRESETS[self.params["dt_preset"]]
@@ -257,46 +266,65 @@ class Scene:
                 bad = int(np.argwhere(~np.isfinite(arr))[0][0])
                 raise InputError(f"scene {self.case}: {name} position {bad} is NaN or infinite: fix the input arrays")
         if len(self.fluid) == 0 and not self.inlets:
-            raise InputError(f"scene {self.case} has no fluid particles: the fluid regions are empty or smaller than "
-                             f"dx = {self.dx} m; give the scene a fluid region at least dx across, or a smaller dx "
-                             f"(or an inlet that fills it)")
+            raise InputError(
+                f"scene {self.case} has no fluid particles: the fluid regions are empty or smaller than "
+                f"dx = {self.dx} m; give the scene a fluid region at least dx across, or a smaller dx "
+                f"(or an inlet that fills it)"
+            )
         if np.any(self.hi <= self.lo):
             raise InputError(f"scene {self.case}: the domain box has no extent (lo {self.lo}, hi {self.hi})")
         if np.any(self.hi - self.lo < self.dx):
-            raise InputError(f"scene {self.case}: dx = {self.dx} m is larger than the domain "
-                             f"({self.hi - self.lo} m): choose a smaller dx")
+            raise InputError(
+                f"scene {self.case}: dx = {self.dx} m is larger than the domain "
+                f"({self.hi - self.lo} m): choose a smaller dx"
+            )
         for name, arr in (("fluid", self.fluid), ("wall", self.walls)):
             outside = np.any((arr < self.lo) | (arr > self.hi), axis=1)
             if np.any(outside):
                 i = int(np.argmax(outside))
-                raise InputError(f"scene {self.case}: {int(outside.sum())} {name} particle(s) lie outside the domain "
-                                 f"box, the first at {arr[i]}; enlarge the domain (lo {self.lo}, hi {self.hi})")
+                raise InputError(
+                    f"scene {self.case}: {int(outside.sum())} {name} particle(s) lie outside the domain "
+                    f"box, the first at {arr[i]}; enlarge the domain (lo {self.lo}, hi {self.hi})"
+                )
         if self.fluid_rho is not None:
             rho = self.fluid_rho
             if rho.shape != (len(self.fluid),):
-                raise InputError(f"scene {self.case}: fluid density must be one value per fluid particle, shape "
-                                 f"({len(self.fluid)},), got {rho.shape}: fix fluid_rho")
+                raise InputError(
+                    f"scene {self.case}: fluid density must be one value per fluid particle, shape "
+                    f"({len(self.fluid)},), got {rho.shape}: fix fluid_rho"
+                )
             bad = ~np.isfinite(rho) | (rho <= 0)
             if np.any(bad):
                 i = int(np.argmax(bad))
-                raise InputError(f"scene {self.case}: fluid density {i} is {rho[i]}, not a positive finite number "
-                                 f"({int(bad.sum())} such): fix fluid_rho (or leave it None for rho0)")
+                raise InputError(
+                    f"scene {self.case}: fluid density {i} is {rho[i]}, not a positive finite number "
+                    f"({int(bad.sum())} such): fix fluid_rho (or leave it None for rho0)"
+                )
         for name, vel, pos in (("fluid", self.fluid_vel, self.fluid), ("wall", self.wall_vel, self.walls)):
             if vel is None:
                 continue
             if vel.shape != pos.shape:
-                raise InputError(f"scene {self.case}: {name} velocities must be one row per {name} particle, shape "
-                                 f"{pos.shape}, got {vel.shape}: fix {name}_vel")
+                raise InputError(
+                    f"scene {self.case}: {name} velocities must be one row per {name} particle, shape "
+                    f"{pos.shape}, got {vel.shape}: fix {name}_vel"
+                )
             if not np.all(np.isfinite(vel)):
                 i = int(np.argwhere(~np.isfinite(vel))[0][0])
-                raise InputError(f"scene {self.case}: {name} velocity {i} is NaN or infinite ({vel[i]}): fix "
-                                 f"{name}_vel (or leave it None for rest)")
+                raise InputError(
+                    f"scene {self.case}: {name} velocity {i} is NaN or infinite ({vel[i]}): fix "
+                    f"{name}_vel (or leave it None for rest)"
+                )
         if self.wall_normals is not None:
             wn = np.asarray(self.wall_normals, dtype=float)
-            if wn.shape != self.walls.shape or not np.all(np.isfinite(wn)) or \
-                    np.any(np.abs(np.linalg.norm(wn, axis=1) - 1) > 1e-6):
-                raise InputError(f"scene {self.case}: wall_normals must be unit vectors, one row per wall particle "
-                                 f"({self.walls.shape}), pointing into the fluid")
+            if (
+                wn.shape != self.walls.shape
+                or not np.all(np.isfinite(wn))
+                or np.any(np.abs(np.linalg.norm(wn, axis=1) - 1) > 1e-6)
+            ):
+                raise InputError(
+                    f"scene {self.case}: wall_normals must be unit vectors, one row per wall particle "
+                    f"({self.walls.shape}), pointing into the fluid"
+                )
         self._check_effects()
         self._check_fluid_wall_clearance()
         for inlet in self.inlets:
@@ -313,10 +341,15 @@ class Scene:
             if key not in self.params:
                 continue
             value = self.params[key]
-            if spec.choices is not None and value not in spec.choices and key not in ("kernel", "viscosity",
-                                                                                     "density_treatment"):
-                raise InputError(f"scene {self.case}: {key}={value!r} is not valid: choose one of "
-                                 f"{', '.join(map(str, spec.choices))}")
+            if (
+                spec.choices is not None
+                and value not in spec.choices
+                and key not in ("kernel", "viscosity", "density_treatment")
+            ):
+                raise InputError(
+                    f"scene {self.case}: {key}={value!r} is not valid: choose one of "
+                    f"{', '.join(map(str, spec.choices))}"
+                )
             msg = spec.check(value) if spec.check is not None else None
             if msg:
                 raise InputError(f"scene {self.case}: {key}={value!r} {msg} ({spec.help})")
@@ -325,36 +358,56 @@ class Scene:
         """Unknown effects, contradictory combinations and effect sets this build lacks are InputErrors that
         name them."""
         p = self.params
-        declared = {"kernel": p["kernel"], "viscosity": self.viscosity, "wall": self.wall_model,
-                    "density": self.density_treatment}
+        declared = {
+            "kernel": p["kernel"],
+            "viscosity": self.viscosity,
+            "wall": self.wall_model,
+            "density": self.density_treatment,
+        }
         for axis, value in declared.items():
             if value not in KNOWN_EFFECTS[axis]:
-                raise InputError(f"scene {self.case}: unknown {axis} effect {value!r}: choose one of "
-                                 f"{', '.join(KNOWN_EFFECTS[axis])}")
+                raise InputError(
+                    f"scene {self.case}: unknown {axis} effect {value!r}: choose one of "
+                    f"{', '.join(KNOWN_EFFECTS[axis])}"
+                )
         c_rough = float(p.get("c_rough", 0.0))
         if self.wall_model == "lj" and c_rough > 0:
-            raise InputError(f"scene {self.case}: c_rough = {c_rough:g} asks for wall friction but the scene sets "
-                             f"the frictionless wall model 'lj': set c_rough = 0 or the wall model 'lj_friction'")
+            raise InputError(
+                f"scene {self.case}: c_rough = {c_rough:g} asks for wall friction but the scene sets "
+                f"the frictionless wall model 'lj': set c_rough = 0 or the wall model 'lj_friction'"
+            )
         if self.viscosity == "laminar" and p.get("alpha", 0.0) != COMMON["alpha"].default:
-            warnings.warn(f"scene {self.case}: viscosity=laminar has no artificial viscosity, so alpha = "
-                          f"{p['alpha']:g} only enters the acoustic time-step criterion", UserWarning, stacklevel=3)
+            warnings.warn(
+                f"scene {self.case}: viscosity=laminar has no artificial viscosity, so alpha = "
+                f"{p['alpha']:g} only enters the acoustic time-step criterion",
+                UserWarning,
+                stacklevel=3,
+            )
         if self.viscosity == "vorticity" and p.get("alpha_max", 1.0) < p.get("alpha", 0.0):
-            raise InputError(f"scene {self.case}: viscosity=vorticity needs alpha_max >= alpha (alpha_max = "
-                             f"{p['alpha_max']:g}, alpha = {p['alpha']:g})")
+            raise InputError(
+                f"scene {self.case}: viscosity=vorticity needs alpha_max >= alpha (alpha_max = "
+                f"{p['alpha_max']:g}, alpha = {p['alpha']:g})"
+            )
         if self.density_treatment == "hydrostatic":
             g = np.asarray(self.gravity, dtype=float)
             if self.g == 0 or np.any(g[:-1] != 0) or g[-1] >= 0:
-                raise InputError(f"scene {self.case}: density_treatment=hydrostatic filters the deviation from "
-                                 f"rho_h(z) under gravity along -z, but gravity is {list(g)}: use "
-                                 f"density_treatment=delta (it takes any gravity vector) or global")
+                raise InputError(
+                    f"scene {self.case}: density_treatment=hydrostatic filters the deviation from "
+                    f"rho_h(z) under gravity along -z, but gravity is {list(g)}: use "
+                    f"density_treatment=delta (it takes any gravity vector) or global"
+                )
             if self.still_water_level is None or not math.isfinite(self.still_water_level):
-                raise InputError(f"scene {self.case}: density_treatment=hydrostatic needs the still-water level (the "
-                                 f"scene's still_water_level, z in m), which this scene does not set: use "
-                                 f"density_treatment=delta or global, or set Scene.still_water_level")
+                raise InputError(
+                    f"scene {self.case}: density_treatment=hydrostatic needs the still-water level (the "
+                    f"scene's still_water_level, z in m), which this scene does not set: use "
+                    f"density_treatment=delta or global, or set Scene.still_water_level"
+                )
         compiled = compiled_effect_sets()
         name = self.effect_set(compiled)
         if name not in compiled:
-            wanted = f"{p['kernel']}:{self.viscosity}:{self.wall_model}" + (":delta" if self.diffusion == "delta" else "")
+            wanted = f"{p['kernel']}:{self.viscosity}:{self.wall_model}" + (
+                ":delta" if self.diffusion == "delta" else ""
+            )
             why = [f"kernel={p['kernel']}", f"viscosity={self.viscosity}"]
             why.append(f"c_rough={c_rough:g}" if self.wall_model == "lj_friction" else "c_rough=0")
             if self.diffusion == "delta":
@@ -362,8 +415,9 @@ class Scene:
             raise InputError(
                 f"scene {self.case}: {', '.join(why[:-1])} and {why[-1]} need the effect set {name}, which this build "
                 f"does not "
-                f"compile (compiled: {', '.join(compiled)}); change one of these parameters, or add \"{wanted}\" "
-                f"to the CMake option SPHCORE_EFFECT_SETS and reinstall (README, 'Compiled effect sets')")
+                f'compile (compiled: {", ".join(compiled)}); change one of these parameters, or add "{wanted}" '
+                f"to the CMake option SPHCORE_EFFECT_SETS and reinstall (README, 'Compiled effect sets')"
+            )
 
     #: The closest a fluid particle may start to a wall particle, over r0. Closer, the Lennard-Jones wall fires it
     #: out at more than 2 sqrt(g H) and the start breaks the volume monitor (docs/stability.md, measured by
@@ -387,7 +441,8 @@ class Scene:
                 f"scene {self.case}: fluid overlaps the walls: fluid particle {worst} at {self.fluid[worst]} is "
                 f"{nearest[worst]:.3g} m from a wall particle, less than {self.MIN_WALL_CLEARANCE} x the wall range "
                 f"r0 = {r0:.3g} m (the wall would fire it out at {about} {kick:.3g} m/s); move the fluid region at "
-                f"least r0 away from the walls")
+                f"least r0 away from the walls"
+            )
 
     def _check_dt_preset(self) -> None:
         p = self.params
@@ -397,7 +452,9 @@ class Scene:
                 "scheme: on dam-break-2d at dx = 5 mm the energy grows by 27 % of rho0 g H V by t = 0.6 s and the "
                 "energy monitor stops the run (at dx = a/40 to 0.4 s it did not; docs/stability.md, 'Time-step "
                 "edge'); the default preset is stable to 3 x its step. Raise monitor_energy_growth to run it anyway",
-                UserWarning, stacklevel=3)
+                UserWarning,
+                stacklevel=3,
+            )
         if p["dt_fixed"] > 0:
             acoustic = self.acoustic_dt("default")
             limit = min(3 * acoustic, self.viscous_dt())  # 3 x: the measured edge of the default preset
@@ -406,14 +463,19 @@ class Scene:
                 warnings.warn(
                     f"dt_fixed = {p['dt_fixed']:.3g} s is {p['dt_fixed'] / limit:.3g} x the {which} {limit:.3g} s: the "
                     f"run will be unstable or wrong; leave dt_fixed = 0 (variable dt) or choose dt_fixed <= {limit:.3g} s",
-                    UserWarning, stacklevel=3)
+                    UserWarning,
+                    stacklevel=3,
+                )
 
     def _check_sound_speed(self) -> None:
         if self.params["c_s"] > 0 and self.params["c_s"] < 10 * self.speed_scale:
             warnings.warn(
                 f"c_s = {self.params['c_s']} m/s is less than 10 x the expected speed {self.speed_scale:.3g} m/s: "
                 f"density will vary by more than 1 % and pressures will be noisy; use c_s >= "
-                f"{10 * self.speed_scale:.3g} m/s or leave c_s = 0 (automatic)", UserWarning, stacklevel=3)
+                f"{10 * self.speed_scale:.3g} m/s or leave c_s = 0 (automatic)",
+                UserWarning,
+                stacklevel=3,
+            )
 
     # ---- what the C++ solver gets ---------------------------------------------------------------------
     def _config_values(self, backend: str, precision: str) -> dict:
@@ -478,8 +540,8 @@ class Scene:
         return estimate_wall_normals(self.walls, self.fluid, self.wall_spacing)
 
 
-
 _FIELDS = frozenset(f.name for f in dataclasses.fields(Scene))
+
 
 def initial_arrays(scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(pos, vel, rho, kind) of every particle, fluid first then walls, as Solver.add_particles takes them,

@@ -18,8 +18,14 @@ def reference(name: str) -> dict[str, np.ndarray]:
     return {h: values[:, i] for i, h in enumerate(header)}
 
 
-def front_error(T_sim: np.ndarray, Z_sim: np.ndarray, T_ref: np.ndarray, Z_ref: np.ndarray, T_max: float = 2.5,
-                max_shift: float = 0.25) -> dict:
+def front_error(
+    T_sim: np.ndarray,
+    Z_sim: np.ndarray,
+    T_ref: np.ndarray,
+    Z_ref: np.ndarray,
+    T_max: float = 2.5,
+    max_shift: float = 0.25,
+) -> dict:
     """RMS relative error of the simulated front Z(T) at the reference times T <= T_max, unshifted and after
     the one time shift |dT| <= max_shift that fits best (the experiments' release time is uncertain): the
     simulation is compared at T_ref - dT."""
@@ -41,5 +47,10 @@ def front_error(T_sim: np.ndarray, Z_sim: np.ndarray, T_ref: np.ndarray, Z_ref: 
     def finite(x: float) -> float | None:  # a run too short for the data has no error (None in run.json)
         return float(x) if np.isfinite(x) else None
 
-    return {"rms_rel_error": finite(errors[best]), "shift_T": float(shifts[best]) if np.isfinite(errors[best]) else None,
-            "rms_rel_error_unshifted": finite(rms(0.0)), "points": int(keep.sum()), "T_max": T_max}
+    return {
+        "rms_rel_error": finite(errors[best]),
+        "shift_T": float(shifts[best]) if np.isfinite(errors[best]) else None,
+        "rms_rel_error_unshifted": finite(rms(0.0)),
+        "points": int(keep.sum()),
+        "T_max": T_max,
+    }

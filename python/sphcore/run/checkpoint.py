@@ -94,12 +94,16 @@ def read_checkpoint(path: Path, version: str) -> Checkpoint:
     except (OSError, KeyError, ValueError, TypeError) as exc:
         raise CheckpointError(f"{path} cannot be read (truncated or corrupt: {exc}); {again}") from None
     if file_version != FORMAT_VERSION:
-        raise CheckpointError(f"{path} has checkpoint format {file_version}; this sphcore reads format "
-                              f"{FORMAT_VERSION}: resume with the sphcore that wrote it, or {again}")
+        raise CheckpointError(
+            f"{path} has checkpoint format {file_version}; this sphcore reads format "
+            f"{FORMAT_VERSION}: resume with the sphcore that wrote it, or {again}"
+        )
     if meta.get("sphcore_version") != version:
-        raise CheckpointError(f"{path} was written by sphcore {meta.get('sphcore_version')}, this is sphcore {version}: "
-                              f"a resumed run must use the same version to continue exactly; install "
-                              f"{meta.get('sphcore_version')} to resume, or {again}")
+        raise CheckpointError(
+            f"{path} was written by sphcore {meta.get('sphcore_version')}, this is sphcore {version}: "
+            f"a resumed run must use the same version to continue exactly; install "
+            f"{meta.get('sphcore_version')} to resume, or {again}"
+        )
     missing = {"pos", "vel", "rho", "kind", "id"} - set(fields)
     if missing:
         raise CheckpointError(f"{path} lacks the fields {', '.join(sorted(missing))}; {again}")

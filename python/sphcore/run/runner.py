@@ -15,8 +15,8 @@ import numpy as np
 
 from .. import _core
 from ..cases.loader import load_scene
-from ..engine.gauge_set import GaugeSet
 from ..engine.domain_solver import DomainSolver
+from ..engine.gauge_set import GaugeSet
 from ..engine.inflow import Inflow
 from ..engine.monitors import RunMonitors
 from ..engine.solver import effect_fields, make_solver, state_of
@@ -66,8 +66,10 @@ class Progress:
         eta = elapsed * (1 - done) / done if done > 0 else float("inf")
         rate = (steps - self.steps_start) * n / elapsed if elapsed > 0 else 0.0
         bar = "#" * int(30 * frac)
-        line = (f"[{bar:<30}] t = {t:.4f}/{self.t_end:g} s  {frac * 100:5.1f} %  ETA {eta:6.1f} s  "
-                f"{rate:.3g} particle-steps/s")
+        line = (
+            f"[{bar:<30}] t = {t:.4f}/{self.t_end:g} s  {frac * 100:5.1f} %  ETA {eta:6.1f} s  "
+            f"{rate:.3g} particle-steps/s"
+        )
         if self.tty:
             self.stream.write("\r" + line)
             if force:
@@ -81,10 +83,19 @@ def fluid_volume(scene: Scene, state: dict) -> float:
     return float(np.sum(scene.fluid_mass / state["fluid_rho"]))
 
 
-def run_scene(scene: Scene, out_dir: str | os.PathLike, backend: str = "omp", precision: str = "double",
-              progress: bool = True, snapshots: bool = True, checkpoints: bool = True,
-              source: str | None = None, domains: int | None = None, mpi: bool = False,
-              boxes: tuple[int, ...] | None = None) -> dict:
+def run_scene(
+    scene: Scene,
+    out_dir: str | os.PathLike,
+    backend: str = "omp",
+    precision: str = "double",
+    progress: bool = True,
+    snapshots: bool = True,
+    checkpoints: bool = True,
+    source: str | None = None,
+    domains: int | None = None,
+    mpi: bool = False,
+    boxes: tuple[int, ...] | None = None,
+) -> dict:
     """Runs the scene to params['t_end'], writing the run folder. Returns run.json's content. Raises
     DivergedError (after writing run.json with status "diverged") when the run diverges. `source` is the case
     name or scene file the scene came from (default scene.case); a checkpoint records it for `--resume`.
@@ -99,9 +110,17 @@ def run_scene(scene: Scene, out_dir: str | os.PathLike, backend: str = "omp", pr
     return run.go(progress)
 
 
-def resume_run(out_dir: str | os.PathLike, t_end: float | None = None, progress: bool = True,
-               case: str | None = None, backend: str | None = None, precision: str | None = None,
-               domains: int | None = None, mpi: bool = False, boxes: tuple[int, ...] | None = None) -> dict:
+def resume_run(
+    out_dir: str | os.PathLike,
+    t_end: float | None = None,
+    progress: bool = True,
+    case: str | None = None,
+    backend: str | None = None,
+    precision: str | None = None,
+    domains: int | None = None,
+    mpi: bool = False,
+    boxes: tuple[int, ...] | None = None,
+) -> dict:
     """Continues the run in out_dir from its checkpoint.h5 to its t_end (or a larger t_end). On the CPU the
     result is bitwise that of the uninterrupted run. CheckpointError (an InputError) when it cannot."""
 
@@ -112,37 +131,50 @@ def resume_run(out_dir: str | os.PathLike, t_end: float | None = None, progress:
     meta = ck.meta
     where = out / CHECKPOINT
     if "source" not in meta:  # Domains.write_checkpoint of sphcore 0.1.0, gone: domains run through the runner
-        raise CheckpointError(f"{where} was written by Domains.run of an earlier sphcore, which is gone: the runner "
-                              f"now runs domains (sphcore run {meta.get('case', 'CASE')} --domains N); start the run "
-                              f"again that way, and its run folders resume on any number of domains")
+        raise CheckpointError(
+            f"{where} was written by Domains.run of an earlier sphcore, which is gone: the runner "
+            f"now runs domains (sphcore run {meta.get('case', 'CASE')} --domains N); start the run "
+            f"again that way, and its run folders resume on any number of domains"
+        )
     if case is not None and case not in (meta["case"], meta["source"]):
-        raise CheckpointError(f"{where} is a checkpoint of case {meta['case']}, not {case}: resume it without a case "
-                              f"argument, or give another --out for a new run of {case}")
+        raise CheckpointError(
+            f"{where} is a checkpoint of case {meta['case']}, not {case}: resume it without a case "
+            f"argument, or give another --out for a new run of {case}"
+        )
     for name, given in (("backend", backend), ("precision", precision)):
         if given is not None and given != meta[name]:
-            raise CheckpointError(f"{where} was written by a {meta[name]} run; a resumed run keeps its {name} to continue "
-                                  f"exactly: drop --{name} {given}")
+            raise CheckpointError(
+                f"{where} was written by a {meta[name]} run; a resumed run keeps its {name} to continue "
+                f"exactly: drop --{name} {given}"
+            )
     source = meta["source"]
     if source.endswith(".py"):
         if not Path(source).is_file():
             raise CheckpointError(f"{where} was made from the scene file {source}, which no longer exists")
         if scene_file_hash(source) != meta["scene_file_sha256"]:
-            raise CheckpointError(f"the scene file {source} changed since {where} was written: a resumed run needs "
-                                  f"the same scene; restore the file or start a new run")
+            raise CheckpointError(
+                f"the scene file {source} changed since {where} was written: a resumed run needs "
+                f"the same scene; restore the file or start a new run"
+            )
     params = dict(meta["parameters"])
     time_now = float(ck.counters["time"])
     if t_end is not None:
         params["t_end"] = float(t_end)
     if params["t_end"] <= time_now:
-        raise InputError(f"the run in {out} already reached t = {time_now:.6g} s (t_end = {params['t_end']:g} s): give "
-                         f"--set t_end=T with T > {time_now:.6g} to extend it")
+        raise InputError(
+            f"the run in {out} already reached t = {time_now:.6g} s (t_end = {params['t_end']:g} s): give "
+            f"--set t_end=T with T > {time_now:.6g} to extend it"
+        )
     scene = load_scene(source, params)
     changed = sorted(k for k in params if k != "t_end" and scene.params.get(k) != params[k])
     if changed:
-        raise CheckpointError(f"{where}: the case now resolves {', '.join(changed)} differently; resume with the "
-                              f"sphcore and scene that wrote it")
-    solver = make_solver(scene, meta["backend"], meta["precision"], particles=ck.fields, domains=domains, mpi=mpi,
-                         boxes=boxes)
+        raise CheckpointError(
+            f"{where}: the case now resolves {', '.join(changed)} differently; resume with the "
+            f"sphcore and scene that wrote it"
+        )
+    solver = make_solver(
+        scene, meta["backend"], meta["precision"], particles=ck.fields, domains=domains, mpi=mpi, boxes=boxes
+    )
     solver.restore_counters(ck.counters)
     if solver.kernel_name != meta["kernel"]:
         raise CheckpointError(f"{where} ran the effect set {meta['kernel']}, this build would run {solver.kernel_name}")
@@ -154,8 +186,17 @@ def resume_run(out_dir: str | os.PathLike, t_end: float | None = None, progress:
 class _Run:
     """One run's loop: gauges, snapshots, checkpoints, monitors, and the record that becomes run.json."""
 
-    def __init__(self, scene: Scene, out: Path, solver, backend: str, precision: str, snapshots: bool,
-                 checkpoints: bool, source: str):
+    def __init__(
+        self,
+        scene: Scene,
+        out: Path,
+        solver,
+        backend: str,
+        precision: str,
+        snapshots: bool,
+        checkpoints: bool,
+        source: str,
+    ):
         self.scene, self.out, self.solver = scene, out, solver
         self.backend, self.precision, self.source = backend, precision, source
         # over MPI every rank runs this loop alike (the solver's gathers are collective); only the first writes
@@ -164,8 +205,11 @@ class _Run:
         self.snapshots_on = bool(snapshots) and p["output_interval"] > 0
         self.checkpoints = checkpoints
         self.extra = effect_fields(solver)
-        self.writer = SnapshotWriter(out, scene.dim, precision, self.extra, bool(p.get("output_vtu", False))) \
-            if self.snapshots_on else None
+        self.writer = (
+            SnapshotWriter(out, scene.dim, precision, self.extra, bool(p.get("output_vtu", False)))
+            if self.snapshots_on
+            else None
+        )
         self.rows: list[dict] = []
         self.monitors = RunMonitors(scene)
         self.end_sample = False  # the last row was taken at t_end, off the gauge schedule
@@ -191,17 +235,22 @@ class _Run:
         n_in, n_out, n_lost = self.inflow.particles_in, int(self.solver.particles_out), int(self.solver.particles_lost)
         expected = len(self.scene.fluid) + n_in - n_out - n_lost
         if n_now != expected:
-            raise RuntimeError(f"fluid balance broken at t = {float(self.solver.time):.6g} s: {len(self.scene.fluid)} "
-                               f"initial + {n_in} in - {n_out} out - {n_lost} lost = {expected}, but the store "
-                               f"holds {n_now} fluid particles")
+            raise RuntimeError(
+                f"fluid balance broken at t = {float(self.solver.time):.6g} s: {len(self.scene.fluid)} "
+                f"initial + {n_in} in - {n_out} out - {n_lost} lost = {expected}, but the store "
+                f"holds {n_now} fluid particles"
+            )
 
     # ---- start or restore --------------------------------------------------------------------------------
     def start(self) -> None:
         p = self.scene.params
         # a fresh run into a used folder (--overwrite) must not leave the old run's snapshots or checkpoint behind
         if self.root:
-            for old in [self.out / CHECKPOINT, self.out / "particles.pvd",
-                        *(self.out / "particles").glob("snapshot_*")]:
+            for old in [
+                self.out / CHECKPOINT,
+                self.out / "particles.pvd",
+                *(self.out / "particles").glob("snapshot_*"),
+            ]:
                 old.unlink(missing_ok=True)
         state = self.state()
         self.volume_initial = fluid_volume(self.scene, state)
@@ -224,7 +273,8 @@ class _Run:
         self.monitors.state = loop["monitors"]
         self.volume_initial = loop["volume_initial_m3"]
         self.next_gauge, self.next_output, self.next_checkpoint = (
-            loop[k] for k in ("next_gauge", "next_output", "next_checkpoint"))
+            loop[k] for k in ("next_gauge", "next_output", "next_checkpoint")
+        )
         self.wall_before = loop["wall_time_s"]
         if self.inflow:
             self.inflow.restore(loop["inflow"])
@@ -326,8 +376,11 @@ class _Run:
             "memory_peak_bytes": int(memory["peak_bytes"]),
             "memory_bytes_per_particle": memory["peak_bytes"] / max(1, memory["capacity"]),
             "domains": int(solver.n_domains) if isinstance(solver, DomainSolver) else 1,
-            **({"domain_fluid_counts": solver.fluid_counts(), "migrated": solver.migrated()}
-               if isinstance(solver, DomainSolver) else {}),
+            **(
+                {"domain_fluid_counts": solver.fluid_counts(), "migrated": solver.migrated()}
+                if isinstance(solver, DomainSolver)
+                else {}
+            ),
             "sphcore_version": self.version,
             "git_commit": self.commit,
             "steps": int(solver.steps),
@@ -364,18 +417,38 @@ class _Run:
             return
         self.write_gauges(self.out)
         real = np.float32 if self.precision == "float" else np.float64
-        fields = {"pos": state["pos"].astype(real), "vel": state["vel"].astype(real),
-                  "rho": state["rho"].astype(real), "kind": state["kind"], "id": state["id"]}
+        fields = {
+            "pos": state["pos"].astype(real),
+            "vel": state["vel"].astype(real),
+            "rho": state["rho"].astype(real),
+            "kind": state["kind"],
+            "id": state["id"],
+        }
         for name in self.extra:
             fields[name] = state[name].astype(real)
-        meta = {"case": scene.case, "source": self.source, "scene_file_sha256": self.scene_sha256,
-                "backend": self.backend, "precision": self.precision, "kernel": solver.kernel_name, "dim": scene.dim,
-                "parameters": dict(scene.params), "sphcore_version": self.version}
-        loop = {"next_gauge": self.next_gauge, "next_output": self.next_output,
-                "next_checkpoint": self.next_checkpoint, "end_sample": self.end_sample,
-                "monitors": self.monitors.state, "volume_initial_m3": self.volume_initial, "wall_time_s": wall,
-                "snapshots_on": self.snapshots_on, "resumes": self.resumes,
-                "snapshot_entries": self.writer.entries if self.writer else []}
+        meta = {
+            "case": scene.case,
+            "source": self.source,
+            "scene_file_sha256": self.scene_sha256,
+            "backend": self.backend,
+            "precision": self.precision,
+            "kernel": solver.kernel_name,
+            "dim": scene.dim,
+            "parameters": dict(scene.params),
+            "sphcore_version": self.version,
+        }
+        loop = {
+            "next_gauge": self.next_gauge,
+            "next_output": self.next_output,
+            "next_checkpoint": self.next_checkpoint,
+            "end_sample": self.end_sample,
+            "monitors": self.monitors.state,
+            "volume_initial_m3": self.volume_initial,
+            "wall_time_s": wall,
+            "snapshots_on": self.snapshots_on,
+            "resumes": self.resumes,
+            "snapshot_entries": self.writer.entries if self.writer else [],
+        }
         if self.inflow:
             loop["inflow"] = self.inflow.state()
         write_checkpoint(self.out / CHECKPOINT, meta, counters, loop, fields, self.rows)
@@ -404,16 +477,24 @@ class _Run:
             write_json(out / "run.json", record)
         if diagnosis and "monitor" in diagnosis:
             d = diagnosis
-            at = f"particle {d['particle_id']} at {d['position_m'][:scene.dim]}: " if d["particle_id"] is not None else ""
+            at = (
+                f"particle {d['particle_id']} at {d['position_m'][: scene.dim]}: "
+                if d["particle_id"] is not None
+                else ""
+            )
             raise DivergedError(
                 f"the {d['monitor']} monitor stopped the run at step {d['step']}, t = {d['time_s']:.6g} s: {at}"
                 f"{d['field']} {d['value']:.4g} beyond its threshold {d['threshold']:.4g} (docs/stability.md); the "
-                f"last snapshot and checkpoint in {out} are from before it", diagnosis)
+                f"last snapshot and checkpoint in {out} are from before it",
+                diagnosis,
+            )
         if diagnosis:
             dim = scene.dim
             raise DivergedError(
                 f"the run diverged at step {diagnosis['step']}, t = {diagnosis['time_s']:.6g} s: particle "
                 f"{diagnosis['particle_id']} at {diagnosis['position_m'][:dim]} has a bad {diagnosis['field']} "
                 f"(value {diagnosis['value']:.6g}; last dt limited by {diagnosis['dt_criterion']}); earlier output in "
-                f"{out} is intact", diagnosis)
+                f"{out} is intact",
+                diagnosis,
+            )
         return record

@@ -25,8 +25,15 @@ FOLDER = "particles"
 class SnapshotWriter:
     """Writes snapshots of a run folder. `entries` lists (group, time, step, n, fields) of the snapshots on disk."""
 
-    def __init__(self, run_dir: Path, dim: int, precision: str = "double", extra_fields: tuple = (),
-                 vtu: bool = False, entries: list | None = None):
+    def __init__(
+        self,
+        run_dir: Path,
+        dim: int,
+        precision: str = "double",
+        extra_fields: tuple = (),
+        vtu: bool = False,
+        entries: list | None = None,
+    ):
         self.run_dir = Path(run_dir)
         self.dim = dim
         self.dtype = np.float32 if precision == "float" else np.float64
@@ -109,15 +116,30 @@ class SnapshotWriter:
             mesh.write(tmp, file_format="vtu")
 
     def _pvd(self) -> str:
-        rows = [f'    <DataSet timestep="{time:.9g}" file="{FOLDER}/{group}.vtu"/>' for group, time, _, _ in self.entries]
-        return "\n".join(['<?xml version="1.0"?>', '<VTKFile type="Collection" version="0.1">', "  <Collection>",
-                          *rows, "  </Collection>", "</VTKFile>", ""])
+        rows = [
+            f'    <DataSet timestep="{time:.9g}" file="{FOLDER}/{group}.vtu"/>' for group, time, _, _ in self.entries
+        ]
+        return "\n".join(
+            [
+                '<?xml version="1.0"?>',
+                '<VTKFile type="Collection" version="0.1">',
+                "  <Collection>",
+                *rows,
+                "  </Collection>",
+                "</VTKFile>",
+                "",
+            ]
+        )
 
     def _xdmf(self) -> str:
         geometry = "XY" if self.dim == 2 else "XYZ"
         real = 4 if self.dtype == np.float32 else 8
-        parts = ['<?xml version="1.0" ?>', '<Xdmf Version="3.0">', "  <Domain>",
-                 '    <Grid Name="particles" GridType="Collection" CollectionType="Temporal">']
+        parts = [
+            '<?xml version="1.0" ?>',
+            '<Xdmf Version="3.0">',
+            "  <Domain>",
+            '    <Grid Name="particles" GridType="Collection" CollectionType="Temporal">',
+        ]
         for group, time, _, n in self.entries:
             h5 = f"{FOLDER}/{group}.h5"
             parts += [

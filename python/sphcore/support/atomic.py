@@ -58,7 +58,6 @@ def _fault_injection(target: Path) -> None:
         return
     _writes[name] = _writes.get(name, 0) + 1
     if _writes[name] == int(count):
-
         os.kill(os.getpid(), signal.SIGKILL)
 
 
