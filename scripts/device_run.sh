@@ -52,24 +52,22 @@ ninja -C build/device -j"$JOBS" "${TARGET[@]}" >> "$OUT/build.log" 2>&1 \
 echo "== build $(( $(date +%s) - t0 )) s"
 
 if [ "$MODE" = core ]; then
-  # Issues 21 and 22 on the GPU: the C++ tests (CUDA and OpenMP), the parity and CUDA tests of pytest, the
-  # whole-step benchmark of this tree and of the tree before the redesign, the effects' prices, one profile.
-  echo "== ctest"
-  ctest --test-dir build/device --output-on-failure -j4 2>&1 | tee "$OUT/ctest.log" | tail -8
-  echo "== pytest"
+  # Issues 21 and 22 on the GPU, most needed first (a lease can end mid-way; what is under $OUT by then comes
+  # back): the CPU-GPU parity tests, the C++ tests (CUDA and OpenMP), this tree's bench_solver and a8ba7dd's on
+  # the same card, the other CUDA pytest cases, the effects' prices, one profile of the pass.
   cp build/device/_core*.so python/sphcore/
-  # Every test that runs a CUDA variant (the parity tests, the backends-parametrised tests' cuda cases). The
-  # machine has no meshio, hypothesis or xdist: carried as wheels in .whl/ (README of the device tool).
+  # The machine has no meshio, hypothesis or xdist: carried as wheels in .whl/ (README of the device tool).
   SITE=""
   if ls .whl/*.whl > /dev/null 2>&1; then
     python3 -m pip install -q --no-index --no-deps --no-compile --target /tmp/site .whl/*.whl > "$OUT/wheels.log" 2>&1 \
       && SITE=:/tmp/site
   fi
-  PYTHONPATH=$PWD/python$SITE OMP_NUM_THREADS=2 python3 -m pytest -q -rs -p no:cacheprovider -p no:benchmark \
-    -n 6 --dist loadfile --continue-on-collection-errors -k "cuda or parity or gpu" tests/python 2>&1 \
-    | tee "$OUT/pytest.log" | grep -E "passed|failed|FAILED|ERROR|SKIPPED" | tail -25
-  PYTHONPATH=$PWD/python$SITE python3 -m pytest -q -s -p no:cacheprovider -p no:benchmark tests/python/test_parity.py \
-    2>&1 | grep -E "max " | tee "$OUT/parity_figures.txt"
+  export PYTHONPATH=$PWD/python$SITE
+  echo "== parity"
+  python3 -m pytest -q -s -p no:cacheprovider -p no:benchmark tests/python/test_parity.py 2>&1 \
+    | tee "$OUT/parity.log" | grep -E "max |passed|failed|Error" | tail -12
+  echo "== ctest"
+  ctest --test-dir build/device --output-on-failure -j8 2>&1 | tee "$OUT/ctest.log" | tail -4
   echo "== bench_solver, this tree"
   build/device/benchmarks/bench_solver --cuda 1e6 2>&1 | tee "$OUT/bench_solver_cuda.md"
   if [ -n "${ORIG_PID:-}" ]; then
@@ -77,11 +75,15 @@ if [ "$MODE" = core ]; then
       && build/orig/benchmarks/bench_solver --cuda 1e6 2>&1 | tee "$OUT/bench_solver_cuda_a8ba7dd.md" \
       || tail -20 "$OUT/build_orig.log"
   fi
+  echo "== the other CUDA cases of pytest"
+  OMP_NUM_THREADS=2 python3 -m pytest -q -rs -p no:cacheprovider -p no:benchmark -n 6 --dist loadfile \
+    --continue-on-collection-errors -k "cuda or gpu" --ignore=tests/python/test_parity.py tests/python 2>&1 \
+    | tee "$OUT/pytest_cuda.log" | grep -E "passed|failed|FAILED|ERROR" | tail -15
   echo "== effects"
   build/device/benchmarks/bench_solver --cuda --effects 1e6 2>&1 | tee "$OUT/bench_effects_cuda.md"
   if command -v ncu > /dev/null; then
     echo "== ncu: one derivative pass of the minimal set, float, 1e6 (the effects benchmark's first row)"
-    timeout 240 ncu --clock-control none --kernel-name-base demangled --kernel-name regex:DerivativePass \
+    timeout 200 ncu --clock-control none --kernel-name-base demangled --kernel-name regex:DerivativePass \
       --launch-skip 3 --launch-count 1 \
       --section SpeedOfLight --section Occupancy --section LaunchStats --section WarpStateStats \
       --section MemoryWorkloadAnalysis --section ComputeWorkloadAnalysis \
