@@ -44,7 +44,9 @@ add_library(sphcore_host STATIC
 target_link_libraries(sphcore_host PUBLIC sphcore_headers)
 target_compile_definitions(sphcore_host PRIVATE SPHCORE_VERSION="${PROJECT_VERSION}"
   SPHCORE_CXX_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
-  SPHCORE_CUDA_ARCHS="${SPHCORE_CUDA_ARCHITECTURES}")
+  SPHCORE_CUDA_ARCHS="${SPHCORE_CUDA_ARCHITECTURES}" SPHCORE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  SPHCORE_CXX_COMPILER_PATH="${CMAKE_CXX_COMPILER}" SPHCORE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+target_link_libraries(sphcore_host PUBLIC ${CMAKE_DL_LIBS})
 target_compile_options(sphcore_host PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unknown-pragmas>)
 
 if(SPHCORE_ENABLE_CUDA)
@@ -70,6 +72,13 @@ if(SPHCORE_BUILD_PYTHON)
     cpp/bindings/bind_formulas.cpp)
   target_link_libraries(_core PRIVATE sphcore_host)
   install(TARGETS _core LIBRARY DESTINATION sphcore)
+  # the sources an effect set built on demand is made from (python/sphcore/model/effect_sets.py), in the same
+  # layout as here: the core's headers and effects.json, the templates, the plugin project, the CMake module
+  install(DIRECTORY cpp/sphcore DESTINATION sphcore/_cxx/cpp)
+  install(FILES cpp/src/effect_set.cpp.in cpp/src/effect_plugin.cpp.in cpp/src/effect_registry.cpp.in
+    cpp/src/effect_vocabulary.hpp.in cpp/src/effect_terms.hpp.in DESTINATION sphcore/_cxx/cpp/src)
+  install(FILES cpp/plugin/CMakeLists.txt DESTINATION sphcore/_cxx/cpp/plugin)
+  install(FILES cmake/SphcoreEffectSets.cmake DESTINATION sphcore/_cxx/cmake)
   if(SPHCORE_ENABLE_CUDA)
     add_dependencies(sphcore_cuda_check _core)
   endif()

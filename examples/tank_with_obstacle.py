@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sphcore import SceneBuilder
+from sphcore import HostGauge, SceneBuilder
 
 TANK = np.array([0.8, 0.3, 0.4])
 COLUMN = np.array([0.24, 0.3, 0.24])
@@ -73,7 +73,7 @@ def build(overrides: dict):
 
         return {"front_x_m": surge_front(state["fluid_pos"][:, 0], 0.0, scene.dx, support)}
 
-    scene.gauges.append(front)
+    scene.gauges.append(HostGauge(front, fields=("pos",)))
     return scene
 
 

@@ -24,8 +24,16 @@ void bind_build_info(py::module_& m)
             d["cuda_architectures"] = b.cuda_architectures;
             d["gpus"] = b.gpus;
             d["openmp_threads"] = b.openmp_threads;
+            py::dict plugin;
+            plugin["abi"] = b.plugin_abi;
+            plugin["source_dir"] = b.source_dir;
+            plugin["cxx_compiler_path"] = b.cxx_compiler_path;
+            plugin["build_type"] = b.build_type;
+            d["effect_set_builds"] = plugin;
             return d;
         },
         "What this build contains: backends, precisions, compiled effect sets, compilers, CUDA, GPUs.");
+    m.def("load_effect_set", &load_effect_set, py::arg("path"),
+          "Loads an effect set built on demand (a plugin of this build) and adds its host passes; returns its name.");
 }
 } // namespace sphcore::bindings

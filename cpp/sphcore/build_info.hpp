@@ -19,7 +19,16 @@ struct BuildInfo
     std::string cuda_architectures;
     std::vector<std::string> gpus; ///< visible GPUs (empty without CUDA or without a device)
     int openmp_threads = 1;
+    // what an effect set built on demand needs to match this build (python/sphcore/engine/effect_sets.py)
+    std::string plugin_abi;        ///< version, compiler and the sizes of what crosses (effect_registry.hpp)
+    std::string source_dir;        ///< the sources this build was made from (absent after a wheel's install)
+    std::string cxx_compiler_path; ///< the compiler that built it
+    std::string build_type;        ///< CMake's build type (Release)
 };
 
 BuildInfo build_info();
+
+/// Loads an effect set built on demand (a plugin: a shared library exporting sphcore_effect_set_v1) and adds its
+/// host entries to the pass tables; returns the set's name. InputError when it cannot be used, with why.
+std::string load_effect_set(const std::string& path);
 } // namespace sphcore

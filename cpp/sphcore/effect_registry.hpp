@@ -10,6 +10,7 @@
 #include "derivative_pass.hpp"
 #include "sphcore/effect_vocabulary.hpp"
 
+#include <string>
 #include <vector>
 
 namespace sphcore {
@@ -27,6 +28,30 @@ template <> const std::vector<PassEntry<float, 2>>& pass_table<float, 2>();
 template <> const std::vector<PassEntry<double, 2>>& pass_table<double, 2>();
 template <> const std::vector<PassEntry<float, 3>>& pass_table<float, 3>();
 template <> const std::vector<PassEntry<double, 3>>& pass_table<double, 3>();
+
+/// Adds an entry to its table (an effect set built on demand and loaded from a plugin; sphcore/plugin.hpp); an
+/// entry of the same backend and key already there stays. Not thread-safe: called before solvers are made.
+template <class Real, int Dim> void add_pass(const PassEntry<Real, Dim>& entry);
+template <> void add_pass<float, 2>(const PassEntry<float, 2>&);
+template <> void add_pass<double, 2>(const PassEntry<double, 2>&);
+template <> void add_pass<float, 3>(const PassEntry<float, 3>&);
+template <> void add_pass<double, 3>(const PassEntry<double, 3>&);
+
+/// The four host entries (dimension x precision) of one effect set, as a plugin hands them over.
+struct PluginEntries
+{
+    PassEntry<float, 2> f2;
+    PassEntry<double, 2> d2;
+    PassEntry<float, 3> f3;
+    PassEntry<double, 3> d3;
+};
+
+/// What must agree between the module and a plugin for its entries to be used as they are: the version, the
+/// compiler and the sizes of what crosses (a plugin built by another build of sphcore refuses to load).
+#define SPHCORE_PLUGIN_ABI_SIZES                                                                                       \
+    (std::to_string(sizeof(PluginEntries)) + "." + std::to_string(sizeof(ParticleView<double, 3>)) + "." +             \
+     std::to_string(sizeof(GridView<double, 3>)) + "." + std::to_string(sizeof(PhysicsParams<double, 3>)) + "." +      \
+     std::to_string(sizeof(Derivatives<double, 3>)) + "." + std::to_string(sizeof(EffectTraits)))
 
 /// One compiled set as build_info and the messages list it.
 struct CompiledSet

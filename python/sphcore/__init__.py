@@ -37,7 +37,7 @@ from .model.errors import (  # noqa: E402
     InputError,
     SphcoreError,
 )
-from .model.gauges import DischargeGauge, ForceGauge, LevelGauge, LevelLineGauge, PointGauge  # noqa: E402
+from .model.gauges import DischargeGauge, ForceGauge, HostGauge, LevelGauge, LevelLineGauge, PointGauge  # noqa: E402
 from .model.inlets import Inlet, parse_hydrograph  # noqa: E402
 from .model.outlets import Outlet  # noqa: E402
 from .model.parameters import parse_overrides  # noqa: E402
@@ -81,6 +81,7 @@ __all__ = [
     "LevelLineGauge",
     "DischargeGauge",
     "ForceGauge",
+    "HostGauge",
     "Inlet",
     "Outlet",
     "parse_hydrograph",

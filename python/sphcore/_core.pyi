@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 from sphcore.model.errors import CoreInputError
 import typing
-__all__: list[str] = ['Backend', 'CoreInputError', 'DensityFilter', 'Diffusion', 'DtChoice', 'FilterMoments', 'Kernel', 'ParticleStore2d', 'ParticleStore2f', 'ParticleStore3d', 'ParticleStore3f', 'Solver', 'SolverConfig', 'StepHooks', 'Viscosity', 'Wall', 'acoustic_dt', 'build_info', 'domain_near', 'domain_owners', 'dt_criteria', 'effect_vocabulary', 'hydrostatic_density', 'kernel_grad_factor', 'kernel_value', 'lj_potential', 'make_solver', 'memory_plan', 'neighbour_pairs', 'step_solvers']
+__all__: list[str] = ['Backend', 'CoreInputError', 'DensityFilter', 'Diffusion', 'DtChoice', 'FilterMoments', 'Kernel', 'ParticleStore2d', 'ParticleStore2f', 'ParticleStore3d', 'ParticleStore3f', 'Solver', 'SolverConfig', 'StepHooks', 'Viscosity', 'Wall', 'acoustic_dt', 'build_info', 'domain_near', 'domain_owners', 'dt_criteria', 'effect_vocabulary', 'hydrostatic_density', 'kernel_grad_factor', 'kernel_value', 'lj_potential', 'load_effect_set', 'make_solver', 'memory_plan', 'neighbour_pairs', 'step_solvers']
 class ParticleStore2f:
     """
     Host particle store (structure of arrays, spare capacity, stable ids).
@@ -1089,6 +1089,10 @@ def kernel_value(kernel: str, dim: typing.SupportsInt | typing.SupportsIndex, h:
 def lj_potential(r: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], d0: typing.SupportsFloat | typing.SupportsIndex, r0: typing.SupportsFloat | typing.SupportsIndex, p1: typing.SupportsInt | typing.SupportsIndex, p2: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
     """
     The Lennard-Jones wall potential per unit fluid mass at distance r (wall_lennard_jones.hpp), zero at r0 and beyond: d0 ((s^p1 - 1) / p1 - (s^p2 - 1) / p2), s = r0 / r.
+    """
+def load_effect_set(path: str) -> str:
+    """
+    Loads an effect set built on demand (a plugin of this build) and adds its host passes; returns its name.
     """
 def make_solver(config: typing.Any) -> Solver:
     """

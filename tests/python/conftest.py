@@ -7,11 +7,19 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
 
-import sphcore
+# Effect sets are not built on demand in the test workers: a test that asks for a set the build lacks expects the
+# message that names SPHCORE_EFFECT_SETS, and a set loaded into a worker would be "compiled" for the tests after it.
+# test_effect_sets_on_demand.py builds in processes of its own, into a cache of its own; nothing touches the
+# user's cache.
+os.environ["SPHCORE_BUILD_ON_DEMAND"] = "0"
+os.environ["XDG_CACHE_HOME"] = tempfile.mkdtemp(prefix="sphcore-test-cache-")
+
+import sphcore  # noqa: E402
 
 #: tests/data: reference data copied from the validation collection (never the package's own copy).
 DATA_DIR = Path(__file__).resolve().parent.parent / "data"

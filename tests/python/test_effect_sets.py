@@ -78,6 +78,8 @@ def test_solver_config_without_effect_names_is_the_default_set():
     "change", [{"kernel": "cubic", "viscosity": "laminar"}, {"viscosity": "vorticity", "diffusion": "delta"}]
 )
 def test_effect_set_not_compiled(change):
+    """The C++ core refuses a set it has not compiled (nor loaded: engine/effect_sets.py builds sets on demand
+    before it asks, test_effect_sets_on_demand.py), naming the set and what was compiled."""
     config = short_scene().solver_config("omp", "double").replace(**change)
     name = "-".join((config["kernel"], config["viscosity"], config["wall"])) + (
         "-" + config["diffusion"] if config["diffusion"] != "none" else ""

@@ -212,3 +212,36 @@ def test_probe_across_a_periodic_boundary():
     # the fill fraction there is that of the bulk (about 1), not of a half-space (1/2): both sides were summed
     fill = solver.sample_gauges()["probes"].reshape(-1, 4)[0, 3]
     assert 0.9 < fill < 1.1
+
+
+def test_host_gauges_copy_only_the_fields_they_name(tmp_path):
+    """A HostGauge gets the fields it names (and kinds, counters), not every field: the built-in dam break's front
+    and column gauges read positions only; a bare callable among them still gets everything (the full copy)."""
+    from sphcore import HostGauge, load_scene, run_scene
+
+    def keys_seen(bare: bool) -> list:
+        seen = []
+        scene = load_scene("dam-break-2d", {"dx": 0.05715 / 10, "t_end": 0.02, "output_interval": 0.0})
+        (builtin,) = scene.gauges
+        assert isinstance(builtin, HostGauge) and builtin.fields == ("pos",)
+
+        def record(state):
+            seen.append(sorted(state))
+            return {}
+
+        scene.gauges.append(record if bare else HostGauge(record, fields=("pos",)))
+        out = tmp_path / ("bare" if bare else "named")
+        assert run_scene(scene, out, progress=False, checkpoints=False)["status"] == "ok"
+        return seen[1:]  # the first sample (t = 0) shares the full copy the start takes
+
+    named = keys_seen(bare=False)
+    assert named and all("fluid_pos" in k and "kind" in k and "vel" not in k and "rho" not in k for k in named)
+    bare = keys_seen(bare=True)
+    assert bare and all("vel" in k and "pressure" in k for k in bare)
+
+
+def test_a_host_gauge_asking_for_an_unknown_field_is_refused():
+    from sphcore import HostGauge, InputError
+
+    with pytest.raises(InputError, match="unknown field 'velocity'.*pos, vel"):
+        HostGauge(lambda s: {}, fields=("velocity",))

@@ -40,6 +40,7 @@ import numpy as np
 from .. import _core
 from ..engine.host_gauges import binned_mean
 from ..model.errors import InputError
+from ..model.gauges import HostGauge
 from ..model.parameters import COMMON, Parameter, in_range, positive
 from ..model.scene import Scene
 from ..support.plots import pyplot, save_png
@@ -211,7 +212,7 @@ def build(params: dict, variant: str) -> Scene:
             row["lid_u_m_s"] = float(state["vel"][upper_wall, 0].mean())
         return row
 
-    scene.gauges.append(channel_gauges)
+    scene.gauges.append(HostGauge(channel_gauges, fields=("pos", "vel")))
     scene.reports.append(lambda sc, run_dir, g: profile_report(sc, run_dir, g, variant))
     scene.validation = lambda g: profile_validation(scene, g, variant)
     scene.data["n_lower_wall"] = n_lower

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..model import geometry
 from ..model.errors import InputError
-from ..model.gauges import DischargeGauge, LevelGauge
+from ..model.gauges import DischargeGauge, HostGauge, LevelGauge
 from ..model.inlets import Inlet, parse_hydrograph
 from ..model.outlets import Outlet
 from ..model.parameters import COMMON, Parameter, in_range, non_negative, positive
@@ -121,7 +121,7 @@ def build(params: dict, variant: str) -> Scene:
         beyond = int(np.count_nonzero(state["fluid_pos"][:, 0] > x_s))
         return {"section_n": beyond + int(state["particles_out"]) + int(state["particles_lost"])}
 
-    scene.gauges.append(section_gauge)
+    scene.gauges.append(HostGauge(section_gauge, fields=("pos",)))
     top = float(hi[1]) - 1e-9
     scene.device_gauges = [
         DischargeGauge("section", [(x_s, 0.0), (x_s, top)], (1.0, 0.0)),

@@ -19,6 +19,7 @@ import numpy as np
 
 from ..engine.host_gauges import column_height, surge_front
 from ..model import geometry
+from ..model.gauges import HostGauge
 from ..model.parameters import COMMON, Parameter, in_range, positive
 from ..model.scene import Scene
 from ..model.validation import front_error, reference
@@ -94,7 +95,7 @@ def build(params: dict, variant: str) -> Scene:
             "column_height_m": column_height(fx, fz, 0.0, dx, dx, support),
         }
 
-    scene.gauges.append(dam_gauges)
+    scene.gauges.append(HostGauge(dam_gauges, fields=("pos",)))
     scene.reports.append(lambda sc, run_dir, g: front_report(sc, run_dir, g, variant))
     scene.validation = lambda g: front_validation(scene, g, variant)
     return scene

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..engine.host_gauges import column_height
 from ..model import geometry
-from ..model.gauges import PointGauge
+from ..model.gauges import HostGauge, PointGauge
 from ..model.parameters import COMMON, Parameter, positive
 from ..model.scene import Scene
 from ..model.validation import reference
@@ -97,7 +97,7 @@ def build(params: dict, variant: str = "lobovsky") -> Scene:
             row[f"level_H{i + 1}_m"] = float(level)
         return row
 
-    scene.gauges.append(gauges)
+    scene.gauges.append(HostGauge(gauges, fields=("pos",)))
     scene.reports.append(report)
     scene.validation = lambda g: impact_validation(scene, g)
     return scene

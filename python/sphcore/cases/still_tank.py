@@ -29,7 +29,7 @@ import numpy as np
 from ..engine.host_gauges import shepard, speed_max
 from ..model import geometry
 from ..model.errors import InputError
-from ..model.gauges import LevelGauge
+from ..model.gauges import HostGauge, LevelGauge
 from ..model.parameters import COMMON, Parameter, in_range, non_negative, positive
 from ..model.scene import Scene
 from ..support.plots import pyplot, save_png
@@ -216,7 +216,7 @@ def build(params: dict, variant: str) -> Scene:
         row["escaped_n"] = int(escaped(pos, params, variant).sum())
         return row
 
-    scene.gauges.append(tank_gauges)
+    scene.gauges.append(HostGauge(tank_gauges, fields=("pos", "vel", "rho", "pressure")))
     # the water surface the fluid settles to, at the tank's centre (docs/physics.md, "Where the surface settles")
     centre = (
         (0.5 * params["tank_length"],) if variant != "3d" else (0.5 * params["tank_length"], 0.5 * params["tank_width"])

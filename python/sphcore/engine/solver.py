@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from .. import _core
 from ..model.scene import Scene, initial_arrays
+from . import effect_sets
 from .backends import check_backend
 from .domain_solver import make_domain_solver
 
@@ -31,9 +32,11 @@ def make_solver(
     or one per MPI rank; `boxes` (e.g. (2, 2)) cuts boxes instead of slabs (layout.py)."""
     check_backend(backend, precision)
     if mpi or boxes is not None or (domains is not None and int(domains) > 1):
+        effect_sets.ensure(scene.effect_set(), scene.effect_spec(), backend)
         solver = make_domain_solver(scene, backend, precision, domains, mpi, particles, boxes)
         set_wall_normals(solver, scene)
         return solver
+    effect_sets.ensure(scene.effect_set(), scene.effect_spec(), backend)  # built on demand when not compiled
     solver = _core.make_solver(scene.solver_config(backend, precision))
     if particles is None:
         solver.add_particles(*initial_arrays(scene))
@@ -54,14 +57,15 @@ def set_wall_normals(solver, scene: Scene) -> None:
         solver.set_wall_normals(len(scene.fluid), scene.wall_normals_or_estimate())
 
 
-def state_of(solver, dim: int, extra_fields: tuple = ()) -> dict:
-    """Host copies of the fields (and of effect fields such as alpha), and the fluid subset that gauges use."""
+def state_of(solver, dim: int, extra_fields: tuple = (), fields: tuple | None = None) -> dict:
+    """Host copies of the fields (all of them, with effect fields such as alpha; or only `fields`, which a
+    scene's host gauges name), the particle kinds, and the fluid subset of each as fluid_<name>."""
+    names = ("pos", "vel", "rho", "pressure", "id", *extra_fields) if fields is None else fields
     kind = solver.field("kind", dim)
-    data = {name: solver.field(name, dim) for name in ("pos", "vel", "rho", "pressure", "id", *extra_fields)}
+    data = {name: solver.field(name, dim) for name in names if name != "kind"}
     data["kind"] = kind
     fluid = kind == 0
-    data["fluid_pos"] = data["pos"][fluid]
-    data["fluid_rho"] = data["rho"][fluid]
-    data["fluid_vel"] = data["vel"][fluid]
-    data["fluid_pressure"] = data["pressure"][fluid]
+    for name in ("pos", "rho", "vel", "pressure", "id"):
+        if name in data:
+            data[f"fluid_{name}"] = data[name][fluid]
     return data

@@ -319,3 +319,40 @@ def check_gauges(scene) -> list[str]:
         else:
             g.spec(scene)
     return columns
+
+
+#: the fields a host gauge may ask for: every particle's (walls too), and the fluid's as fluid_<name>
+HOST_FIELDS = ("pos", "vel", "rho", "pressure", "id", "kind")
+
+
+@dataclass
+class HostGauge:
+    """A gauge computed in Python from the few fields it names (`fields`, of HOST_FIELDS): at each sample the
+    runner copies only those (and the particle kinds) to the host, not every field, and hands `function` a dict
+    with each as `<name>` (all particles) and `fluid_<name>` (the fluid's), and the counters particles_in,
+    particles_out, particles_lost. `function(state) -> {column: value}`. What the device gauges can measure
+    (PointGauge, LevelGauge, ...) they measure on the backend, with no copy at all."""
+
+    function: object
+    fields: tuple = ("pos",)
+
+    def __post_init__(self) -> None:
+        if not callable(self.function):
+            raise InputError(f"HostGauge: function must be callable (state -> dict of columns), not {self.function!r}")
+        self.fields = tuple(self.fields)
+        unknown = [f for f in self.fields if f not in HOST_FIELDS]
+        if unknown:
+            raise InputError(f"HostGauge: unknown field {unknown[0]!r}: a host gauge may read {', '.join(HOST_FIELDS)}")
+
+    def __call__(self, state: dict) -> dict:
+        return self.function(state)
+
+
+def host_gauge_fields(gauges: list) -> tuple[str, ...] | None:
+    """The fields a scene's host gauges need together, None when one is a bare callable (it gets every field)."""
+    needed: set[str] = set()
+    for g in gauges:
+        if not isinstance(g, HostGauge):
+            return None
+        needed.update(g.fields)
+    return tuple(f for f in HOST_FIELDS if f in needed)

@@ -13,6 +13,7 @@ from typing import Callable
 import numpy as np
 
 from .. import _core
+from .effect_sets import cached_sets, why_not_buildable
 from .errors import InputError
 from .gauges import check_gauges
 from .geometry import estimate_wall_normals, nearest_point
@@ -64,9 +65,9 @@ class Scene:
     wall_energy_scale: float | None = None  # d0 / lj_d0_over_gH (m^2/s^2); None: max(g depth_max, v_expected^2/2)
     wall_normals: np.ndarray | None = None  # unit normals into the fluid, one per wall particle (None: estimated)
     energy_budget: bool = True  # False where energy is fed in (moving walls, driven periodic flows): no energy monitor
-    gauges: list = field(
-        default_factory=list
-    )  # Python gauges: callables (state) -> dict of column values (copy all fields)
+    # host gauges: HostGauge(function, fields), computed in Python from the few fields they name (a bare callable
+    # (state) -> dict gets every field, a full host copy per sample)
+    gauges: list = field(default_factory=list)
     device_gauges: list = field(default_factory=list)  # sphcore.model.gauges gauges, computed on the backend
     reports: list = field(default_factory=list)  # callables (scene, run_dir, gauges) -> list of PNG names
     inlets: list = field(default_factory=list)  # sphcore.Inlet: fluid fed in at a discharge Q(t)
@@ -207,6 +208,12 @@ class Scene:
         ):
             return "lj_friction"
         return self.wall_model
+
+    def effect_spec(self) -> str:
+        """The set as SPHCORE_EFFECT_SETS names it: kernel:viscosity:wall[:diffusion]."""
+        return f"{self.params['kernel']}:{self.viscosity}:{self.compiled_wall_model()}" + (
+            f":{self.diffusion}" if self.diffusion != "none" else ""
+        )
 
     def effect_set(self, compiled: list[str] | None = None) -> str:
         """Name of the compiled effect set this scene runs."""
@@ -404,10 +411,10 @@ class Scene:
                 )
         compiled = compiled_effect_sets()
         name = self.effect_set(compiled)
-        if name not in compiled:
-            wanted = f"{p['kernel']}:{self.viscosity}:{self.wall_model}" + (
-                ":delta" if self.diffusion == "delta" else ""
-            )
+        # a set neither compiled nor in the cache is built on demand when it can be (engine/effect_sets.py)
+        why_not = None if name in compiled or name in cached_sets() else why_not_buildable()
+        if why_not is not None:
+            wanted = self.effect_spec()
             why = [f"kernel={p['kernel']}", f"viscosity={self.viscosity}"]
             why.append(f"c_rough={c_rough:g}" if self.wall_model == "lj_friction" else "c_rough=0")
             if self.diffusion == "delta":
@@ -415,8 +422,8 @@ class Scene:
             raise InputError(
                 f"scene {self.case}: {', '.join(why[:-1])} and {why[-1]} need the effect set {name}, which this build "
                 f"does not "
-                f'compile (compiled: {", ".join(compiled)}); change one of these parameters, or add "{wanted}" '
-                f"to the CMake option SPHCORE_EFFECT_SETS and reinstall (README, 'Compiled effect sets')"
+                f"compile (compiled: {', '.join(compiled)}), and {why_not}; change one of these parameters, or add "
+                f"\"{wanted}\" to the CMake option SPHCORE_EFFECT_SETS and reinstall (README, 'Compiled effect sets')"
             )
 
     #: The closest a fluid particle may start to a wall particle, over r0. Closer, the Lennard-Jones wall fires it

@@ -21,6 +21,7 @@ from ..engine.inflow import Inflow
 from ..engine.monitors import RunMonitors
 from ..engine.solver import effect_fields, make_solver, state_of
 from ..model.errors import DivergedError, InputError
+from ..model.gauges import host_gauge_fields
 from ..model.scene import Scene
 from ..support.atomic import write_json
 from .checkpoint import NAME as CHECKPOINT
@@ -217,14 +218,18 @@ class _Run:
         self.wall_before = 0.0
         self.inflow = Inflow(scene, solver)
         self.gauge_set = GaugeSet(scene)
+        self.gauge_fields = host_gauge_fields(scene.gauges)
         self.gauge_set.attach(solver)
         # what identifies the run, for run.json and every checkpoint: found once (git is a subprocess)
         self.version = _core.build_info()["version"]
         self.commit = git_commit()
         self.scene_sha256 = scene_file_hash(source)
 
-    def state(self) -> dict:
-        state = state_of(self.solver, self.scene.dim, self.extra)
+    gauge_fields: tuple | None = None  # what the scene's host gauges read (None: a bare callable, all fields)
+
+    def state(self, fields: tuple | None = None) -> dict:
+        """The host copy of the solver's fields (all, or only `fields`) with the fluid balance's counters."""
+        state = state_of(self.solver, self.scene.dim, self.extra, fields)
         state["particles_in"] = self.inflow.particles_in
         state["particles_out"] = int(self.solver.particles_out)
         state["particles_lost"] = int(self.solver.particles_lost)
@@ -295,10 +300,16 @@ class _Run:
         if self.gauge_set:
             row.update(self.gauge_set.sample(solver))
         if self.scene.gauges:
-            state = state or self.state()  # every rank: over MPI the gather is collective
+            # only the fields the host gauges name (HostGauge.fields), unless a full copy is at hand; every rank:
+            # over MPI the gather is collective
+            if state is None and self.gauge_fields is not None:
+                gauge_state = self.state(self.gauge_fields)
+            else:
+                state = state or self.state()
+                gauge_state = state
             if self.root:  # and only the first holds the gathered fields
                 for gauge in self.scene.gauges:
-                    row.update(gauge(state))
+                    row.update(gauge(gauge_state))
         if self.inflow or self.scene.outlets:
             self.check_balance(int(m["fluid_count"]))
             row["in_n"] = int(self.inflow.particles_in)

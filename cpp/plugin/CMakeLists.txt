@@ -1,0 +1,40 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# One effect set built on demand (python/sphcore/engine/effect_sets.py runs this): the host pair loops of the set
+# (2D and 3D, float and double) as a module that sphcore._core.load_effect_set loads beside the compiled ones.
+#   cmake -S <this folder> -B <build> -DSPHCORE_ROOT=<sources> -DSPHCORE_EFFECT_SETS=<kernel:viscosity:wall[:diffusion]>
+#         -DSPHCORE_VERSION=<version> -DSPHCORE_PLUGIN_OUTPUT=<file> -DCMAKE_CXX_COMPILER=<the module's> -DCMAKE_BUILD_TYPE=<its>
+cmake_minimum_required(VERSION 3.24)
+project(sphcore_effect_set LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+foreach(_v SPHCORE_ROOT SPHCORE_EFFECT_SETS SPHCORE_VERSION SPHCORE_PLUGIN_OUTPUT)
+  if(NOT DEFINED ${_v})
+    message(FATAL_ERROR "cpp/plugin: give -D${_v}=...")
+  endif()
+endforeach()
+list(LENGTH SPHCORE_EFFECT_SETS _n)
+if(NOT _n EQUAL 1)
+  message(FATAL_ERROR "cpp/plugin builds one effect set, not ${_n}")
+endif()
+set(SPHCORE_ENABLE_CUDA OFF)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+include(${SPHCORE_ROOT}/cmake/SphcoreEffectSets.cmake)
+list(FILTER SPHCORE_HOST_EFFECT_SOURCES EXCLUDE REGEX "effect_registry\\.cpp$")
+foreach(_e IN LISTS SPHCORE_HOST_ENTRIES)
+  string(REPLACE "|" ";" _p "${_e}")
+  list(GET _p 0 _dim)
+  list(GET _p 1 _real)
+  list(GET _p 2 _fn)
+  set(SPHCORE_PLUGIN_FN_${_dim}_${_real} ${_fn})
+endforeach()
+configure_file(${SPHCORE_ROOT}/cpp/src/effect_plugin.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/plugin.cpp @ONLY)
+add_library(sphcore_effect_set MODULE ${SPHCORE_HOST_EFFECT_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/generated/plugin.cpp)
+target_include_directories(sphcore_effect_set PRIVATE ${SPHCORE_ROOT}/cpp ${SPHCORE_ROOT} ${SPHCORE_GENERATED_INCLUDE_DIR})
+target_link_libraries(sphcore_effect_set PRIVATE OpenMP::OpenMP_CXX)
+target_compile_definitions(sphcore_effect_set PRIVATE SPHCORE_VERSION="${SPHCORE_VERSION}"
+  SPHCORE_CXX_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
+get_filename_component(_dir ${SPHCORE_PLUGIN_OUTPUT} DIRECTORY)
+get_filename_component(_name ${SPHCORE_PLUGIN_OUTPUT} NAME_WE)
+set_target_properties(sphcore_effect_set PROPERTIES PREFIX "" SUFFIX ".so" OUTPUT_NAME ${_name}
+  LIBRARY_OUTPUT_DIRECTORY ${_dir} CXX_VISIBILITY_PRESET hidden)

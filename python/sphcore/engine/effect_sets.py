@@ -1,0 +1,89 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Effect sets built on demand (model/effect_sets.py says which exist and whether one can be built): the first run
+that needs a set this build did not compile builds its CPU pair loop into the user cache (about a minute on 2
+cores), says so, and loads it; later runs, study members included, load it from the cache. One build at a time
+per set (a lock file), so members started together build it once."""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from .. import _core
+from ..model.effect_sets import cache_dir, cached_path, sources, why_not_buildable
+from ..model.errors import InputError
+
+
+def compiled(name: str) -> bool:
+    return name in _core.build_info()["effect_sets"]
+
+
+def ensure(name: str, spec: str, backend: str) -> None:
+    """Makes the effect set `name` (`spec`: kernel:viscosity:wall[:diffusion], as SPHCORE_EFFECT_SETS takes it)
+    available to the backend: compiled, loaded from the cache, or built into it now. InputError when it cannot."""
+    if compiled(name):  # compiled, or loaded already (a loaded set is listed beside the compiled ones)
+        return
+    if backend == "cuda":
+        raise InputError(
+            f"the effect set {name} is not compiled for CUDA, and CUDA sets are not built on demand yet: add "
+            f'"{spec}" to SPHCORE_EFFECT_SETS and reinstall with SPHCORE_ENABLE_CUDA=ON, or run on --backend omp'
+        )
+    path = cached_path(name)
+    if not path.is_file():
+        why = why_not_buildable()
+        if why is not None:
+            raise InputError(
+                f'the effect set {name} is not compiled in this build and {why}: add "{spec}" to the CMake '
+                f"option SPHCORE_EFFECT_SETS and reinstall (README, 'Compiled effect sets')"
+            )
+        build(name, spec, path)
+    _core.load_effect_set(str(path))
+
+
+def build(name: str, spec: str, path: Path) -> None:
+    """Builds one set into `path` (atomically: a killed build leaves no half library), under a lock."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path.parent / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if path.is_file():  # another process built it while this one waited
+            return
+        info = _core.build_info()
+        b = info["effect_set_builds"]
+        jobs = max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+        print(
+            f"sphcore: building the effect set {name} for the CPU into {path.parent} (once, seconds to a minute; "
+            f"later runs load it)",
+            file=sys.stderr,
+            flush=True,
+        )
+        start = time.perf_counter()
+        with tempfile.TemporaryDirectory(prefix=f"sphcore-{name}-", dir=path.parent) as tmp:
+            out = Path(tmp) / f"{name}.so"
+            configure = [
+                "cmake", "-S", str(sources() / "cpp" / "plugin"), "-B", str(Path(tmp) / "build"),
+                f"-DSPHCORE_ROOT={sources()}", f"-DSPHCORE_EFFECT_SETS={spec}", f"-DSPHCORE_VERSION={info['version']}",
+                f"-DSPHCORE_PLUGIN_OUTPUT={out}", f"-DCMAKE_CXX_COMPILER={b['cxx_compiler_path']}",
+                f"-DCMAKE_BUILD_TYPE={b['build_type'] or 'Release'}",
+            ]  # fmt: skip
+            for argv in (configure, ["cmake", "--build", str(Path(tmp) / "build"), "-j", str(jobs)]):
+                done = subprocess.run(argv, capture_output=True, text=True)
+                if done.returncode != 0:
+                    log = path.parent / f"{name}.build.log"
+                    log.write_text(done.stdout + done.stderr)
+                    raise InputError(
+                        f'building the effect set {name} failed (the log: {log}); add "{spec}" to the CMake '
+                        f"option SPHCORE_EFFECT_SETS and reinstall instead (README, 'Compiled effect sets')"
+                    )
+            os.replace(out, path)
+        print(f"sphcore: built {name} in {time.perf_counter() - start:.0f} s", file=sys.stderr, flush=True)
+
+
+def cache_listing() -> dict:
+    """What `sphcore info` shows of the cache: its folder and the sets built there for this build."""
+    folder = cache_dir()
+    return {"folder": str(folder), "sets": sorted(p.stem for p in folder.glob("*.so")) if folder.is_dir() else []}

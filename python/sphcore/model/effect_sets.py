@@ -1,0 +1,65 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Effect sets this build has or can have: the compiled ones (sphcore.build_info()["effect_sets"]), the ones built
+on demand into the user cache for this build (engine/effect_sets.py builds and loads them), and whether a missing
+one can be built here. A set built on demand is the CPU pair loop of one set (2D and 3D, float and double), made
+from the installed sources with this build's compiler and build type (cpp/plugin); `SPHCORE_BUILD_ON_DEMAND=0`
+turns building off (a machine without compilers), and a run that needs a missing set then stops as before."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+from pathlib import Path
+
+from .. import _core
+
+PACKAGE = Path(__file__).resolve().parents[1]
+
+
+def cache_root() -> Path:
+    """$XDG_CACHE_HOME/sphcore, or ~/.cache/sphcore."""
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "sphcore"
+
+
+def cache_dir() -> Path:
+    """This build's folder in the cache: a set built for another build (version, compiler, layout) is not used."""
+    info = _core.build_info()
+    abi = info["effect_set_builds"]["abi"]
+    return cache_root() / f"{info['version']}-{hashlib.sha256(abi.encode()).hexdigest()[:12]}"
+
+
+def cached_path(name: str) -> Path:
+    return cache_dir() / f"{name}.so"
+
+
+def cached_sets() -> list[str]:
+    """The sets built on demand for this build, in the cache."""
+    folder = cache_dir()
+    return sorted(p.stem for p in folder.glob("*.so")) if folder.is_dir() else []
+
+
+def sources() -> Path | None:
+    """The sources a set is built from: the installed copy (sphcore/_cxx, in a wheel) or those this build was made
+    from (an editable install or a source tree); None when neither is there."""
+    for root in (PACKAGE / "_cxx", Path(_core.build_info()["effect_set_builds"]["source_dir"] or "/nonexistent")):
+        if (root / "cpp" / "plugin" / "CMakeLists.txt").is_file() and (
+            root / "cpp" / "sphcore" / "effects.json"
+        ).is_file():
+            return root
+    return None
+
+
+def why_not_buildable() -> str | None:
+    """None when a missing set can be built here, else why not (for the message that stops the run)."""
+    if os.environ.get("SPHCORE_BUILD_ON_DEMAND", "1").strip() in ("0", "off", "no", "false"):
+        return "building effect sets on demand is off (SPHCORE_BUILD_ON_DEMAND=0)"
+    if shutil.which("cmake") is None:
+        return "building it on demand needs CMake, which is not on the PATH (pip install cmake)"
+    compiler = _core.build_info()["effect_set_builds"]["cxx_compiler_path"]
+    if not compiler or shutil.which(compiler) is None:
+        return f"building it on demand needs the compiler that built sphcore ({compiler or 'unknown'}), not found here"
+    if sources() is None:
+        return "building it on demand needs sphcore's C++ sources, which this installation lacks"
+    return None
