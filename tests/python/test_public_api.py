@@ -148,3 +148,17 @@ def test_a_scene_leaves_its_inlets_and_parameters_as_given():
     )
     assert inlet.dx == 0.0 and scene.inlets[0].dx == scene.dx and scene.inlets[0] is not inlet
     assert params == before and scene.params["viscosity"] == "vorticity"
+
+
+def test_both_solvers_have_what_the_runner_drives():
+    """engine.solver.Solver (a typing.Protocol) lists what the runner uses; the C++ solver and the domain solver
+    both have every member (the runner used to find some with getattr defaults)."""
+    from sphcore.engine.domain_solver import DomainSolver
+    from sphcore.engine.solver import Solver
+
+    members = [n for n in dir(Solver) if not n.startswith("_")] + list(Solver.__annotations__)
+    scene = sphcore.load_scene("dam-break-2d", {"dx": 0.05715 / 10})
+    for solver in (sphcore.make_solver(scene), sphcore.make_solver(scene, domains=2)):
+        missing = [n for n in members if not hasattr(solver, n)]
+        assert not missing, f"{type(solver).__name__} lacks {missing}"
+    assert isinstance(sphcore.make_solver(scene, domains=2), DomainSolver)

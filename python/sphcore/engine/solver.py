@@ -4,11 +4,44 @@ the scene's particles or a checkpoint's; and host copies of its state."""
 
 from __future__ import annotations
 
+from typing import Protocol
+
+import numpy as np
+
 from .. import _core
 from ..model.scene import Scene, initial_arrays
 from . import effect_sets
 from .backends import check_backend
 from .domain_solver import make_domain_solver
+
+
+class Solver(Protocol):
+    """What the runner drives (run/runner.py): a C++ solver (_core.Solver) or the same interface over domains
+    (domain_solver.DomainSolver); tests/python/test_public_api.py checks both against this list."""
+
+    time: float
+    steps: int
+    size: int
+    kernel_name: str
+    particles_out: int
+    particles_lost: int
+    force_passes: int
+
+    def advance(self, t_target: float, max_steps: int = ...) -> int: ...
+    def add_particles(self, pos, vel, rho, kind) -> None: ...
+    def field(self, name: str, dim: int) -> np.ndarray: ...
+    def fields(self) -> list[dict]: ...
+    def monitor(self) -> dict: ...
+    def divergence(self) -> dict | None: ...
+    def dt_stats(self) -> dict: ...
+    def phase_times(self) -> dict: ...
+    def memory(self) -> dict: ...
+    def counters(self) -> dict: ...
+    def restore_counters(self, counters: dict) -> None: ...
+    def set_wall_normals(self, first: int, normals) -> None: ...
+    def set_inflow_buffers(self, rows) -> None: ...
+    def set_gauges(self, probes, sections, patches) -> None: ...
+    def sample_gauges(self) -> dict: ...
 
 
 def effect_fields(solver) -> tuple[str, ...]:
@@ -25,7 +58,7 @@ def make_solver(
     domains: int | None = None,
     mpi: bool = False,
     boxes: tuple[int, ...] | None = None,
-):
+) -> Solver:
     """The solver of the scene with its particles: the scene's initial ones, or `particles` (a checkpoint's
     fields: pos, vel, rho, kind, id, and the effects' fields the run has) in the order given. With `domains` (> 1) or
     `mpi`, the same interface over a slab decomposition (domain_solver.py): that many domains in this process,
