@@ -36,7 +36,7 @@ t0=$(date +%s)
 if [ "$MODE" = core ]; then
   # The tree before the core's redesign (a8ba7dd, `git archive a8ba7dd | tar -x -C .devbuild/orig`, carried),
   # its benchmark only, built beside this tree's so both time on the same card in the same lease.
-  SETS=("-DSPHCORE_EFFECT_SETS=wendland:artificial:lj;cubic:artificial:lj;wendland:artificial:lj:delta;wendland:vorticity:lj_friction")
+  SETS=("-DSPHCORE_EFFECT_SETS=wendland:artificial:lj;cubic:artificial:lj;wendland:artificial:lj:delta")
   if [ -d .devbuild/orig ]; then
     ( cmake -S .devbuild/orig -B build/orig -G Ninja -DSPHCORE_ENABLE_CUDA=ON -DSPHCORE_BUILD_BENCHMARKS=ON \
         -DSPHCORE_BUILD_TESTS=OFF -DSPHCORE_BUILD_PYTHON=OFF "-DSPHCORE_EFFECT_SETS=wendland:artificial:lj;cubic:artificial:lj" \
@@ -83,7 +83,7 @@ if [ "$MODE" = core ]; then
   build/device/benchmarks/bench_solver --cuda --effects 1e6 2>&1 | tee "$OUT/bench_effects_cuda.md"
   if command -v ncu > /dev/null; then
     echo "== ncu: one derivative pass of the minimal set, float, 1e6 (the effects benchmark's first row)"
-    timeout 200 ncu --clock-control none --kernel-name-base demangled --kernel-name regex:DerivativePass \
+    timeout 120 ncu --clock-control none --kernel-name-base demangled --kernel-name regex:DerivativePass \
       --launch-skip 3 --launch-count 1 \
       --section SpeedOfLight --section Occupancy --section LaunchStats --section WarpStateStats \
       --section MemoryWorkloadAnalysis --section ComputeWorkloadAnalysis \
