@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One call on the GPU machine: build the CUDA backend, run every C++ test (OpenMP and CUDA), the Python
 # tests (the CUDA parity tests among them) and the benchmarks. Results and logs go to $OUT (or ./device-out).
-# Usage: bash scripts/device_run.sh [full|quick|lean|physics|domains|validate|core]
+# Usage: bash scripts/device_run.sh [full|quick|lean|physics|domains|validate|core|parity]
 #   full: everything; quick: smaller benchmarks; lean: also compiles only two effect sets (a short lease);
 #   physics: (re)build, then issue 8's GPU runs (still-tank-3d for 20 s, the time-step edge, double and float)
 #   the still-tank-3d resolution sweep (issue 5) and the device gauges' cost (issue 12);
@@ -30,6 +30,7 @@ SETS=()
 [ "$MODE" = domains ] && SETS=("-DSPHCORE_EFFECT_SETS=wendland:artificial:lj;wendland:vorticity:lj")
 TARGET=()
 [ "$MODE" = domains ] && TARGET=(_core)
+[ "$MODE" = parity ] && SETS=("-DSPHCORE_EFFECT_SETS=wendland:artificial:lj;wendland:artificial:lj:delta") && TARGET=(_core)
 [ "$MODE" = validate ] && SETS=("-DSPHCORE_EFFECT_SETS=wendland:artificial:lj;wendland:artificial:lj:delta") \
   && TARGET=(_core)
 t0=$(date +%s)
@@ -50,6 +51,23 @@ cmake -S . -B build/device -G Ninja -DSPHCORE_ENABLE_CUDA=ON -DSPHCORE_BUILD_BEN
 ninja -C build/device -j"$JOBS" "${TARGET[@]}" >> "$OUT/build.log" 2>&1 \
   || { grep -E "error" -A3 "$OUT/build.log" | head -60; exit 1; }
 echo "== build $(( $(date +%s) - t0 )) s"
+
+if [ "$MODE" = parity ]; then
+  # The shortest check of issues 21-22 (a lease of a few minutes): the module with the parity tests' two sets,
+  # the CPU-GPU parity tests, then the CUDA C++ tests, built after.
+  cp build/device/_core*.so python/sphcore/
+  SITE=""  # meshio (the package imports it), carried as a wheel in .whl/
+  python3 -m pip install -q --no-index --no-deps --no-compile --target /tmp/site .whl/*.whl > "$OUT/wheels.log" 2>&1 \
+    && SITE=:/tmp/site
+  export PYTHONPATH=$PWD/python$SITE
+  echo "== parity"
+  python3 -m pytest -q -s -p no:cacheprovider -p no:benchmark tests/python/test_parity.py 2>&1 \
+    | tee "$OUT/parity.log" | grep -E "max |passed|failed|Error" | tail -12
+  echo "== CUDA ctests"
+  ninja -C build/device -j"$JOBS" > "$OUT/build_tests.log" 2>&1 || tail -20 "$OUT/build_tests.log"
+  ctest --test-dir build/device --output-on-failure -j8 -R cuda 2>&1 | tee "$OUT/ctest.log" | tail -6
+  echo "== done $(( $(date +%s) - t0 )) s"; exit 0
+fi
 
 if [ "$MODE" = core ]; then
   # Issues 21 and 22 on the GPU, most needed first (a lease can end mid-way; what is under $OUT by then comes

@@ -1,0 +1,151 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Throughput of a case over a window of simulated time (issue 23), never the first steps on the lattice: runs
+to t0 untimed, counts the real pairs on the particles there, times t0 ... t1, prints what matters and appends
+one row to benchmarks/results/performance.csv.
+
+  python3 benchmarks/performance.py --case spheric-2 --dx 0.02 --window 0.2 0.4 [--backend cuda]
+      [--precision float] [--set h_over_dx=2 --set density_treatment=delta ...] [--card "NVIDIA H100 80GB HBM3"]
+
+Counted, not modelled: a real pair is a fluid particle and another fluid particle within the kernel's support
+(2h) at t0, the sums the derivative pass makes (walls enter through the Lennard-Jones push within r0 only);
+candidates are the particles in the cells the pass visits around each fluid particle ((2 c + 1)^3 cells of side
+2h / c, c = cells_per_support). A force pass is one derivative evaluation of every particle (RK3: 3 per step).
+The bound (bound_pairs_per_s) is given only for a card whose model is written here, with its inputs."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime
+import os
+import platform
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+
+from sphcore import _core, load_scene, make_solver, parse_overrides
+
+ROOT = Path(__file__).resolve().parents[1]
+CSV = ROOT / "benchmarks" / "results" / "performance.csv"
+COLUMNS = [
+    "date", "commit", "card", "backend", "case", "n_fluid", "n_wall", "h_over_dx", "effect_set", "precision",
+    "t_window", "particle_steps_per_s", "force_passes_per_s", "fluid_force_passes_per_s", "pairs_per_s",
+    "neighbours_per_fluid", "candidates_per_fluid", "memory_peak_bytes", "bound_pairs_per_s", "fraction_of_bound",
+    "sim_s_per_wall_s",
+]  # fmt: skip
+#: the issue's count model of the H100's cell-list bound: 3.35e13 FP32 thread-instructions/s over about 90
+#: issue slots per real pair, the candidate test included (issue 23); other cards: not modelled
+BOUNDS = {"NVIDIA H100 80GB HBM3": (3.35e13, 90)}
+
+
+def commit() -> str:
+    out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True)
+    return out.stdout.strip() or "unknown"
+
+
+def card(backend: str) -> str:
+    if backend == "cuda":
+        gpus = _core.build_info()["gpus"]
+        return gpus[0] if gpus else "unknown GPU"
+    model = "CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{model}, {os.environ.get('OMP_NUM_THREADS', os.cpu_count())} threads"
+
+
+def pair_counts(pos: np.ndarray, fluid: np.ndarray, support: float, cells_per_support: int, lo, hi) -> tuple:
+    """(fluid neighbours within the support per fluid particle, candidates per fluid particle) at these
+    positions: the first from the grid's own pair search, the second from the cell counts."""
+    fp = pos[fluid]
+    pairs = _core.neighbour_pairs(fp, list(lo), list(hi), support, [False] * 3)
+    neighbours = len(pairs["first"]) / max(1, len(fp))
+    side = support / cells_per_support
+    cell = np.floor((pos - np.asarray(lo)) / side).astype(np.int64)
+    n = cell.max(axis=0) + 1 + 2 * cells_per_support
+    cell += cells_per_support
+    flat = (cell[:, 0] * n[1] + cell[:, 1]) * n[2] + cell[:, 2]
+    counts = np.bincount(flat, minlength=int(np.prod(n)))
+    grid = counts.reshape(n)
+    c = cells_per_support
+    # the sum of the (2c+1)^3 block around every cell (a box filter along each axis)
+    block = grid.astype(np.int64)
+    for axis in range(3):
+        csum = np.cumsum(np.pad(block, [(c + 1, c) if a == axis else (0, 0) for a in range(3)]), axis=axis)
+        hi_slice = [slice(None)] * 3
+        lo_slice = [slice(None)] * 3
+        hi_slice[axis] = slice(2 * c + 1, None)
+        lo_slice[axis] = slice(0, -(2 * c + 1))
+        block = csum[tuple(hi_slice)] - csum[tuple(lo_slice)]
+    candidates = block.reshape(-1)[flat[fluid]].mean() - 1
+    return neighbours, float(candidates)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--case", default="spheric-2")
+    ap.add_argument("--dx", type=float, default=0.02)
+    ap.add_argument("--window", type=float, nargs=2, default=(0.2, 0.4), metavar=("T0", "T1"))
+    ap.add_argument("--backend", default="omp", choices=("omp", "cuda"))
+    ap.add_argument("--precision", default="float", choices=("float", "double"))
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--card", help="the card's name as the results write it (default: what the build sees)")
+    ap.add_argument("--csv", type=Path, default=CSV)
+    args = ap.parse_args()
+    over = dict(parse_overrides(args.set), dx=args.dx, t_end=args.window[1], output_interval=0.0)
+    scene = load_scene(args.case, over)
+    t0, t1 = args.window
+    solver = make_solver(scene, args.backend, args.precision)
+    solver.advance(t0)
+    pos, kind = solver.field("pos", 3), solver.field("kind", 3)
+    cps = int(scene.params.get("cells_per_support", 2))
+    neighbours, candidates = pair_counts(pos, kind == 0, 2 * scene.h, cps, scene.lo, scene.hi)
+    s0, start = solver.steps, time.perf_counter()
+    solver.advance(t1)
+    wall = time.perf_counter() - start
+    steps = solver.steps - s0
+    n_fluid = int(np.count_nonzero(solver.field("kind", 3) == 0))
+    n_total = int(solver.size)
+    passes = 3 * steps
+    name = args.card or card(args.backend)
+    pairs_per_s = n_fluid * neighbours * passes / wall
+    bound = BOUNDS.get(name)
+    bound_pairs = bound[0] / bound[1] if bound else None
+    row = {
+        "date": datetime.date.today().isoformat(), "commit": commit(), "card": name, "backend": args.backend,
+        "case": args.case, "n_fluid": n_fluid, "n_wall": n_total - n_fluid, "h_over_dx": scene.params["h_over_dx"],
+        "effect_set": solver.kernel_name, "precision": args.precision, "t_window": f"{t0:g}-{t1:g}",
+        "particle_steps_per_s": f"{n_total * steps / wall:.4g}", "force_passes_per_s": f"{n_total * passes / wall:.4g}",
+        "fluid_force_passes_per_s": f"{n_fluid * passes / wall:.4g}", "pairs_per_s": f"{pairs_per_s:.4g}",
+        "neighbours_per_fluid": f"{neighbours:.1f}", "candidates_per_fluid": f"{candidates:.1f}",
+        "memory_peak_bytes": int(solver.memory()["peak_bytes"]),
+        "bound_pairs_per_s": f"{bound_pairs:.3g}" if bound_pairs else "",
+        "fraction_of_bound": f"{pairs_per_s / bound_pairs:.3f}" if bound_pairs else "",
+        "sim_s_per_wall_s": f"{(float(solver.time) - t0) / wall:.4g}",
+    }  # fmt: skip
+    new = not args.csv.is_file()
+    args.csv.parent.mkdir(parents=True, exist_ok=True)
+    with open(args.csv, "a", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=COLUMNS)
+        if new:
+            w.writeheader()
+        w.writerow(row)
+    width = max(len(k) for k in row)
+    for k, v in row.items():
+        print(f"{k:<{width}}  {v}")
+    per = row["memory_peak_bytes"] / max(1, n_total)
+    print(f"{'bytes_per_particle':<{width}}  {per:.1f} (fluid {n_fluid}, walls {n_total - n_fluid})")
+    if bound:
+        print(f"bound: {bound[0]:.3g} thread-instructions/s / {bound[1]} per real pair (issue 23's model)")
+    print(f"steps {steps} in {wall:.2f} s on {platform.node()}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
