@@ -33,6 +33,7 @@ CASES: dict[str, dict] = {
     "poiseuille-2d": {},
     "couette-2d": {},
     "channel-inflow": {"dx": 0.01},
+    "spheric-2": {"dx": 0.1},
 }
 #: Effect variants (name -> (case, settings)): every effect a scene can switch on, so a refactor of a term keeps
 #: its bits too.
