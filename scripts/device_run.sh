@@ -52,17 +52,25 @@ ninja -C build/device -j"$JOBS" "${TARGET[@]}" >> "$OUT/build.log" 2>&1 \
   || { grep -E "error" -A3 "$OUT/build.log" | head -60; exit 1; }
 echo "== build $(( $(date +%s) - t0 )) s"
 
-if [ "$MODE" = parity ]; then
-  # The shortest check of issues 21-22 (a lease of a few minutes): the module with the parity tests' two sets,
-  # the CPU-GPU parity tests, then the CUDA C++ tests, built after.
+# The module just built, the package and the wheels carried in .whl/ (the machine has no hypothesis or xdist:
+# README of the device tool) on PYTHONPATH, then the CPU-GPU parity tests with their figures.
+parity_tests() {
   cp build/device/_core*.so python/sphcore/
-  SITE=""  # meshio (the package imports it), carried as a wheel in .whl/
-  python3 -m pip install -q --no-index --no-deps --no-compile --target /tmp/site .whl/*.whl > "$OUT/wheels.log" 2>&1 \
-    && SITE=:/tmp/site
-  export PYTHONPATH=$PWD/python$SITE
+  local site=""
+  if ls .whl/*.whl > /dev/null 2>&1; then
+    python3 -m pip install -q --no-index --no-deps --no-compile --target /tmp/site .whl/*.whl > "$OUT/wheels.log" 2>&1 \
+      && site=:/tmp/site
+  fi
+  export PYTHONPATH=$PWD/python$site
   echo "== parity"
   python3 -m pytest -q -s -p no:cacheprovider -p no:benchmark tests/python/test_parity.py 2>&1 \
     | tee "$OUT/parity.log" | grep -E "max |passed|failed|Error" | tail -12
+}
+
+if [ "$MODE" = parity ]; then
+  # The shortest check of issues 21-22 (a lease of a few minutes): the module with the parity tests' two sets,
+  # the CPU-GPU parity tests, then the CUDA C++ tests, built after.
+  parity_tests
   echo "== CUDA ctests"
   ninja -C build/device -j"$JOBS" > "$OUT/build_tests.log" 2>&1 || tail -20 "$OUT/build_tests.log"
   ctest --test-dir build/device --output-on-failure -j8 -R cuda 2>&1 | tee "$OUT/ctest.log" | tail -6
@@ -73,17 +81,7 @@ if [ "$MODE" = core ]; then
   # Issues 21 and 22 on the GPU, most needed first (a lease can end mid-way; what is under $OUT by then comes
   # back): the CPU-GPU parity tests, the C++ tests (CUDA and OpenMP), this tree's bench_solver and a8ba7dd's on
   # the same card, the other CUDA pytest cases, the effects' prices, one profile of the pass.
-  cp build/device/_core*.so python/sphcore/
-  # The machine has no meshio, hypothesis or xdist: carried as wheels in .whl/ (README of the device tool).
-  SITE=""
-  if ls .whl/*.whl > /dev/null 2>&1; then
-    python3 -m pip install -q --no-index --no-deps --no-compile --target /tmp/site .whl/*.whl > "$OUT/wheels.log" 2>&1 \
-      && SITE=:/tmp/site
-  fi
-  export PYTHONPATH=$PWD/python$SITE
-  echo "== parity"
-  python3 -m pytest -q -s -p no:cacheprovider -p no:benchmark tests/python/test_parity.py 2>&1 \
-    | tee "$OUT/parity.log" | grep -E "max |passed|failed|Error" | tail -12
+  parity_tests
   echo "== ctest"
   ctest --test-dir build/device --output-on-failure -j8 2>&1 | tee "$OUT/ctest.log" | tail -4
   echo "== bench_solver, this tree"

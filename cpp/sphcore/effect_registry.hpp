@@ -53,6 +53,10 @@ struct PluginEntries
      std::to_string(sizeof(GridView<double, 3>)) + "." + std::to_string(sizeof(PhysicsParams<double, 3>)) + "." +      \
      std::to_string(sizeof(Derivatives<double, 3>)) + "." + std::to_string(sizeof(EffectTraits)))
 
+/// The whole string both sides compare, written once: SPHCORE_VERSION and SPHCORE_CXX_COMPILER are the including
+/// translation unit's (the module's build_info.cpp, a plugin's entry point), each defined by its own build.
+#define SPHCORE_PLUGIN_ABI (std::string(SPHCORE_VERSION) + "|" + SPHCORE_CXX_COMPILER + "|" + SPHCORE_PLUGIN_ABI_SIZES)
+
 /// One compiled set as build_info and the messages list it.
 struct CompiledSet
 {

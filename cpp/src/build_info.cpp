@@ -40,7 +40,7 @@ BuildInfo build_info()
     info.backends = {"omp"};
     info.precisions = {"float", "double"};
     info.cxx_compiler = SPHCORE_CXX_COMPILER;
-    info.plugin_abi = std::string(SPHCORE_VERSION) + "|" + SPHCORE_CXX_COMPILER + "|" + SPHCORE_PLUGIN_ABI_SIZES;
+    info.plugin_abi = SPHCORE_PLUGIN_ABI;
     info.source_dir = SPHCORE_SOURCE_DIR;
     info.cxx_compiler_path = SPHCORE_CXX_COMPILER_PATH;
     info.build_type = SPHCORE_BUILD_TYPE;

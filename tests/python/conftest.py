@@ -161,3 +161,14 @@ def pytest_generate_tests(metafunc):
     """A test that takes an argument `backend` runs once per available backend."""
     if "backend" in metafunc.fixturenames:
         metafunc.parametrize("backend", available_backends())
+
+
+def checkpoint_particles(folder: Path, names=("id", "kind", "pos", "vel", "rho")) -> dict:
+    """The particles of a run folder's checkpoint.h5, these fields, in id order (whatever the domains that wrote
+    it), for comparing two runs bit for bit."""
+    import h5py
+    import numpy as np
+
+    with h5py.File(Path(folder) / "checkpoint.h5") as f:
+        order = np.argsort(f["fields"]["id"][()])
+        return {k: f["fields"][k][()][order] for k in names}

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import checkpoint_particles
 
 from sphcore import InputError, load_scene, make_solver, resume_run, run_scene
 from sphcore.engine.domains import DomainSet
@@ -127,14 +128,6 @@ def test_a_periodic_axis_cut_matches_the_undivided_run(n, boxes):
         assert np.array_equal(state[k], solver.field(k, 2)[order]), k
 
 
-def checkpoint_fields(folder) -> dict:
-    import h5py
-
-    with h5py.File(folder / "checkpoint.h5") as f:
-        order = np.argsort(f["fields"]["id"][()])
-        return {k: f["fields"][k][()][order] for k in ("id", "kind", "pos", "vel", "rho")}
-
-
 def test_moving_walls_over_domains(tmp_path):
     """couette-2d (its lid moves along the periodic x) for 300 steps on 2 slabs across the plates and 3 along the
     lid's motion, and 150 steps on 2 resumed from their checkpoint on 3: bitwise the undivided run, the walls
@@ -158,6 +151,6 @@ def test_moving_walls_over_domains(tmp_path):
     run_scene(load_scene("couette-2d", dict(params, t_end=float(solver.time))), tmp_path / "one", progress=False)
     run_scene(load_scene("couette-2d", dict(params, t_end=t_half)), tmp_path / "resumed", progress=False, domains=2)
     resume_run(tmp_path / "resumed", t_end=float(solver.time), progress=False, domains=3)
-    a, b = (checkpoint_fields(tmp_path / d) for d in ("one", "resumed"))
+    a, b = (checkpoint_particles(tmp_path / d) for d in ("one", "resumed"))
     for k in a:
         assert np.array_equal(a[k], b[k]), ("resumed", k)

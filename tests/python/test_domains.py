@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import checkpoint_particles
 
 from sphcore import InputError, load_scene, make_solver, resume_run, run_scene
 from sphcore.engine.domains import DomainSet
@@ -108,25 +109,16 @@ def test_delta_sph_with_its_wall_band_across_domains():
         assert np.array_equal(state[k], solver.field(k, 2)[order]), k
 
 
-def fields_of(folder) -> dict:
-    """A run folder's checkpoint, its particles in id order, and its clock."""
-    import h5py
-
-    with h5py.File(folder / "checkpoint.h5") as f:
-        order = np.argsort(f["fields"]["id"][()])
-        return {k: f["fields"][k][()][order] for k in ("id", "kind", "pos", "vel", "rho")}
-
-
 def test_restart_on_another_number_of_domains(tmp_path):
     """The runner's checkpoint of a run on 2 domains to t = 0.03 s, resumed on 3 and on 1 to 0.06 s: bitwise the
     undivided uninterrupted run (the checkpoint holds the particles in id order, so any number of domains reads it)."""
     run_scene(scene_of(t_end=0.06), tmp_path / "one", progress=False)
-    whole = fields_of(tmp_path / "one")
+    whole = checkpoint_particles(tmp_path / "one")
     for n in (3, 1):
         run_scene(scene_of(t_end=0.03), tmp_path / f"two-then-{n}", progress=False, domains=2)
         record = resume_run(tmp_path / f"two-then-{n}", t_end=0.06, progress=False, domains=n)
         assert record["domains"] == n and record["resumed_at"]
-        state = fields_of(tmp_path / f"two-then-{n}")
+        state = checkpoint_particles(tmp_path / f"two-then-{n}")
         for k in whole:
             assert np.array_equal(state[k], whole[k]), (n, k)
 

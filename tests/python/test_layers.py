@@ -14,7 +14,7 @@ PACKAGE = Path(__file__).resolve().parents[2] / "python" / "sphcore"
 #: bottom to top; a module may import from its own layer and those before it
 LAYERS = ["model", "support", "engine", "cases", "run", "apps"]
 #: what a module may import inside a function: optional or heavy dependencies only
-DEFERRED_OK = {"matplotlib", "mpi4py", "importlib"}
+DEFERRED_OK = {"matplotlib", "mpi4py", "meshio", "importlib"}  # meshio: a tenth of a second at every start
 #: what the layers may take from the package's root (the public facade imports them, not the other way)
 ROOT_OK = {"_core", "__version__"}
 

@@ -16,10 +16,13 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import checkpoint_particles
 
 pytest.importorskip("mpi4py")
 MPIRUN = shutil.which("mpirun")
 pytestmark = pytest.mark.skipif(MPIRUN is None, reason="no mpirun (Open MPI) on this machine")
+#: what the runs compare
+FIELDS = ("pos", "vel", "rho", "id")
 SCRIPT = Path(__file__).resolve().parents[1] / "mpi" / "run_domains.py"
 
 
@@ -116,23 +119,13 @@ def run_both(tmp_path, case: str, ranks: int, sets: list[str], options: tuple = 
     return done["ranks"]
 
 
-def checkpoint_fields(folder) -> dict:
-    """pos, vel, rho, id of a run folder's checkpoint, in id order."""
-    import h5py
-    import numpy as np
-
-    with h5py.File(folder / "checkpoint.h5") as f:
-        order = np.argsort(f["fields"]["id"][()])
-        return {k: f["fields"][k][()][order] for k in ("pos", "vel", "rho", "id")}
-
-
 def assert_same_run(tmp_path, column: str) -> None:
     """gauges.csv (with this column) and the checkpoint's particles bitwise equal between the two runs."""
     import numpy as np
 
     a, b = ((tmp_path / d / "gauges.csv").read_text() for d in ("one", "ranks"))
     assert a == b and column in a
-    one, ranks = checkpoint_fields(tmp_path / "one"), checkpoint_fields(tmp_path / "ranks")
+    one, ranks = checkpoint_particles(tmp_path / "one", FIELDS), checkpoint_particles(tmp_path / "ranks", FIELDS)
     for k in one:
         assert np.array_equal(one[k], ranks[k]), k
 

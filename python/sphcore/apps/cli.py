@@ -16,11 +16,10 @@ from pathlib import Path
 from .. import _core
 from ..cases import case_names
 from ..cases.loader import load_scene
-from ..engine import effect_sets
 from ..engine.backends import check_backend
 from ..engine.layout import parse_boxes
 from ..engine.solver import make_solver
-from ..model.effect_sets import cached_sets, why_not_buildable
+from ..model.effect_sets import cache_listing
 from ..model.errors import DivergedError, InputError
 from ..model.parameters import parse_overrides
 from ..run.runner import resume_run, run_scene
@@ -271,8 +270,8 @@ def _cmd_info(args) -> int:
     info = _core.build_info()
     if not args.case:
         # the sets built on demand for this build (engine/effect_sets.py), beside the compiled ones
-        compiled = [n for n in info["effect_sets"] if n not in cached_sets()]
-        cache = dict(effect_sets.cache_listing(), on_demand=why_not_buildable() or "on")
+        cache = cache_listing()
+        compiled = [n for n in info["effect_sets"] if n not in cache["sets"]]
         print(json.dumps(dict(info, effect_sets=compiled, effect_sets_cached=cache, cases=case_names()), indent=2))
         return 0
 

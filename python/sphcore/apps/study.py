@@ -830,7 +830,6 @@ def plot_error_vs_time(rows: list[dict], factor_names: list[str], metric_name: s
 
 
 def plot_error_vs_dx(orders: list[dict], metric_name: str, path: Path) -> str | None:
-
     if not orders:
         return None
     plt = pyplot()

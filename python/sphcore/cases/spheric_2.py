@@ -66,12 +66,8 @@ def walls(spacing: float) -> tuple[np.ndarray, np.ndarray]:
         pts = geometry.wall_rectangle(corner, a, b, spacing)
         points.append(pts)
         normals.append(np.tile(np.asarray(n, dtype=float), (len(pts), 1)))
-    points, normals = np.concatenate(points), np.concatenate(normals)
-    # one particle per site where panels meet (the first panel's, as geometry.unique_points keeps)
-    keys = np.round(points / (0.25 * spacing)).astype(np.int64)
-    _, first = np.unique(keys, axis=0, return_index=True)
-    keep = np.sort(first)
-    points, normals = points[keep], normals[keep]
+    # one particle per site where panels meet, its normal the mean of theirs
+    points, normals = geometry.merge_walls(np.concatenate(points), np.concatenate(normals), 0.25 * spacing)
     # the floor under the box is inside it, where no water goes
     under = (points[:, 2] < 0.25 * spacing) & (points[:, 0] > x0 + 1e-9) & (points[:, 0] < x1 - 1e-9)
     under &= (points[:, 1] > y0 + 1e-9) & (points[:, 1] < y1 - 1e-9)

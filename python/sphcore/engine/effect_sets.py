@@ -15,18 +15,15 @@ import time
 from pathlib import Path
 
 from .. import _core
-from ..model.effect_sets import cache_dir, cached_path, sources, why_not_buildable
+from ..model.effect_sets import cached_path, sources, why_not_buildable
 from ..model.errors import InputError
-
-
-def compiled(name: str) -> bool:
-    return name in _core.build_info()["effect_sets"]
+from ..model.scene import compiled_effect_sets
 
 
 def ensure(name: str, spec: str, backend: str) -> None:
     """Makes the effect set `name` (`spec`: kernel:viscosity:wall[:diffusion], as SPHCORE_EFFECT_SETS takes it)
     available to the backend: compiled, loaded from the cache, or built into it now. InputError when it cannot."""
-    if compiled(name):  # compiled, or loaded already (a loaded set is listed beside the compiled ones)
+    if name in compiled_effect_sets():  # compiled, or loaded already (a loaded set is listed with the compiled)
         return
     if backend == "cuda":
         raise InputError(
@@ -62,11 +59,12 @@ def build(name: str, spec: str, path: Path) -> None:
             flush=True,
         )
         start = time.perf_counter()
+        root = sources()
         with tempfile.TemporaryDirectory(prefix=f"sphcore-{name}-", dir=path.parent) as tmp:
             out = Path(tmp) / f"{name}.so"
             configure = [
-                "cmake", "-S", str(sources() / "cpp" / "plugin"), "-B", str(Path(tmp) / "build"),
-                f"-DSPHCORE_ROOT={sources()}", f"-DSPHCORE_EFFECT_SETS={spec}", f"-DSPHCORE_VERSION={info['version']}",
+                "cmake", "-S", str(root / "cpp" / "plugin"), "-B", str(Path(tmp) / "build"),
+                f"-DSPHCORE_ROOT={root}", f"-DSPHCORE_EFFECT_SETS={spec}", f"-DSPHCORE_VERSION={info['version']}",
                 f"-DSPHCORE_PLUGIN_OUTPUT={out}", f"-DCMAKE_CXX_COMPILER={b['cxx_compiler_path']}",
                 f"-DCMAKE_BUILD_TYPE={b['build_type'] or 'Release'}",
             ]  # fmt: skip
@@ -81,9 +79,3 @@ def build(name: str, spec: str, path: Path) -> None:
                     )
             os.replace(out, path)
         print(f"sphcore: built {name} in {time.perf_counter() - start:.0f} s", file=sys.stderr, flush=True)
-
-
-def cache_listing() -> dict:
-    """What `sphcore info` shows of the cache: its folder and the sets built there for this build."""
-    folder = cache_dir()
-    return {"folder": str(folder), "sets": sorted(p.stem for p in folder.glob("*.so")) if folder.is_dir() else []}

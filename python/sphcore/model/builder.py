@@ -21,7 +21,6 @@ import math
 import os
 import warnings
 
-import meshio
 import numpy as np
 
 from . import geometry
@@ -120,6 +119,8 @@ def load_mesh(source, scale: float = 1.0, dx: float | None = None, domain_extent
                 raise InputError(
                     f"mesh file {name} does not exist (or is not a file); sphcore reads {MESH_FORMATS} through meshio"
                 )
+
+            import meshio  # only where a mesh file is read (heavy: a tenth of a second; the GPU machines lack it)
 
             try:
                 with warnings.catch_warnings():
@@ -421,7 +422,7 @@ class SceneBuilder:
             panels.append((lo + e[2], e[0], e[1], (0, 0, -1)))
         pts = [geometry.wall_rectangle(c, u, v, s) for c, u, v, _ in panels]
         nrm = [np.tile(np.asarray(n, float), (len(p), 1)) for p, (_, _, _, n) in zip(pts, panels)]
-        p, n = _merge_walls(np.concatenate(pts), np.concatenate(nrm), 0.25 * s)
+        p, n = geometry.merge_walls(np.concatenate(pts), np.concatenate(nrm), 0.25 * s)
         return self._add_walls(p, n)
 
     def wall_plane(self, point, normal, size, spacing: float | None = None):
@@ -589,7 +590,7 @@ class SceneBuilder:
         walls = np.concatenate(self._walls) if self._walls else np.zeros((0, d))
         normals = np.concatenate(self._normals) if self._normals else np.zeros((0, d))
         if len(self._walls) > 1:
-            walls, normals = _merge_walls(walls, normals, 0.25 * self.wall_spacing)
+            walls, normals = geometry.merge_walls(walls, normals, 0.25 * self.wall_spacing)
         g = float(np.linalg.norm(self.gravity))
         up = -self.gravity / g if g > 0 else np.eye(d)[d - 1]
         height = fluid @ up if len(fluid) else np.zeros(0)
@@ -623,25 +624,6 @@ class SceneBuilder:
         return scene
 
 
-def _merge_walls(points: np.ndarray, normals: np.ndarray, tolerance: float) -> tuple[np.ndarray, np.ndarray]:
-    """Drops wall particles closer than tolerance to an earlier one (geometry.unique_points), keeping the first
-    one's position and the normalised sum of the merged ones' normals (edges and corners of tanks)."""
-    if len(points) == 0:
-        return points, normals
-    keys = np.round(points / tolerance).astype(np.int64)
-    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-    inverse = inverse.ravel()
-    total = np.zeros((len(first), points.shape[1]))
-    np.add.at(total, inverse, normals)
-    order = np.argsort(first)
-    total = total[order]
-    length = np.linalg.norm(total, axis=1)
-    # opposite normals cancel (a thin wall wetted on both sides): keep the first one's
-    keep = length > 1e-6
-    total[~keep] = normals[first[order][~keep]]
-    return points[first[order]], total / np.linalg.norm(total, axis=1)[:, None]
-
-
 def _resample(m: TriMesh, normals: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray]:
     """Points on every triangle at most about s apart: a grid along the two edges from the vertex with the
     largest angle (the right angle of a rectangle's half, so a rectangle split in two gives the same regular grid
@@ -661,4 +643,4 @@ def _resample(m: TriMesh, normals: np.ndarray, s: float) -> tuple[np.ndarray, np
         p = a + u[inside, None] * (b - a) + v[inside, None] * (c - a)
         pts.append(p)
         nrm.append(np.tile(n, (len(p), 1)))
-    return _merge_walls(np.concatenate(pts), np.concatenate(nrm), 0.25 * s)
+    return geometry.merge_walls(np.concatenate(pts), np.concatenate(nrm), 0.25 * s)

@@ -40,13 +40,19 @@ def cached_sets() -> list[str]:
     return sorted(p.stem for p in folder.glob("*.so")) if folder.is_dir() else []
 
 
+def cache_listing() -> dict:
+    """What `sphcore info` shows of the cache: its folder, the sets built there for this build, and whether a
+    missing set is built on demand here ("on", or why not)."""
+    return {"folder": str(cache_dir()), "sets": cached_sets(), "on_demand": why_not_buildable() or "on"}
+
+
 def sources() -> Path | None:
     """The sources a set is built from: the installed copy (sphcore/_cxx, in a wheel) or those this build was made
     from (an editable install or a source tree); None when neither is there."""
-    for root in (PACKAGE / "_cxx", Path(_core.build_info()["effect_set_builds"]["source_dir"] or "/nonexistent")):
-        if (root / "cpp" / "plugin" / "CMakeLists.txt").is_file() and (
-            root / "cpp" / "sphcore" / "effects.json"
-        ).is_file():
+    built_from = _core.build_info()["effect_set_builds"]["source_dir"]
+    for root in [PACKAGE / "_cxx"] + ([Path(built_from)] if built_from else []):
+        plugin, vocabulary = root / "cpp" / "plugin" / "CMakeLists.txt", root / "cpp" / "sphcore" / "effects.json"
+        if plugin.is_file() and vocabulary.is_file():
             return root
     return None
 

@@ -83,6 +83,25 @@ def unique_points(points: np.ndarray, tolerance: float) -> np.ndarray:
     return points[np.sort(first)]
 
 
+def merge_walls(points: np.ndarray, normals: np.ndarray, tolerance: float) -> tuple[np.ndarray, np.ndarray]:
+    """Drops wall particles closer than tolerance to an earlier one (unique_points), keeping the first
+    one's position and the normalised sum of the merged ones' normals (edges and corners of tanks)."""
+    if len(points) == 0:
+        return points, normals
+    keys = np.round(points / tolerance).astype(np.int64)
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    inverse = inverse.ravel()
+    total = np.zeros((len(first), points.shape[1]))
+    np.add.at(total, inverse, normals)
+    order = np.argsort(first)
+    total = total[order]
+    length = np.linalg.norm(total, axis=1)
+    # opposite normals cancel (a thin wall wetted on both sides): keep the first one's
+    keep = length > 1e-6
+    total[~keep] = normals[first[order][~keep]]
+    return points[first[order]], total / np.linalg.norm(total, axis=1)[:, None]
+
+
 def hydrostatic_density(z: np.ndarray, surface_z, rho0: float, c0: float, g: float) -> np.ndarray:
     """Density at rest under a free surface at surface_z, inverting the Tait equation of state (gamma = 7):
     rho = rho0 (1 + rho0 g (H - z) / B)^(1/7), B = rho0 c0^2 / 7 (validation README 6.4); C++'s formula

@@ -12,7 +12,6 @@ import contextlib
 from pathlib import Path
 
 import h5py
-import meshio
 import numpy as np
 
 from ..support.atomic import atomic_path, write_text
@@ -100,6 +99,8 @@ class SnapshotWriter:
                 f.create_dataset("vertices", data=np.arange(n, dtype=np.int32).reshape(n, 1))
 
     def _write_vtu(self, group: str, data: dict) -> None:
+        import meshio  # only for VTU output, on request (heavy: a tenth of a second at every start otherwise)
+
         n = len(data["id"])
         points = np.zeros((n, 3))
         points[:, : self.dim] = data["pos"]
