@@ -36,8 +36,9 @@ COLUMNS = [
     "sim_s_per_wall_s",
 ]  # fmt: skip
 #: the issue's count model of the H100's cell-list bound: 3.35e13 FP32 thread-instructions/s over about 90
-#: issue slots per real pair, the candidate test included (issue 23); other cards: not modelled
-BOUNDS = {"NVIDIA H100 80GB HBM3": (3.35e13, 90)}
+#: issue slots per real pair, the candidate test included (issue 23); the H200 is the same GH100 chip at the same
+#: clocks (only its memory differs), so the same bound; other cards: not modelled
+BOUNDS = {"NVIDIA H100 80GB HBM3": (3.35e13, 90), "NVIDIA H200": (3.35e13, 90)}
 
 
 def commit() -> str:

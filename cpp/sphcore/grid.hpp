@@ -157,9 +157,14 @@ template <class Real, int Dim> struct GridView
     /// minimum-image displacement. Includes the query particle itself (r2 = 0) when x is its position.
     /// Visits the (2 reach + 1)^d cells around x: reach = 1 for cells of side >= the support, 2 for cells of
     /// half the support (fewer distance checks per neighbour found: 422 instead of 729 per particle in 3D).
+    /// The neighbours come in the same order whatever the loop's inner shape (visit_range), so every sum over
+    /// them is the same to the bit.
     template <class F> SPHCORE_INLINE void for_each_neighbour(const Vec<Real, Dim>& x, F&& f) const
     {
         const GridGeometry<Real, Dim>& g = geometry;
+        bool periodic = false;
+        for (int d = 0; d < Dim; ++d)
+            periodic = periodic || g.periodic[d];
         int centre[Dim];
         for (int d = 0; d < Dim; ++d)
         {
@@ -195,29 +200,56 @@ template <class Real, int Dim> struct GridView
                     // One contiguous range for the whole row.
                     const int a = x0 < 0 ? 0 : x0;
                     const int b = x1 >= g.ncell[0] ? g.ncell[0] - 1 : x1;
-                    visit_range(cell_start[row_base + a], cell_start[row_base + b + 1], x, f);
+                    visit_range(cell_start[row_base + a], cell_start[row_base + b + 1], x, periodic, f);
                 }
                 else
                 {
                     for (int dx = -R; dx <= R; ++dx)
                     {
                         const int cx = (centre[0] + dx + g.ncell[0]) % g.ncell[0];
-                        visit_range(cell_start[row_base + cx], cell_start[row_base + cx + 1], x, f);
+                        visit_range(cell_start[row_base + cx], cell_start[row_base + cx + 1], x, periodic, f);
                     }
                 }
             }
         }
     }
 
+    /// Candidates tested per chunk of a row before the body runs on the chunk's hits (a row of cells holds about
+    /// 17 candidates at reach 2 in 3D, so one chunk is mostly one row).
+    static constexpr int hit_chunk = 32;
+
   private:
-    template <class F> SPHCORE_INLINE void visit_range(Index begin, Index end, const Vec<Real, Dim>& x, F& f) const
+    /// The candidates [begin, end) in two phases per chunk: first the distance test alone, branch-free, writing
+    /// the hits' slots (on a GPU every lane busy, on a CPU no mispredicted branch), then the body on the hits
+    /// alone (a warp runs it as often as its lane with most hits, not once per candidate of any lane). The
+    /// displacement is recomputed from the same operands, so f sees the same values as in one loop. Closed
+    /// domains (no periodic axis: the usual tank) skip the minimum-image test, decided once per query.
+    template <class F>
+    SPHCORE_INLINE void visit_range(Index begin, Index end, const Vec<Real, Dim>& x, bool periodic, F& f) const
     {
-        for (Index j = begin; j < end; ++j)
+        Index hits[hit_chunk];
+        for (Index j0 = begin; j0 < end; j0 += hit_chunk)
         {
-            const Vec<Real, Dim> r = geometry.displacement(x - pos[j]);
-            const Real r2 = norm2(r);
-            if (r2 < support2)
-                f(j, r, r2);
+            const Index j1 = end - j0 < hit_chunk ? end : j0 + hit_chunk;
+            int n = 0;
+            if (periodic)
+                for (Index j = j0; j < j1; ++j)
+                {
+                    hits[n] = j;
+                    n += norm2(geometry.displacement(x - pos[j])) < support2 ? 1 : 0;
+                }
+            else
+                for (Index j = j0; j < j1; ++j)
+                {
+                    hits[n] = j;
+                    n += norm2(x - pos[j]) < support2 ? 1 : 0;
+                }
+            for (int k = 0; k < n; ++k)
+            {
+                const Index j = hits[k];
+                const Vec<Real, Dim> r = periodic ? geometry.displacement(x - pos[j]) : x - pos[j];
+                f(j, r, norm2(r));
+            }
         }
     }
 };
