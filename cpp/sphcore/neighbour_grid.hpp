@@ -161,7 +161,8 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
         const auto want = static_cast<std::size_t>(n);
         if (m_key.size() < want)
         {
-            const std::size_t grow = want + want / 4 + 16;
+            // exact the first time (most runs never grow), a quarter more when a run grows (inflow)
+            const std::size_t grow = m_key.size() == 0 ? want : want + want / 4 + 16;
             m_key.resize(grow);
             m_rank.resize(grow);
             m_perm.resize(grow);

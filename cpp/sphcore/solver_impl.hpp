@@ -47,7 +47,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         const auto geometry =
             make_grid_geometry<Real, Dim>(c.lo, c.hi, 2 * c.h / c.cells_per_support, c.periodic, c.cells_per_support);
         const auto cells = static_cast<std::size_t>(geometry.total_cells);
-        const std::size_t grid_scratch = n + n / 4 + 16; // NeighbourGrid::ensure_scratch
+        const std::size_t grid_scratch = n; // NeighbourGrid::ensure_scratch: exact the first time
         std::vector<MemoryItem> items = {
             {"store", "state: pos, vel, rho", n * (2 * sizeof(VecT) + sizeof(Real))},
             {"store", "stage start: pos0, vel0, rho0", n * (2 * sizeof(VecT) + sizeof(Real))},
