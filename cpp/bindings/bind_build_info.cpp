@@ -2,6 +2,9 @@
 // Copyright (c) 2026 the sphcore developers
 #include "bindings.hpp"
 #include "sphcore/build_info.hpp"
+#ifdef SPHCORE_HAVE_CUDA
+#include "sphcore/device_memory.hpp"
+#endif
 
 #include <pybind11/stl.h>
 
@@ -33,6 +36,20 @@ void bind_build_info(py::module_& m)
             return d;
         },
         "What this build contains: backends, precisions, compiled effect sets, compilers, CUDA, GPUs.");
+    m.def(
+        "gpu_memory",
+        []() -> py::object {
+#ifdef SPHCORE_HAVE_CUDA
+            if (cuda::visible_devices().empty())
+                return py::none();
+            std::size_t free_bytes = 0, total_bytes = 0;
+            cuda::memory_info(free_bytes, total_bytes);
+            return py::make_tuple(free_bytes, total_bytes);
+#else
+            return py::none();
+#endif
+        },
+        "(free, total) bytes of the current GPU's memory, or None without a CUDA backend or a GPU.");
     m.def("load_effect_set", &load_effect_set, py::arg("path"),
           "Loads an effect set built on demand (a plugin of this build) and adds its host passes; returns its name.");
 }

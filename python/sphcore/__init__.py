@@ -35,6 +35,7 @@ from .model.errors import (  # noqa: E402
     CoreInputError,
     DivergedError,
     InputError,
+    OutputError,
     SphcoreError,
 )
 from .model.gauges import DischargeGauge, ForceGauge, HostGauge, LevelGauge, LevelLineGauge, PointGauge  # noqa: E402
@@ -102,4 +103,5 @@ __all__ = [
     "CoreInputError",
     "BackendNotAvailableError",
     "DivergedError",
+    "OutputError",
 ]

@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 from sphcore.model.errors import CoreInputError
 import typing
-__all__: list[str] = ['Backend', 'CoreInputError', 'DensityFilter', 'Diffusion', 'DtChoice', 'FilterMoments', 'Kernel', 'ParticleStore2d', 'ParticleStore2f', 'ParticleStore3d', 'ParticleStore3f', 'Solver', 'SolverConfig', 'StepHooks', 'Viscosity', 'Wall', 'acoustic_dt', 'build_info', 'domain_near', 'domain_owners', 'dt_criteria', 'effect_vocabulary', 'hydrostatic_density', 'kernel_grad_factor', 'kernel_value', 'lj_potential', 'load_effect_set', 'make_solver', 'memory_plan', 'neighbour_pairs', 'step_solvers']
+__all__: list[str] = ['Backend', 'CoreInputError', 'DensityFilter', 'Diffusion', 'DtChoice', 'FilterMoments', 'Kernel', 'ParticleStore2d', 'ParticleStore2f', 'ParticleStore3d', 'ParticleStore3f', 'Solver', 'SolverConfig', 'StepHooks', 'Viscosity', 'Wall', 'acoustic_dt', 'build_info', 'domain_near', 'domain_owners', 'dt_criteria', 'effect_vocabulary', 'gpu_memory', 'hydrostatic_density', 'kernel_grad_factor', 'kernel_value', 'lj_potential', 'load_effect_set', 'make_solver', 'memory_plan', 'neighbour_pairs', 'step_solvers']
 class ParticleStore2f:
     """
     Host particle store (structure of arrays, spare capacity, stable ids).
@@ -1073,6 +1073,10 @@ def dt_criteria() -> list[str]:
 def effect_vocabulary() -> list:
     """
     The effect axes in the order of an effect set's name (cpp/sphcore/effects.json): dicts of axis, doc, default and choices (name, doc, parameters: name, doc, default, min, max, positive).
+    """
+def gpu_memory() -> typing.Any:
+    """
+    (free, total) bytes of the current GPU's memory, or None without a CUDA backend or a GPU.
     """
 def hydrostatic_density(depth: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], rho0: typing.SupportsFloat | typing.SupportsIndex, c0: typing.SupportsFloat | typing.SupportsIndex, g: typing.SupportsFloat | typing.SupportsIndex) -> typing.Any:
     """

@@ -16,11 +16,11 @@ from pathlib import Path
 from .. import _core
 from ..cases import case_names
 from ..cases.loader import load_scene
-from ..engine.backends import check_backend
+from ..engine.backends import check_backend, planned_bytes, planned_particles
 from ..engine.layout import parse_boxes
 from ..engine.solver import make_solver
 from ..model.effect_sets import cache_listing
-from ..model.errors import DivergedError, InputError
+from ..model.errors import DivergedError, InputError, OutputError
 from ..model.parameters import parse_overrides
 from ..run.runner import resume_run, run_scene
 from ..support.atomic import make_writable_folder
@@ -278,14 +278,12 @@ def _cmd_info(args) -> int:
     scene = load_scene(args.case, parse_overrides(args.set))
     t_end = scene.params["t_end"]
     # inlets add particles: the most the run can hold is the start plus all that comes in by t_end
-    n_inflow = sum(len(i.layer_points()) * int(i.volume(t_end) / i.layer_volume) for i in scene.inlets)
-    n = len(scene.fluid) + len(scene.walls) + n_inflow
+    n, n_inflow = planned_particles(scene)
     dt = scene.estimated_dt()
     steps = t_end / dt
 
     def plan_bytes(precision: str) -> int:
-        plan = _core.memory_plan(scene.solver_config("omp", precision), n, len(scene.walls))
-        return sum(item["bytes"] for item in plan)
+        return planned_bytes(scene, "omp", precision, n)
 
     out = {
         "case": scene.case,
@@ -378,6 +376,9 @@ def main(argv: list[str] | None = None) -> int:
         word = "stopped" if "monitor" in exc.diagnosis else "diverged"
         print(f"sphcore: {word}: {exc}", file=sys.stderr)
         return 3
+    except OutputError as exc:  # a full disk, a file-size limit, a read-only folder: where the run stands
+        print(f"sphcore: error: {exc}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("sphcore: interrupted", file=sys.stderr)
         return 1

@@ -101,6 +101,10 @@ class DomainSolver:
         for s in self.d.solvers:
             s.set_profiling(on)
 
+    def any_rank(self, flag: bool) -> bool:
+        """True on every rank when flag is true on any (collective): for decisions taken by a rank's clock."""
+        return self.d.transport.min([0.0 if flag else 1.0]) == 0.0
+
     def fluid_counts(self) -> list[int]:
         """The fluid each domain holds now, over all domains (the load balance; run.json's domain_fluid_counts)."""
         return [int(c) for c in self.d.counts()]

@@ -103,6 +103,10 @@ class RunMonitors:
                 field="signed wall distance",
                 value=m["wall_distance_min_m"],
                 threshold=-self.wall_depth_max,
+                reading=(
+                    f"signed wall distance {m['wall_distance_min_m']:.4g} m ({m['wall_distance_min_m'] / dx:.3g} dx) "
+                    f"beyond its limit {-self.wall_depth_max:.4g} m ({-self.wall_depth_max / dx:.3g} dx, dx = {dx:g} m)"
+                ),
                 particle_id=int(m["wall_distance_id"]),
                 position_m=m["wall_distance_position_m"],
             )
@@ -113,6 +117,10 @@ class RunMonitors:
                 field="volume change",
                 value=change,
                 threshold=self.volume_change_max,
+                reading=(
+                    f"fluid volume per particle changed by {100 * change:+.3g} % of its initial value, beyond "
+                    f"+-{100 * self.volume_change_max:.3g} %"
+                ),
                 particle_id=None,
                 position_m=None,
             )
@@ -123,6 +131,11 @@ class RunMonitors:
                 field="energy",
                 value=growth / s["energy_scale_J"],
                 threshold=self.energy_growth_max,
+                reading=(
+                    f"energy grew by {growth:.4g} J above its lowest value, {growth / s['energy_scale_J']:.4g} x the "
+                    f"energy scale {s['energy_scale_J']:.4g} J (rho0 g H V, or rho0 v^2/2 V for a driven flow), beyond "
+                    f"{self.energy_growth_max:.4g} x that scale"
+                ),
                 particle_id=None,
                 position_m=None,
             )
@@ -133,6 +146,11 @@ class RunMonitors:
                 field="speed / sound speed",
                 value=speed_max / self.scene.sound_speed,
                 threshold=self.speed_limit / self.scene.sound_speed,
+                reading=(
+                    f"speed {speed_max:.4g} m/s, {speed_max / self.scene.sound_speed:.3g} x the sound speed "
+                    f"{self.scene.sound_speed:.4g} m/s, beyond {self.speed_limit:.4g} m/s "
+                    f"({self.speed_limit / self.scene.sound_speed:.3g} x)"
+                ),
                 particle_id=int(m["speed_max_id"]),
                 position_m=m["speed_max_position_m"][: self.scene.dim],
             )

@@ -11,7 +11,7 @@ import numpy as np
 from .. import _core
 from ..model.scene import Scene, initial_arrays
 from . import effect_sets
-from .backends import check_backend
+from .backends import check_backend, check_memory
 from .domain_solver import make_domain_solver
 
 
@@ -70,6 +70,7 @@ def make_solver(
         set_wall_normals(solver, scene)
         return solver
     effect_sets.ensure(scene.effect_set(), scene.effect_spec(), backend)  # built on demand when not compiled
+    check_memory(scene, backend, precision)
     solver = _core.make_solver(scene.solver_config(backend, precision))
     if particles is None:
         solver.add_particles(*initial_arrays(scene))

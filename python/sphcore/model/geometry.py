@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _core
+from .resources import check_build_room
 
 
 def lattice_box(lo, hi, dx: float) -> np.ndarray:
@@ -14,6 +15,7 @@ def lattice_box(lo, hi, dx: float) -> np.ndarray:
     lo = np.asarray(lo, dtype=float)
     hi = np.asarray(hi, dtype=float)
     counts = np.maximum(np.floor((hi - lo) / dx + 1e-9).astype(int), 0)
+    check_build_room(np.prod(counts.astype(float)), "a fluid block", dx)
     axes = [lo[d] + (np.arange(counts[d]) + 0.5) * dx for d in range(lo.size)]
     mesh = np.meshgrid(*axes, indexing="ij")
     return np.stack([m.ravel() for m in mesh], axis=1) if counts.prod() > 0 else np.zeros((0, lo.size))
@@ -35,6 +37,7 @@ def bcc_box(lo, hi, dx: float, count: int, gap: float) -> np.ndarray:
     n = np.maximum(1, np.round(inner / a0 + 0.5)).astype(int)
     a = inner / np.maximum(n - 0.5, 0.5)
     az = 2.0 * dx**3 / (a[0] * a[1])  # keeps 2 points per a_x a_y a_z cell: density exactly 1/dx^3
+    check_build_room(count, "a fluid block", dx)
     layers, left, k = [], int(count), 0
     while left > 0:
         shift = 0.5 * (k % 2)
@@ -70,6 +73,7 @@ def wall_rectangle(p0, u, v, spacing: float) -> np.ndarray:
     p0, u, v = (np.asarray(a, dtype=float) for a in (p0, u, v))
     nu = max(1, int(np.ceil(np.linalg.norm(u) / spacing - 1e-9)))
     nv = max(1, int(np.ceil(np.linalg.norm(v) / spacing - 1e-9)))
+    check_build_room(float(nu + 1) * (nv + 1), "a wall", spacing)
     s, t = np.meshgrid(np.linspace(0, 1, nu + 1), np.linspace(0, 1, nv + 1), indexing="ij")
     return p0 + s.reshape(-1, 1) * u + t.reshape(-1, 1) * v
 

@@ -20,7 +20,7 @@ from ..engine.gauge_set import GaugeSet
 from ..engine.inflow import Inflow
 from ..engine.monitors import RunMonitors
 from ..engine.solver import effect_fields, make_solver, state_of
-from ..model.errors import DivergedError, InputError
+from ..model.errors import DivergedError, InputError, OutputError
 from ..model.gauges import host_gauge_fields
 from ..model.scene import Scene
 from ..support.atomic import write_json
@@ -28,6 +28,9 @@ from .checkpoint import NAME as CHECKPOINT
 from .checkpoint import CheckpointError, read_checkpoint, scene_file_hash, write_checkpoint
 from .gauge_files import write_gauges_csv, write_gauges_h5
 from .snapshots import SnapshotWriter
+
+#: a run's first checkpoint comes after this much wall time at most, whatever its intervals (issue 25)
+FIRST_CHECKPOINT_WALL_S = 60.0
 
 
 def git_commit() -> str | None:
@@ -107,8 +110,7 @@ def run_scene(
     if not isinstance(solver, DomainSolver) or solver.is_root:
         out.mkdir(parents=True, exist_ok=True)
     run = _Run(scene, out, solver, backend, precision, snapshots, checkpoints, source or scene.case)
-    run.start()
-    return run.go(progress)
+    return run.guarded(run.start, lambda: run.go(progress))
 
 
 def resume_run(
@@ -180,8 +182,7 @@ def resume_run(
     if solver.kernel_name != meta["kernel"]:
         raise CheckpointError(f"{where} ran the effect set {meta['kernel']}, this build would run {solver.kernel_name}")
     run = _Run(scene, out, solver, meta["backend"], meta["precision"], ck.loop["snapshots_on"], True, source)
-    run.restore(ck)
-    return run.go(progress)
+    return run.guarded(lambda: run.restore(ck), lambda: run.go(progress))
 
 
 class _Run:
@@ -226,6 +227,26 @@ class _Run:
         self.scene_sha256 = scene_file_hash(source)
 
     gauge_fields: tuple | None = None  # what the scene's host gauges read (None: a bare callable, all fields)
+    #: the time of the checkpoint now in the folder (None: none yet)
+    checkpoint_time: float | None = None
+
+    def guarded(self, *actions):
+        """Runs the actions in turn; a file that cannot be written (OutputError) stops the run with where its last
+        checkpoint is and how to go on, never a traceback."""
+        try:
+            for action in actions:
+                result = action()
+            return result
+        except OutputError as exc:
+            out = self.out
+            if self.checkpoint_time is not None:
+                hint = (
+                    f"the last checkpoint (t = {self.checkpoint_time:.6g} s) is in {out}; free space and run "
+                    f"sphcore run --resume {out}"
+                )
+            else:
+                hint = f"no checkpoint was written yet ({out} keeps what was written); free space and run it again"
+            raise exc.with_hint(hint) from None
 
     def state(self, fields: tuple | None = None) -> dict:
         """The host copy of the solver's fields (all, or only `fields`) with the fluid balance's counters."""
@@ -261,6 +282,10 @@ class _Run:
         self.volume_initial = fluid_volume(self.scene, state)
         self.monitors.first(self.solver.monitor())
         self.sample(state)
+        # run.json from the start (status "running"): a run killed before its first checkpoint still says what it was
+        record = self.record("running", 0.0, state)  # every rank: it reads the solver's (collective) counts
+        if self.root:
+            write_json(self.out / "run.json", record)
         if self.writer and self.root:
             self.writer.write(0.0, 0, state)
         self.next_gauge = p["gauge_interval"]
@@ -281,6 +306,7 @@ class _Run:
             loop[k] for k in ("next_gauge", "next_output", "next_checkpoint")
         )
         self.wall_before = loop["wall_time_s"]
+        self.checkpoint_time = float(self.solver.time)
         if self.inflow:
             self.inflow.restore(loop["inflow"])
         self.resumes = loop["resumes"] + [{"t_s": float(self.solver.time), "step": int(self.solver.steps)}]
@@ -356,7 +382,14 @@ class _Run:
             while self.next_checkpoint <= solver.time:
                 self.next_checkpoint += checkpoint_dt
             now = _time.perf_counter()
-            checkpoint_due = checkpoint_due or (wall_every > 0 and now - last_checkpoint >= wall_every)
+            # by the wall clock: every wall_every, and the first one after a minute at most whatever the intervals
+            # (a run killed early can be resumed); over MPI the ranks' clocks differ, so they agree on it
+            wall_due = (wall_every > 0 and now - last_checkpoint >= wall_every) or (
+                self.checkpoint_time is None and now - wall_start >= FIRST_CHECKPOINT_WALL_S
+            )
+            if isinstance(solver, DomainSolver):
+                wall_due = solver.any_rank(wall_due)
+            checkpoint_due = checkpoint_due or wall_due
             if self.checkpoints and checkpoint_due and solver.time < t_end:
                 self.checkpoint(state or self.state(), wall_start)
                 last_checkpoint = now
@@ -425,6 +458,7 @@ class _Run:
         record = self.record("running", wall, state)  # every rank: it reads the solver's (collective) counts
         counters = solver.counters()
         if not self.root:
+            self.checkpoint_time = float(solver.time)  # the first rank writes it
             return
         self.write_gauges(self.out)
         real = np.float32 if self.precision == "float" else np.float64
@@ -463,6 +497,7 @@ class _Run:
         if self.inflow:
             loop["inflow"] = self.inflow.state()
         write_checkpoint(self.out / CHECKPOINT, meta, counters, loop, fields, self.rows)
+        self.checkpoint_time = float(solver.time)
         write_json(self.out / "run.json", record)
 
     def finish(self, wall_start: float, diagnosis: dict | None) -> dict:
@@ -493,10 +528,14 @@ class _Run:
                 if d["particle_id"] is not None
                 else ""
             )
+            kept = (
+                f"the last checkpoint in {out} (t = {self.checkpoint_time:.6g} s) is from before it"
+                if self.checkpoint_time is not None
+                else f"no checkpoint was written before it (what {out} holds is from before it)"
+            )
             raise DivergedError(
                 f"the {d['monitor']} monitor stopped the run at step {d['step']}, t = {d['time_s']:.6g} s: {at}"
-                f"{d['field']} {d['value']:.4g} beyond its threshold {d['threshold']:.4g} (docs/stability.md); the "
-                f"last snapshot and checkpoint in {out} are from before it",
+                f"{d['reading']} (docs/stability.md); {kept}",
                 diagnosis,
             )
         if diagnosis:
