@@ -150,6 +150,9 @@ def test_energy_monitor_trips(tmp_path):
     )
     d = _stopped(proc, out, "energy growth")
     assert d["step"] == 1 and d["value"] > 0.05 and d["threshold"] == 0.05
+    # the value with its unit and scale; no checkpoint exists at step 1, so none is named (issue 25)
+    assert " J above its lowest value" in proc.stderr and "x the energy scale" in proc.stderr
+    assert "no checkpoint was written before it" in proc.stderr and "(t = " not in proc.stderr
 
 
 def test_wall_penetration_monitor_trips(tmp_path):
@@ -172,6 +175,9 @@ def test_wall_penetration_monitor_trips(tmp_path):
     )
     d = _stopped(proc, out, "wall penetration")
     assert d["value"] < -0.25 * DX and d["particle_id"] is not None and d["position_m"][1] < 0.01
+    assert " m (" in proc.stderr and f"dx = {DX:g} m" in proc.stderr
+    # snapshots every 0.01 s checkpoint with them: the last one is named with its time
+    assert "the last checkpoint in" in proc.stderr and "(t = " in proc.stderr
 
 
 def test_volume_monitor_trips(tmp_path):
@@ -191,6 +197,7 @@ def test_volume_monitor_trips(tmp_path):
     )
     d = _stopped(proc, out, "fluid volume")
     assert abs(d["value"]) > 1e-5 and d["threshold"] == 1e-5
+    assert "% of its initial value" in proc.stderr
 
 
 def test_dt_floor_stops_the_solver():
@@ -236,6 +243,7 @@ def test_speed_monitor_catches_a_driven_flow_blowing_up(tmp_path):
     assert "dt_fixed = 0.05 s is" in proc.stderr and "viscous limit" in proc.stderr
     d = _stopped(proc, out, "speed")
     assert d["value"] > 1.0 and d["threshold"] == 1.0 and d["particle_id"] is not None
+    assert " m/s, " in proc.stderr and "x the sound speed" in proc.stderr
 
 
 @pytest.mark.parametrize("x, through", [(0.05, True), (0.1 + 0.6 * DX, False)])

@@ -20,7 +20,7 @@ import h5py
 import numpy as np
 
 from ..model.errors import InputError
-from ..support.atomic import atomic_path
+from ..support.atomic import atomic_h5
 
 FORMAT = "sphcore-checkpoint"
 FORMAT_VERSION = 1
@@ -52,19 +52,18 @@ def _crc(values: np.ndarray) -> int:
 
 
 def write_checkpoint(path: Path, meta: dict, counters: dict, loop: dict, fields: dict, gauge_rows: list) -> None:
-    with atomic_path(path) as tmp:
-        with h5py.File(tmp, "w") as f:
-            f.attrs["format"] = FORMAT
-            f.attrs["format_version"] = FORMAT_VERSION
-            for key, value in (("meta", meta), ("counters", counters), ("loop", loop)):
-                f.attrs[key] = json.dumps(value)
-            group = f.create_group("fields")
-            for name, values in fields.items():
-                d = group.create_dataset(name, data=values)
-                d.attrs["crc32"] = _crc(values)
-            rows = np.frombuffer(json.dumps(gauge_rows).encode(), dtype=np.uint8)
-            d = f.create_dataset("gauge_rows_json", data=rows)
-            d.attrs["crc32"] = _crc(rows)
+    with atomic_h5(path) as f:
+        f.attrs["format"] = FORMAT
+        f.attrs["format_version"] = FORMAT_VERSION
+        for key, value in (("meta", meta), ("counters", counters), ("loop", loop)):
+            f.attrs[key] = json.dumps(value)
+        group = f.create_group("fields")
+        for name, values in fields.items():
+            d = group.create_dataset(name, data=values)
+            d.attrs["crc32"] = _crc(values)
+        rows = np.frombuffer(json.dumps(gauge_rows).encode(), dtype=np.uint8)
+        d = f.create_dataset("gauge_rows_json", data=rows)
+        d.attrs["crc32"] = _crc(rows)
 
 
 def read_checkpoint(path: Path, version: str) -> Checkpoint:

@@ -8,12 +8,11 @@ import csv
 import io
 from pathlib import Path
 
-import h5py
 import numpy as np
 
 from ..engine.gauge_set import GaugeSet
 from ..model.gauges import LevelLineGauge
-from ..support.atomic import atomic_path, write_text
+from ..support.atomic import atomic_h5, write_text
 
 
 def write_gauges_csv(path: Path, rows: list[dict]) -> None:
@@ -33,7 +32,7 @@ def write_gauges_h5(path, rows: list[dict], gauge_set: GaugeSet) -> None:
     line also `<name>/level_m` (samples x n) and `<name>/positions_m` (its horizontal positions)."""
     if not rows:
         return
-    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
+    with atomic_h5(path) as f:
         f.create_dataset("t_s", data=np.array([r["t_s"] for r in rows], dtype=float))
         for column in gauge_set.columns:
             f.create_dataset(column, data=np.array([r.get(column, np.nan) for r in rows], dtype=float))

@@ -14,7 +14,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..support.atomic import atomic_path, write_text
+from ..support.atomic import atomic_h5, atomic_path, write_text
 
 #: Fields of every snapshot; per-particle effect fields (alpha of viscosity=vorticity) are added when a run has them.
 FIELDS = ("pos", "vel", "rho", "pressure", "id", "kind")
@@ -48,18 +48,17 @@ class SnapshotWriter:
         folder = self.run_dir / FOLDER
         folder.mkdir(exist_ok=True)
         n = len(data["id"])
-        with atomic_path(folder / f"{group}.h5") as tmp:
-            with h5py.File(tmp, "w") as f:
-                f.attrs["time_s"] = time
-                f.attrs["step"] = step
-                for count in ("particles_in", "particles_out", "particles_lost"):  # cumulative, since t = 0
-                    if count in data:
-                        f.attrs[count] = int(data[count])
-                for name in self.fields:
-                    values = data[name]
-                    if values.dtype.kind == "f":
-                        values = values.astype(self.dtype, copy=False)
-                    f.create_dataset(name, data=values)
+        with atomic_h5(folder / f"{group}.h5") as f:
+            f.attrs["time_s"] = time
+            f.attrs["step"] = step
+            for count in ("particles_in", "particles_out", "particles_lost"):  # cumulative, since t = 0
+                if count in data:
+                    f.attrs[count] = int(data[count])
+            for name in self.fields:
+                values = data[name]
+                if values.dtype.kind == "f":
+                    values = values.astype(self.dtype, copy=False)
+                f.create_dataset(name, data=values)
         self._write_vertices(n)
         if self.vtu:
             self._write_vtu(group, data)
@@ -68,10 +67,9 @@ class SnapshotWriter:
 
     def write_indexes(self) -> None:
         """particles.h5 (external links), particles.xdmf and, with VTU, particles.pvd, for the current entries."""
-        with atomic_path(self.h5_path) as tmp:
-            with h5py.File(tmp, "w") as f:
-                for group, time, step, _ in self.entries:
-                    f[group] = h5py.ExternalLink(f"{FOLDER}/{group}.h5", "/")
+        with atomic_h5(self.h5_path) as f:
+            for group, time, step, _ in self.entries:
+                f[group] = h5py.ExternalLink(f"{FOLDER}/{group}.h5", "/")
         write_text(self.xdmf_path, self._xdmf())
         if self.vtu:
             write_text(self.run_dir / "particles.pvd", self._pvd())
@@ -94,9 +92,8 @@ class SnapshotWriter:
         path = self.run_dir / FOLDER / f"vertices_{n}.h5"
         if path.exists():
             return
-        with atomic_path(path) as tmp:
-            with h5py.File(tmp, "w") as f:
-                f.create_dataset("vertices", data=np.arange(n, dtype=np.int32).reshape(n, 1))
+        with atomic_h5(path) as f:
+            f.create_dataset("vertices", data=np.arange(n, dtype=np.int32).reshape(n, 1))
 
     def _write_vtu(self, group: str, data: dict) -> None:
         import meshio  # only for VTU output, on request (heavy: a tenth of a second at every start otherwise)

@@ -5,6 +5,8 @@ killed at any moment leaves the previous file intact."""
 from __future__ import annotations
 
 import contextlib
+import errno
+import io
 import json
 import os
 import re
@@ -12,6 +14,7 @@ import signal
 import tempfile
 from pathlib import Path
 
+import h5py
 import numpy as np
 
 from ..model.errors import InputError, OutputError
@@ -39,6 +42,19 @@ def atomic_path(target: str | os.PathLike):
         if isinstance(exc, OSError) or (isinstance(exc, RuntimeError) and _H5_ERRNO.search(str(exc))):
             raise OutputError(target, _cause(exc)) from None
         raise
+
+
+@contextlib.contextmanager
+def atomic_h5(target: str | os.PathLike):
+    """Yields an h5py.File that is written whole in memory and then to target through atomic_path. HDF5 itself
+    never meets a failing disk: a full disk once left h5py holding a file it could not close, and the process
+    crashed at exit (SIGSEGV); here a refused write is a plain OSError, so OutputError. The price: the file's
+    image in host memory while it is written (a snapshot: about 37 bytes per particle in float)."""
+    buffer = io.BytesIO()
+    with h5py.File(buffer, "w") as f:
+        yield f
+    with atomic_path(target) as tmp, open(tmp, "wb") as out:
+        out.write(buffer.getbuffer())
 
 
 #: how h5py reports a failed system call: "... errno = 28, error message = 'No space left on device' ..."
@@ -71,7 +87,18 @@ _writes: dict[str, int] = {}
 
 def _fault_injection(target: Path) -> None:
     """For the tests of a killed run: SPHCORE_TEST_KILL_BEFORE_RENAME=NAME:K kills this process with SIGKILL
-    when the K-th write of a file called NAME is complete but not yet renamed over the old one."""
+    when the K-th write of a file called NAME is complete but not yet renamed over the old one. For the tests of
+    a full disk: SPHCORE_TEST_FAIL_WRITE=NAME:K[:ERRNO] makes that write fail as the system would (ENOSPC by
+    default, or the errno named, e.g. EROFS)."""
+    failing = os.environ.get("SPHCORE_TEST_FAIL_WRITE")
+    if failing:
+        name, count, *code = failing.split(":")
+        if target.name == name:
+            key = "fail:" + name
+            _writes[key] = _writes.get(key, 0) + 1
+            if _writes[key] == int(count):
+                number = getattr(errno, code[0]) if code else errno.ENOSPC
+                raise OSError(number, os.strerror(number), str(target))
     spec = os.environ.get("SPHCORE_TEST_KILL_BEFORE_RENAME")
     if not spec:
         return
