@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from conftest import run_cli
 
-from sphcore import _core, load_scene, make_solver, run_scene
+from sphcore import DivergedError, _core, load_scene, make_solver, run_scene
 from sphcore.model.geometry import estimate_wall_normals
 
 DX = 0.005  # dam-break-2d: 712 particles
@@ -265,3 +265,16 @@ def test_wall_penetration_needs_the_wall_behind(x, through):
         assert depth == pytest.approx(-0.4 * DX)
     else:
         assert depth == pytest.approx(0.5 * DX)  # only the particle above the floor is measured
+
+
+def test_lost_particles_monitor_trips(tmp_path):
+    """A domain box cut just above the tank's walls: the run-up at the far wall throws water over the wall's top
+    and out of the box, where no outlet is; the monitor stops the run with the count and the share (issue 25)."""
+    scene = load_scene("dam-break-2d", {"dx": DX, "t_end": 1.0, "output_interval": 0.0, "monitor_lost_fraction": 1e-3})
+    scene.hi = np.array([scene.hi[0], scene.walls[:, 1].max() + DX])
+    with pytest.raises(DivergedError, match=r"the lost particles monitor stopped the run .* left through the domain's"):
+        run_scene(scene, tmp_path / "lost", progress=False)
+    record = json.loads((tmp_path / "lost" / "run.json").read_text())
+    d = record["diagnosis"]
+    assert record["status"] == "stopped" and d["monitor"] == "lost particles"
+    assert d["value"] > 1e-3 and record["particles_lost"] >= 1 and record["particles_out"] == 0

@@ -15,7 +15,9 @@ At every gauge sample, on the backend (Solver.monitor(): two reductions, one ove
 - the most negative signed distance of a fluid particle to the wall surface along the nearest wall
   particle's normal: below -monitor_wall_depth_over_dx dx the particle is through the wall;
 - the largest fluid speed against the sound speed: above monitor_mach c0 the weakly compressible model no
-  longer holds (this also catches blow-ups of driven flows, which have no energy budget).
+  longer holds (this also catches blow-ups of driven flows, which have no energy budget);
+- the fluid particles lost through the domain's edge (not through an outlet): beyond monitor_lost_fraction of
+  all that entered the run (initial and inflow) the domain box is too small or water leaves where no outlet is.
 A broken monitor stops the run (exit code 3, status "stopped") with a diagnosis naming it, the particle, its
 position, the step and the time; the last snapshot and checkpoint before it stay as they were."""
 
@@ -33,6 +35,7 @@ class RunMonitors:
         self.volume_change_max = float(p.get("monitor_volume_change", 0.03))
         self.wall_depth_max = float(p.get("monitor_wall_depth_over_dx", 0.25)) * scene.dx
         self.speed_limit = float(p.get("monitor_mach", 1.0)) * scene.sound_speed
+        self.lost_max = float(p.get("monitor_lost_fraction", 0.01))
         self.state: dict = {}
 
     def energy_scale(self, volume: float) -> float:
@@ -135,6 +138,22 @@ class RunMonitors:
                     f"energy grew by {growth:.4g} J above its lowest value, {growth / s['energy_scale_J']:.4g} x the "
                     f"energy scale {s['energy_scale_J']:.4g} J (rho0 g H V, or rho0 v^2/2 V for a driven flow), beyond "
                     f"{self.energy_growth_max:.4g} x that scale"
+                ),
+                particle_id=None,
+                position_m=None,
+            )
+        lost, entered = int(m.get("particles_lost", 0)), n0 + int(m.get("particles_in", 0))
+        if lost > self.lost_max * max(entered, 1):
+            return dict(
+                where,
+                monitor="lost particles",
+                field="fluid particles lost through the domain's edge / fluid particles that entered",
+                value=lost / max(entered, 1),
+                threshold=self.lost_max,
+                reading=(
+                    f"{lost} fluid particles ({100 * lost / max(entered, 1):.3g} % of the {entered} that entered the "
+                    f"run) left through the domain's edge, not through an outlet, beyond {100 * self.lost_max:.3g} %: "
+                    f"enlarge the domain box or put an outlet where the water leaves"
                 ),
                 particle_id=None,
                 position_m=None,

@@ -165,6 +165,11 @@ COMMON = {
     "monitor_mach": Parameter(
         1.0, "largest fluid speed over the sound speed (weak compressibility needs far less)", in_range(0.01, 100.0)
     ),
+    "monitor_lost_fraction": Parameter(
+        0.01,
+        "largest share of the fluid particles (initial and inflow) lost through the domain's edge, not an outlet",
+        in_range(0.0, 1.0),
+    ),
     "monitor_dt_floor": Parameter(
         0.01,
         "smallest variable dt over the acoustic estimate (a collapse of the force criterion is a blow-up)",

@@ -342,6 +342,7 @@ class _Run:
             row["out_n"] = int(solver.particles_out)
             row["lost_n"] = int(solver.particles_lost)
         self.rows.append(row)
+        m = dict(m, particles_lost=int(solver.particles_lost), particles_in=int(self.inflow.particles_in))
         diagnosis = self.monitors.update(m, float(m["speed_max_m_s"]), int(solver.steps), float(solver.time))
         return diagnosis, state
 
