@@ -120,6 +120,7 @@ def test_outlet_counts_out_and_the_box_counts_lost(tmp_path):
         gravity=(0.0, 0.0),
         gauge_interval=0.01,
         output_interval=0.0,
+        monitor_lost_fraction=1.0,  # half the water leaves through the box on purpose
     )
     right = b.fluid_box((0.05, -0.03), (0.11, 0.03))
     left = b.fluid_box((-0.11, -0.03), (-0.05, 0.03))
