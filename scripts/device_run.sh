@@ -86,6 +86,17 @@ parity_tests() {
     | tee "$OUT/parity.log" | grep -E "max |passed|failed|Error" | tail -12
 }
 
+# bench_solver of this tree, then of a8ba7dd where it was built beside it (core and session modes).
+bench_trees() {
+  echo "== bench_solver, this tree"
+  build/device/benchmarks/bench_solver --cuda 1e6 2>&1 | tee "$OUT/bench_solver_cuda.md"
+  if [ -n "${ORIG_PID:-}" ]; then
+    wait "$ORIG_PID" && echo "== bench_solver, a8ba7dd" \
+      && build/orig/benchmarks/bench_solver --cuda 1e6 2>&1 | tee "$OUT/bench_solver_cuda_a8ba7dd.md" \
+      || tail -20 "$OUT/build_orig.log"
+  fi
+}
+
 if [ "$MODE" = parity ]; then
   # The shortest check of issues 21-22 (a lease of a few minutes): the module with the parity tests' two sets,
   # the CPU-GPU parity tests, then the CUDA C++ tests, built after.
@@ -99,13 +110,7 @@ fi
 if [ "$MODE" = session ]; then
   # Most needed first (a lease can end mid-way; what is under $OUT by then comes back).
   parity_tests; snap
-  echo "== bench_solver, this tree"
-  build/device/benchmarks/bench_solver --cuda 1e6 2>&1 | tee "$OUT/bench_solver_cuda.md"
-  if [ -n "${ORIG_PID:-}" ]; then
-    wait "$ORIG_PID" && echo "== bench_solver, a8ba7dd" \
-      && build/orig/benchmarks/bench_solver --cuda 1e6 2>&1 | tee "$OUT/bench_solver_cuda_a8ba7dd.md" \
-      || tail -20 "$OUT/build_orig.log"
-  fi
+  bench_trees
   if [ -n "${BASE_PID:-}" ]; then
     wait "$BASE_PID" && echo "== bench_solver, before the pair-loop change ($(cat .devbuild/base/COMMIT 2>/dev/null))" \
       && build/base/benchmarks/bench_solver --cuda 1e6 2>&1 | tee "$OUT/bench_solver_cuda_base.md" \
@@ -145,13 +150,7 @@ if [ "$MODE" = core ]; then
   parity_tests
   echo "== ctest"
   ctest --test-dir build/device --output-on-failure -j8 2>&1 | tee "$OUT/ctest.log" | tail -4
-  echo "== bench_solver, this tree"
-  build/device/benchmarks/bench_solver --cuda 1e6 2>&1 | tee "$OUT/bench_solver_cuda.md"
-  if [ -n "${ORIG_PID:-}" ]; then
-    wait "$ORIG_PID" && echo "== bench_solver, a8ba7dd" \
-      && build/orig/benchmarks/bench_solver --cuda 1e6 2>&1 | tee "$OUT/bench_solver_cuda_a8ba7dd.md" \
-      || tail -20 "$OUT/build_orig.log"
-  fi
+  bench_trees
   echo "== the other CUDA cases of pytest"
   OMP_NUM_THREADS=2 python3 -m pytest -q -rs -p no:cacheprovider -p no:benchmark -n 6 --dist loadfile \
     --continue-on-collection-errors -k "cuda or gpu" --ignore=tests/python/test_parity.py tests/python 2>&1 \
