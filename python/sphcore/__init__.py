@@ -38,7 +38,15 @@ from .model.errors import (  # noqa: E402
     OutputError,
     SphcoreError,
 )
-from .model.gauges import DischargeGauge, ForceGauge, HostGauge, LevelGauge, LevelLineGauge, PointGauge  # noqa: E402
+from .model.gauges import (  # noqa: E402
+    DischargeGauge,
+    ForceGauge,
+    HostGauge,
+    LevelGauge,
+    LevelLineGauge,
+    PointGauge,
+    WallPressureGauge,
+)
 from .model.inlets import Inlet, parse_hydrograph  # noqa: E402
 from .model.outlets import Outlet  # noqa: E402
 from .model.parameters import parse_overrides  # noqa: E402
@@ -78,6 +86,7 @@ __all__ = [
     "geometry",
     # what a scene declares
     "PointGauge",
+    "WallPressureGauge",
     "LevelGauge",
     "LevelLineGauge",
     "DischargeGauge",

@@ -16,6 +16,7 @@ from sphcore import (
     LevelLineGauge,
     PointGauge,
     SceneBuilder,
+    WallPressureGauge,
     _core,
     load_scene,
     make_solver,
@@ -24,6 +25,7 @@ from sphcore import (
 from sphcore.engine.gauge_set import GaugeSet
 from sphcore.engine.host_gauges import shepard
 from sphcore.engine.solver import state_of
+from sphcore.model.gauges import check_gauges
 
 RHO0, G = 1000.0, 9.81
 
@@ -46,6 +48,11 @@ def still_tank(tmp_path_factory):
         PointGauge("mid", (0.5, 0.25)),
         ForceGauge("left", (x_wall - 0.1, -0.1), (x_wall + 1e-9, 0.75)),
         LevelLineGauge("surface", (0.1,), (0.9,), 5),
+        # wall pressures (issue 25): on the floor and the left wall, read 1.5 h into the water (the default), and
+        # 1 h, where the wall cuts the probe's support
+        *[WallPressureGauge(f"floor{int(100 * x)}", (x, 0.0), normal=(0.0, 1.0)) for x in (0.3, 0.5, 0.7)],
+        *[WallPressureGauge(f"left{int(100 * z)}", (x_wall, z), normal=(1.0, 0.0)) for z in (0.1, 0.25)],
+        WallPressureGauge("floor30near", (0.3, 0.0), normal=(0.0, 1.0), offset_over_h=1.0),
     ]
     record = run_scene(scene, out, progress=False)
     g = read_csv(out / "gauges.csv")
@@ -70,6 +77,33 @@ def test_pressure_gauge_reads_hydrostatic(still_tank, name, z):
     p = g[f"p_{name}_Pa"].mean()
     assert abs(p / exact - 1) < 0.02, f"p at z = {z}: {p:.1f} Pa vs rho0 g (H - z) = {exact:.1f} Pa"
     assert np.all(np.abs(g[f"vz_{name}_m_s"]) < 0.05)
+
+
+@pytest.mark.parametrize("name, z", [("floor30", 0.0), ("floor50", 0.0), ("floor70", 0.0), ("left10", 0.1),
+                                     ("left25", 0.25)])  # fmt: skip
+def test_wall_pressure_gauges_read_the_hydrostatic_pressure_at_the_wall(still_tank, name, z):
+    """rho0 g (eta - z) at the wall within 2 %, eta the free surface the level gauge reads (issue 25)."""
+    scene, _, _, g = still_tank
+    exact = RHO0 * G * (g["level_H_m"].mean() - z)
+    p = g[f"p_{name}_Pa"].mean()
+    assert abs(p / exact - 1) < 0.02, f"{name}: {p:.1f} Pa vs rho0 g (eta - z) = {exact:.1f} Pa"
+
+
+def test_wall_pressure_read_too_near_the_wall_reads_high(still_tank):
+    """What the offset is for: 1 h from the floor the wall cuts the probe's support and the pressure reads high
+    (measured: about +5 % at x = 0.3 m, against about 1 % at the default 1.5 h)."""
+    _, _, _, g = still_tank
+    exact = RHO0 * G * g["level_H_m"].mean()
+    near, far = (g[f"p_{name}_Pa"].mean() / exact - 1 for name in ("floor30near", "floor30"))
+    assert near > 0.03 and abs(far) < 0.02, (near, far)
+
+
+def test_wall_pressure_gauge_refuses_a_bad_normal():
+    scene = load_scene("still-tank-2d", {})
+    for normal, words in [((0.0, 0.0), "not all zero"), ((0.0, -1.0), "outside the domain box")]:
+        scene.device_gauges = [WallPressureGauge("p", (0.5, 0.0), normal=normal, offset_over_h=3.0)]
+        with pytest.raises(InputError, match=words):
+            check_gauges(scene)
 
 
 def test_force_on_the_wall_is_the_hydrostatic_thrust(still_tank):

@@ -9,6 +9,7 @@ values, and writes them to gauges.csv and gauges.h5 under CONTRACT.md's column n
 | gauge | columns |
 |---|---|
 | PointGauge | `vx_<name>_m_s`, `vy_...` (3D), `vz_<name>_m_s`, `p_<name>_Pa` (Shepard-interpolated) |
+| WallPressureGauge | `p_<name>_Pa`: the pressure at a point on a wall, read 1.5 h into the water along the wall's normal and carried back to the wall hydrostatically |
 | LevelGauge | `level_<name>_m` |
 | LevelLineGauge | `level_<name>_<k>_m`, k = 0 .. n-1 (and the whole profile per sample in gauges.h5) |
 | DischargeGauge | `q_<name>_m3s` (3D) or `q_<name>_m2s` (2D, per metre of width) |
@@ -94,6 +95,57 @@ class PointGauge(_Gauge):
         v = probes[0]
         dry = not v[scene.dim + 1] > 0
         return [float(self.dry) if dry else float(x) for x in v[: scene.dim + 1]]
+
+
+@dataclass
+class WallPressureGauge(PointGauge):
+    """The fluid's pressure at a point on a wall (a pressure sensor, a structure's load): Shepard-interpolated at
+    `offset_over_h` h into the water along the wall's normal `normal` (pointing into the water), then carried back
+    to the wall hydrostatically: p_wall = p_probe + rho0 g . (x_wall - x_probe) = p_probe - rho0 (g . n) d. The
+    offset: nearer than about 1.25 h the wall cuts the probe's support and the reading runs up to 5 % high; measured
+    in still-tank-2d (docs/gauges.md), 1.5 h (the default) read the floor and side walls within 0.9-1.6 % of
+    rho0 g (eta - z), 2 h within 1.3-2.2 %. `dry` (0 by default, as a sensor reads) while no fluid is within 2h of
+    the probe point."""
+
+    normal: tuple = ()
+    offset_over_h: float = 1.5
+    dry: float = 0.0
+
+    def _unit_normal(self, scene) -> np.ndarray:
+        n = np.asarray(self.normal, dtype=float).reshape(-1)
+        length = float(np.linalg.norm(n)) if n.shape == (scene.dim,) else 0.0
+        if not (np.isfinite(length) and length > 0):
+            raise InputError(
+                f"{self._where(scene)}: normal must be {scene.dim} finite coordinates, not all zero, pointing from "
+                f"the wall into the water; got {self.normal}"
+            )
+        return n / length
+
+    def _offset(self, scene) -> float:
+        if not (np.isfinite(self.offset_over_h) and 0.0 <= self.offset_over_h <= 10.0):
+            raise InputError(f"{self._where(scene)}: offset_over_h must be in [0, 10], got {self.offset_over_h}")
+        return float(self.offset_over_h) * scene.h
+
+    def probes(self, scene) -> np.ndarray:
+        wall = super().probes(scene)
+        probe = wall + self._offset(scene) * self._unit_normal(scene)
+        if not _inside(scene, probe):
+            raise InputError(
+                f"{self._where(scene)}: the probe point {probe[0].tolist()}, {self.offset_over_h:g} h from the wall "
+                f"along the normal, is outside the domain box: check the normal's direction (into the water)"
+            )
+        return probe
+
+    def columns(self, scene) -> list[str]:
+        return [f"p_{self.name}_Pa"]
+
+    def values(self, scene, probes: np.ndarray) -> list[float]:
+        v = probes[0]
+        if not v[scene.dim + 1] > 0:
+            return [float(self.dry)]
+        g = np.asarray(scene.gravity, dtype=float)[: scene.dim]
+        lift = float(scene.params["rho0"]) * float(g @ self._unit_normal(scene)) * self._offset(scene)
+        return [float(v[scene.dim]) - lift]
 
 
 class _Columns(_Gauge):
@@ -301,8 +353,8 @@ def check_gauges(scene) -> list[str]:
     for g in scene.device_gauges:
         if not isinstance(g, _Gauge):
             raise InputError(
-                f"scene {scene.case}: device_gauges holds {g!r}; use PointGauge, LevelGauge, "
-                f"LevelLineGauge, DischargeGauge or ForceGauge"
+                f"scene {scene.case}: device_gauges holds {g!r}; use PointGauge, WallPressureGauge, "
+                f"LevelGauge, LevelLineGauge, DischargeGauge or ForceGauge"
             )
         g.check_name(scene)
         own = g.columns(scene)
