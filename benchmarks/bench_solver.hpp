@@ -10,6 +10,7 @@
 #include "sphcore/solver.hpp"
 
 #include <cmath>
+#include <memory>
 #include <vector>
 
 namespace sphcore::bench {
@@ -172,7 +173,17 @@ inline int run_solver_benchmark(const std::string& backend, int argc, char** arg
                     c.precision = precision;
                     c.kernel = kernel;
                     c.cells_per_support = cps;
-                    auto solver = make_solver(c);
+                    std::unique_ptr<Solver> solver;
+                    try
+                    {
+                        solver = make_solver(c);
+                    }
+                    catch (const InputError&) // an effect set this build lacks (a lean build): say so, go on
+                    {
+                        std::printf("| %s | %s | %s | %d | not in this build |\n", backend.c_str(), precision,
+                                    name_of(kernel), cps);
+                        continue;
+                    }
                     solver->add_particles(static_cast<Index>(scene.kind.size()), scene.pos.data(), nullptr, nullptr,
                                           scene.kind.data());
                     solver->advance(1e30, 3); // warm up: allocations, first (random-order) binning
