@@ -82,8 +82,9 @@ def test_full_or_read_only_disk_mid_run(tmp_path, uninterrupted, victim, cause):
 
 
 def test_file_size_limit_at_the_first_snapshot(tmp_path):
-    """A real file-size limit (the system's EFBIG, which h5py reports as a RuntimeError while closing the file,
-    and which once ended in a segmentation fault): one line, and run.json from the start says what ran."""
+    """A real file-size limit (the system's EFBIG; when HDF5 wrote to the disk itself, h5py raised while closing
+    the file and the process later died with a segmentation fault): one line, and run.json from the start says
+    what ran."""
     out = tmp_path / "run"
     line = one_line_error(run(out, limit=16 * 1024))
     assert "snapshot_00000.h5: File too large; no checkpoint was written yet" in line, line

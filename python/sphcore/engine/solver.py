@@ -64,12 +64,11 @@ def make_solver(
     `mpi`, the same interface over a slab decomposition (domain_solver.py): that many domains in this process,
     or one per MPI rank; `boxes` (e.g. (2, 2)) cuts boxes instead of slabs (layout.py)."""
     check_backend(backend, precision)
+    effect_sets.ensure(scene.effect_set(), scene.effect_spec(), backend)  # built on demand when not compiled
     if mpi or boxes is not None or (domains is not None and int(domains) > 1):
-        effect_sets.ensure(scene.effect_set(), scene.effect_spec(), backend)
         solver = make_domain_solver(scene, backend, precision, domains, mpi, particles, boxes)
         set_wall_normals(solver, scene)
         return solver
-    effect_sets.ensure(scene.effect_set(), scene.effect_spec(), backend)  # built on demand when not compiled
     check_memory(scene, backend, precision)
     solver = _core.make_solver(scene.solver_config(backend, precision))
     if particles is None:

@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import subprocess
@@ -110,7 +111,9 @@ def run_scene(
     if not isinstance(solver, DomainSolver) or solver.is_root:
         out.mkdir(parents=True, exist_ok=True)
     run = _Run(scene, out, solver, backend, precision, snapshots, checkpoints, source or scene.case)
-    return run.guarded(run.start, lambda: run.go(progress))
+    with run.stopping_on_write_errors():
+        run.start()
+        return run.go(progress)
 
 
 def resume_run(
@@ -182,7 +185,9 @@ def resume_run(
     if solver.kernel_name != meta["kernel"]:
         raise CheckpointError(f"{where} ran the effect set {meta['kernel']}, this build would run {solver.kernel_name}")
     run = _Run(scene, out, solver, meta["backend"], meta["precision"], ck.loop["snapshots_on"], True, source)
-    return run.guarded(lambda: run.restore(ck), lambda: run.go(progress))
+    with run.stopping_on_write_errors():
+        run.restore(ck)
+        return run.go(progress)
 
 
 class _Run:
@@ -230,13 +235,12 @@ class _Run:
     #: the time of the checkpoint now in the folder (None: none yet)
     checkpoint_time: float | None = None
 
-    def guarded(self, *actions):
-        """Runs the actions in turn; a file that cannot be written (OutputError) stops the run with where its last
-        checkpoint is and how to go on, never a traceback."""
+    @contextlib.contextmanager
+    def stopping_on_write_errors(self):
+        """A file that cannot be written (OutputError) stops the run with where its last checkpoint is and how to
+        go on, never a traceback."""
         try:
-            for action in actions:
-                result = action()
-            return result
+            yield
         except OutputError as exc:
             out = self.out
             if self.checkpoint_time is not None:
@@ -256,9 +260,8 @@ class _Run:
         state["particles_lost"] = int(self.solver.particles_lost)
         return state
 
-    def check_balance(self, n_now: int) -> None:
+    def check_balance(self, n_now: int, n_in: int, n_out: int, n_lost: int) -> None:
         """n_fluid_initial + particles_in - particles_out - particles_lost == fluid particles now, exactly."""
-        n_in, n_out, n_lost = self.inflow.particles_in, int(self.solver.particles_out), int(self.solver.particles_lost)
         expected = len(self.scene.fluid) + n_in - n_out - n_lost
         if n_now != expected:
             raise RuntimeError(
@@ -336,13 +339,13 @@ class _Run:
             if self.root:  # and only the first holds the gathered fields
                 for gauge in self.scene.gauges:
                     row.update(gauge(gauge_state))
+        # the fluid that came in and that left through the box's edge (over MPI each a collective count): read once
+        m = dict(m, particles_in=int(self.inflow.particles_in), particles_lost=int(solver.particles_lost))
         if self.inflow or self.scene.outlets:
-            self.check_balance(int(m["fluid_count"]))
-            row["in_n"] = int(self.inflow.particles_in)
-            row["out_n"] = int(solver.particles_out)
-            row["lost_n"] = int(solver.particles_lost)
+            n_out = int(solver.particles_out)
+            self.check_balance(int(m["fluid_count"]), m["particles_in"], n_out, m["particles_lost"])
+            row["in_n"], row["out_n"], row["lost_n"] = m["particles_in"], n_out, m["particles_lost"]
         self.rows.append(row)
-        m = dict(m, particles_lost=int(solver.particles_lost), particles_in=int(self.inflow.particles_in))
         diagnosis = self.monitors.update(m, float(m["speed_max_m_s"]), int(solver.steps), float(solver.time))
         return diagnosis, state
 

@@ -9,7 +9,6 @@ import errno
 import io
 import json
 import os
-import re
 import signal
 import tempfile
 from pathlib import Path
@@ -23,15 +22,16 @@ from ..model.errors import InputError, OutputError
 @contextlib.contextmanager
 def atomic_path(target: str | os.PathLike):
     """Yields a temporary path next to target; on success renames it over target, on error removes it. A write
-    the system refuses (a full disk, a file-size limit, a read-only folder: OSError, or h5py's RuntimeError that
-    carries the errno) becomes OutputError naming the file and the cause; the old file stays as it was."""
+    the system refuses (a full disk, a file-size limit, a read-only folder: an OSError) becomes OutputError naming
+    the file and the cause; the old file stays as it was. HDF5 files come through atomic_h5, so HDF5 never writes
+    to the disk itself."""
     target = Path(target)
     try:
         fd, tmp = tempfile.mkstemp(prefix="." + target.name + ".", suffix=".tmp", dir=target.parent)
         os.fchmod(fd, 0o666 & ~_umask())  # mkstemp makes 0600 files; outputs follow the umask like any file
         os.close(fd)
     except OSError as exc:
-        raise OutputError(target, _cause(exc)) from None
+        raise OutputError(target, exc.strerror or str(exc)) from None
     try:
         yield Path(tmp)
         _fault_injection(target)
@@ -39,8 +39,8 @@ def atomic_path(target: str | os.PathLike):
     except BaseException as exc:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
-        if isinstance(exc, OSError) or (isinstance(exc, RuntimeError) and _H5_ERRNO.search(str(exc))):
-            raise OutputError(target, _cause(exc)) from None
+        if isinstance(exc, OSError):
+            raise OutputError(target, exc.strerror or str(exc)) from None
         raise
 
 
@@ -55,20 +55,6 @@ def atomic_h5(target: str | os.PathLike):
         yield f
     with atomic_path(target) as tmp, open(tmp, "wb") as out:
         out.write(buffer.getbuffer())
-
-
-#: how h5py reports a failed system call: "... errno = 28, error message = 'No space left on device' ..."
-_H5_ERRNO = re.compile(r"errno = (\d+), error message = '([^']*)'")
-
-
-def _cause(exc: BaseException) -> str:
-    """The system's reason for a failed write, in its own words ("No space left on device")."""
-    if isinstance(exc, OSError) and exc.strerror:
-        return exc.strerror
-    found = _H5_ERRNO.search(str(exc))
-    if found:
-        return found.group(2) or os.strerror(int(found.group(1)))
-    return str(exc) or type(exc).__name__
 
 
 def make_writable_folder(folder: Path, what: str = "output folder") -> None:
