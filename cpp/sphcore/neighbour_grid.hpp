@@ -79,7 +79,9 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
         ensure_scratch(n);
         ParticleView<Real, Dim> p = store.view();
         const Geometry g = m_geometry;
-        Index* key = m_key.data();
+        // The keys and ranks are dead once perm is known: they live in the store's stage-start positions.
+        Index* key = store.stage_start_scratch(2 * static_cast<std::size_t>(n));
+        Index* rank = key + n;
         const Index nkeys = g.total_cells + 1; // the last bin collects particles outside the grid
 
         // One loop (one parallel region or launch): wrap, key, and count what is not finite and what is beyond
@@ -111,7 +113,7 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
         Index* perm = m_perm.data();
         if (m_method == BinningMethod::CountingSort)
         {
-            counting_sort(Backend{}, key, n, nkeys, start, m_rank.data(), perm);
+            counting_sort(Backend{}, key, n, nkeys, start, rank, perm);
         }
         else
         {
@@ -159,12 +161,10 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
     void ensure_scratch(Index n)
     {
         const auto want = static_cast<std::size_t>(n);
-        if (m_key.size() < want)
+        if (m_perm.size() < want)
         {
             // exact the first time (most runs never grow), a quarter more when a run grows (inflow)
-            const std::size_t grow = m_key.size() == 0 ? want : want + want / 4 + 16;
-            m_key.resize(grow);
-            m_rank.resize(grow);
+            const std::size_t grow = m_perm.size() == 0 ? want : want + want / 4 + 16;
             m_perm.resize(grow);
         }
     }
@@ -206,6 +206,6 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
     int m_reach = 1;
     bool m_deterministic = false;
     BinningMethod m_method = BinningMethod::CountingSort;
-    Buffer<Index, Backend> m_cell_start, m_key, m_rank, m_perm;
+    Buffer<Index, Backend> m_cell_start, m_perm;
 };
 } // namespace sphcore

@@ -57,6 +57,7 @@ template <class Backend, class Real, int Dim> class ParticleStore
   public:
     using VecT = Vec<Real, Dim>;
     static_assert(sizeof(VecT) >= sizeof(ParticleId), "permute() passes ids through the pos0 buffer");
+    static_assert(sizeof(VecT) >= 2 * sizeof(Index), "the binning keeps a key and a rank per particle in pos0");
 
     /// A scalar field an effect adds (fields.hpp), with the value new particles start at.
     struct ScalarField
@@ -234,6 +235,15 @@ template <class Backend, class Real, int Dim> class ParticleStore
             parallel_for(Backend{}, n_out, GatherByPermutation<Real>{f.spare.data(), f.value.data(), perm});
             f.value.swap(f.spare);
         }
+    }
+
+    /// `count` indices of scratch in the stage-start positions, which hold nothing between steps (permute()
+    /// uses them too): the binning's cell keys and ranks live there, so they cost no memory of their own.
+    Index* stage_start_scratch(std::size_t count)
+    {
+        require(count * sizeof(Index) <= m_pos0.size() * sizeof(VecT),
+                "stage_start_scratch: more scratch asked for than the stage-start positions hold");
+        return reinterpret_cast<Index*>(m_pos0.data());
     }
 
     ParticleView<Real, Dim> view()

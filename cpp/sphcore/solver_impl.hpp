@@ -50,9 +50,10 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         const std::size_t grid_scratch = n; // NeighbourGrid::ensure_scratch: exact the first time
         std::vector<MemoryItem> items = {
             {"store", "state: pos, vel, rho", n * (2 * sizeof(VecT) + sizeof(Real))},
-            {"store", "stage start: pos0, vel0, rho0", n * (2 * sizeof(VecT) + sizeof(Real))},
+            {"store", "stage start: pos0, vel0, rho0 (between steps the binning's keys and ranks)",
+             n * (2 * sizeof(VecT) + sizeof(Real))},
             {"store", "id, kind", n * (sizeof(ParticleId) + sizeof(Kind))},
-            {"grid", "cell key, rank, permutation", 3 * sizeof(Index) * grid_scratch},
+            {"grid", "permutation", sizeof(Index) * grid_scratch},
             {"grid", "cell starts", sizeof(Index) * (cells + 2)},
             {"solver", "derivatives: dv/dt, drho/dt", n * (sizeof(VecT) + sizeof(Real))},
         };

@@ -33,12 +33,31 @@ template <class Backend, class Real, int Dim> class StepPipeline
     /// The grid is built by each step; before the first one (or after a restart) a query builds it here. A
     /// stable sort of the same keys gives the next step the same order it would have had, so runs do not change.
     /// False when a position is not finite.
+    /// The derivatives of the last pass follow their particles (a snapshot after an inlet added particles reads
+    /// each particle's own dv/dt), through the stage-start buffers, which hold nothing between steps.
     bool ensure_binned()
     {
         if (m_core.binned)
             return true;
         auto t0 = Clock::now();
-        return bin(t0);
+        if (!bin(t0))
+            return false;
+        Core& c = m_core;
+        const ParticleView<Real, Dim> p = c.store.view();
+        const Index* perm = c.grid.permutation();
+        VecT* acc = c.acc.data();
+        Real* drho = c.drho.data();
+        parallel_for(
+            Backend{}, p.n, SPHCORE_LAMBDA(Index j) {
+                p.pos0[j] = acc[perm[j]];
+                p.rho0[j] = drho[perm[j]];
+            });
+        parallel_for(
+            Backend{}, p.n, SPHCORE_LAMBDA(Index j) {
+                acc[j] = p.pos0[j];
+                drho[j] = p.rho0[j];
+            });
+        return true;
     }
 
     bool begin_step()

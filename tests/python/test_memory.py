@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 from conftest import run_cli
 
@@ -88,3 +89,27 @@ def test_plan_refuses_nonsense():
     scene = load_scene("still-tank-2d", {})
     with pytest.raises(ValueError, match="walls"):
         _core.memory_plan(scene.solver_config("omp", "double"), 10, 20)
+
+
+@pytest.mark.parametrize("precision", ["float", "double"])
+def test_binning_between_steps_keeps_each_particle_its_derivatives(precision):
+    """The binning's keys and ranks live in the stage-start buffers (no memory of their own); a binning between
+    steps (an inlet added particles, then a monitor or gauge needs the grid) moves dv/dt and drho/dt with their
+    particles, so a snapshot reads each particle's own."""
+    scene = load_scene("dam-break-2d", {"dx": 0.05715 / 10})
+    solver = make_solver(scene, "omp", precision)
+    assert solver.advance(1.0, 5) == 5
+    ids_before = solver.field("id", 2).copy()
+    order = np.argsort(ids_before)
+    before = {name: solver.field(name, 2)[order] for name in ("acc", "drho", "pos")}
+    assert np.abs(before["acc"]).max() > 0
+    # A new particle at the low corner of the fluid column sorts before most: every old one changes its slot.
+    solver.add_particles(np.array([[0.003, 0.003]]), None, None, np.zeros(1, dtype=np.uint8))
+    solver.monitor()  # bins the store
+    ids = solver.field("id", 2)
+    keep = ids < len(order)
+    assert not np.array_equal(ids[keep], ids_before), "the binning did not move the particles: no test"
+    after_order = np.argsort(ids[keep])
+    for name in ("acc", "drho", "pos"):
+        values = solver.field(name, 2)[keep][after_order]
+        assert values.tobytes() == before[name].tobytes(), f"{name} did not follow its particles"
