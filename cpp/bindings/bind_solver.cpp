@@ -345,6 +345,27 @@ void bind_solver(py::module_& m)
         .def_property_readonly("particles_lost", &Solver::particles_lost,
                                "fluid particles that left the domain box other than through an outlet")
         .def_property_readonly("particles_out", &Solver::particles_out, "fluid particles that crossed an outlet")
+        .def_property_readonly(
+            "energy_removed", [](const Solver& s) { return s.counters().energy_removed; },
+            "J (J/m in 2D): the kinetic, gravitational and internal energy of the fluid that left (outlets, lost)")
+        .def_property_readonly(
+            "energy_fed", [](const Solver& s) { return s.counters().energy_fed; },
+            "J (J/m in 2D): the work of the inlets' buffer zones on the fluid (a submerged inlet's flow work)")
+        .def(
+            "fluid_energy",
+            [](const Solver& s, py::array_t<double, py::array::c_style | py::array::forcecast> pos,
+               py::array_t<double, py::array::c_style | py::array::forcecast> vel,
+               py::array_t<double, py::array::c_style | py::array::forcecast> rho) {
+                require(pos.ndim() == 2 && pos.shape(1) == s.dimension(), "positions must be an (n, dim) array");
+                const Index n = static_cast<Index>(pos.shape(0));
+                require(vel.ndim() == 2 && vel.shape(0) == n && vel.shape(1) == pos.shape(1),
+                        "velocities must have the positions' shape");
+                require(rho.ndim() == 1 && rho.shape(0) == n, "densities must have one entry per particle");
+                return s.fluid_energy(n, pos.data(), vel.data(), rho.data());
+            },
+            py::arg("pos"), py::arg("vel"), py::arg("rho"),
+            "The energy (J; J/m in 2D) of fluid particles with these positions, velocities and densities, as the "
+            "monitors count it (kinetic, gravitational, internal; no wall potential): what an inlet brings in.")
         .def_property_readonly("kernel_name", &Solver::kernel_name)
         .def(
             "memory",
@@ -701,6 +722,8 @@ void bind_solver(py::module_& m)
                  out["next_id"] = c.next_id;
                  out["lost"] = c.lost;
                  out["out"] = c.out;
+                 out["energy_removed_J"] = c.energy_removed;
+                 out["energy_fed_J"] = c.energy_fed;
                  out["dt_min"] = c.dt.min;
                  out["dt_max"] = c.dt.max;
                  out["dt_sum"] = c.dt.sum;
@@ -710,7 +733,7 @@ void bind_solver(py::module_& m)
                  out["dt_limited_by"] = std::vector<std::int64_t>(c.dt.limited_by, c.dt.limited_by + dt_criterion_count);
                  return out;
              },
-             "Time, step and pass counts, id counter, lost count and dt history: what a restart restores.")
+             "Time, step and pass counts, id counter, lost and out counts, the energy budget's removed and fed energies (J) and dt history: what a restart restores.")
         .def(
             "restore_counters",
             [](Solver& s, const py::dict& d) {
@@ -721,6 +744,9 @@ void bind_solver(py::module_& m)
                 c.next_id = d["next_id"].cast<ParticleId>();
                 c.lost = d["lost"].cast<Index>();
                 c.out = d.contains("out") ? d["out"].cast<Index>() : 0; // checkpoints from before outlets
+                // checkpoints from before the open energy budget
+                c.energy_removed = d.contains("energy_removed_J") ? d["energy_removed_J"].cast<double>() : 0.0;
+                c.energy_fed = d.contains("energy_fed_J") ? d["energy_fed_J"].cast<double>() : 0.0;
                 c.dt.min = d["dt_min"].cast<double>();
                 c.dt.max = d["dt_max"].cast<double>();
                 c.dt.sum = d["dt_sum"].cast<double>();

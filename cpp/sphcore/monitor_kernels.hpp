@@ -12,15 +12,30 @@
 #include "physics/wall_lennard_jones.hpp"
 
 namespace sphcore {
+/// The energy of one fluid particle (J; J/m in 2D) in its three parts: what the monitors sum, what the binning
+/// drops with the fluid that leaves, and what an inlet's new particles bring in.
+struct FluidEnergy
+{
+    double kinetic = 0, potential = 0, internal = 0;
+};
+template <class Real, int Dim>
+SPHCORE_INLINE FluidEnergy fluid_energy(double mass, const TaitEos<Real>& eos, const Vec<Real, Dim>& gravity,
+                                        const Vec<Real, Dim>& x, double v2, double rho)
+{
+    return {0.5 * mass * v2, mass * -double(dot(gravity, x)), mass * eos.internal_energy(rho)};
+}
+
 template <class Real, int Dim> struct ParticleSumsOf
 {
     ParticleView<Real, Dim> p;
     double mass;
     TaitEos<Real> eos;
     Vec<Real, Dim> gravity;
+    Index first = 0; ///< sums over p[first + i] (the particles a binning moved to the end to drop them)
 
-    SPHCORE_INLINE ParticleSums operator()(Index i) const
+    SPHCORE_INLINE ParticleSums operator()(Index j) const
     {
+        const Index i = first + j;
         ParticleSums e;
         if (p.kind[i] != Kind::Fluid)
             return e;
@@ -36,9 +51,10 @@ template <class Real, int Dim> struct ParticleSumsOf
         e.fluid = 1;
         e.speed2_max = v2;
         e.speed_at = i;
-        e.kinetic = 0.5 * mass * v2;
-        e.potential = mass * height;
-        e.internal = mass * eos.internal_energy(rho);
+        const FluidEnergy energy = fluid_energy(mass, eos, gravity, p.pos[i], v2, rho);
+        e.kinetic = energy.kinetic;
+        e.potential = energy.potential;
+        e.internal = energy.internal;
         e.volume = mass / rho;
         e.rho_min = e.rho_max = rho;
         e.rho_min_at = e.rho_max_at = i;

@@ -59,6 +59,7 @@ struct RunCounters
     std::int64_t steps = 0, force_passes = 0;
     ParticleId next_id = 0;
     Index lost = 0, out = 0;
+    double energy_removed = 0, energy_fed = 0; ///< J (J/m in 2D): the open system's energy budget (monitors)
     DtStats dt;
 };
 
@@ -152,6 +153,9 @@ class Solver
     virtual Index particles_lost() const = 0;
     /// Fluid particles that crossed an outlet plane (removed).
     virtual Index particles_out() const = 0;
+    /// The energy (J; J/m in 2D) of fluid particles at these positions, velocities and densities (as the monitors
+    /// count it, without the wall potential): what an inlet's new layer brings into the energy budget.
+    virtual double fluid_energy(Index n, const double* pos, const double* vel, const double* rho) const = 0;
     virtual ParticleId next_id() const = 0;
     virtual RunCounters counters() const = 0;
     /// Restores time, step and pass counts, the id counter, the lost and out counts and the dt history (restart).

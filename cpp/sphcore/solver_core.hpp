@@ -69,6 +69,8 @@ template <class Backend, class Real, int Dim> struct SolverCore
     DtStats dt;
     int dt_criterion = 0; ///< what set the last local_dt()
     Index lost = 0, out = 0;
+    double energy_removed = 0; ///< J (J/m in 2D): the energy of the fluid the binnings dropped (outlets, lost)
+    double energy_fed = 0;     ///< J (J/m in 2D): the work of the inlets' buffer zones on the fluid
     PhaseTimes phase;
     bool profiling = false;
     Divergence divergence;

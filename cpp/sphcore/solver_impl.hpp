@@ -173,6 +173,24 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     const Divergence& divergence() const override { return m_core.divergence; }
     Index particles_lost() const override { return m_core.lost; }
     Index particles_out() const override { return m_core.out; }
+    double fluid_energy(Index n, const double* pos, const double* vel, const double* rho) const override
+    {
+        double sum = 0;
+        const auto& prm = m_core.params;
+        for (Index i = 0; i < n; ++i)
+        {
+            VecT x, v;
+            for (int d = 0; d < Dim; ++d)
+            {
+                x[d] = Real(pos[i * Dim + d]);
+                v[d] = Real(vel[i * Dim + d]);
+            }
+            const FluidEnergy e = sphcore::fluid_energy(double(prm.mass), prm.eos, prm.gravity, x, double(norm2(v)),
+                                                        double(Real(rho[i])));
+            sum += e.kinetic + e.potential + e.internal;
+        }
+        return sum;
+    }
     ParticleId next_id() const override { return m_core.store.next_id(); }
     std::string kernel_name() const override { return m_kernel_name; }
     MemoryStats memory() const override { return m_memory->stats(); }
@@ -188,6 +206,8 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         c.next_id = m_core.store.next_id();
         c.lost = m_core.lost;
         c.out = m_core.out;
+        c.energy_removed = m_core.energy_removed;
+        c.energy_fed = m_core.energy_fed;
         c.dt = m_core.dt;
         return c;
     }
@@ -199,6 +219,8 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         m_core.store.set_next_id(c.next_id);
         m_core.lost = c.lost;
         m_core.out = c.out;
+        m_core.energy_removed = c.energy_removed;
+        m_core.energy_fed = c.energy_fed;
         m_core.dt = c.dt;
     }
 

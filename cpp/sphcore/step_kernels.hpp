@@ -91,6 +91,25 @@ template <class Real, int Dim> struct StageUpdate
     }
 };
 
+/// The power (W; W/m in 2D) the inlets' buffer zones put into the fluid: a particle in a buffer moves at the
+/// inlet's velocity U whatever the forces, so the zone replaces its acceleration a by zero with a force -m a,
+/// whose power is -m a . U (the flow work of a submerged inlet, which pushes against the water's pressure).
+template <class Real, int Dim> struct BufferPower
+{
+    ParticleView<Real, Dim> p;
+    InflowBuffers<Real, Dim> buffers;
+    const Vec<Real, Dim>* acc;
+    double mass;
+
+    SPHCORE_INLINE double operator()(Index i) const
+    {
+        if (p.kind[i] != Kind::Fluid)
+            return 0.0;
+        const int k = buffers.find(p.pos[i]);
+        return k < 0 ? 0.0 : -mass * double(dot(acc[i], buffers.velocity[k]));
+    }
+};
+
 /// The largest acceleration and speed of the fluid, and the first particle whose state is not finite or whose
 /// density left rho0 (1 +- density_band).
 template <class Real, int Dim> struct StepExtremesOf

@@ -12,6 +12,7 @@
 /// The order of the pieces is written once, in step_solvers() (solver_host.cpp), for one solver and for the
 /// domains of a decomposition alike (Gottlieb & Shu 1998).
 
+#include "monitor_kernels.hpp"
 #include "physics/wall_band.hpp"
 #include "solver_core.hpp"
 #include "step_kernels.hpp"
@@ -111,9 +112,16 @@ template <class Backend, class Real, int Dim> class StepPipeline
         static constexpr Real a[3] = {Real(0), Real(0.75), Real(1.0 / 3.0)};
         static constexpr Real b[3] = {Real(1), Real(0.25), Real(2.0 / 3.0)};
         require(stage >= 0 && stage < 3, "update_stage: the stage must be 0, 1 or 2");
+        // the stages' weights in the step, u_{n+1} = u_n + dt (L0 + L1 + 4 L2) / 6: the work of the buffer zones
+        static constexpr double weight[3] = {1.0 / 6.0, 1.0 / 6.0, 4.0 / 6.0};
         Core& c = m_core;
         const auto range = profile_range(Backend{}, "stage update");
         auto t0 = Clock::now();
+        if (c.buffers.count > 0)
+            c.energy_fed +=
+                weight[stage] * dt *
+                reduce(Backend{}, c.store.size(), 0.0, SumOp<double>{},
+                       BufferPower<Real, Dim>{c.store.view(), c.buffers, c.acc.data(), double(c.params.mass)});
         parallel_for(Backend{}, c.store.size(),
                      StageUpdate<Real, Dim>{c.store.view(), c.buffers, c.acc.data(), c.drho.data(), a[stage], b[stage],
                                             Real(dt)});
@@ -196,6 +204,11 @@ template <class Backend, class Real, int Dim> class StepPipeline
             // Halo copies among them are dropped uncounted: their owners count the originals.
             const Index halos = reduce(Backend{}, stats.outside, Index(0), SumOp<Index>{},
                                        IsHaloFrom{c.store.view().kind, stats.inside});
+            // what the dropped fluid takes out of the energy budget (halo copies and walls count nothing)
+            const ParticleSums gone = reduce(Backend{}, stats.outside, ParticleSums{}, CombineOp<ParticleSums>{},
+                                             ParticleSumsOf<Real, Dim>{c.store.view(), double(c.params.mass),
+                                                                       c.params.eos, c.params.gravity, stats.inside});
+            c.energy_removed += gone.kinetic + gone.potential + gone.internal;
             c.out += stats.out;
             c.lost += stats.outside - stats.out - halos;
             c.store.truncate(stats.inside);

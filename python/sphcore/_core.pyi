@@ -177,7 +177,7 @@ class Solver:
         """
     def counters(self) -> dict:
         """
-        Time, step and pass counts, id counter, lost count and dt history: what a restart restores.
+        Time, step and pass counts, id counter, lost and out counts, the energy budget's removed and fed energies (J) and dt history: what a restart restores.
         """
     def density_filter_moments(self) -> list[float]:
         """
@@ -202,6 +202,10 @@ class Solver:
     def fields(self) -> list:
         """
         Every field this solver holds (fields.hpp): dicts of name, shape (vector, scalar, id, kind), stored, checkpointed, exchanged, unit, doc, initial (what a new particle starts at) and effect (added by an effect); the built-in ones, then its effects'.
+        """
+    def fluid_energy(self, pos: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], vel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], rho: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> float:
+        """
+        The energy (J; J/m in 2D) of fluid particles with these positions, velocities and densities, as the monitors count it (kinetic, gravitational, internal; no wall potential): what an inlet brings in.
         """
     def halo_plan(self, lo: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], hi: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], width: typing.SupportsFloat | typing.SupportsIndex, domain: typing.SupportsInt | typing.SupportsIndex) -> tuple[numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.uint64], numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.uint64]]:
         """
@@ -283,6 +287,16 @@ class Solver:
     def device(self) -> int:
         """
         The GPU the solver runs on (0 on the host).
+        """
+    @property
+    def energy_fed(self) -> float:
+        """
+        J (J/m in 2D): the work of the inlets' buffer zones on the fluid (a submerged inlet's flow work)
+        """
+    @property
+    def energy_removed(self) -> float:
+        """
+        J (J/m in 2D): the kinetic, gravitational and internal energy of the fluid that left (outlets, lost)
         """
     @property
     def force_passes(self) -> int:

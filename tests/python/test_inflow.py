@@ -114,6 +114,11 @@ def test_restart_with_inflow_is_bitwise(tmp_path, inlet):
     ):
         assert ra[key] == rb[key], key
     assert ra["particles_in"] > 150 and ra["particles_out"] > 0
+    # the open system's energy budget goes on where it stopped (its terms are in the checkpoint)
+    for key in ("energy_in_J", "energy_fed_J", "energy_removed_J", "energy_min_J", "energy_growth_max_J"):
+        assert ra["monitors"][key] == rb["monitors"][key], key
+    assert ra["monitors"]["energy_budget_checked"] and ra["monitors"]["energy_in_J"] > 0
+    assert ra["monitors"]["energy_removed_J"] > 0
     with h5py.File(a / "particles.h5", "r") as f, h5py.File(b / "particles.h5", "r") as g:
         assert sorted(f) == sorted(g) and len(f) >= 6
         last = f[sorted(f)[-1]]

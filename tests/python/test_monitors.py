@@ -278,3 +278,59 @@ def test_lost_particles_monitor_trips(tmp_path):
     d = record["diagnosis"]
     assert record["status"] == "stopped" and d["monitor"] == "lost particles"
     assert d["value"] > 1e-3 and record["particles_lost"] >= 1 and record["particles_out"] == 0
+
+
+def test_fluid_energy_is_what_the_monitor_sums():
+    """Solver.fluid_energy (what an inlet's layer brings in) is the monitor's kinetic + gravitational + internal
+    energy of the same particles."""
+    scene = load_scene("dam-break-2d", {"dx": DX})
+    solver = make_solver(scene, "omp", "double")
+    solver.advance(1.0, 20)
+    m = solver.monitor()
+    fluid = solver.field("kind", 2) == 0
+    e = solver.fluid_energy(solver.field("pos", 2)[fluid], solver.field("vel", 2)[fluid], solver.field("rho", 2)[fluid])
+    assert e == pytest.approx(m["kinetic_J"] + m["potential_J"] + m["internal_J"], rel=1e-12)
+    with pytest.raises(ValueError, match="positions must be an"):
+        solver.fluid_energy(np.zeros((2, 3)), np.zeros((2, 3)), np.ones(2))
+
+
+def test_binning_counts_the_energy_of_the_fluid_it_drops():
+    """A particle beyond an outlet is dropped at the next binning, and the budget's E_out is its energy."""
+    scene = load_scene("channel-inflow", {"dx": 0.005})
+    solver = make_solver(scene, "omp", "double")
+    (point, normal) = (np.asarray(scene.outlets[0].point), np.asarray(scene.outlets[0].normal))
+    x = point + 0.5 * scene.dx * normal + np.array([0.0, 0.03])
+    v, rho = np.array([[0.7, -0.2]]), np.array([1001.0])
+    solver.add_particles(x[None, :], v, rho, np.zeros(1, np.uint8))
+    expected = solver.fluid_energy(x[None, :], v, rho)
+    assert solver.energy_removed == 0.0
+    solver.advance(1.0, 1)
+    assert solver.particles_out == 1 and solver.energy_removed == pytest.approx(expected, rel=1e-12)
+
+
+@pytest.mark.parametrize("count_inflow", [True, False], ids=["counted", "inflow-uncounted"])
+def test_open_system_energy_budget(tmp_path, monkeypatch, count_inflow):
+    """channel-inflow (a spout, an outlet): the budget E - E_in - W_buffers + E_out only falls (the jet's impact
+    dissipates); the energy the inlet brings in, left out of the budget, is growth the monitor stops."""
+    from sphcore.engine import inflow
+
+    if not count_inflow:
+        insert = inflow.Inflow.insert
+
+        def insert_uncounted(self):
+            added = insert(self)
+            self.energy_in = 0.0
+            return added
+
+        monkeypatch.setattr(inflow.Inflow, "insert", insert_uncounted)
+    scene = load_scene("channel-inflow", {"dx": 0.005, "t_end": 0.4, "output_interval": 0.0})
+    assert scene.energy_budget
+    if count_inflow:
+        record = run_scene(scene, tmp_path / "c", progress=False, snapshots=False)
+        m = record["monitors"]
+        assert record["status"] == "ok" and m["energy_budget_checked"]
+        assert m["energy_in_J"] > 0 and m["energy_fed_J"] == 0.0  # a spout has no buffer zone
+        assert m["energy_growth_max_over_scale"] < 0.01
+    else:
+        with pytest.raises(DivergedError, match=r"energy budget \(E - in - buffer work \+ out\) grew by"):
+            run_scene(scene, tmp_path / "u", progress=False, snapshots=False)

@@ -60,7 +60,7 @@ class DomainSolver:
         self.kernel_name = first.kernel_name
         self.is_root = domains.local[0] == 0
         self.n_domains = domains.n
-        self._base = {"out": 0, "lost": 0, "force_passes": 0}
+        self._base = {"out": 0, "lost": 0, "force_passes": 0, "energy_removed_J": 0.0, "energy_fed_J": 0.0}
         self._cache: tuple | None = None
         self._gauges = np.zeros((0, domains.dim))  # the probe points (set_gauges)
 
@@ -135,6 +135,26 @@ class DomainSolver:
     def particles_lost(self) -> int:
         return self._base["lost"] + self._all_counts()[2]
 
+    def _all_energies(self) -> tuple[float, float]:
+        """(energy removed, energy fed) over all domains, J (the open system's energy budget)."""
+        mine = np.array(
+            [sum(s.energy_removed for s in self.d.solvers), sum(s.energy_fed for s in self.d.solvers)], dtype=float
+        )
+        total = np.sum(self.d.transport.gather([mine]), axis=0)
+        return float(total[0]), float(total[1])
+
+    @property
+    def energy_removed(self) -> float:
+        return self._base["energy_removed_J"] + self._all_energies()[0]
+
+    @property
+    def energy_fed(self) -> float:
+        return self._base["energy_fed_J"] + self._all_energies()[1]
+
+    def fluid_energy(self, pos, vel, rho) -> float:
+        """The energy of fluid particles at these states (J): a pure function of the scene, alike on every domain."""
+        return self.d.solvers[0].fluid_energy(pos, vel, rho)
+
     def fields(self) -> list[dict]:
         """The fields each domain's solver holds (they are alike)."""
         return self.d.solvers[0].fields()
@@ -153,6 +173,7 @@ class DomainSolver:
 
     def counters(self) -> dict:
         _, out, lost = self._all_counts()
+        removed, fed = self._all_energies()
         dt = {k: v for k, v in self.d.solvers[0].counters().items() if k.startswith("dt_")}
         return {
             "time": self.d.time,
@@ -161,6 +182,8 @@ class DomainSolver:
             "next_id": self.d.next_id,
             "lost": self._base["lost"] + lost,
             "out": self._base["out"] + out,
+            "energy_removed_J": self._base["energy_removed_J"] + removed,
+            "energy_fed_J": self._base["energy_fed_J"] + fed,
         } | dt
 
     def restore_counters(self, c: dict) -> None:
@@ -170,9 +193,11 @@ class DomainSolver:
             "out": int(c.get("out", 0)),
             "lost": int(c["lost"]),
             "force_passes": int(c["force_passes"]) - 3 * int(c["steps"]),
+            "energy_removed_J": float(c.get("energy_removed_J", 0.0)),
+            "energy_fed_J": float(c.get("energy_fed_J", 0.0)),
         }
         for s in self.d.solvers:  # the clock and the dt history; the counts of the run so far stay in _base
-            s.restore_counters(dict(c, lost=0, out=0, force_passes=0))
+            s.restore_counters(dict(c, lost=0, out=0, force_passes=0, energy_removed_J=0.0, energy_fed_J=0.0))
 
     # ---- fields -------------------------------------------------------------------------------------------
     def field(self, name: str, dim: int) -> np.ndarray:

@@ -22,6 +22,7 @@ class Inflow:
         # the run's own copies: the layers emitted are this run's state, not the scene's (a scene runs twice alike)
         self.inlets = [dataclasses.replace(inlet) for inlet in scene.inlets]
         self.particles_in = 0
+        self.energy_in = 0.0  # J (J/m in 2D): what the new layers brought in (their kinetic, potential, internal)
         self.set_buffers()
 
     def set_buffers(self) -> None:
@@ -47,6 +48,7 @@ class Inflow:
                     else np.asarray(inlet.density(pos), dtype=float)
                 )
                 self.solver.add_particles(pos, vel, rho, np.zeros(len(pos), np.uint8))
+                self.energy_in += float(self.solver.fluid_energy(pos, vel, rho))
                 added += len(pos)
         self.particles_in += added
         if added:
@@ -54,10 +56,15 @@ class Inflow:
         return added
 
     def state(self) -> dict:
-        return {"particles_in": self.particles_in, "layers": [inlet.layers for inlet in self.inlets]}
+        return {
+            "particles_in": self.particles_in,
+            "energy_in_J": self.energy_in,
+            "layers": [inlet.layers for inlet in self.inlets],
+        }
 
     def restore(self, state: dict) -> None:
         self.particles_in = int(state["particles_in"])
+        self.energy_in = float(state.get("energy_in_J", 0.0))  # checkpoints from before the open energy budget
         for inlet, k in zip(self.inlets, state["layers"]):
             inlet.layers = int(k)
         self.set_buffers()

@@ -9,8 +9,12 @@ At every gauge sample, on the backend (Solver.monitor(): two reductions, one ove
 - energy E = kinetic + gravitational + Tait internal energy + Lennard-Jones wall potential. Its growth above
   its running minimum, E - min E, over the scale rho0 g H V (H the deepest still water, V the fluid volume;
   rho0 v^2/2 V where an expected speed v says more):
-  a physical scheme only dissipates, so growth beyond monitor_energy_growth of that scale is a fault. Not for
-  scenes that feed energy in (moving walls, driven periodic flows): Scene.energy_budget = False;
+  a physical scheme only dissipates, so growth beyond monitor_energy_growth of that scale is a fault. An open
+  system (inlets, outlets) checks its budget B = E - E_in - W_buffers + E_out the same way: E_in the energy the
+  inlets' new layers brought (Solver.fluid_energy), W_buffers the work of the inlets' buffer zones (the flow work
+  of a submerged inlet, summed in the integrator), E_out the energy of the fluid the binning dropped (outlets and
+  the domain's edge); its scale takes the larger of the initial and the present fluid volume. Not for scenes
+  that feed energy in otherwise (moving walls, driven periodic flows): Scene.energy_budget = False;
 - fluid volume sum m / rho against its initial value (monitor_volume_change);
 - the most negative signed distance of a fluid particle to the wall surface along the nearest wall
   particle's normal: below -monitor_wall_depth_over_dx dx the particle is through the wall;
@@ -93,6 +97,10 @@ class RunMonitors:
             old = s["wall_distance_min_over_dx"]
             s["wall_distance_min_over_dx"] = depth if old is None else min(old, depth)
         e = m["energy_J"]
+        if "energy_in_J" in m:  # an open system: the budget, what came in and what went out accounted for
+            e -= m["energy_in_J"] + m["energy_fed_J"] - m["energy_removed_J"]
+            s["energy_scale_J"] = max(s["energy_scale_J"], self.energy_scale(m["volume_m3"]))
+            s.update({k: m[k] for k in ("energy_in_J", "energy_fed_J", "energy_removed_J")})
         growth = e - s["energy_min_J"]
         s["energy_growth_max_J"] = max(s["energy_growth_max_J"], growth)
         s["energy_min_J"] = min(s["energy_min_J"], e)
@@ -135,7 +143,8 @@ class RunMonitors:
                 value=growth / s["energy_scale_J"],
                 threshold=self.energy_growth_max,
                 reading=(
-                    f"energy grew by {growth:.4g} J above its lowest value, {growth / s['energy_scale_J']:.4g} x the "
+                    f"{'energy budget (E - in - buffer work + out)' if 'energy_in_J' in m else 'energy'} grew by "
+                    f"{growth:.4g} J above its lowest value, {growth / s['energy_scale_J']:.4g} x the "
                     f"energy scale {s['energy_scale_J']:.4g} J (rho0 g H V, or rho0 v^2/2 V for a driven flow), beyond "
                     f"{self.energy_growth_max:.4g} x that scale"
                 ),

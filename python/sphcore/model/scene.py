@@ -110,7 +110,7 @@ class Scene:
         if driven or (self.wall_vel is not None and np.any(np.asarray(self.wall_vel) != 0)):
             self.energy_budget = False  # energy is fed in: the energy monitor does not apply
         if self.inlets:
-            self.energy_budget = False  # an inflow feeds energy (and fluid) in
+            # the energy monitor checks the open system's budget (what the inlets bring in is counted)
             # the scene's own inlets, at its spacing where one has none: the user's Inlet objects stay as given
             self.inlets = [inlet if inlet.dx else dataclasses.replace(inlet, dx=self.dx) for inlet in self.inlets]
             self.speed_expected = max(self.speed_expected, self._inflow_speed())

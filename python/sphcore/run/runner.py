@@ -341,6 +341,12 @@ class _Run:
                     row.update(gauge(gauge_state))
         # the fluid that came in and that left through the box's edge (over MPI each a collective count): read once
         m = dict(m, particles_in=int(self.inflow.particles_in), particles_lost=int(solver.particles_lost))
+        if self.inflow or self.scene.outlets:  # the open system's energy budget (over MPI collectives: read once)
+            m.update(
+                energy_in_J=self.inflow.energy_in,
+                energy_fed_J=solver.energy_fed,
+                energy_removed_J=solver.energy_removed,
+            )
         if self.inflow or self.scene.outlets:
             n_out = int(solver.particles_out)
             self.check_balance(int(m["fluid_count"]), m["particles_in"], n_out, m["particles_lost"])
