@@ -8,6 +8,7 @@
 #include "sphcore/effect_vocabulary.hpp"
 #include "sphcore/effects.hpp"
 #include "sphcore/error.hpp"
+#include "sphcore/outlets.hpp"
 #include "sphcore/physics/tait_eos.hpp"
 #include "sphcore/physics/wall_lennard_jones.hpp"
 
@@ -51,6 +52,18 @@ void bind_formulas(py::module_& m)
         },
         py::arg("kernel"), py::arg("dim"), py::arg("h"), py::arg("r"),
         "(dW/dr) / r of a smoothing kernel, so that grad_a W_ab = factor r_ab.");
+    m.def(
+        "level_outlet_defaults",
+        [](double h, double dx) {
+            require(h > 0 && dx > 0, "h and dx must be positive lengths");
+            py::dict d;
+            d["zone"] = LevelControl::default_zone(h, dx);
+            d["slab"] = LevelControl::default_slab(h, dx);
+            d["gain"] = LevelControl::default_gain;
+            return d;
+        },
+        py::arg("h"), py::arg("dx"),
+        "A level outlet's default zone length and slab width (m) and gain (outlets.hpp, docs/inflow.md).");
     m.def(
         "hydrostatic_density",
         [](py::array_t<double> depth, double rho0, double c0, double g) {

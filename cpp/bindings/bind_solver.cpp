@@ -652,6 +652,11 @@ void bind_solver(py::module_& m)
             "The monitors (monitors.hpp), evaluated on the backend: energies (J; J/m in 2D), fluid volume, density "
             "range, non-finite count, the most negative signed distance of a fluid particle to a wall surface, the fluid "
             "count and the fastest fluid particle (speed, id, position).")
+        .def("set_level_outlets", &Solver::set_level_outlets, py::arg("rows"),
+             "Outlets held at a level, replacing the previous ones: per outlet [point..., normal..., zone length, "
+             "slab, bed, width (3D; 0 in 2D), gain, t0, level0, t1, level1, ...] (m, s)")
+        .def("level_outlet_state", &Solver::level_outlet_state,
+             "Per level outlet at the last step: [measured level (m), imposed level (m), gate velocity (m/s)]")
         .def("set_inflow_buffers", &Solver::set_inflow_buffers, py::arg("rows"),
              "Inlet buffer zones: a flat list, per buffer centre, normal, tangent, bitangent, velocity (dim values "
              "each), length, half width, half height, radius (0: a rectangle).")

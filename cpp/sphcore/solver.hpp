@@ -129,6 +129,11 @@ class Solver
     /// Inlet buffer zones (inflow_buffers.hpp), replacing the previous ones: per buffer centre, normal, tangent,
     /// bitangent, velocity (dim values each), length, half width, half height, radius (0: a rectangle).
     virtual void set_inflow_buffers(const std::vector<double>& rows) = 0;
+    /// Outlets held at a level (outlets.hpp), replacing the previous ones; per outlet: point, normal (dim values
+    /// each), zone length, slab width, bed, width (3D; 0 in 2D), gain, then the level's table t0, eta0, t1, ...
+    virtual void set_level_outlets(const std::vector<std::vector<double>>& rows) = 0;
+    /// Per level outlet, at the last step: the measured level, the imposed level (m) and the gate velocity (m/s).
+    virtual std::vector<std::vector<double>> level_outlet_state() const = 0;
 
     // ---- fields (fields.hpp) ------------------------------------------------------------------------------
     /// Every field this solver holds: the built-in ones, then those its effects added.

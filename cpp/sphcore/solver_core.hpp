@@ -62,6 +62,8 @@ template <class Backend, class Real, int Dim> struct SolverCore
     bool uses_wall_band = false;             ///< the hydrostatic filter or delta-SPH leave the band alone
     int alpha = -1;                          ///< the store's scalar field of the vorticity viscosity, or -1
     OutletPlanes<Real, Dim> outlets;
+    LevelZones<Real, Dim> level_zones;        ///< the outlets held at a level: their zones and gate velocities
+    std::vector<LevelControl> level_controls; ///< and their control, on the host
     InflowBuffers<Real, Dim> buffers;
 
     double time = 0;

@@ -149,6 +149,53 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         m_core.buffers = b;
     }
 
+    void set_level_outlets(const std::vector<std::vector<double>>& rows) override
+    {
+        require(rows.size() <= std::size_t(max_level_outlets),
+                "at most " + std::to_string(max_level_outlets) + " outlets held at a level");
+        LevelZones<Real, Dim> zones;
+        std::vector<LevelControl> controls;
+        for (const std::vector<double>& r : rows)
+        {
+            const std::size_t fixed = 2 * Dim + 5;
+            require(r.size() >= fixed + 2 && (r.size() - fixed) % 2 == 0,
+                    "a level outlet is point, normal, zone length, slab, bed, width, gain and (t, level) pairs");
+            const int k = zones.count++;
+            for (int d = 0; d < Dim; ++d)
+            {
+                zones.point[k][d] = Real(r[d]);
+                zones.normal[k][d] = Real(r[Dim + d]);
+            }
+            zones.velocity[k] = VecT::zero();
+            zones.length[k] = Real(r[2 * Dim]);
+            LevelControl c;
+            c.slab = r[2 * Dim + 1];
+            c.bed = r[2 * Dim + 2];
+            c.width = r[2 * Dim + 3];
+            c.gain = r[2 * Dim + 4];
+            require(zones.length[k] > 0 && c.slab > 0 && c.gain >= 0 && (Dim == 2 || c.width > 0),
+                    "a level outlet needs a positive zone length and slab, a gain >= 0 and (3D) a positive width");
+            for (std::size_t j = fixed; j < r.size(); j += 2)
+            {
+                require(c.t.empty() || r[j] > c.t.back(), "a level outlet's table must have increasing times");
+                c.t.push_back(r[j]);
+                c.eta.push_back(r[j + 1]);
+            }
+            controls.push_back(c);
+        }
+        m_core.level_zones = zones;
+        m_core.level_controls = controls;
+        const auto entry = enter();
+        m_pipeline.control_level_outlets(); // the gates for the particles held now (what a gauge at t reads)
+    }
+    std::vector<std::vector<double>> level_outlet_state() const override
+    {
+        std::vector<std::vector<double>> out;
+        for (const LevelControl& c : m_core.level_controls)
+            out.push_back({c.level, c.target, c.velocity});
+        return out;
+    }
+
     // ---- Solver: fields -------------------------------------------------------------------------------------
     std::vector<FieldInfo> fields() const override { return m_fields.fields(); }
     void copy_field(const std::string& name, void* out) const override

@@ -59,6 +59,7 @@ template <class Real, int Dim> struct StageUpdate
     using VecT = Vec<Real, Dim>;
     ParticleView<Real, Dim> p;
     InflowBuffers<Real, Dim> buffers;
+    LevelZones<Real, Dim> zones;
     const VecT* acc;
     const Real* drho;
     Real a, b, dt;
@@ -75,11 +76,15 @@ template <class Real, int Dim> struct StageUpdate
                 p.pos[i] = p.pos0[i] * a + (p.pos[i] + v * dt) * b;
             return;
         }
-        const int k = buffers.count > 0 ? buffers.find(p.pos[i]) : -1;
+        int k = buffers.count > 0 ? buffers.find(p.pos[i]) : -1;
+        const VecT* carried = k >= 0 ? buffers.velocity : nullptr;
+        if (k < 0 && zones.count > 0 && (k = zones.find(p.pos[i])) >= 0)
+            carried = zones.velocity;
         if (k >= 0)
         {
-            // in an inlet's buffer zone: carried at the inlet's velocity (inflow_buffers.hpp)
-            const VecT u = buffers.velocity[k];
+            // in an inlet's buffer zone or a level outlet's zone: carried at its velocity (inflow_buffers.hpp,
+            // outlets.hpp)
+            const VecT u = carried[k];
             p.pos[i] = p.pos0[i] * a + (p.pos[i] + u * dt) * b;
             p.vel[i] = u;
             p.rho[i] = p.rho0[i] * a + (p.rho[i] + drho[i] * dt) * b;
@@ -91,13 +96,15 @@ template <class Real, int Dim> struct StageUpdate
     }
 };
 
-/// The power (W; W/m in 2D) the inlets' buffer zones put into the fluid: a particle in a buffer moves at the
-/// inlet's velocity U whatever the forces, so the zone replaces its acceleration a by zero with a force -m a,
-/// whose power is -m a . U (the flow work of a submerged inlet, which pushes against the water's pressure).
+/// The power (W; W/m in 2D) the zones that carry fluid at an imposed velocity put into it (the inlets' buffer
+/// zones, the level outlets' zones): a particle in one moves at its velocity U whatever the forces, so the zone
+/// replaces its acceleration a by zero with a force -m a, whose power is -m a . U (the flow work of a submerged
+/// inlet, which pushes against the water's pressure; a held outlet's, which the water pushes).
 template <class Real, int Dim> struct BufferPower
 {
     ParticleView<Real, Dim> p;
     InflowBuffers<Real, Dim> buffers;
+    LevelZones<Real, Dim> zones;
     const Vec<Real, Dim>* acc;
     double mass;
 
@@ -105,8 +112,11 @@ template <class Real, int Dim> struct BufferPower
     {
         if (p.kind[i] != Kind::Fluid)
             return 0.0;
-        const int k = buffers.find(p.pos[i]);
-        return k < 0 ? 0.0 : -mass * double(dot(acc[i], buffers.velocity[k]));
+        int k = buffers.find(p.pos[i]);
+        if (k >= 0)
+            return -mass * double(dot(acc[i], buffers.velocity[k]));
+        k = zones.find(p.pos[i]);
+        return k < 0 ? 0.0 : -mass * double(dot(acc[i], zones.velocity[k]));
     }
 };
 

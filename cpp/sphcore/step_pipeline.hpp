@@ -78,7 +78,29 @@ template <class Backend, class Real, int Dim> class StepPipeline
         }
         parallel_for(Backend{}, p.n, CopyStageStart<Real, Dim>{p});
         c.mark(c.phase.integrate, t0);
+        if (c.level_zones.count > 0)
+        {
+            control_level_outlets();
+            c.mark(c.phase.reductions, t0);
+        }
         return true;
+    }
+
+    /// The gate velocity of each level outlet for this step, from the water at its section now (outlets.hpp).
+    void control_level_outlets()
+    {
+        Core& c = m_core;
+        const double g = std::sqrt(double(norm2(c.params.gravity)));
+        for (int k = 0; k < c.level_zones.count; ++k)
+        {
+            LevelControl& control = c.level_controls[static_cast<std::size_t>(k)];
+            const Vec<double, 2> sums =
+                reduce(Backend{}, c.store.size(), Vec<double, 2>::zero(), SumOp<Vec<double, 2>>{},
+                       SectionSumsOf<Real, Dim>{c.store.view(), c.level_zones.point[k], c.level_zones.normal[k],
+                                                control.slab, double(c.params.mass)});
+            const double u = control.gate(sums, c.time, g, c.config.dx, Dim);
+            c.level_zones.velocity[k] = c.level_zones.normal[k] * Real(u);
+        }
     }
 
     void pass()
@@ -117,14 +139,14 @@ template <class Backend, class Real, int Dim> class StepPipeline
         Core& c = m_core;
         const auto range = profile_range(Backend{}, "stage update");
         auto t0 = Clock::now();
-        if (c.buffers.count > 0)
-            c.energy_fed +=
-                weight[stage] * dt *
-                reduce(Backend{}, c.store.size(), 0.0, SumOp<double>{},
-                       BufferPower<Real, Dim>{c.store.view(), c.buffers, c.acc.data(), double(c.params.mass)});
+        if (c.buffers.count > 0 || c.level_zones.count > 0)
+            c.energy_fed += weight[stage] * dt *
+                            reduce(Backend{}, c.store.size(), 0.0, SumOp<double>{},
+                                   BufferPower<Real, Dim>{c.store.view(), c.buffers, c.level_zones, c.acc.data(),
+                                                          double(c.params.mass)});
         parallel_for(Backend{}, c.store.size(),
-                     StageUpdate<Real, Dim>{c.store.view(), c.buffers, c.acc.data(), c.drho.data(), a[stage], b[stage],
-                                            Real(dt)});
+                     StageUpdate<Real, Dim>{c.store.view(), c.buffers, c.level_zones, c.acc.data(), c.drho.data(),
+                                            a[stage], b[stage], Real(dt)});
         c.mark(c.phase.integrate, t0);
     }
 

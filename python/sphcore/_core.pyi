@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 from sphcore.model.errors import CoreInputError
 import typing
-__all__: list[str] = ['Backend', 'CoreInputError', 'DensityFilter', 'Diffusion', 'DtChoice', 'FilterMoments', 'Kernel', 'ParticleStore2d', 'ParticleStore2f', 'ParticleStore3d', 'ParticleStore3f', 'Solver', 'SolverConfig', 'StepHooks', 'Viscosity', 'Wall', 'acoustic_dt', 'build_info', 'domain_near', 'domain_owners', 'dt_criteria', 'effect_vocabulary', 'gpu_memory', 'hydrostatic_density', 'kernel_grad_factor', 'kernel_value', 'lj_potential', 'load_effect_set', 'make_solver', 'memory_plan', 'neighbour_pairs', 'step_solvers']
+__all__: list[str] = ['Backend', 'CoreInputError', 'DensityFilter', 'Diffusion', 'DtChoice', 'FilterMoments', 'Kernel', 'ParticleStore2d', 'ParticleStore2f', 'ParticleStore3d', 'ParticleStore3f', 'Solver', 'SolverConfig', 'StepHooks', 'Viscosity', 'Wall', 'acoustic_dt', 'build_info', 'domain_near', 'domain_owners', 'dt_criteria', 'effect_vocabulary', 'gpu_memory', 'hydrostatic_density', 'kernel_grad_factor', 'kernel_value', 'level_outlet_defaults', 'lj_potential', 'load_effect_set', 'make_solver', 'memory_plan', 'neighbour_pairs', 'step_solvers']
 class ParticleStore2f:
     """
     Host particle store (structure of arrays, spare capacity, stable ids).
@@ -215,6 +215,10 @@ class Solver:
         """
         The fluid within `width` of every other domain's box (counts per domain, packed rows, ids), grouped by that domain; nothing is removed.
         """
+    def level_outlet_state(self) -> list[list[float]]:
+        """
+        Per level outlet at the last step: [measured level (m), imposed level (m), gate velocity (m/s)]
+        """
     def local_dt(self) -> float:
         """
         This domain's time step after the first pass (0 when it diverged: see divergence()).
@@ -264,6 +268,10 @@ class Solver:
     def set_inflow_buffers(self, rows: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
         """
         Inlet buffer zones: a flat list, per buffer centre, normal, tangent, bitangent, velocity (dim values each), length, half width, half height, radius (0: a rectangle).
+        """
+    def set_level_outlets(self, rows: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]]) -> None:
+        """
+        Outlets held at a level, replacing the previous ones: per outlet [point..., normal..., zone length, slab, bed, width (3D; 0 in 2D), gain, t0, level0, t1, level1, ...] (m, s)
         """
     def set_profiling(self, arg0: bool) -> None:
         ...
@@ -1103,6 +1111,10 @@ def kernel_grad_factor(kernel: str, dim: typing.SupportsInt | typing.SupportsInd
 def kernel_value(kernel: str, dim: typing.SupportsInt | typing.SupportsIndex, h: typing.SupportsFloat | typing.SupportsIndex, r: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
     """
     W(r) of a smoothing kernel (kernels.hpp), normalised, support 2h; r an array of distances.
+    """
+def level_outlet_defaults(h: typing.SupportsFloat | typing.SupportsIndex, dx: typing.SupportsFloat | typing.SupportsIndex) -> dict:
+    """
+    A level outlet's default zone length and slab width (m) and gain (outlets.hpp, docs/inflow.md).
     """
 def lj_potential(r: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], d0: typing.SupportsFloat | typing.SupportsIndex, r0: typing.SupportsFloat | typing.SupportsIndex, p1: typing.SupportsInt | typing.SupportsIndex, p2: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
     """

@@ -85,8 +85,12 @@ def fields(out):
 
 @pytest.mark.parametrize(
     "inlet",
-    [{}, {"inlet_height": 0.0, "initial_depth": 0.05, "buffer_over_dx": 4.0}],
-    ids=["spout", "submerged-buffer"],
+    [
+        {},
+        {"inlet_height": 0.0, "initial_depth": 0.05, "buffer_over_dx": 4.0},
+        {"inlet_height": 0.0, "initial_depth": 0.05, "buffer_over_dx": 4.0, "tailwater_level": 0.05},
+    ],
+    ids=["spout", "submerged-buffer", "tailgate"],
 )
 def test_restart_with_inflow_is_bitwise(tmp_path, inlet):
     a, b = tmp_path / "a", tmp_path / "b"

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _core
 from ..model import geometry
 from ..model.errors import InputError
 from ..model.gauges import DischargeGauge, HostGauge, LevelGauge
@@ -40,7 +41,9 @@ def parameters(variant: str) -> dict[str, Parameter]:
     p["t_end"] = Parameter(1.6, "simulated time (s)", positive)
     p["channel_length"] = Parameter(0.4, "floor length from the back wall (m); the water leaves beyond it", positive)
     p["inflow_depth"] = Parameter(0.05, "inlet depth d above the floor (m), also the initial water depth", positive)
-    p["inflow_velocity"] = Parameter(0.5, "inlet velocity U (m/s) for a constant Q = U d", positive)
+    p["inflow_velocity"] = Parameter(
+        0.5, "inlet velocity U (m/s) for a constant Q = U d (0 and no hydrograph: no inlet, still water)", non_negative
+    )
     p["hydrograph"] = Parameter(
         "", "Q(t) table 't:Q,t:Q,...' (s, m^2/s) or a .csv/.txt file of t, Q columns, piecewise linear; empty: Q = U d"
     )
@@ -59,6 +62,12 @@ def parameters(variant: str) -> dict[str, Parameter]:
     )
     p["initial_depth"] = Parameter(0.0425, "initial water depth in the channel (m), moving at Q(0) / depth", positive)
     p["section_x"] = Parameter(0.2, "x of the measuring section (m)", positive)
+    p["tailwater_level"] = Parameter(
+        0.0,
+        "> 0: the channel's end is an outlet held at this water level (m above the floor; a tailgate, "
+        "docs/inflow.md) instead of a free overfall",
+        non_negative,
+    )
     p["steady_from"] = Parameter(0.6, "start of the steady window of the validation (s)", non_negative)
     p["output_interval"] = Parameter(
         0.1, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check
@@ -82,11 +91,15 @@ def build(params: dict, variant: str) -> Scene:
         )
     z0 = params["inlet_height"]
     h0 = params["initial_depth"]
-    wall_top = z0 + d + 2 * dx
-    walls = geometry.wall_polyline([(0.0, wall_top), (0.0, 0.0), (length, 0.0)], ws)
-    fluid = geometry.lattice_box([0.0, 0.0], [length, h0], dx)
+    tailwater = params["tailwater_level"]
+    wall_top = max(z0 + d, tailwater) + 2 * dx
+    # held at a level, the floor runs on under the outlet's zone, which starts full
+    zone = _core.level_outlet_defaults(params["h_over_dx"] * dx, dx)["zone"] if tailwater > 0 else 0.0
+    floor_end = length + zone + 2 * dx if tailwater > 0 else length
+    walls = geometry.wall_polyline([(0.0, wall_top), (0.0, 0.0), (floor_end, 0.0)], ws)
+    fluid = geometry.lattice_box([0.0, 0.0], [length + zone, h0], dx)
     lo = np.array([-4 * dx, -4 * dx])
-    hi = np.array([length + 4 * dx, wall_top + 2 * dx])
+    hi = np.array([floor_end + 4 * dx, wall_top + 2 * dx])
     x_in = params["inlet_x_over_dx"] * dx
     inlet = Inlet(
         centre=[x_in, z0 + 0.5 * d],
@@ -97,6 +110,7 @@ def build(params: dict, variant: str) -> Scene:
         name="inlet",
         buffer=params["buffer_over_dx"] * dx,
     )
+    still = not params["hydrograph"] and U == 0  # no inflow: a still channel (held at a tailwater level)
     vel = np.zeros_like(fluid)
     vel[:, 0] = inlet.q(0.0) / h0
     scene = Scene(
@@ -111,8 +125,12 @@ def build(params: dict, variant: str) -> Scene:
         depth_max=max(h0, d),
         speed_expected=np.sqrt(u_max**2 + 2 * G * (z0 + d)),
         fluid_vel=vel,
-        inlets=[inlet],
-        outlets=[Outlet([length + 2 * dx, 0.0], [1.0, 0.0], name="end")],
+        inlets=[] if still else [inlet],
+        outlets=[
+            Outlet([length, 0.0], [1.0, 0.0], name="tailgate", level=tailwater)
+            if tailwater > 0
+            else Outlet([length + 2 * dx, 0.0], [1.0, 0.0], name="end")
+        ],
     )
     scene.fluid_rho = geometry.hydrostatic_density(fluid[:, 1], h0, params["rho0"], scene.sound_speed, G)
     x_s = params["section_x"]
@@ -127,6 +145,9 @@ def build(params: dict, variant: str) -> Scene:
         DischargeGauge("section", [(x_s, 0.0), (x_s, top)], (1.0, 0.0)),
         LevelGauge("section", (x_s,), bottom=0.0, top=top),
     ]
+    if tailwater > 0:  # the water surface just upstream of the tailgate, in the middle of its slab
+        slab = scene.outlets[0].slab_width(scene)
+        scene.device_gauges.append(LevelGauge("tailgate", (length - 0.5 * slab,), bottom=0.0, top=top))
     scene.validation = lambda g: discharge_validation(scene, g)
     return scene
 
@@ -148,11 +169,22 @@ def discharge_validation(scene: Scene, gauges: dict) -> dict:
     t1 = min(scene.params["steady_from"], float(t[-1]))
     if t[-1] - t1 <= 0:
         return {"note": "no steady window: t_end <= steady_from"}
-    q, q0 = measured_discharge(scene, gauges, t1, float(t[-1]))
-    return {
-        "section_x_m": scene.params["section_x"],
-        "window_s": [t1, float(t[-1])],
-        "Q_measured_m2_s": q,
-        "Q_inlet_m2_s": q0,
-        "Q_error": (q - q0) / q0 if q0 > 0 else None,
-    }
+    out: dict = {"section_x_m": scene.params["section_x"], "window_s": [t1, float(t[-1])]}
+    if scene.inlets:
+        q, q0 = measured_discharge(scene, gauges, t1, float(t[-1]))
+        out.update(Q_measured_m2_s=q, Q_inlet_m2_s=q0, Q_error=(q - q0) / q0 if q0 > 0 else None)
+    if scene.params["tailwater_level"] > 0:  # the tailgate's level: imposed, at the section upstream, at the gate
+        window = t >= t1
+        target = float(np.mean(np.asarray(gauges["outlet_tailgate_target_m"])[window]))
+        upstream = float(np.mean(np.asarray(gauges["level_tailgate_m"])[window]))
+        section = float(np.mean(np.asarray(gauges["level_section_m"])[window]))
+        gate = float(np.mean(np.asarray(gauges["outlet_tailgate_level_m"])[window]))
+        out.update(
+            tailwater_level_m=target,
+            level_upstream_m=upstream,  # a level gauge in the tailgate's slab, independent of its control
+            level_upstream_error_over_dx=(upstream - target) / scene.dx,
+            level_gate_m=gate,  # what the tailgate's control measures
+            level_gate_error_over_dx=(gate - target) / scene.dx,
+            level_section_m=section,  # at section_x: above the tailwater by the losses between them
+        )
+    return out

@@ -9,6 +9,7 @@ from typing import Protocol
 import numpy as np
 
 from .. import _core
+from ..model.errors import InputError
 from ..model.scene import Scene, initial_arrays
 from . import effect_sets
 from .backends import check_backend, check_memory
@@ -69,6 +70,11 @@ def make_solver(
     check_backend(backend, precision)
     effect_sets.ensure(scene.effect_set(), scene.effect_spec(), backend)  # built on demand when not compiled
     if mpi or boxes is not None or (domains is not None and int(domains) > 1):
+        if any(outlet.held for outlet in scene.outlets):
+            raise InputError(
+                f"scene {scene.case}: outlets held at a level run on one domain only (their control reads the "
+                f"whole section each step): run it without --domains/--mpi, or use a plain outlet"
+            )
         solver = make_domain_solver(scene, backend, precision, domains, mpi, particles, boxes)
         set_wall_normals(solver, scene)
         return solver
@@ -84,6 +90,9 @@ def make_solver(
             if name in f:
                 solver.set_field(name, f[name].astype(float))
     set_wall_normals(solver, scene)
+    levels = [outlet.level_row(scene) for outlet in scene.outlets if outlet.held]
+    if levels:
+        solver.set_level_outlets(levels)
     return solver
 
 

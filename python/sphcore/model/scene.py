@@ -527,7 +527,7 @@ class Scene:
             if key in p and key != "c_rough":
                 values[key] = p[key]
         if self.outlets:
-            values["outlets"] = [outlet.config_row() for outlet in self.outlets]
+            values["outlets"] = [outlet.config_row(self) for outlet in self.outlets]
         if math.isfinite(self.viscous_dt()):
             values["dt_max"] = self.viscous_dt()
         values["dt_force_length"] = self.dt_force_length()

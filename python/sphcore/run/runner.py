@@ -347,6 +347,12 @@ class _Run:
                 energy_fed_J=solver.energy_fed,
                 energy_removed_J=solver.energy_removed,
             )
+        held = [outlet for outlet in self.scene.outlets if outlet.held]
+        if held:  # the level outlets' control: measured and imposed level, gate velocity, at the last step
+            for outlet, (level, target, gate) in zip(held, solver.level_outlet_state()):
+                row[f"outlet_{outlet.name}_level_m"] = level
+                row[f"outlet_{outlet.name}_target_m"] = target
+                row[f"outlet_{outlet.name}_gate_m_s"] = gate
         if self.inflow or self.scene.outlets:
             n_out = int(solver.particles_out)
             self.check_balance(int(m["fluid_count"]), m["particles_in"], n_out, m["particles_lost"])
