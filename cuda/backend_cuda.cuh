@@ -191,7 +191,8 @@ inline Index exclusive_scan(Cuda, const Index* in, Index* out, Index n)
 
 /// Counting sort with atomics: count per bin (the atomic's old value is the rank in the bin),
 /// exclusive scan, scatter. The order within a bin is not deterministic; see deterministic mode.
-inline void counting_sort(Cuda, const Index* key, Index n, Index nkeys, Index* bin_start, Index* rank, Index* perm)
+inline void counting_sort(Cuda, const Index* key, Index n, Index nkeys, Index* bin_start, Index* rank, Index* perm,
+                          void* /*scratch*/ = nullptr, std::size_t /*scratch_bytes*/ = 0)
 {
     SPHCORE_CUDA_CHECK(cudaMemset(bin_start, 0, sizeof(Index) * (static_cast<std::size_t>(nkeys) + 1)));
     if (n > 0)
@@ -235,7 +236,7 @@ inline void synchronize(Cuda)
 }
 
 /// Scratch bytes counting_sort() keeps for nkeys bins (CUB's scan storage, grown by half as device_scratch does).
-inline std::size_t sort_scratch_bytes(Cuda, std::size_t, Index nkeys)
+inline std::size_t sort_scratch_bytes(Cuda, std::size_t, Index nkeys, std::size_t /*scratch_bytes*/ = 0)
 {
     std::size_t bytes = 0;
     SPHCORE_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(nullptr, bytes, static_cast<Index*>(nullptr),

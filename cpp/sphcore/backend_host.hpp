@@ -32,6 +32,18 @@ inline int host_threads()
     return 1;
 #endif
 }
+
+/// The threads counting_sort() histograms with: one per 1024 keys up to the threads there are, and where at least
+/// one histogram of nkeys fits in the caller's scratch, no more than fit there (no allocation; the serial scan over
+/// bins x threads shrinks too). The order found is the same for any count (the sort is stable).
+inline int sort_threads(Index n, Index nkeys, std::size_t scratch_bytes)
+{
+    int threads = std::max(1, std::min(host_threads(), static_cast<int>((n + 1023) / 1024)));
+    const std::size_t one = sizeof(Index) * static_cast<std::size_t>(nkeys);
+    if (one > 0 && scratch_bytes >= one)
+        threads = std::min<int>(threads, static_cast<int>(std::min<std::size_t>(scratch_bytes / one, 1 << 20)));
+    return threads;
+}
 } // namespace detail
 
 /// Calls f(i) for i in [0, n).
@@ -97,12 +109,17 @@ inline Index exclusive_scan(Host, const Index* in, Index* out, Index n)
 /// Writes perm (sorted position -> original index) and bin_start (nkeys + 1 entries).
 /// Per-thread histograms over contiguous chunks keep the order within a bin equal to the input order,
 /// whatever the thread count. `rank` is scratch of n entries (unused here, used by the CUDA backend).
-inline void counting_sort(Host, const Index* key, Index n, Index nkeys, Index* bin_start, Index* /*rank*/, Index* perm)
+inline void counting_sort(Host, const Index* key, Index n, Index nkeys, Index* bin_start, Index* /*rank*/, Index* perm,
+                          void* scratch = nullptr, std::size_t scratch_bytes = 0)
 {
-    const int threads = std::max(1, std::min(detail::host_threads(), static_cast<int>((n + 1023) / 1024)));
+    const int threads = detail::sort_threads(n, nkeys, scratch_bytes);
     const size_t stride = static_cast<size_t>(nkeys);
-    Buffer<Index, Host> hist_buffer(stride * static_cast<size_t>(threads)); // zeroed; counted as scratch
-    Index* const hist_data = hist_buffer.data();
+    const size_t count = stride * static_cast<size_t>(threads);
+    // the histograms in the caller's scratch when they fit (the store's free stage-start velocities), else their own
+    Buffer<Index, Host> hist_buffer(count * sizeof(Index) <= scratch_bytes ? 0 : count); // zeroed; counted as scratch
+    Index* const hist_data = hist_buffer.size() ? hist_buffer.data() : static_cast<Index*>(scratch);
+    if (!hist_buffer.size())
+        std::fill(hist_data, hist_data + count, Index(0));
     auto chunk_begin = [&](int t) { return static_cast<Index>((static_cast<long long>(n) * t) / threads); };
 #pragma omp parallel for schedule(static, 1) num_threads(threads)
     for (int t = 0; t < threads; ++t)
@@ -154,11 +171,13 @@ inline void radix_sort_pairs(Host, Index* key, Index* value, Index n, int /*key_
 /// Waits for outstanding work (nothing to wait for on the host).
 inline void synchronize(Host) {}
 
-/// Scratch bytes counting_sort() allocates for n keys in [0, nkeys): one histogram per thread that works.
-inline std::size_t sort_scratch_bytes(Host, std::size_t n, Index nkeys)
+/// Scratch bytes counting_sort() allocates for n keys in [0, nkeys), given `scratch_bytes` of the caller's: one
+/// histogram per thread that works, none when they fit in the caller's.
+inline std::size_t sort_scratch_bytes(Host, std::size_t n, Index nkeys, std::size_t scratch_bytes = 0)
 {
-    const auto threads = std::max<std::size_t>(1, std::min<std::size_t>(detail::host_threads(), (n + 1023) / 1024));
-    return sizeof(Index) * static_cast<std::size_t>(nkeys) * threads;
+    const auto threads = static_cast<std::size_t>(detail::sort_threads(static_cast<Index>(n), nkeys, scratch_bytes));
+    const std::size_t bytes = sizeof(Index) * static_cast<std::size_t>(nkeys) * threads;
+    return bytes <= scratch_bytes ? 0 : bytes;
 }
 /// Scratch bytes reduce() keeps between calls (none on the host: its chunk partials are a few kB per call).
 inline std::size_t reduce_scratch_bytes(Host, std::size_t)

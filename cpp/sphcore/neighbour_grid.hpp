@@ -113,7 +113,9 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
         Index* perm = m_perm.data();
         if (m_method == BinningMethod::CountingSort)
         {
-            counting_sort(Backend{}, key, n, nkeys, start, rank, perm);
+            std::size_t hist_bytes = 0;
+            void* hist = store.stage_start_velocity_scratch(hist_bytes);
+            counting_sort(Backend{}, key, n, nkeys, start, rank, perm, hist, hist_bytes);
         }
         else
         {

@@ -245,6 +245,12 @@ template <class Backend, class Real, int Dim> class ParticleStore
                 "stage_start_scratch: more scratch asked for than the stage-start positions hold");
         return reinterpret_cast<Index*>(m_pos0.data());
     }
+    /// The stage-start velocities, free between steps too: the host binning's histograms live there when they fit.
+    void* stage_start_velocity_scratch(std::size_t& bytes)
+    {
+        bytes = m_vel0.size() * sizeof(VecT);
+        return m_vel0.data();
+    }
 
     ParticleView<Real, Dim> view()
     {

@@ -50,7 +50,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         const std::size_t grid_scratch = n; // NeighbourGrid::ensure_scratch: exact the first time
         std::vector<MemoryItem> items = {
             {"store", "state: pos, vel, rho", n * (2 * sizeof(VecT) + sizeof(Real))},
-            {"store", "stage start: pos0, vel0, rho0 (between steps the binning's keys and ranks)",
+            {"store", "stage start: pos0, vel0, rho0 (between steps the binning's keys, ranks and host histograms)",
              n * (2 * sizeof(VecT) + sizeof(Real))},
             {"store", "id, kind", n * (sizeof(ParticleId) + sizeof(Kind))},
             {"grid", "permutation", sizeof(Index) * grid_scratch},
@@ -63,7 +63,8 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
             items.push_back({"effects", "wall band flags", n});
         if (walls > 0)
             items.push_back({"monitors", "wall normals", static_cast<std::size_t>(walls) * sizeof(VecT)});
-        const std::size_t sort = sort_scratch_bytes(Backend{}, n, static_cast<Index>(cells) + 1);
+        // the host's histograms live in the free stage-start velocities when they fit
+        const std::size_t sort = sort_scratch_bytes(Backend{}, n, static_cast<Index>(cells) + 1, n * sizeof(VecT));
         if (sort > 0)
             items.push_back({"scratch", "binning (histograms or CUB)", sort});
         const std::size_t reduce = reduce_scratch_bytes(Backend{}, std::max(sizeof(ParticleSums), sizeof(WallSums)));

@@ -41,10 +41,12 @@ def test_plan_is_the_counted_peak(case, overrides, precision):
     assert m["peak_bytes"] >= m["current_bytes"] > 0
     assert m["peak_bytes"] == plan_total(scene, precision, m["capacity"])
     # every allocation happened while the store and the scratch were set up: stepping on allocates nothing new
-    # except the binning's histogram, once per step
+    # except the binning's histograms, once per step, where they do not fit in the free stage-start velocities
+    plan = _core.memory_plan(scene.solver_config("omp", precision), m["capacity"], len(scene.walls))
+    own_histograms = any(item["what"].startswith("binning (histograms") for item in plan)
     before = m["allocations"]
     solver.advance(1e30, 2)
-    assert solver.memory()["allocations"] == before + 2
+    assert solver.memory()["allocations"] == before + (2 if own_histograms else 0)
 
 
 def test_effects_cost_what_they_add():
@@ -113,3 +115,17 @@ def test_binning_between_steps_keeps_each_particle_its_derivatives(precision):
     for name in ("acc", "drho", "pos"):
         values = solver.field(name, 2)[keep][after_order]
         assert values.tobytes() == before[name].tobytes(), f"{name} did not follow its particles"
+
+
+def test_host_histograms_live_in_the_stage_start_when_they_fit():
+    """The host binning's per-thread histograms (4 bytes x cells x threads) use the free stage-start velocities when
+    at least one fits: spheric-2 plans no histogram buffer of its own; a sparse domain (many cells per particle)
+    still allocates them."""
+    dense = load_scene("spheric-2", {"dx": 0.04})
+    n = len(dense.fluid) + len(dense.walls)
+    whats = [i["what"] for i in _core.memory_plan(dense.solver_config("omp", "float"), n, len(dense.walls))]
+    assert not any(w.startswith("binning (histograms") for w in whats)
+    sparse = load_scene("dam-break-2d", {"dx": 0.05715 / 10})
+    n = len(sparse.fluid) + len(sparse.walls)
+    whats = [i["what"] for i in _core.memory_plan(sparse.solver_config("omp", "float"), n, len(sparse.walls))]
+    assert any(w.startswith("binning (histograms") for w in whats)

@@ -110,9 +110,11 @@ def lobovsky_levels(run_dir: Path) -> dict:
     }
 
 
-def lobovsky_sensor2(run_dir: Path) -> dict:
+def lobovsky_sensor2(run_dir: Path, column: str = "p_sensor2_Pa") -> dict:
     """Sensor-2 pressure against the repetitions' median and 2.5-97.5 % band (Fig. 31), at the run's gauge
-    samples with t sqrt(g/H) in P2_WINDOW (the reference is interpolated to them; it is sampled at 2 kHz)."""
+    samples with t sqrt(g/H) in P2_WINDOW (the reference is interpolated to them; it is sampled at 2 kHz).
+    `column`: the wall pressure gauge (default) or p_probe2_Pa, the point probe 1.5 dx inside the fluid that the
+    sensor was before issue 25."""
     g = gauges(run_dir)
     ref = reference("lobovsky2014_H300_sensor2_percentiles_fig31_every10.csv")
     rgh = run_record(run_dir)["parameters"]["rho0"] * G * LOBOVSKY_H
@@ -122,7 +124,7 @@ def lobovsky_sensor2(run_dir: Path) -> dict:
     if not window.any():
         return {"relative_rms": None, "outside_band": None, "points": 0}
     Tw = T[window]
-    p = g["p_sensor2_Pa"][window] / rgh
+    p = g[column][window] / rgh
     median = np.interp(Tw, ref["t_nondim"], ref["p2_median_nondim"])
     band_lo = np.interp(Tw, ref["t_nondim"], ref["p2_pct2p5_nondim"])
     band_hi = np.interp(Tw, ref["t_nondim"], ref["p2_pct97p5_nondim"])

@@ -3,8 +3,9 @@
 
 Tank 1.61 x 0.15 x 0.6 m (x from the reservoir wall, y across, z up), water column 0.6 x 0.15 x 0.3 m at
 x = 0. Gauges (CONTRACT.md names): pressure at the four sensors of the downstream wall (x = 1.61 m,
-centreline y = 0.075 m, z = 3, 15, 30, 80 mm), Shepard-interpolated at 1.5 dx inside the fluid:
-p_sensor1_Pa ... p_sensor4_Pa; water levels at H1-H4 (x = 0.300, 0.865, 1.114, 1.3625 m): the highest fluid
+centreline y = 0.075 m, z = 3, 15, 30, 80 mm), wall pressure gauges (Shepard-interpolated 1.5 h into the water,
+carried to the wall; docs/gauges.md): p_sensor1_Pa ... p_sensor4_Pa; beside them the point probes the sensors
+were before issue 25 (1.5 dx inside the fluid, not carried): p_probe1_Pa ... p_probe4_Pa; water levels at H1-H4 (x = 0.300, 0.865, 1.114, 1.3625 m): the highest fluid
 particle connected to the bulk within a vertical column of radius h, plus dx/2: level_H1_m ... level_H4_m.
 """
 
@@ -16,7 +17,7 @@ import numpy as np
 
 from ..engine.host_gauges import column_height
 from ..model import geometry
-from ..model.gauges import HostGauge, PointGauge
+from ..model.gauges import HostGauge, PointGauge, WallPressureGauge
 from ..model.parameters import COMMON, Parameter, positive
 from ..model.scene import Scene
 from ..model.validation import reference
@@ -84,8 +85,10 @@ def build(params: dict, variant: str = "lobovsky") -> Scene:
     h = scene.h
     probes = np.array([[L - 1.5 * dx, W / 2, z] for z in SENSOR_Z])
 
-    # the wall pressure sensors: the Shepard-interpolated pressure, on the device (0 while dry)
-    scene.device_gauges = [PointGauge(f"sensor{i + 1}", tuple(x), dry=0.0) for i, x in enumerate(probes)]
+    # the wall pressure sensors, on the device (0 while dry), and the point probes they were before (issue 25)
+    scene.device_gauges = [
+        WallPressureGauge(f"sensor{i + 1}", (L, W / 2, z), normal=(-1.0, 0.0, 0.0)) for i, z in enumerate(SENSOR_Z)
+    ] + [PointGauge(f"probe{i + 1}", tuple(x), dry=0.0) for i, x in enumerate(probes)]
 
     def gauges(state) -> dict:
         pos = state["fluid_pos"]
