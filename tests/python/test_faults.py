@@ -111,6 +111,9 @@ def test_a_run_that_does_not_fit_is_refused_before_allocating(monkeypatch, tmp_p
     err = capsys.readouterr().err
     assert f"{n:,} particles" in err and "GiB in double" in err and "use a larger dx" in err, err
     assert not out.exists()  # nothing written
+    # domains in one process hold at least the undivided run: refused alike
+    assert main(["run", "dam-break-2d", "--out", str(out), "--set", "dx=0.005", "--domains", "2", "--quiet"]) == 2
+    assert f"{n:,} particles" in capsys.readouterr().err and not out.exists()
     monkeypatch.setattr(backends, "host_available_bytes", lambda: need)
     assert main(["run", "dam-break-2d", "--out", str(out), "--set", "dx=0.005", "--set", "t_end=0.002"]) == 0
 

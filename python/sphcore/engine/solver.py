@@ -75,6 +75,8 @@ def make_solver(
                 f"scene {scene.case}: outlets held at a level run on one domain only (their control reads the "
                 f"whole section each step): run it without --domains/--mpi, or use a plain outlet"
             )
+        if not mpi and backend == "omp":  # every domain in this process's memory: at least the undivided run's
+            check_memory(scene, backend, precision)
         solver = make_domain_solver(scene, backend, precision, domains, mpi, particles, boxes)
         set_wall_normals(solver, scene)
         return solver
