@@ -93,3 +93,24 @@ def test_level_outlets_refuse_domains():
     scene = load_scene("channel-inflow", dict(TAILGATE, dx=0.01))
     with pytest.raises(InputError, match="one domain only"):
         make_solver(scene, "omp", "double", domains=2)
+
+
+def test_a_3d_channel_keeps_its_level(tmp_path):
+    """3D (the section's width and bed from the initial fluid): still water in a closed channel, 1 dx wide walls
+    around it, a tailgate near its end at the water's level: the control's level within dx/2 of it, nothing out."""
+    from sphcore import SceneBuilder
+
+    dx = 0.01
+    b = SceneBuilder(3, dx, lo=(-0.04, -0.04, -0.04), hi=(0.34, 0.1, 0.14), case="channel-3d", t_end=0.6)
+    b.wall_box((0.0, 0.0, 0.0), (0.3, 0.06, 0.1))
+    b.fluid_box((0.0, 0.0, 0.0), (0.29, 0.06, 0.05))  # a gap of dx before the end wall, where the zone ends
+    zone = 2 * 1.5 * dx + dx  # the default: 2h + dx
+    b.outlet((0.295 - zone, 0.03, 0.0), (1, 0, 0), name="tailgate", level=0.05)
+    scene = b.build()
+    bed, width = scene.outlets[0].section(scene)
+    assert bed == pytest.approx(0.0) and width == pytest.approx(0.06)
+    record = run_scene(scene, tmp_path / "run", progress=False, snapshots=False)
+    assert record["status"] == "ok" and record["particles_out"] == 0 and record["particles_lost"] == 0
+    g = gauge_rows(tmp_path)
+    level = g["outlet_tailgate_level_m"][g["t_s"] >= 0.3]
+    assert abs(level.mean() - 0.05) < 0.5 * dx

@@ -525,13 +525,15 @@ class SceneBuilder:
         self._inlets.append(inlet)
         return inlet
 
-    def outlet(self, point, normal, name: str | None = None) -> Outlet:
-        """An outlet plane (outflow.py) through `point`, `normal` pointing out of the domain (normalised here):
-        fluid beyond it leaves the run and is counted in particles_out."""
+    def outlet(self, point, normal, name: str | None = None, **held) -> Outlet:
+        """An outlet plane (outlets.py) through `point`, `normal` pointing out of the domain (normalised here):
+        fluid beyond it leaves the run and is counted in particles_out. `level=` (and zone, slab, gain, bed, width)
+        holds the water at its section at that level (docs/inflow.md)."""
         outlet = Outlet(
             self._vector(point, "outlet point"),
             self._unit(normal, "outlet normal"),
             name=name or f"outlet{len(self._outlets) + 1}",
+            **held,
         )
         self._outlets.append(outlet)
         return outlet
