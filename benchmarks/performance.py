@@ -142,6 +142,21 @@ def main() -> int:
         print(f"{k:<{width}}  {v}")
     per = row["memory_peak_bytes"] / max(1, n_total)
     print(f"{'bytes_per_particle':<{width}}  {per:.1f} (fluid {n_fluid}, walls {n_total - n_fluid})")
+    # the plan's buffers by what they scale with: every particle alike, walls only (their normals), the grid
+    n_wall = n_total - n_fluid
+    plan = _core.memory_plan(scene.solver_config(args.backend, args.precision), n_total, n_wall)
+    wall_only = sum(i["bytes"] for i in plan if i["what"] == "wall normals")
+    shared = sum(i["bytes"] for i in plan if i["part"] in ("grid", "scratch") and i["what"] != "permutation")
+    each = (sum(i["bytes"] for i in plan) - wall_only - shared) / max(1, n_total)
+    grid_share = shared / max(1, n_total)
+    print(
+        f"{'bytes_per_fluid_particle':<{width}}  {each + grid_share:.1f} ({each:.1f} its buffers + {grid_share:.1f} "
+        f"its share of the grid and scratch; plan)"
+    )
+    print(
+        f"{'bytes_per_wall_particle':<{width}}  {each + grid_share + wall_only / max(1, n_wall):.1f} (the same + "
+        f"{wall_only / max(1, n_wall):.1f} for its normal)"
+    )
     if bound:
         print(f"bound: {bound[0]:.3g} thread-instructions/s / {bound[1]} per real pair (issue 23's model)")
     print(f"steps {steps} in {wall:.2f} s on {platform.node()}")
