@@ -52,6 +52,24 @@ template <class Real, int Dim> struct CopyStageStart
     }
 };
 
+/// The velocity a zone imposes at x: an inlet's buffer zone (inflow_buffers.hpp) or a level outlet's zone
+/// (outlets.hpp); false where neither holds x.
+template <class Real, int Dim>
+SPHCORE_INLINE bool carried_velocity(const InflowBuffers<Real, Dim>& buffers, const LevelZones<Real, Dim>& zones,
+                                     const Vec<Real, Dim>& x, Vec<Real, Dim>& u)
+{
+    int k = buffers.find(x);
+    if (k >= 0)
+    {
+        u = buffers.velocity[k];
+        return true;
+    }
+    k = zones.find(x);
+    if (k >= 0)
+        u = zones.velocity[k];
+    return k >= 0;
+}
+
 /// u = a u0 + b (u + dt L(u)) for fluid particles; walls stay where they are unless they move (a lid), halos are
 /// their owner's to integrate; fluid in an inlet's buffer zone moves at the inlet's velocity.
 template <class Real, int Dim> struct StageUpdate
@@ -76,15 +94,10 @@ template <class Real, int Dim> struct StageUpdate
                 p.pos[i] = p.pos0[i] * a + (p.pos[i] + v * dt) * b;
             return;
         }
-        int k = buffers.count > 0 ? buffers.find(p.pos[i]) : -1;
-        const VecT* carried = k >= 0 ? buffers.velocity : nullptr;
-        if (k < 0 && zones.count > 0 && (k = zones.find(p.pos[i])) >= 0)
-            carried = zones.velocity;
-        if (k >= 0)
+        VecT u;
+        if (carried_velocity(buffers, zones, p.pos[i], u))
         {
-            // in an inlet's buffer zone or a level outlet's zone: carried at its velocity (inflow_buffers.hpp,
-            // outlets.hpp)
-            const VecT u = carried[k];
+            // in an inlet's buffer zone or a level outlet's zone: carried at its velocity
             p.pos[i] = p.pos0[i] * a + (p.pos[i] + u * dt) * b;
             p.vel[i] = u;
             p.rho[i] = p.rho0[i] * a + (p.rho[i] + drho[i] * dt) * b;
@@ -110,13 +123,10 @@ template <class Real, int Dim> struct BufferPower
 
     SPHCORE_INLINE double operator()(Index i) const
     {
-        if (p.kind[i] != Kind::Fluid)
+        Vec<Real, Dim> u;
+        if (p.kind[i] != Kind::Fluid || !carried_velocity(buffers, zones, p.pos[i], u))
             return 0.0;
-        int k = buffers.find(p.pos[i]);
-        if (k >= 0)
-            return -mass * double(dot(acc[i], buffers.velocity[k]));
-        k = zones.find(p.pos[i]);
-        return k < 0 ? 0.0 : -mass * double(dot(acc[i], zones.velocity[k]));
+        return -mass * double(dot(acc[i], u));
     }
 };
 

@@ -48,11 +48,8 @@ template <class Backend, class Real, int Dim> class StepPipeline
         const Index* perm = c.grid.permutation();
         VecT* acc = c.acc.data();
         Real* drho = c.drho.data();
-        parallel_for(
-            Backend{}, p.n, SPHCORE_LAMBDA(Index j) {
-                p.pos0[j] = acc[perm[j]];
-                p.rho0[j] = drho[perm[j]];
-            });
+        parallel_for(Backend{}, p.n, GatherByPermutation<VecT>{p.pos0, acc, perm});
+        parallel_for(Backend{}, p.n, GatherByPermutation<Real>{p.rho0, drho, perm});
         parallel_for(
             Backend{}, p.n, SPHCORE_LAMBDA(Index j) {
                 acc[j] = p.pos0[j];

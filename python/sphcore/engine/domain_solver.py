@@ -75,7 +75,7 @@ class DomainSolver:
 
     @property
     def size(self) -> int:
-        return self._all_counts()[0] + len(self.d._walls["id"])
+        return self._totals()[0] + len(self.d._walls["id"])
 
     def advance(self, t_target: float, max_steps: int = 1 << 62) -> int:
         done = 0
@@ -114,42 +114,37 @@ class DomainSolver:
         return int(sum(int(m[0]) for m in self.d.transport.gather([np.array([self.d.migrated], np.int64)])))
 
     # ---- counters (restart) -------------------------------------------------------------------------------
-    def _all_counts(self) -> tuple[int, int, int]:
-        """(fluid particles, out, lost) over all domains."""
+    def _totals(self) -> tuple[int, int, int, float, float]:
+        """(fluid particles, out, lost, energy removed J, energy fed J) over all domains: one collective gather (the
+        counts are exact in float64)."""
         mine = np.array(
             [
                 sum(self.d.local_counts()),
                 sum(s.particles_out for s in self.d.solvers),
                 sum(s.particles_lost for s in self.d.solvers),
+                sum(s.energy_removed for s in self.d.solvers),
+                sum(s.energy_fed for s in self.d.solvers),
             ],
-            dtype=np.int64,
+            dtype=float,
         )
         total = np.sum(self.d.transport.gather([mine]), axis=0)
-        return int(total[0]), int(total[1]), int(total[2])
+        return int(total[0]), int(total[1]), int(total[2]), float(total[3]), float(total[4])
 
     @property
     def particles_out(self) -> int:
-        return self._base["out"] + self._all_counts()[1]
+        return self._base["out"] + self._totals()[1]
 
     @property
     def particles_lost(self) -> int:
-        return self._base["lost"] + self._all_counts()[2]
-
-    def _all_energies(self) -> tuple[float, float]:
-        """(energy removed, energy fed) over all domains, J (the open system's energy budget)."""
-        mine = np.array(
-            [sum(s.energy_removed for s in self.d.solvers), sum(s.energy_fed for s in self.d.solvers)], dtype=float
-        )
-        total = np.sum(self.d.transport.gather([mine]), axis=0)
-        return float(total[0]), float(total[1])
+        return self._base["lost"] + self._totals()[2]
 
     @property
     def energy_removed(self) -> float:
-        return self._base["energy_removed_J"] + self._all_energies()[0]
+        return self._base["energy_removed_J"] + self._totals()[3]
 
     @property
     def energy_fed(self) -> float:
-        return self._base["energy_fed_J"] + self._all_energies()[1]
+        return self._base["energy_fed_J"] + self._totals()[4]
 
     def fluid_energy(self, pos, vel, rho) -> float:
         """The energy of fluid particles at these states (J): a pure function of the scene, alike on every domain."""
@@ -172,8 +167,7 @@ class DomainSolver:
         return self._base["force_passes"] + 3 * self.d.steps
 
     def counters(self) -> dict:
-        _, out, lost = self._all_counts()
-        removed, fed = self._all_energies()
+        _, out, lost, removed, fed = self._totals()
         dt = {k: v for k, v in self.d.solvers[0].counters().items() if k.startswith("dt_")}
         return {
             "time": self.d.time,
