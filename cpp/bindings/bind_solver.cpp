@@ -88,7 +88,7 @@ template <class Fill> py::array field_array(const Solver& s, const std::string& 
     return a;
 }
 
-/// An enum of the vocabulary (or BackendId, DensityFilter) from its name or its Python enum value.
+/// An enum of the vocabulary (or BackendId, DensityFilter, Shifting) from its name or its Python enum value.
 template <class E> E choice_from(const py::handle& v, const char* what)
 {
     if (py::isinstance<E>(v))
@@ -116,6 +116,16 @@ template <> DensityFilter choice_from<DensityFilter>(const py::handle& v, const 
         if (name == name_of(static_cast<DensityFilter>(k)))
             return static_cast<DensityFilter>(k);
     throw InputError("density_filter must be none, global or hydrostatic (got '" + name + "')");
+}
+template <> Shifting choice_from<Shifting>(const py::handle& v, const char*)
+{
+    if (py::isinstance<Shifting>(v))
+        return v.cast<Shifting>();
+    const auto name = v.cast<std::string>();
+    for (int k = 0; k < 2; ++k)
+        if (name == name_of(static_cast<Shifting>(k)))
+            return static_cast<Shifting>(k);
+    throw InputError("shifting must be none or fickian (got '" + name + "')");
 }
 
 /// One field of SolverConfig as Python sees it: read as a plain value, written from one.
@@ -198,6 +208,11 @@ std::vector<ConfigField> make_config_fields()
         scalar_field("wall_band", &SolverConfig::wall_band,
                      "the hydrostatic filter and delta-SPH leave the band alone"),
         scalar_field("filter_level", &SolverConfig::filter_level, "still-water level of the hydrostatic filter (m)"),
+        choice_field("shifting", &SolverConfig::shifting, "particle shifting after each step: none or fickian"),
+        scalar_field("shift_coef", &SolverConfig::shift_coef, "A of the shift's D = A h max(|u|, c0 / 10) dt"),
+        scalar_field("shift_surface_band", &SolverConfig::shift_surface_band,
+                     "div r below dim - this: near the free surface, shifted along it only"),
+        scalar_field("shift_max_over_dx", &SolverConfig::shift_max_over_dx, "the largest shift of one step over dx"),
         scalar_field("dt_acoustic_coef", &SolverConfig::dt_acoustic_coef,
                      "C_a of dt <= C_a h / (c0 (1 + 0.6 alpha) + |v|max)"),
         scalar_field("dt_force_coef", &SolverConfig::dt_force_coef, "C_f of dt <= C_f sqrt(L / |a|max)"),
@@ -799,6 +814,7 @@ void bind_solver(py::module_& m)
                  out["derivatives"] = p.derivatives;
                  out["integrate"] = p.integrate;
                  out["reductions"] = p.reductions;
+                 out["shifting"] = p.shifting;
                  return out;
              })
         .def("divergence", [](const Solver& s) -> py::object {
@@ -915,6 +931,9 @@ void bind_solver(py::module_& m)
         .value("none", DensityFilter::none)
         .value("global", DensityFilter::global)
         .value("hydrostatic", DensityFilter::hydrostatic);
+    py::enum_<Shifting>(m, "Shifting", "The particle shifting after each step.")
+        .value("none", Shifting::none)
+        .value("fickian", Shifting::fickian);
     py::enum_<BackendId>(m, "Backend", "Where a solver runs.")
         .value("omp", BackendId::omp)
         .value("cuda", BackendId::cuda);

@@ -4,10 +4,11 @@
 /// \file effect_registry.hpp
 /// \brief The compiled pair loops, one typed table per (precision, dimension): each entry names its backend and
 /// effect set (one choice per axis of effects.json), carries the set's traits (what the step must hold and do
-/// for it) and the pass itself. Filled by generated code (cmake/SphcoreEffectSets.cmake); make_solver looks the
-/// configured set up; nothing in the step compares a string.
+/// for it), the pass itself and the particle shifting step with its kernel. Filled by generated code
+/// (cmake/SphcoreEffectSets.cmake); make_solver looks the configured set up; nothing in the step compares a string.
 
 #include "derivative_pass.hpp"
+#include "physics/particle_shifting.hpp"
 #include "sphcore/effect_vocabulary.hpp"
 
 #include <string>
@@ -20,6 +21,7 @@ template <class Real, int Dim> struct PassEntry
     EffectKey key;
     EffectTraits traits;
     DerivativePassFn<Real, Dim> pass;
+    ShiftStepFn<Real, Dim> shift; ///< the particle shifting step with the set's kernel (run when a scene asks)
 };
 
 /// Every compiled entry of this precision and dimension (host entries always; CUDA entries when built).

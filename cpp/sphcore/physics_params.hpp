@@ -31,6 +31,18 @@ inline const char* name_of(DensityFilter f)
     return names[static_cast<int>(f)];
 }
 
+/// The particle shifting run after each step (physics/particle_shifting.hpp).
+enum class Shifting : int
+{
+    none = 0,
+    fickian = 1, ///< dr = -D grad C, along the free surface and the walls near them (Lind et al. 2012)
+};
+inline const char* name_of(Shifting s)
+{
+    static const char* names[] = {"none", "fickian"};
+    return names[static_cast<int>(s)];
+}
+
 /// Everything a solver needs, in SI units, with C++ the only home of its defaults (the bindings export the
 /// class, Python sets what a scene decides). Validated by the Python layer and again where the solver uses it.
 struct SolverConfig : EffectParameters // the effect choices' parameters (effects.json): alpha_max, nu, c_rough, ...
@@ -63,6 +75,11 @@ struct SolverConfig : EffectParameters // the effect choices' parameters (effect
     double wall_band_over_dx = 2.0; ///< fluid within this many dx of a wall particle is in the band
     bool wall_band = true;   ///< the hydrostatic filter and delta-SPH leave fluid with a wall in its support alone
     double filter_level = 0; ///< still-water level for the hydrostatic filter (m)
+
+    Shifting shifting = Shifting::none; ///< particle shifting after each step (physics/particle_shifting.hpp)
+    double shift_coef = 2.0;            ///< A of the shift's D = A h max(|u|, c0 / 10) dt (Skillen et al. 2013)
+    double shift_surface_band = 0.15;   ///< div r below dim - this: near the free surface (shift along it only)
+    double shift_max_over_dx = 0.1;     ///< the largest shift of one step, over dx
 
     double dt_acoustic_coef = 0.4; ///< dt <= coef h / (c0 (1 + 0.6 alpha) + |v|max)
     double dt_force_coef = 0.25;   ///< dt <= coef sqrt(h / |a|max)

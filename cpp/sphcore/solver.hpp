@@ -49,7 +49,7 @@ struct DtStats
 /// Wall-clock seconds spent per phase (synchronised at phase boundaries only when profiling is on).
 struct PhaseTimes
 {
-    double binning = 0, reorder = 0, derivatives = 0, integrate = 0, reductions = 0;
+    double binning = 0, reorder = 0, derivatives = 0, integrate = 0, reductions = 0, shifting = 0;
 };
 
 /// The counters of a run besides the particle fields: what a restart restores to continue exactly.
@@ -242,6 +242,8 @@ class DomainAccess
     /// Adds the step's dt (all domains': their smallest) to the history dt_stats() reports.
     virtual void record_dt(double dt, int criterion) = 0;
     virtual void update_stage(int stage, double dt) = 0;
+    /// Particle shifting after the last stage (nothing unless the configuration asks for it).
+    virtual void shift(double dt) = 0;
     virtual FilterMoments density_filter_moments() = 0;
     virtual void apply_density_filter(const FilterMoments& moments) = 0;
     virtual void advance_clock(double dt) = 0;

@@ -10,6 +10,7 @@
 /// fields by name.
 
 #include "derivative_pass.hpp"
+#include "physics/particle_shifting.hpp"
 #include "inflow_buffers.hpp"
 #include "neighbour_grid.hpp"
 #include "outlets.hpp"
@@ -26,11 +27,12 @@ template <class Backend, class Real, int Dim> struct SolverCore
     using VecT = Vec<Real, Dim>;
     using Clock = std::chrono::steady_clock;
 
-    SolverCore(const SolverConfig& c, const EffectTraits& effect_traits, DerivativePassFn<Real, Dim> derivative_pass)
+    SolverCore(const SolverConfig& c, const EffectTraits& effect_traits, DerivativePassFn<Real, Dim> derivative_pass,
+               ShiftStepFn<Real, Dim> shift_step)
         : config(c), params(PhysicsParams<Real, Dim>::make(c)), traits(effect_traits), pass(derivative_pass),
-          grid(
-              make_grid_geometry<Real, Dim>(c.lo, c.hi, 2 * c.h / c.cells_per_support, c.periodic, c.cells_per_support),
-              Real(2 * c.h), c.cells_per_support)
+          shift(shift_step), grid(make_grid_geometry<Real, Dim>(c.lo, c.hi, 2 * c.h / c.cells_per_support, c.periodic,
+                                                                c.cells_per_support),
+                                  Real(2 * c.h), c.cells_per_support)
     {
         grid.set_deterministic(c.deterministic);
         dt.min = std::numeric_limits<double>::infinity();
@@ -54,6 +56,7 @@ template <class Backend, class Real, int Dim> struct SolverCore
     PhysicsParams<Real, Dim> params;
     EffectTraits traits;
     DerivativePassFn<Real, Dim> pass;
+    ShiftStepFn<Real, Dim> shift; ///< the particle shifting step (run after each step when config.shifting)
     ParticleStore<Backend, Real, Dim> store;
     NeighbourGrid<Backend, Real, Dim> grid;
     Buffer<VecT, Backend> acc;               ///< dv/dt of the last pass

@@ -29,8 +29,9 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
 
     SolverImpl(const SolverConfig& config, const PassEntry<Real, Dim>& entry)
         : m_memory(std::make_shared<MemoryCounter>()), m_device(bind_device(config.device)),
-          m_construction_scope(m_memory), m_kernel_name(entry.key.name()), m_core(config, entry.traits, entry.pass),
-          m_pipeline(m_core), m_diagnostics(m_core, m_pipeline), m_exchange(m_core), m_fields(m_core)
+          m_construction_scope(m_memory), m_kernel_name(entry.key.name()),
+          m_core(config, entry.traits, entry.pass, entry.shift), m_pipeline(m_core), m_diagnostics(m_core, m_pipeline),
+          m_exchange(m_core), m_fields(m_core)
     {
         m_construction_scope.end();
     }
@@ -317,6 +318,11 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     {
         const auto entry = enter();
         m_pipeline.update_stage(stage, dt);
+    }
+    void shift(double dt) override
+    {
+        const auto entry = enter();
+        m_pipeline.shift(dt);
     }
     FilterMoments density_filter_moments() override
     {

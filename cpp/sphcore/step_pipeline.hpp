@@ -8,6 +8,7 @@
 ///   pass:       the fused derivative pass of the effect set
 ///   local_dt:   after the first pass: the extremes, the divergence check, dt and what set it
 ///   update_stage(k, dt): u1 = u0 + dt L(u0); u2 = 3/4 u0 + 1/4 (u1 + dt L(u1)); u = 1/3 u0 + 2/3 (u2 + dt L(u2))
+///   shift:      the particle shifting after the last stage (when the scene asks for it)
 ///   the density filter's moments and clip, and the clock.
 /// The order of the pieces is written once, in step_solvers() (solver_host.cpp), for one solver and for the
 /// domains of a decomposition alike (Gottlieb & Shu 1998).
@@ -145,6 +146,23 @@ template <class Backend, class Real, int Dim> class StepPipeline
                      StageUpdate<Real, Dim>{c.store.view(), c.buffers, c.level_zones, c.acc.data(), c.drho.data(),
                                             a[stage], b[stage], Real(dt)});
         c.mark(c.phase.integrate, t0);
+    }
+
+    /// Particle shifting after the step's last stage (physics/particle_shifting.hpp), with the grid of the step's
+    /// binning (the stages move particles far less than a cell); nothing when the scene does not ask for it.
+    void shift(double dt)
+    {
+        Core& c = m_core;
+        if (c.config.shifting == Shifting::none)
+            return;
+        const auto range = profile_range(Backend{}, "particle shifting");
+        auto t0 = Clock::now();
+        const SolverConfig& cfg = c.config;
+        const ShiftParams<Real> prm{c.params.mass, Real(cfg.shift_coef * cfg.h * dt), Real(0.1 * cfg.c0),
+                                    Real(Dim - cfg.shift_surface_band), Real(cfg.shift_max_over_dx * cfg.dx)};
+        c.shift(
+            ShiftInput<Real, Dim>{c.store.view(), c.grid.view(c.store), prm, c.buffers, c.level_zones, Real(cfg.h)});
+        c.mark(c.phase.shifting, t0);
     }
 
     void record_dt(double dt, int criterion)

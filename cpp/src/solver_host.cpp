@@ -68,6 +68,8 @@ bool step_solvers(const std::vector<Solver*>& solvers, StepHooks& hooks, DtChoic
         for (Solver* s : solvers)
             s->domain().update_stage(stage, step_dt);
     }
+    for (Solver* s : solvers) // nothing unless the scene shifts particles
+        s->domain().shift(step_dt);
     if (!solvers.empty() && solvers.front()->domain().filters_density())
     {
         // the filter's mean and spread over all domains' fluid (halos are not counted)
