@@ -77,8 +77,8 @@ struct SolverConfig : EffectParameters // the effect choices' parameters (effect
     double filter_level = 0; ///< still-water level for the hydrostatic filter (m)
 
     Shifting shifting = Shifting::none; ///< particle shifting after each step (physics/particle_shifting.hpp)
-    double shift_coef = 2.0;            ///< A of the shift's D = A h max(|u|, c0 / 10) dt (Skillen et al. 2013)
-    double shift_surface_band = 0.15;   ///< div r below dim - this: near the free surface (shift along it only)
+    double shift_coef = 0.5;            ///< A of the shift's D = A h max(|u|, c0 / 10) dt (Skillen et al. 2013)
+    double shift_surface_band = 0.5;    ///< div r below dim - this: near the free surface (shift along it only)
     double shift_max_over_dx = 0.1;     ///< the largest shift of one step, over dx
 
     double dt_acoustic_coef = 0.4; ///< dt <= coef h / (c0 (1 + 0.6 alpha) + |v|max)

@@ -158,8 +158,13 @@ template <class Backend, class Real, int Dim> class StepPipeline
         const auto range = profile_range(Backend{}, "particle shifting");
         auto t0 = Clock::now();
         const SolverConfig& cfg = c.config;
-        const ShiftParams<Real> prm{c.params.mass, Real(cfg.shift_coef * cfg.h * dt), Real(0.1 * cfg.c0),
-                                    Real(Dim - cfg.shift_surface_band), Real(cfg.shift_max_over_dx * cfg.dx)};
+        const double gap = std::max(cfg.dx, 2 * cfg.lj_r0);
+        const ShiftParams<Real> prm{c.params.mass,
+                                    Real(cfg.shift_coef * cfg.h * dt),
+                                    Real(0.1 * cfg.c0),
+                                    Real(Dim - cfg.shift_surface_band),
+                                    Real(cfg.shift_max_over_dx * cfg.dx),
+                                    Real(gap * gap)};
         c.shift(
             ShiftInput<Real, Dim>{c.store.view(), c.grid.view(c.store), prm, c.buffers, c.level_zones, Real(cfg.h)});
         c.mark(c.phase.shifting, t0);

@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 from sphcore.model.errors import CoreInputError
 import typing
-__all__: list[str] = ['Backend', 'CoreInputError', 'DensityFilter', 'Diffusion', 'DtChoice', 'FilterMoments', 'Kernel', 'ParticleStore2d', 'ParticleStore2f', 'ParticleStore3d', 'ParticleStore3f', 'Solver', 'SolverConfig', 'StepHooks', 'Viscosity', 'Wall', 'acoustic_dt', 'build_info', 'domain_near', 'domain_owners', 'dt_criteria', 'effect_vocabulary', 'gpu_memory', 'hydrostatic_density', 'kernel_grad_factor', 'kernel_value', 'level_outlet_defaults', 'lj_potential', 'load_effect_set', 'make_solver', 'memory_plan', 'neighbour_pairs', 'step_solvers']
+__all__: list[str] = ['Backend', 'CoreInputError', 'DensityFilter', 'Diffusion', 'DtChoice', 'FilterMoments', 'Kernel', 'ParticleStore2d', 'ParticleStore2f', 'ParticleStore3d', 'ParticleStore3f', 'Shifting', 'Solver', 'SolverConfig', 'StepHooks', 'Viscosity', 'Wall', 'acoustic_dt', 'build_info', 'domain_near', 'domain_owners', 'dt_criteria', 'effect_vocabulary', 'gpu_memory', 'hydrostatic_density', 'kernel_grad_factor', 'kernel_value', 'level_outlet_defaults', 'lj_potential', 'load_effect_set', 'make_solver', 'memory_plan', 'neighbour_pairs', 'step_solvers']
 class ParticleStore2f:
     """
     Host particle store (structure of arrays, spare capacity, stable ids).
@@ -645,6 +645,53 @@ class DensityFilter:
     @property
     def value(self) -> int:
         ...
+class Shifting:
+    """
+    The particle shifting after each step.
+    
+    Members:
+    
+      none
+    
+      fickian
+    """
+    __members__: typing.ClassVar[dict[str, Shifting]]
+    fickian: typing.ClassVar[Shifting]
+    none: typing.ClassVar[Shifting]
+    @typing.overload
+    def __eq__(self, other: Shifting) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Shifting) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class Backend:
     """
     Where a solver runs.
@@ -1031,6 +1078,38 @@ class SolverConfig:
         """
     @rho0.setter
     def rho0(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def shift_coef(self) -> typing.Any:
+        """
+        A of the shift's D = A h max(|u|, c0 / 10) dt
+        """
+    @shift_coef.setter
+    def shift_coef(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def shift_max_over_dx(self) -> typing.Any:
+        """
+        the largest shift of one step over dx
+        """
+    @shift_max_over_dx.setter
+    def shift_max_over_dx(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def shift_surface_band(self) -> typing.Any:
+        """
+        div r below dim - this: near the free surface, shifted along it only
+        """
+    @shift_surface_band.setter
+    def shift_surface_band(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def shifting(self) -> typing.Any:
+        """
+        particle shifting after each step: none or fickian
+        """
+    @shifting.setter
+    def shifting(self, arg1: typing.Any) -> None:
         ...
     @property
     def viscosity(self) -> typing.Any:

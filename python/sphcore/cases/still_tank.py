@@ -14,8 +14,8 @@ dx/2, so the water's area is kept); in 3D on a body-centred lattice of the same 
 the cubic lattice repacks and settles 0.8 dx low, docs/physics.md).
 
 Gauges: p_<probe>_Pa, the Shepard-interpolated pressure at each probe (scene.probes: name -> position, depth
-and band: "bulk" at least 2h from walls and the free surface, "wall" within 2h of a wall); speed_max_m_s;
-ke_J (kinetic energy, per metre of width in 2D); escaped_n (fluid particles beyond a wall). The run's
+and band: "bulk" at least 2h from walls and the free surface, "wall" within 2h of a wall); speed_max_m_s and
+speed_p99_m_s (the fastest fluid particle, the 99th percentile of their speeds); ke_J (kinetic energy, per metre of width in 2D); escaped_n (fluid particles beyond a wall). The run's
 "validation" compares the probes, averaged over t >= t_average, with p = rho0 g (H - z) (validation README
 6.4), errors normalised by rho0 g H. Report: pressure.png.
 """
@@ -212,6 +212,7 @@ def build(params: dict, variant: str) -> Scene:
         p = shepard(points, pos, pressure, mass / rho, h, kernel)
         row = {f"p_{n}_Pa": float(v) for n, v in zip(names, p)}
         row["speed_max_m_s"] = speed_max(vel)
+        row["speed_p99_m_s"] = float(np.percentile(np.sqrt((vel**2).sum(axis=1)), 99)) if len(vel) else 0.0
         row["ke_J"] = float(0.5 * mass * (vel**2).sum())
         row["escaped_n"] = int(escaped(pos, params, variant).sum())
         return row
@@ -292,7 +293,8 @@ def global_filter_cap_depth(scene: Scene) -> float:
 
 def hydrostatic_validation(scene: Scene, gauges: dict) -> dict:
     """Per probe: the pressure averaged over t >= t_average against rho0 g (H - z), and the largest error per
-    band, all normalised by rho0 g H; the largest speed over the window against sqrt(g H)."""
+    band, all normalised by rho0 g H; the largest speed and the largest 99th percentile of the speeds over the
+    window against sqrt(g H)."""
     p = scene.params
     H = p["depth"]
     scale = p["rho0"] * G * H
@@ -330,6 +332,8 @@ def hydrostatic_validation(scene: Scene, gauges: dict) -> dict:
         result["max_error_bulk_vs_surface"] = vs_surface["bulk"]
     speeds = np.asarray(gauges["speed_max_m_s"])[window]
     result["speed_max_over_sqrt_gH"] = float(speeds.max() / math.sqrt(G * H)) if speeds.size else None
+    p99 = np.asarray(gauges["speed_p99_m_s"])[window] if "speed_p99_m_s" in gauges else np.zeros(0)
+    result["speed_p99_over_sqrt_gH"] = float(p99.max() / math.sqrt(G * H)) if p99.size else None
     result["escaped_max"] = int(np.max(gauges["escaped_n"]))
     result["global_filter_cap_depth_m"] = global_filter_cap_depth(scene)
     return result

@@ -128,6 +128,23 @@ COMMON = {
     "wall_band_over_dx": Parameter(
         _SOLVER.wall_band_over_dx, "width of the wall band over dx, from the wall particles", in_range(0.0, 10.0)
     ),
+    "shifting": Parameter(
+        _SOLVER.shifting,
+        "particle shifting after each step: none, or fickian (dr = -D grad C, along the free surface and the "
+        "walls near them; docs/stability.md 'Still water')",
+        choices=("none", "fickian"),
+    ),
+    "shift_coef": Parameter(
+        _SOLVER.shift_coef, "shifting=fickian: A of D = A h max(|u|, c0 / 10) dt", in_range(0.0, 100.0)
+    ),
+    "shift_surface_band": Parameter(
+        _SOLVER.shift_surface_band,
+        "shifting=fickian: a particle whose div r is below dim - this is near the free surface (shifted along it only)",
+        in_range(0.0, 3.0),
+    ),
+    "shift_max_over_dx": Parameter(
+        _SOLVER.shift_max_over_dx, "shifting=fickian: the largest shift of one step, over dx", in_range(0.0, 1.0)
+    ),
     "c_s": Parameter(0.0, "sound speed in m/s (0: automatic, c_s_factor x the largest expected speed)", non_negative),
     "c_s_factor": Parameter(10.0, "automatic sound speed over the largest expected speed", in_range(1.0, 100.0)),
     "rho0": Parameter(_SOLVER.rho0, "reference density (kg/m^3)", positive),

@@ -30,6 +30,10 @@ KNOWN_EFFECTS = {
 }
 
 
+#: the particle shifting's parameters (a step of every compiled set, physics/particle_shifting.hpp)
+SHIFT_PARAMETERS = ("shifting", "shift_coef", "shift_surface_band", "shift_max_over_dx")
+
+
 def compiled_effect_sets() -> list[str]:
     """Names of the effect sets this build compiled (sphcore.build_info()["effect_sets"])."""
     return list(_core.build_info()["effect_sets"])
@@ -174,11 +178,13 @@ class Scene:
 
     @property
     def effects(self) -> list[str]:
-        """What the scene declared, for run.json: kernel, viscosity and wall, and the density treatment unless
-        it is none, e.g. ["kernel:wendland", "viscosity:artificial", "wall:lj", "density:delta"]."""
+        """What the scene declared, for run.json: kernel, viscosity and wall, and the density treatment and the
+        particle shifting unless they are none, e.g. ["kernel:wendland", "viscosity:artificial", "wall:lj", "density:delta"]."""
         out = [f"kernel:{self.params['kernel']}", f"viscosity:{self.viscosity}", f"wall:{self.wall_model}"]
         if self.density_treatment != "none":
             out.append(f"density:{self.density_treatment}")
+        if self.params.get("shifting", "none") != "none":
+            out.append(f"shifting:{self.params['shifting']}")
         return out
 
     @property
@@ -523,8 +529,8 @@ class Scene:
             "dt_fixed": p["dt_fixed"],
             "deterministic": bool(p["deterministic"]),
         }
-        for key in (*EFFECT_PARAMETERS, "wall_band", "wall_band_over_dx"):  # c_rough: the wall model decides
-            if key in p and key != "c_rough":
+        for key in (*EFFECT_PARAMETERS, *SHIFT_PARAMETERS, "wall_band", "wall_band_over_dx"):  # c_rough: the wall
+            if key in p and key != "c_rough":  # model decides
                 values[key] = p[key]
         if self.outlets:
             values["outlets"] = [outlet.config_row(self) for outlet in self.outlets]
