@@ -15,6 +15,8 @@
 #   tests' two sets, the parity tests, bench_solver of this tree and of a8ba7dd (carried in .devbuild/orig),
 #   spheric-2's throughput (benchmarks/performance.py) at three sizes and at DualSPHysics' settings, the CUDA
 #   ctests, one profile of the pass;
+#   shifting: only the Python module with one set, then still-tank-3d at H/24 for 20 s with and without particle
+#   shifting (issue 25, item 4);
 #   validate: only the Python module, then the validate suite (scripts/validate.sh, docs/validation.md) on the
 #   machine's cores.
 set -uo pipefail
@@ -42,6 +44,7 @@ TARGET=()
 [ "$MODE" = parity ] && SETS=("-DSPHCORE_EFFECT_SETS=wendland:artificial:lj;wendland:artificial:lj:delta") && TARGET=(_core)
 [ "$MODE" = session ] && SETS=("-DSPHCORE_EFFECT_SETS=wendland:artificial:lj;cubic:artificial:lj;wendland:artificial:lj:delta") \
   && TARGET=(_core bench_solver)
+[ "$MODE" = shifting ] && SETS=("-DSPHCORE_EFFECT_SETS=wendland:artificial:lj") && TARGET=(_core)
 [ "$MODE" = validate ] && SETS=("-DSPHCORE_EFFECT_SETS=wendland:artificial:lj;wendland:artificial:lj:delta") \
   && TARGET=(_core)
 t0=$(date +%s)
@@ -205,6 +208,17 @@ if [ "$MODE" = domains ]; then
   echo "== done $(( $(date +%s) - t0 )) s"; exit 0
 fi
 
+if [ "$MODE" = shifting ]; then
+  # issue 25, item 4: still-tank-3d at H/24 (dx 12.5 mm) for 20 s, double, with and without particle shifting
+  cp build/device/_core*.so python/sphcore/
+  export PYTHONPATH=$PWD/python PYTHONUNBUFFERED=1
+  for s in fickian none; do
+    python3 -m sphcore run still-tank-3d --backend cuda --set dx=0.0125 --set t_end=20 --set output_interval=5 \
+      --set shifting=$s --out /tmp/still3d_$s --overwrite --quiet 2>&1 | tee "$OUT/still_h24_$s.log" | tail -3
+    cp /tmp/still3d_$s/run.json "$OUT/still_h24_${s}_run.json" 2>/dev/null
+  done
+  echo "== done $(( $(date +%s) - t0 )) s"; exit 0
+fi
 if [ "$MODE" = physics ]; then
   cp build/device/_core*.so python/sphcore/
   export PYTHONPATH=$PWD/python PYTHONUNBUFFERED=1
