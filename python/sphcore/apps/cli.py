@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""The `sphcore` command (CONTRACT.md): run, info. Exit codes: 0 finished, 2 bad input (one paragraph, no
-traceback, nothing written), 3 diverged, 1 anything else."""
+"""The `sphcore` command (CONTRACT.md): run, info, study, calibrate-friction. Exit codes: 0 finished, 2 bad input
+(one paragraph, no traceback, nothing written), 3 diverged, 1 anything else (a calibration that did not converge:
+its folder and last line say why)."""
 
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ from ..model.errors import DivergedError, InputError, OutputError
 from ..model.parameters import parse_overrides
 from ..run.runner import resume_run, run_scene
 from ..support.atomic import make_writable_folder
+from .calibrate import calibrate_friction, sweep_friction
 from .study import list_metrics, parse_factors, rescore, run_study
 
 
@@ -104,6 +106,38 @@ def _parser() -> argparse.ArgumentParser:
         help="score the members of the study in DIR with --metric or --metric-file, running nothing",
     )
     study.add_argument("--quiet", action="store_true", help="no line per finished member")
+    cal = sub.add_parser(
+        "calibrate-friction",
+        help="find the wall friction C_rough that gives Manning's n in a straight channel (docs/friction.md)",
+    )
+    cal.add_argument("--n", type=float, required=True, dest="manning_n", help="target Manning n (s/m^(1/3))")
+    cal.add_argument("--q", type=float, dest="unit_discharge", help="unit discharge q (m^2/s)")
+    cal.add_argument("--slope", type=float, required=True, help="bed slope S0")
+    cal.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="a parameter of the channel (dx, h_over_dx, wall_dx_over_dx, ...)",
+    )
+    cal.add_argument("--out", help="calibration folder (default calibrations/friction-YYYYmmdd-HHMMSS)")
+    cal.add_argument("--jobs", type=int, default=1, help="members at once (default 1)")
+    cal.add_argument("--backend", choices=("omp", "cuda"), default="omp")
+    cal.add_argument("--precision", choices=("float", "double"), default="double")
+    cal.add_argument("--tol", type=float, default=0.05, help="largest |mean acceleration / (g S0)| accepted (0.05)")
+    cal.add_argument("--max-members", type=int, default=12, help="most members the search may run (12)")
+    cal.add_argument("--timeout", type=float, metavar="S", help="kill a member after S seconds (failed)")
+    cal.add_argument(
+        "--verify", type=float, metavar="Q2", help="also run the calibrated C_rough at unit discharge Q2 (no re-tuning)"
+    )
+    cal.add_argument(
+        "--sweep-q",
+        metavar="Q1,Q2,...",
+        help="calibrate at each of these unit discharges (C_rough against q at fixed n and dx): sweep.csv, sweep.png",
+    )
+    cal.add_argument(
+        "--confirm", type=float, default=0.0, metavar="T", help="also run the calibrated channel for T s (steady state)"
+    )
+    cal.add_argument("--overwrite", action="store_true", help="write into an existing folder")
     return ap
 
 
@@ -362,6 +396,40 @@ def _cmd_study(args) -> int:
     return 0
 
 
+def _cmd_calibrate(args) -> int:
+    common = dict(
+        overrides=parse_overrides(args.set),
+        backend=args.backend,
+        precision=args.precision,
+        jobs=args.jobs,
+        tol=args.tol,
+        max_members=args.max_members,
+        timeout=args.timeout,
+        overwrite=args.overwrite,
+    )
+    if args.sweep_q:
+        try:
+            qs = [float(v) for v in args.sweep_q.split(",") if v.strip()]
+        except ValueError:
+            raise InputError(
+                f"--sweep-q {args.sweep_q}: give unit discharges separated by commas, e.g. 0.5,1,2"
+            ) from None
+        sweep_friction(args.manning_n, qs, args.slope, out=args.out, **common)
+        return 0
+    if args.unit_discharge is None:
+        raise InputError("calibrate-friction needs the unit discharge: --q Q (m^2/s), or --sweep-q Q1,Q2,...")
+    result = calibrate_friction(
+        args.manning_n,
+        args.unit_discharge,
+        args.slope,
+        out=args.out,
+        verify_discharge=args.verify,
+        confirm_time=args.confirm,
+        **common,
+    )
+    return 0 if result["c_rough"] is not None else 1
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
@@ -369,6 +437,8 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_run(args)
         if args.command == "study":
             return _cmd_study(args)
+        if args.command == "calibrate-friction":
+            return _cmd_calibrate(args)
         return _cmd_info(args)
     except InputError as exc:
         return _bad_input(str(exc))

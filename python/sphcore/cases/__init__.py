@@ -6,7 +6,7 @@ case is a module here and its entry in CASES."""
 from __future__ import annotations
 
 from ..model.errors import InputError
-from . import channel_2d, channel_inflow, dam_break_2d, dam_break_3d, spheric_2, still_tank
+from . import channel_2d, channel_inflow, dam_break_2d, dam_break_3d, friction_channel, spheric_2, still_tank
 
 #: case name -> (module, variant)
 CASES = {
@@ -19,6 +19,7 @@ CASES = {
     "poiseuille-2d": (channel_2d, "poiseuille"),
     "couette-2d": (channel_2d, "couette"),
     "channel-inflow": (channel_inflow, "2d"),
+    "friction-channel-2d": (friction_channel, "2d"),
     "spheric-2": (spheric_2, "kleefsman"),
 }
 

@@ -145,6 +145,11 @@ COMMON = {
     "shift_max_over_dx": Parameter(
         _SOLVER.shift_max_over_dx, "shifting=fickian: the largest shift of one step, over dx", in_range(0.0, 1.0)
     ),
+    "friction_calibration": Parameter(
+        "",
+        "a calibration.json of `sphcore calibrate-friction`: its C_rough for the walls (run.json keeps the file and the "
+        "conditions it holds for; docs/friction.md)",
+    ),
     "c_s": Parameter(0.0, "sound speed in m/s (0: automatic, c_s_factor x the largest expected speed)", non_negative),
     "c_s_factor": Parameter(10.0, "automatic sound speed over the largest expected speed", in_range(1.0, 100.0)),
     "rho0": Parameter(_SOLVER.rho0, "reference density (kg/m^3)", positive),
@@ -270,3 +275,49 @@ def resolve(spec: dict[str, Parameter], overrides: dict[str, Any], case: str) ->
             f"lj_p2={values['lj_p2']} must be smaller than lj_p1={values['lj_p1']} (usually 4, 2 or 12, 4)"
         )
     return values
+
+
+def friction_calibration(params: dict) -> tuple[dict, dict | None]:
+    """The parameters with the C_rough of params["friction_calibration"] (a calibration.json of `sphcore
+    calibrate-friction`), and what run.json keeps of it (the file, the value, the conditions), or (params, None)
+    when none is named. InputError for a file that cannot be read, holds no calibrated value, or a c_rough given
+    beside it; a warning where the run's dx, h/dx or wall spacing differ from the calibration's."""
+    import json
+    import warnings
+    from pathlib import Path
+
+    name = params.get("friction_calibration") or ""
+    if not name:
+        return params, None
+    path = Path(name)
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise InputError(
+            f"friction_calibration={name}: cannot read it as a calibration.json ({type(exc).__name__}: {exc}); give the "
+            f"calibration.json that `sphcore calibrate-friction` wrote"
+        ) from None
+    c = data.get("c_rough") if isinstance(data, dict) else None
+    if not isinstance(c, (int, float)) or not math.isfinite(c) or c < 0:
+        raise InputError(
+            f"friction_calibration={name}: it holds no calibrated C_rough (the calibration did not converge: "
+            f"{(data or {}).get('message', 'no message') if isinstance(data, dict) else 'not a calibration'})"
+        )
+    if params.get("c_rough", 0.0) not in (0.0, c):
+        raise InputError(
+            f"friction_calibration={name} sets c_rough = {c:g}, and c_rough = {params['c_rough']:g} is given too: give one"
+        )
+    cond = data.get("conditions", {})
+    differ = [
+        f"{key} {params[key]:g} (calibrated at {cond[key]:g})"
+        for key in ("dx", "h_over_dx", "wall_dx_over_dx")
+        if key in cond and key in params and not math.isclose(float(params[key]), float(cond[key]), rel_tol=1e-9)
+    ]
+    if differ:
+        warnings.warn(
+            f"friction_calibration={name}: C_rough = {c:g} was calibrated for other conditions: {', '.join(differ)}; "
+            f"C_rough depends on them (docs/friction.md)",
+            stacklevel=3,
+        )
+    record = {"file": str(path.resolve()), "c_rough": float(c), "conditions": cond, "differs": differ}
+    return dict(params, c_rough=float(c)), record

@@ -18,7 +18,7 @@ from .errors import InputError
 from .gauges import check_gauges
 from .geometry import estimate_wall_normals, nearest_point
 from .outlets import check_outlets
-from .parameters import COMMON, DT_PRESETS, EFFECT_AXES, EFFECT_PARAMETERS
+from .parameters import COMMON, DT_PRESETS, EFFECT_AXES, EFFECT_PARAMETERS, friction_calibration
 
 #: Effects a scene may name, by axis. kernel, viscosity, wall and the delta density treatment choose the compiled
 #: effect set (the pair loop); the global and hydrostatic density filters are steps of every set.
@@ -103,6 +103,9 @@ class Scene:
                     raise InputError(f"scene {self.case}: {name} must be an array of numbers") from None
         if self.walls.size == 0:
             self.walls = self.walls.reshape(0, self.dim)
+        self.params, calibration = friction_calibration(self.params)
+        if calibration is not None:
+            self.data["friction_calibration"] = calibration
         p = self.params
         if self.viscosity is None:
             self.viscosity = p.get("viscosity", "artificial")

@@ -428,6 +428,11 @@ class _Run:
             "kernel": solver.kernel_name,
             "effects": scene.effects,
             "parameters": dict(scene.params),
+            **(
+                {"friction_calibration": scene.data["friction_calibration"]}
+                if "friction_calibration" in scene.data
+                else {}
+            ),
             "n_fluid": int(len(scene.fluid)),
             "n_wall": int(len(scene.walls)),
             "sound_speed_m_s": scene.sound_speed,
