@@ -76,10 +76,11 @@ struct SolverConfig : EffectParameters // the effect choices' parameters (effect
     bool wall_band = true;   ///< the hydrostatic filter and delta-SPH leave fluid with a wall in its support alone
     double filter_level = 0; ///< still-water level for the hydrostatic filter (m)
 
-    Shifting shifting = Shifting::none; ///< particle shifting after each step (physics/particle_shifting.hpp)
-    double shift_coef = 0.5;            ///< A of the shift's D = A h max(|u|, c0 / 10) dt (Skillen et al. 2013)
-    double shift_surface_band = 0.5;    ///< div r below dim - this: near the free surface (shift along it only)
-    double shift_max_over_dx = 0.1;     ///< the largest shift of one step, over dx
+    Shifting shifting = Shifting::none;     ///< particle shifting after each step (physics/particle_shifting.hpp)
+    double shift_coef = 2.0;                ///< A of the shift's D = A h max(|u|, floor c0) dt (Skillen et al. 2013)
+    double shift_speed_floor_over_c0 = 0.0; ///< the floor of the speed in D, over c0 (0: Skillen's D = A h |u| dt)
+    double shift_surface_band = 0.5;        ///< div r below dim - this: near the free surface (shift along it only)
+    double shift_max_over_dx = 0.1;         ///< the largest shift of one step, over dx
 
     double dt_acoustic_coef = 0.4; ///< dt <= coef h / (c0 (1 + 0.6 alpha) + |v|max)
     double dt_force_coef = 0.25;   ///< dt <= coef sqrt(h / |a|max)

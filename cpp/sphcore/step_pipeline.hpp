@@ -161,7 +161,7 @@ template <class Backend, class Real, int Dim> class StepPipeline
         const double gap = std::max(cfg.dx, 2 * cfg.lj_r0);
         const ShiftParams<Real> prm{c.params.mass,
                                     Real(cfg.shift_coef * cfg.h * dt),
-                                    Real(0.1 * cfg.c0),
+                                    Real(cfg.shift_speed_floor_over_c0 * cfg.c0),
                                     Real(Dim - cfg.shift_surface_band),
                                     Real(cfg.shift_max_over_dx * cfg.dx),
                                     Real(gap * gap)};

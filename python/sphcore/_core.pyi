@@ -1082,7 +1082,7 @@ class SolverConfig:
     @property
     def shift_coef(self) -> typing.Any:
         """
-        A of the shift's D = A h max(|u|, c0 / 10) dt
+        A of the shift's D = A h max(|u|, floor c0) dt
         """
     @shift_coef.setter
     def shift_coef(self, arg1: typing.Any) -> None:
@@ -1094,6 +1094,14 @@ class SolverConfig:
         """
     @shift_max_over_dx.setter
     def shift_max_over_dx(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def shift_speed_floor_over_c0(self) -> typing.Any:
+        """
+        the floor of the speed in the shift's D, over c0 (0: D = A h |u| dt)
+        """
+    @shift_speed_floor_over_c0.setter
+    def shift_speed_floor_over_c0(self, arg1: typing.Any) -> None:
         ...
     @property
     def shift_surface_band(self) -> typing.Any:

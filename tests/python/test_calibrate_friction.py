@@ -13,8 +13,8 @@ import math
 
 import pytest
 
-from sphcore import load_scene, run_scene
-from sphcore.apps.calibrate import calibrate_friction, implied_depth_error
+from sphcore import calibrate_friction, load_scene, run_scene
+from sphcore.apps.calibrate import implied_depth_error
 from sphcore.apps.cli import main
 from sphcore.cases.friction_channel import manning_normal_depth, manning_velocity
 from sphcore.model.errors import InputError

@@ -5,10 +5,9 @@
 /// \brief Particle shifting (a step of every effect set, run after a step's last stage when the scene asks for
 /// it: SolverConfig::shifting). Fickian shifting (Lind et al. 2012) with the diffusion coefficient of Skillen et
 /// al. (2013): each fluid particle moves by
-///     dr_a = -D_a grad C_a,   grad C_a = sum_b V_b grad_a W_ab,   D_a = A h max(|u_a|, c0 / 10) dt,
-/// towards where its neighbours are sparser, so the particles stay evenly spread (the disorder that makes the
-/// pressure noisy and still water creep is smoothed away). The speed floor c0 / 10 (the nominal largest speed of
-/// a weakly compressible run) keeps it acting in still water, where |u| is only the noise it removes.
+///     dr_a = -D_a grad C_a,   grad C_a = sum_b V_b grad_a W_ab,   D_a = A h max(|u_a|, floor c0) dt,
+/// towards where its neighbours are sparser, so the particles stay evenly spread. The floor (0 by default:
+/// Skillen's D = A h |u| dt) would keep it acting in still water; at c0 / 10 it made long still water worse.
 /// Where the kernel support is cut, grad C measures the cut, not disorder, and would push particles out:
 ///   - near a wall (a wall particle within 2h; the Lennard-Jones walls are not in the SPH sums) the shift keeps
 ///     only its part along the wall: off the wall's normal (the kernel-weighted mean direction from the wall

@@ -32,6 +32,7 @@ from __future__ import annotations
 import csv
 import datetime as _dt
 import io
+import json
 import math
 import sys
 from pathlib import Path
@@ -59,8 +60,6 @@ def _objective_metric() -> Metric:
 
 
 def _objective(run_dir: Path) -> float | None:
-    import json
-
     record = json.loads((Path(run_dir) / "run.json").read_text())
     value = (record.get("validation") or {}).get("accel_over_gS0")
     return None if value is None else float(value)
@@ -343,8 +342,6 @@ def _converged(m: dict, search: _Search) -> str:
 
 def _confirm(search: _Search, c_rough: float, t_end: float, conditions: dict) -> dict:
     """One longer run at the calibrated C_rough: the mean velocity over its last third against Manning's."""
-    import json
-
     row = search.run([c_rough], {"t_end": t_end, "accel_window_start": 2.0 * t_end / 3.0}, tag="confirm")[0]
     out = {"t_end_s": t_end, "status": row["status"], "objective_last_third": row["objective"]}
     if row["status"] == "ok":

@@ -7,8 +7,11 @@ the scene's own units (ratios to dx, to g H) have their defaults here."""
 
 from __future__ import annotations
 
+import json
 import math
+import warnings
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable
 
 from .. import _core
@@ -135,7 +138,13 @@ COMMON = {
         choices=("none", "fickian"),
     ),
     "shift_coef": Parameter(
-        _SOLVER.shift_coef, "shifting=fickian: A of D = A h max(|u|, c0 / 10) dt", in_range(0.0, 100.0)
+        _SOLVER.shift_coef, "shifting=fickian: A of D = A h max(|u|, floor c0) dt", in_range(0.0, 100.0)
+    ),
+    "shift_speed_floor_over_c0": Parameter(
+        _SOLVER.shift_speed_floor_over_c0,
+        "shifting=fickian: the floor of the speed in D, over c0 (0: Skillen's D = A h |u| dt; 0.1 shifts still water "
+        "too, and made long still water worse: docs/physics.md)",
+        in_range(0.0, 1.0),
     ),
     "shift_surface_band": Parameter(
         _SOLVER.shift_surface_band,
@@ -282,10 +291,6 @@ def friction_calibration(params: dict) -> tuple[dict, dict | None]:
     calibrate-friction`), and what run.json keeps of it (the file, the value, the conditions), or (params, None)
     when none is named. InputError for a file that cannot be read, holds no calibrated value, or a c_rough given
     beside it; a warning where the run's dx, h/dx or wall spacing differ from the calibration's."""
-    import json
-    import warnings
-    from pathlib import Path
-
     name = params.get("friction_calibration") or ""
     if not name:
         return params, None

@@ -31,7 +31,7 @@ KNOWN_EFFECTS = {
 
 
 #: the particle shifting's parameters (a step of every compiled set, physics/particle_shifting.hpp)
-SHIFT_PARAMETERS = ("shifting", "shift_coef", "shift_surface_band", "shift_max_over_dx")
+SHIFT_PARAMETERS = ("shifting", "shift_coef", "shift_speed_floor_over_c0", "shift_surface_band", "shift_max_over_dx")
 
 
 def compiled_effect_sets() -> list[str]:
