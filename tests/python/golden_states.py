@@ -34,6 +34,7 @@ CASES: dict[str, dict] = {
     "couette-2d": {},
     "channel-inflow": {"dx": 0.01},
     "spheric-2": {"dx": 0.1},
+    "friction-channel-2d": {"c_rough": 0.001},
 }
 #: Effect variants (name -> (case, settings)): every effect a scene can switch on, so a refactor of a term keeps
 #: its bits too.
@@ -49,6 +50,7 @@ VARIANTS: dict[str, tuple[str, dict]] = {
     "still-tank-2d+global": ("still-tank-2d", {"dx": 0.05, "density_treatment": "global"}),
     "still-tank-2d+hydrostatic": ("still-tank-2d", {"dx": 0.05, "density_treatment": "hydrostatic"}),
     "dam-break-3d+float": ("dam-break-3d", {"dx": 0.03, "precision": "float"}),
+    "dam-break-2d+shifting": ("dam-break-2d", {"dx": 0.05715 / 10, "shifting": "fickian"}),
 }
 
 

@@ -114,24 +114,28 @@ def test_the_shift_keeps_off_the_walls_and_along_the_free_surface():
     assert np.abs(shift[top, 1]).max() <= 0.05 * size.max(), "the surface row moves along the surface"
 
 
-def test_still_water_3d_with_shifting(tmp_path):
-    """still-tank-3d (dx = H/12) for 2 s with shifting: every monitor holds, the surface stays within dx/2 of
-    the nominal depth, the bulk probes within 2 % (of rho0 g H) of rho0 g (eta - z), eta the level gauge's, and
-    the speeds no higher than without shifting (the start-up's sloshing still dominates them at 2 s). Measured on
-    2 CPU cores (docs/stability.md): without shifting 0.31 dx low, 2.4 %, the fastest particle 13.7 % of
-    sqrt(g H), the 99th percentile 8.8 %; with it 0.30 dx, 0.64 %, 14.0 %, 9.2 %."""
-    scene = load_scene("still-tank-3d", {"t_end": 2.0, "output_interval": 0.0, "shifting": "fickian"})
+def still_water_with_shifting(tmp_path, t_end: float) -> dict:
+    scene = load_scene("still-tank-3d", {"t_end": t_end, "output_interval": 0.0, "shifting": "fickian"})
     record = run_scene(scene, tmp_path / "still", progress=False, snapshots=False, checkpoints=False)
     assert record["status"] == "ok" and record["particles_lost"] == 0
     assert "shifting:fickian" in record["effects"]
     m = record["monitors"]
     assert m["energy_growth_max_over_scale"] < 0.005
     assert m["wall_distance_min_over_dx"] > 0.1
-    v = record["validation"]
+    assert record["validation"]["escaped_max"] == 0
+    return record["validation"]
+
+
+def test_still_water_3d_with_shifting(tmp_path):
+    """still-tank-3d (dx = H/12) for 2 s with shifting: every monitor holds, the surface stays within dx/2 of
+    the nominal depth, the bulk probes within 2 % (of rho0 g H) of rho0 g (eta - z), eta the level gauge's, and
+    the speeds no higher than without shifting (the start-up's sloshing still dominates them at 2 s). Measured on
+    2 CPU cores (docs/physics.md): without shifting 0.31 dx low, 2.4 %, the fastest particle 13.7 % of
+    sqrt(g H), the 99th percentile 8.8 %; with it 0.30 dx, 0.64 %, 14.0 %, 9.2 %."""
+    v = still_water_with_shifting(tmp_path, 2.0)
     assert abs(v["surface_drop_over_dx"]) < 0.5
     assert v["max_error_bulk_vs_surface"] < 0.02
     assert v["speed_max_over_sqrt_gH"] < 0.16 and v["speed_p99_over_sqrt_gH"] < 0.11
-    assert v["escaped_max"] == 0
 
 
 def front_errors(tmp_path, dx: float) -> dict:
