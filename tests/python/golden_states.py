@@ -35,6 +35,7 @@ CASES: dict[str, dict] = {
     "channel-inflow": {"dx": 0.01},
     "spheric-2": {"dx": 0.1},
     "friction-channel-2d": {"c_rough": 0.001},
+    "hydraulic-jump": {},
 }
 #: Effect variants (name -> (case, settings)): every effect a scene can switch on, so a refactor of a term keeps
 #: its bits too.

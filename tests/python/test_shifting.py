@@ -126,6 +126,15 @@ def still_water_with_shifting(tmp_path, t_end: float) -> dict:
     return record["validation"]
 
 
+def test_still_water_3d_with_shifting_half_a_second(tmp_path):
+    """CI's 3D check (the 2 s run below costs 93 s of one CI worker, more than the issue's CI budget: it is the
+    validate suite's): still-tank-3d at H/12 for 0.5 s with shifting keeps every monitor (through the start-up's
+    sloshing) and its surface within dx/2 of the nominal depth."""
+    v = still_water_with_shifting(tmp_path, 0.5)
+    assert abs(v["surface_drop_over_dx"]) < 0.5
+
+
+@pytest.mark.validate
 def test_still_water_3d_with_shifting(tmp_path):
     """still-tank-3d (dx = H/12) for 2 s with shifting: every monitor holds, the surface stays within dx/2 of
     the nominal depth, the bulk probes within 2 % (of rho0 g H) of rho0 g (eta - z), eta the level gauge's, and

@@ -6,7 +6,16 @@ case is a module here and its entry in CASES."""
 from __future__ import annotations
 
 from ..model.errors import InputError
-from . import channel_2d, channel_inflow, dam_break_2d, dam_break_3d, friction_channel, spheric_2, still_tank
+from . import (
+    channel_2d,
+    channel_inflow,
+    dam_break_2d,
+    dam_break_3d,
+    friction_channel,
+    hydraulic_jump,
+    spheric_2,
+    still_tank,
+)
 
 #: case name -> (module, variant)
 CASES = {
@@ -20,6 +29,7 @@ CASES = {
     "couette-2d": (channel_2d, "couette"),
     "channel-inflow": (channel_inflow, "2d"),
     "friction-channel-2d": (friction_channel, "2d"),
+    "hydraulic-jump": (hydraulic_jump, "2d"),
     "spheric-2": (spheric_2, "kleefsman"),
 }
 
