@@ -45,7 +45,7 @@ def test_the_calibration_converges_and_a_scene_uses_it(tmp_path):
     assert abs(implied_depth_error(result["residual"])) < 0.02
     cond = result["conditions"]
     assert cond["effect_set"] == "wendland-artificial-lj_friction" and cond["dx"] == 0.1
-    assert cond["wall_dx_over_dx"] == 0.2 and cond["h_over_dx"] == 1.5
+    assert cond["wall_dx_over_dx"] == 0.1 and cond["h_over_dx"] == 1.5
     saved = json.loads((out / "calibration.json").read_text())
     assert saved["c_rough"] == result["c_rough"]
     with (out / "members.csv").open() as f:

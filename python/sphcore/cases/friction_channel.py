@@ -3,7 +3,9 @@
 docs/friction.md, `sphcore calibrate-friction`).
 
 A wide open channel (2D: per metre of width, hydraulic radius R = y) on a slope S0, periodic along the flow, its
-floor a row of Lennard-Jones wall particles with the friction of METHOD.md eq. 6 (`c_rough`). It starts at
+floor a row of Lennard-Jones wall particles with the friction of METHOD.md eq. 6 (`c_rough`), 0.1 dx apart by
+default (a coarser bed locks the first fluid row into its corrugation, and then the calibration does not hold:
+docs/friction.md). It starts at
 uniform flow as Manning's law gives it for the target n: the depth y of whole particle rows nearest the normal
 depth of the unit discharge q, y_n = (n q / S0^(1/2))^(3/5), moving at Manning's velocity for that depth,
 V = y^(2/3) S0^(1/2) / n, with hydrostatic densities under gravity g cos(theta) across the bed. Where the
@@ -78,10 +80,10 @@ def parameters(variant: str) -> dict[str, Parameter]:
     p["slope"] = Parameter(0.001, "bed slope S0", in_range(1e-5, 0.5))
     p["dx"] = Parameter(0.1, "initial particle spacing (m): 10 rows over the default 1 m depth", positive)
     p["wall_dx_over_dx"] = Parameter(
-        0.2,
-        "bed particle spacing over dx (at 0.5 the first row locks into the bed particles' corrugation and C_rough "
-        "no longer acts: docs/friction.md)",
-        in_range(0.1, 1.0),
+        0.1,
+        "bed particle spacing over dx (at 0.5 the first row locks into the bed particles' corrugation at once and "
+        "C_rough no longer acts; at 0.2 it locks after about 30 s; at 0.1 it slides: docs/friction.md)",
+        in_range(0.05, 1.0),
     )
     p["c_rough"] = Parameter(0.0, "wall friction C_rough (METHOD.md eq. 6) of the bed", in_range(0.0, 100.0))
     p["length_over_dx"] = Parameter(40, "periodic bed length over dx", in_range(8, 100000))
