@@ -21,6 +21,7 @@ SCALES = (1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0)
 CASES = {
     "still-tank-2d": {"t_end": 1.0},
     "dam-break-2d": {"dx": 0.005, "t_end": 0.6},
+    "hydraulic-jump": {"t_end": 1.0},
 }
 
 
