@@ -107,25 +107,25 @@ template <> BackendId choice_from<BackendId>(const py::handle& v, const char*)
     require(name == "omp" || name == "cuda", "backend must be 'omp' or 'cuda' (got '" + name + "')");
     return name == "omp" ? BackendId::omp : BackendId::cuda;
 }
+/// A step's choice (outside the vocabulary: name_of(E) names its `count` values) from its name or enum value;
+/// `expected` is the message's "must be ..." part.
+template <class E> E step_choice_from(const py::handle& v, int count, const char* expected)
+{
+    if (py::isinstance<E>(v))
+        return v.cast<E>();
+    const auto name = v.cast<std::string>();
+    for (int k = 0; k < count; ++k)
+        if (name == name_of(static_cast<E>(k)))
+            return static_cast<E>(k);
+    throw InputError(std::string(expected) + " (got '" + name + "')");
+}
 template <> DensityFilter choice_from<DensityFilter>(const py::handle& v, const char*)
 {
-    if (py::isinstance<DensityFilter>(v))
-        return v.cast<DensityFilter>();
-    const auto name = v.cast<std::string>();
-    for (int k = 0; k < 3; ++k)
-        if (name == name_of(static_cast<DensityFilter>(k)))
-            return static_cast<DensityFilter>(k);
-    throw InputError("density_filter must be none, global or hydrostatic (got '" + name + "')");
+    return step_choice_from<DensityFilter>(v, 3, "density_filter must be none, global or hydrostatic");
 }
 template <> Shifting choice_from<Shifting>(const py::handle& v, const char*)
 {
-    if (py::isinstance<Shifting>(v))
-        return v.cast<Shifting>();
-    const auto name = v.cast<std::string>();
-    for (int k = 0; k < 2; ++k)
-        if (name == name_of(static_cast<Shifting>(k)))
-            return static_cast<Shifting>(k);
-    throw InputError("shifting must be none or fickian (got '" + name + "')");
+    return step_choice_from<Shifting>(v, 2, "shifting must be none or fickian");
 }
 
 /// One field of SolverConfig as Python sees it: read as a plain value, written from one.

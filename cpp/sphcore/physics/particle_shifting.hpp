@@ -34,7 +34,7 @@ template <class Real> struct ShiftParams
 {
     Real mass;        ///< of a fluid particle
     Real coef;        ///< A h dt: D_a = coef max(|u_a|, speed_floor)
-    Real speed_floor; ///< c0 / 10
+    Real speed_floor; ///< shift_speed_floor_over_c0 c0
     Real surface_div; ///< dim - shift_surface_band: below it a particle is near the free surface
     Real max_shift;   ///< the largest shift (m)
     Real wall_gap2;   ///< no shift this close to a wall particle (squared: max(dx, 2 r0)^2, the first row)
@@ -46,6 +46,15 @@ template <class Real, int Dim> SPHCORE_INLINE void remove_normal(Vec<Real, Dim>&
     const Real n2 = norm2(n);
     if (n2 > Real(0))
         d -= n * (dot(d, n) / n2);
+}
+
+/// Adds the direction from wall particle b into the fluid, weighted by W(r_ab): summed over a flat wall's particles
+/// the sideways parts cancel and the wall's normal is left.
+template <class Real, int Dim, class Kernel>
+SPHCORE_INLINE void add_wall_direction(Vec<Real, Dim>& sum, const Kernel& kernel, const Vec<Real, Dim>& r_ab, Real r)
+{
+    if (r > Real(0))
+        sum += r_ab * (kernel.W(r) / r);
 }
 
 /// The first of the shift's two loops: marks the free surface. A fluid particle whose div r is below
@@ -73,8 +82,7 @@ template <class Real, int Dim, class Kernel> struct SurfaceMarker
             const Real r = sqrt(r2);
             if (p.kind[b] == Kind::Wall)
             {
-                if (r > Real(0))
-                    wall_normal += r_ab * (kernel.W(r) / r);
+                add_wall_direction(wall_normal, kernel, r_ab, r);
                 return;
             }
             const Real v_b = prm.mass / p.rho[b];
@@ -124,9 +132,7 @@ template <class Real, int Dim, class Kernel> struct ShiftStep
             const Real r = sqrt(r2);
             if (p.kind[b] == Kind::Wall)
             {
-                // from the wall into the fluid, weighted so that a flat wall's sideways parts cancel
-                if (r > Real(0))
-                    wall_normal += r_ab * (kernel.W(r) / r);
+                add_wall_direction(wall_normal, kernel, r_ab, r);
                 if (r2 < nearest_r2)
                 {
                     nearest_r2 = r2;

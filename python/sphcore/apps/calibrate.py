@@ -42,6 +42,7 @@ import numpy as np
 from ..cases.friction_channel import G, manning_normal_depth
 from ..cases.loader import load_scene
 from ..model.errors import InputError
+from ..model.scene import effect_set_name
 from ..run.runner import git_commit
 from ..support.atomic import make_writable_folder, write_json, write_text
 from ..support.plots import pyplot, save_png
@@ -193,7 +194,7 @@ def calibrate_friction(
         "kernel": p["kernel"],
         "viscosity": scene.viscosity,
         "density_treatment": scene.density_treatment,
-        "effect_set": load_scene(CASE, dict(target, c_rough=1.0)).effect_set(),
+        "effect_set": effect_set_name(p["kernel"], scene.viscosity, "lj_friction", scene.diffusion),
         "backend": backend,
         "precision": precision,
         "window_s": [p["accel_window_start"], p["t_end"]],
