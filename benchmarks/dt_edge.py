@@ -4,6 +4,7 @@ until a run breaks (the solver's divergence check or a monitor, exit code 3); re
 and the largest stable one, for both coefficients together, the acoustic one alone and the force one alone.
 
 Usage: python3 benchmarks/dt_edge.py [--cases still-tank-2d dam-break-2d] [--backend omp] [--precision double]
+    [--presets default paper] [--modes both acoustic force]
 Prints a markdown table. The default preset must stay at most half of the edge (s_stable >= 2)."""
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ CASES = {
     "still-tank-2d": {"t_end": 1.0},
     "dam-break-2d": {"dx": 0.005, "t_end": 0.6},
     "hydraulic-jump": {"t_end": 1.0},
+    "chute": {"t_end": 0.5},
+    "plunging-jet": {"t_end": 1.0},
 }
 
 
@@ -58,6 +61,8 @@ def main() -> None:
     ap.add_argument("--cases", nargs="+", default=list(CASES))
     ap.add_argument("--backend", default="omp")
     ap.add_argument("--precision", default="double")
+    ap.add_argument("--presets", nargs="+", default=list(DT_PRESETS), choices=list(DT_PRESETS))
+    ap.add_argument("--modes", nargs="+", default=["both", "acoustic", "force"], choices=["both", "acoustic", "force"])
     args = ap.parse_args()
     print(f"time-step edge, {args.backend}/{args.precision}, {platform.node()}, {time.strftime('%Y-%m-%d')}")
     print(
@@ -65,8 +70,8 @@ def main() -> None:
     )
     print("|---|---|---|---|---|---|---|")
     for case in args.cases:
-        for preset in ("default", "paper"):
-            for mode in ("both", "acoustic", "force"):
+        for preset in args.presets:
+            for mode in args.modes:
                 r = edge(case, preset, mode, args.backend, args.precision)
                 broke = r["broke"] if r["broke"] is not None else f"> {SCALES[-1]}"
                 print(

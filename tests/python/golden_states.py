@@ -36,6 +36,8 @@ CASES: dict[str, dict] = {
     "spheric-2": {"dx": 0.1},
     "friction-channel-2d": {"c_rough": 0.001},
     "hydraulic-jump": {},
+    "chute": {},
+    "plunging-jet": {},
 }
 #: Effect variants (name -> (case, settings)): every effect a scene can switch on, so a refactor of a term keeps
 #: its bits too.

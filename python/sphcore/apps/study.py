@@ -66,6 +66,7 @@ import numpy as np
 
 from .. import _core
 from ..cases import lookup
+from ..cases.loader import with_preset
 from ..engine.backends import check_backend
 from ..model.errors import InputError
 from ..model.parameters import parse_value, resolve
@@ -173,7 +174,7 @@ def _case_spec(case: str):
         return None
 
     module, variant = lookup(case)
-    return module.parameters(variant)
+    return with_preset(module, variant, {}, case)[0]
 
 
 def typed_factors(case: str, factors: dict[str, list], overrides: dict) -> dict[str, list]:

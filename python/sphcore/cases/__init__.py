@@ -9,10 +9,12 @@ from ..model.errors import InputError
 from . import (
     channel_2d,
     channel_inflow,
+    chute,
     dam_break_2d,
     dam_break_3d,
     friction_channel,
     hydraulic_jump,
+    plunging_jet,
     spheric_2,
     still_tank,
 )
@@ -30,6 +32,8 @@ CASES = {
     "channel-inflow": (channel_inflow, "2d"),
     "friction-channel-2d": (friction_channel, "2d"),
     "hydraulic-jump": (hydraulic_jump, "2d"),
+    "chute": (chute, "2d"),
+    "plunging-jet": (plunging_jet, "2d"),
     "spheric-2": (spheric_2, "kleefsman"),
 }
 

@@ -77,7 +77,7 @@ def parameters(variant: str) -> dict[str, Parameter]:
     p["unit_discharge"] = Parameter(
         1.58, "unit discharge q (m^2/s): sets the normal depth (1 m at the defaults)", positive
     )
-    p["slope"] = Parameter(0.001, "bed slope S0", in_range(1e-5, 0.5))
+    p["slope"] = Parameter(0.001, "bed slope S0 = tan(theta)", in_range(1e-5, 2.0))
     p["dx"] = Parameter(0.1, "initial particle spacing (m): 10 rows over the default 1 m depth", positive)
     p["wall_dx_over_dx"] = Parameter(
         0.1,

@@ -14,7 +14,11 @@ Gauges: a line of device level gauges along the channel, every dx (level_surface
 the last half of the run: the toe (per sample, the first point past the inlet's zone whose depth exceeds
 y1 + (y2 - y1) / 4; its mean and its drift, the difference of its running mean between the halves of the window),
 y1 and F1 = q / (y1 sqrt(g y1)) between 2 and 5 y1 upstream of the mean toe, y2 over the last third of the way
-from the toe + 6 y2 to the outlet's slab, and y2 / y1 against Bélanger at the measured F1.
+from the toe + 6 y2 to the outlet's slab, and y2 / y1 against Bélanger at the measured F1; the roller's length,
+from the mean toe to where the time-averaged surface velocity (a host gauge: in bins 2 dx long, the mean u of the
+fluid within 1.5 dx of the bin's highest particle; u_surface_<k>_m_s) turns from backward to forward, against
+Hager, Bremen and Kawagoshi (1990), L_r / y1 = 160 tanh(F1 / 20) - 12 (issue 27 bounds it at 20 % for F1 >= 4.5
+only; at F1 = 3 the jump oscillates).
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ import numpy as np
 from .. import _core
 from ..model import geometry
 from ..model.errors import InputError
-from ..model.gauges import LevelLineGauge
+from ..model.gauges import HostGauge, LevelLineGauge
 from ..model.inlets import Inlet
 from ..model.outlets import Outlet
 from ..model.parameters import COMMON, Parameter, in_range, positive
@@ -123,6 +127,24 @@ def build(params: dict, variant: str) -> Scene:
     n = int(math.floor(length / dx))
     top = float(scene.hi[1]) - 1e-9
     scene.device_gauges = [LevelLineGauge("surface", (0.5 * dx,), (0.5 * dx + (n - 1) * dx,), n, bottom=0.0, top=top)]
+    # the surface velocity in bins 2 dx long: the mean u of the fluid within 1.5 dx of the bin's highest particle
+    step = 2 * dx
+    n_bins = int(math.floor(length / step))
+
+    def surface_velocity(state) -> dict:
+        pos, vel = state["fluid_pos"], state["fluid_vel"]
+        k = np.floor(pos[:, 0] / step).astype(int)
+        inside = (k >= 0) & (k < n_bins)
+        k, y, u = k[inside], pos[inside, 1], vel[inside, 0]
+        top = np.full(n_bins, -np.inf)
+        np.maximum.at(top, k, y)
+        near = y > top[k] - 1.5 * dx
+        count = np.bincount(k[near], minlength=n_bins)
+        total = np.bincount(k[near], u[near], minlength=n_bins)
+        mean = np.where(count > 0, total / np.maximum(count, 1), np.nan)
+        return {f"u_surface_{i}_m_s": float(v) for i, v in enumerate(mean)}
+
+    scene.gauges.append(HostGauge(surface_velocity, fields=("pos", "vel")))
     scene.data.update(
         {
             "y1": y1,
@@ -130,6 +152,7 @@ def build(params: dict, variant: str) -> Scene:
             "V1": V1,
             "q": q,
             "x": 0.5 * dx + np.arange(n) * dx,
+            "x_surface": (np.arange(n_bins) + 0.5) * step,
             "buffer": buffer,
             "slab": scene.outlets[0].slab_width(scene),
             "length": length,
@@ -137,6 +160,39 @@ def build(params: dict, variant: str) -> Scene:
     )
     scene.validation = lambda g: jump_validation(scene, g)
     return scene
+
+
+def hager_roller_length(froude: float) -> float:
+    """The roller's length over y1, Hager, Bremen and Kawagoshi (1990): L_r / y1 = 160 tanh(F1 / 20) - 12
+    (2 < F1 < 16, wide channels; validation README)."""
+    return 160.0 * math.tanh(froude / 20.0) - 12.0
+
+
+def roller(scene: Scene, gauges: dict, window: np.ndarray, toe: float, y1: float, froude: float) -> dict:
+    """The roller's length: from the mean toe to where the time-averaged surface velocity turns from backward
+    (the roller's top flows towards the toe) to forward, against Hager et al.'s; None where no backward surface
+    flow is found past the toe."""
+    xs = np.asarray(scene.data["x_surface"])
+    key = "u_surface_{}_m_s"
+    if key.format(0) not in gauges:
+        return {}
+    u = np.column_stack([np.asarray(gauges[key.format(k)], dtype=float) for k in range(len(xs))])
+    mean = np.nanmean(u[window], axis=0)
+    past = np.nonzero(xs > toe)[0]
+    back = [i for i in past if mean[i] < 0]
+    out = {"roller_length_hager_m": hager_roller_length(froude) * y1}
+    if not back:
+        out["roller_length_m"] = None
+        return out
+    end = None
+    for i in range(back[0], len(xs)):
+        if mean[i] >= 0:
+            end = float(xs[i - 1] + (xs[i] - xs[i - 1]) * (-mean[i - 1]) / (mean[i] - mean[i - 1]))
+            break
+    out["roller_length_m"] = None if end is None else end - toe
+    if end is not None:
+        out["roller_length_error"] = (end - toe) / out["roller_length_hager_m"] - 1.0
+    return out
 
 
 def jump_validation(scene: Scene, gauges: dict) -> dict:
@@ -177,6 +233,7 @@ def jump_validation(scene: Scene, gauges: dict) -> dict:
     y2 = float(mean[down].mean())
     F1 = d["q"] / (y1 * math.sqrt(G * y1))
     ratio = y2 / y1
+    out.update(roller(scene, gauges, window, toe, y1, F1))
     out.update(
         y1_m=y1,
         y2_m=y2,

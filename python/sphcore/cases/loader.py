@@ -8,9 +8,25 @@ import traceback
 from pathlib import Path
 
 from ..model.errors import InputError
-from ..model.parameters import resolve
+from ..model.parameters import Parameter, resolve
 from ..model.scene import Scene
 from . import lookup
+
+
+def with_preset(module, variant: str, overrides: dict, case: str) -> tuple[dict, dict]:
+    """A case's parameters and the overrides with its preset's: a case with PRESETS (name -> overrides) takes
+    `preset` ("ci", its defaults, or one of those names); the preset's values go under the user's own --set."""
+    spec = module.parameters(variant)
+    presets = getattr(module, "PRESETS", None)
+    if not presets:
+        return spec, overrides
+    spec["preset"] = Parameter(
+        "ci",
+        f"a set of parameters: ci (the defaults, sized for CI) or {', '.join(sorted(presets))} (see the case's docstring)",
+        choices=("ci", *sorted(presets)),
+    )
+    chosen = overrides.get("preset", "ci")
+    return spec, {**presets.get(chosen, {}), **overrides}
 
 
 def load_scene(case: str, overrides: dict | None = None) -> Scene:
@@ -43,7 +59,8 @@ def load_scene(case: str, overrides: dict | None = None) -> Scene:
             raise InputError(f"scene file {case}: build() must return a sphcore.Scene, not {type(scene).__name__}")
     else:
         module, variant = lookup(case)
-        params = resolve(module.parameters(variant), overrides, case)
+        spec, overrides = with_preset(module, variant, overrides, case)
+        params = resolve(spec, overrides, case)
         scene = module.build(params, variant)
     scene.validate()
     return scene
