@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""Issue 27, the chute and the plunging jet at their CI sizes (2D), and the cases' `preset=long`.
+"""Issue 27, the chute and the plunging jet at their CI sizes (2D), and the cases' `preset=long` (the chute's, the
+jet's, spheric-2's to 6 s and the 3D dam break's to t sqrt(g/H) = 15).
 
 Each run asserts the monitors (no NaN, no fluid through a wall, density in a band, no energy growth, nothing lost
 through the domain's edge) and its hydraulics: the chute's section discharges within 2 % of the inlet's and its
@@ -76,11 +77,11 @@ def test_plunging_jet(tmp_path):
     assert v["momentum_share"] > 0.1, v  # the jet's momentum is a tenth of the force or more: the check sees it
 
 
-@pytest.mark.parametrize("case", ["chute", "plunging-jet"])
+@pytest.mark.parametrize("case", ["chute", "plunging-jet", "spheric-2", "dam-break-3d"])
 def test_long_preset(case):
     ci, long = load_scene(case, {}), load_scene(case, {"preset": "long"})
     assert ci.params["preset"] == "ci" and long.params["preset"] == "long"
-    assert long.params["t_end"] > ci.params["t_end"] and len(long.fluid) > len(ci.fluid)
+    assert long.params["t_end"] > ci.params["t_end"] and len(long.fluid) >= len(ci.fluid)
     # the user's own --set wins over the preset's
     assert load_scene(case, {"preset": "long", "t_end": "0.5"}).params["t_end"] == 0.5
     with pytest.raises(InputError, match="choose one of ci, long"):

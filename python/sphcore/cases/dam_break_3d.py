@@ -6,7 +6,9 @@ x = 0. Gauges (CONTRACT.md names): pressure at the four sensors of the downstrea
 centreline y = 0.075 m, z = 3, 15, 30, 80 mm), wall pressure gauges (Shepard-interpolated 1.5 h into the water,
 carried to the wall; docs/gauges.md): p_sensor1_Pa ... p_sensor4_Pa; beside them the point probes the sensors
 were before issue 25 (1.5 dx inside the fluid, not carried): p_probe1_Pa ... p_probe4_Pa; water levels at H1-H4 (x = 0.300, 0.865, 1.114, 1.3625 m): the highest fluid
-particle connected to the bulk within a vertical column of radius h, plus dx/2: level_H1_m ... level_H4_m.
+particle connected to the bulk within a vertical column of radius h, plus dx/2: level_H1_m ... level_H4_m; the
+water's force on the downstream wall, fx_wall_N ... (the validation reports its peak and when). `--set preset=long`
+runs to t sqrt(g / H) = 15, past the second impact.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import numpy as np
 
 from ..engine.host_gauges import column_height
 from ..model import geometry
-from ..model.gauges import HostGauge, PointGauge, WallPressureGauge
+from ..model.gauges import ForceGauge, HostGauge, PointGauge, WallPressureGauge
 from ..model.parameters import COMMON, Parameter, positive
 from ..model.scene import Scene
 from ..model.validation import reference
@@ -26,6 +28,8 @@ from ..support.plots import pyplot, save_png
 G = 9.81
 TANK = (1.61, 0.15, 0.6)
 COLUMN = (0.6, 0.3)
+#: `--set preset=long`: past the second wall impact, to t sqrt(g / H) = 15 (issue 27)
+PRESETS = {"long": {"t_end": round(15.0 / math.sqrt(9.81 / COLUMN[1]), 3), "output_interval": 0.1}}
 SENSOR_Z = (0.003, 0.015, 0.030, 0.080)
 LEVEL_X = (0.300, 0.865, 1.114, 1.3625)
 
@@ -89,6 +93,12 @@ def build(params: dict, variant: str = "lobovsky") -> Scene:
     scene.device_gauges = [
         WallPressureGauge(f"sensor{i + 1}", (L, W / 2, z), normal=(-1.0, 0.0, 0.0)) for i, z in enumerate(SENSOR_Z)
     ] + [PointGauge(f"probe{i + 1}", tuple(x), dry=0.0) for i, x in enumerate(probes)]
+    # the water's force on the downstream wall (its particles above the floor's row), for the impacts' peaks
+    scene.device_gauges.append(
+        ForceGauge(
+            "wall", (L - 0.5 * ws, -0.5 * ws, 0.5 * ws), (L + 0.5 * ws, W + 0.5 * ws, params["wall_height"] + ws)
+        )
+    )
 
     def gauges(state) -> dict:
         pos = state["fluid_pos"]
@@ -119,7 +129,7 @@ def impact_validation(scene: Scene, g: dict) -> dict:
     # within one sample at t* = 2.445); the kernel-interpolated probe rises over a few dx of front travel.
     t_hit = first_impact_time(t, np.asarray(g["p_sensor1_Pa"]), 0.05 * scene.params["rho0"] * G * H)
     scaled = t_hit * math.sqrt(G / H) if t_hit is not None else None
-    return {
+    out = {
         "impact": {
             "t_s": t_hit,
             "t_nondim": scaled,
@@ -127,6 +137,16 @@ def impact_validation(scene: Scene, g: dict) -> dict:
             "relative_error": abs(scaled - 2.4) / 2.4 if scaled is not None else None,
         }
     }
+    if "fx_wall_N" in g and len(t):
+        fx = np.asarray(g["fx_wall_N"], dtype=float)
+        k = int(np.nanargmax(fx))
+        out["wall_force"] = {
+            "peak_N": float(fx[k]),
+            "peak_t_nondim": float(t[k] * math.sqrt(G / H)),
+            "peak_over_column_weight": float(fx[k] / (scene.params["rho0"] * G * COLUMN[0] * TANK[1] * H)),
+            "dx_m": scene.dx,
+        }
+    return out
 
 
 def report(scene: Scene, run_dir, g: dict) -> list[str]:

@@ -10,14 +10,15 @@ density_treatment=delta, c0 46 m/s). Device gauges only (no host copy per sample
 x = 0.496, 0.992, 1.488, 2.638 m (y = 0.5 m), `level_H<k>_m`; pressures P1-P4 on the box's front face
 (x = 0.8245 m, y = 0.5 m; z = 0.021, 0.061, 0.101, 0.141 m) and P5-P8 on its top (z = 0.161 m; x = 0.8035,
 0.7635, 0.7235, 0.6835 m), Shepard-interpolated 1.5 dx into the water (0 while dry), `p_P<k>_Pa`. Scalable by dx:
-0.02 m gives about 85,000 fluid particles, 0.01 m about 680,000."""
+0.02 m gives about 85,000 fluid particles, 0.01 m about 680,000. A force gauge on the box (fx_box_N, ...); the
+validation reports the peak of its force along the flow and when; `--set preset=long` runs to 6 s."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from ..model import geometry
-from ..model.gauges import LevelGauge, PointGauge
+from ..model.gauges import ForceGauge, LevelGauge, PointGauge
 from ..model.parameters import COMMON, Parameter, positive
 from ..model.scene import Scene
 
@@ -25,6 +26,8 @@ G = 9.81
 TANK = (3.22, 1.0, 1.0)
 WATER = (1.992, 3.22, 0.55)  # x from, x to, depth
 BOX = ((0.6635, 0.2985, 0.0), (0.8245, 0.7015, 0.161))
+#: `--set preset=long`: issue 27's run to 6 s (the box's force, the monitors over the whole sloshing)
+PRESETS = {"long": {"t_end": 6.0, "output_interval": 0.5}}
 LEVEL_X = (0.496, 0.992, 1.488, 2.638)
 FRONT_Z = (0.021, 0.061, 0.101, 0.141)
 TOP_X = (0.8035, 0.7635, 0.7235, 0.6835)
@@ -105,5 +108,22 @@ def build(params: dict, variant: str = "kleefsman") -> Scene:
     front = [PointGauge(f"P{i + 1}", (x1 + inset, 0.5, z), dry=0.0) for i, z in enumerate(FRONT_Z)]
     top = [PointGauge(f"P{i + 5}", (x, 0.5, z1 + inset), dry=0.0) for i, x in enumerate(TOP_X)]
     levels = [LevelGauge(f"H{i + 1}", (x, 0.5), bottom=0.0, top=H) for i, x in enumerate(LEVEL_X)]
-    scene.device_gauges = front + top + levels
+    # the water's force on the box (its wall particles above the floor's row)
+    ws = params["wall_dx_over_dx"] * dx
+    (bx0, by0, _), (bx1, by1, bz1) = BOX
+    force = ForceGauge(
+        "box", (bx0 - 0.5 * ws, by0 - 0.5 * ws, 0.5 * ws), (bx1 + 0.5 * ws, by1 + 0.5 * ws, bz1 + 0.5 * ws)
+    )
+    scene.device_gauges = front + top + levels + [force]
+    scene.validation = lambda g: box_force(scene, g)
     return scene
+
+
+def box_force(scene: Scene, g: dict) -> dict:
+    """The peak of the water's force on the box along the flow (-x: the water comes from +x) and when."""
+    t = np.asarray(g["t_s"], dtype=float)
+    if "fx_box_N" not in g or not len(t):
+        return {}
+    fx = -np.asarray(g["fx_box_N"], dtype=float)
+    k = int(np.nanargmax(fx))
+    return {"box_force": {"peak_N": float(fx[k]), "peak_t_s": float(t[k]), "dx_m": scene.dx}}
