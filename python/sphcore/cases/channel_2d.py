@@ -41,7 +41,7 @@ from .. import _core
 from ..engine.host_gauges import binned_mean
 from ..model.errors import InputError
 from ..model.gauges import HostGauge
-from ..model.parameters import COMMON, Parameter, in_range, positive
+from ..model.parameters import COMMON, Parameter, in_range, intervals, positive
 from ..model.scene import Scene
 from ..support.plots import pyplot, save_png
 
@@ -81,10 +81,7 @@ def parameters(variant: str) -> dict[str, Parameter]:
         p["body_force"] = Parameter(F_MORRIS, "body force per unit mass F along x (m/s^2)", positive)
     else:
         p["plate_speed"] = Parameter(V0_MORRIS, "speed V0 of the upper plate along x (m/s)", positive)
-    p["output_interval"] = Parameter(
-        0.0, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check
-    )
-    p["gauge_interval"] = Parameter(0.0025, "seconds between gauge samples", positive)
+    p.update(intervals(0.0, 0.0025))
     return p
 
 

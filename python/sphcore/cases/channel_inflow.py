@@ -29,7 +29,7 @@ from ..model.errors import InputError
 from ..model.gauges import DischargeGauge, HostGauge, LevelGauge
 from ..model.inlets import Inlet, parse_hydrograph
 from ..model.outlets import Outlet
-from ..model.parameters import COMMON, Parameter, in_range, non_negative, positive
+from ..model.parameters import COMMON, Parameter, in_range, intervals, non_negative, positive
 from ..model.scene import Scene
 
 G = 9.81
@@ -69,10 +69,7 @@ def parameters(variant: str) -> dict[str, Parameter]:
         non_negative,
     )
     p["steady_from"] = Parameter(0.6, "start of the steady window of the validation (s)", non_negative)
-    p["output_interval"] = Parameter(
-        0.1, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check
-    )
-    p["gauge_interval"] = Parameter(0.01, "seconds between gauge samples", positive)
+    p.update(intervals(0.1, 0.01))
     return p
 
 

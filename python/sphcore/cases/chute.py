@@ -43,7 +43,7 @@ from ..model.errors import InputError
 from ..model.gauges import DischargeGauge, HostGauge
 from ..model.inlets import Inlet
 from ..model.outlets import Outlet
-from ..model.parameters import COMMON, Parameter, in_range, non_negative, positive
+from ..model.parameters import COMMON, Parameter, in_range, intervals, non_negative, positive
 from ..model.scene import Scene
 
 G = 9.81
@@ -119,10 +119,7 @@ def parameters(variant: str) -> dict[str, Parameter]:
         non_negative,
     )
     p["t_end"] = Parameter(1.0, "simulated time (s)", positive)
-    p["output_interval"] = Parameter(
-        0.1, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check
-    )
-    p["gauge_interval"] = Parameter(0.01, "seconds between gauge samples", positive)
+    p.update(intervals(0.1, 0.01))
     return p
 
 

@@ -20,7 +20,7 @@ import numpy as np
 from ..engine.host_gauges import column_height, surge_front
 from ..model import geometry
 from ..model.gauges import HostGauge
-from ..model.parameters import COMMON, Parameter, in_range, positive
+from ..model.parameters import COMMON, Parameter, in_range, intervals, positive
 from ..model.scene import Scene
 from ..model.validation import front_error, reference
 from ..support.plots import pyplot, save_png
@@ -43,10 +43,7 @@ def parameters(variant: str) -> dict[str, Parameter]:
         p["column_width"] = Parameter(L_KO, "column width L (m)", positive)
         p["tank_length_over_width"] = Parameter(4.0, "tank length over L", in_range(1.5, 50.0))
     p["column_aspect"] = Parameter(2.0, "column height over width (n^2)", in_range(0.25, 10.0))
-    p["output_interval"] = Parameter(
-        0.02, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check
-    )
-    p["gauge_interval"] = Parameter(0.001, "seconds between gauge samples", positive)
+    p.update(intervals(0.02, 0.001))
     return p
 
 

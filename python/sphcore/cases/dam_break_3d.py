@@ -20,7 +20,7 @@ import numpy as np
 from ..engine.host_gauges import column_height
 from ..model import geometry
 from ..model.gauges import ForceGauge, HostGauge, PointGauge, WallPressureGauge
-from ..model.parameters import COMMON, Parameter, positive
+from ..model.parameters import COMMON, Parameter, intervals, positive
 from ..model.scene import Scene
 from ..model.validation import reference
 from ..support.plots import pyplot, save_png
@@ -42,10 +42,7 @@ def parameters(variant: str) -> dict[str, Parameter]:
     # Wall particles every dx/4: at dx/2 the corrugation of the Lennard-Jones wall drags the flow in this
     # narrow tank (measured at dx = 25 mm: front at H4 at t* = 2.40 against 2.17 at dx/4; experiment 2.15).
     p["wall_dx_over_dx"] = Parameter(0.25, "wall particle spacing over dx", COMMON["wall_dx_over_dx"].check)
-    p["output_interval"] = Parameter(
-        0.05, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check
-    )
-    p["gauge_interval"] = Parameter(0.0025, "seconds between gauge samples", positive)
+    p.update(intervals(0.05, 0.0025))
     return p
 
 

@@ -34,7 +34,7 @@ import numpy as np
 from ..model import geometry
 from ..model.errors import InputError
 from ..model.gauges import HostGauge
-from ..model.parameters import COMMON, Parameter, in_range, positive
+from ..model.parameters import COMMON, Parameter, in_range, intervals, positive
 from ..model.scene import Scene
 
 G = 9.81
@@ -96,10 +96,7 @@ def parameters(variant: str) -> dict[str, Parameter]:
     p["accel_window_start"] = Parameter(
         0.3, "start of the window the mean acceleration is fitted over (s; after the start-up)", in_range(0.0, 1e6)
     )
-    p["output_interval"] = Parameter(
-        0.0, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check
-    )
-    p["gauge_interval"] = Parameter(0.02, "seconds between gauge samples", positive)
+    p.update(intervals(0.0, 0.02))
     return p
 
 

@@ -33,7 +33,7 @@ from ..model.errors import InputError
 from ..model.gauges import HostGauge, LevelLineGauge
 from ..model.inlets import Inlet
 from ..model.outlets import Outlet
-from ..model.parameters import COMMON, Parameter, in_range, positive
+from ..model.parameters import COMMON, Parameter, in_range, intervals, positive
 from ..model.scene import Scene
 
 G = 9.81
@@ -59,10 +59,7 @@ def parameters(variant: str) -> dict[str, Parameter]:
         in_range(0.1, 1.0),
     )
     p["t_end"] = Parameter(2.0, "simulated time (s)", positive)
-    p["output_interval"] = Parameter(
-        0.1, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check
-    )
-    p["gauge_interval"] = Parameter(0.01, "seconds between gauge samples", positive)
+    p.update(intervals(0.1, 0.01))
     return p
 
 

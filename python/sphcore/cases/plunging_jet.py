@@ -36,7 +36,7 @@ from ..model.errors import InputError
 from ..model.gauges import DischargeGauge, ForceGauge, HostGauge
 from ..model.inlets import Inlet
 from ..model.outlets import Outlet
-from ..model.parameters import COMMON, Parameter, in_range, positive
+from ..model.parameters import COMMON, Parameter, in_range, intervals, positive
 from ..model.scene import Scene
 
 G = 9.81
@@ -67,10 +67,7 @@ def parameters(variant: str) -> dict[str, Parameter]:
     p["pool_length"] = Parameter(1.0, "the pool's length, outlet to outlet (m)", positive)
     p["wall_dx_over_dx"] = Parameter(0.5, "wall particle spacing over dx", in_range(0.05, 1.0))
     p["t_end"] = Parameter(4.0, "simulated time (s): the floor's force sloshes, its mean settles over 2 s", positive)
-    p["output_interval"] = Parameter(
-        0.1, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check
-    )
-    p["gauge_interval"] = Parameter(0.01, "seconds between gauge samples", positive)
+    p.update(intervals(0.1, 0.01))
     return p
 
 

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..model import geometry
 from ..model.gauges import ForceGauge, LevelGauge, PointGauge
-from ..model.parameters import COMMON, Parameter, positive
+from ..model.parameters import COMMON, Parameter, intervals, positive
 from ..model.scene import Scene
 
 G = 9.81
@@ -38,10 +38,7 @@ def parameters(variant: str) -> dict[str, Parameter]:
     p["dx"] = Parameter(0.02, "initial particle spacing (m); 0.02 gives about 85,000 fluid particles", positive)
     p["t_end"] = Parameter(1.0, "simulated time (s); the water reaches the box near t = 0.4 s", positive)
     p["wall_dx_over_dx"] = Parameter(0.5, "wall particle spacing over dx", COMMON["wall_dx_over_dx"].check)
-    p["output_interval"] = Parameter(
-        0.1, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check
-    )
-    p["gauge_interval"] = Parameter(0.005, "seconds between gauge samples", positive)
+    p.update(intervals(0.1, 0.005))
     return p
 
 

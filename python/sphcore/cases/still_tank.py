@@ -30,7 +30,7 @@ from ..engine.host_gauges import shepard, speed_max
 from ..model import geometry
 from ..model.errors import InputError
 from ..model.gauges import HostGauge, LevelGauge
-from ..model.parameters import COMMON, Parameter, in_range, non_negative, positive
+from ..model.parameters import COMMON, Parameter, in_range, intervals, non_negative, positive
 from ..model.scene import Scene
 from ..support.plots import pyplot, save_png
 
@@ -69,10 +69,7 @@ def parameters(variant: str) -> dict[str, Parameter]:
         "start of the time window the validation averages over (s; 0: the last third, t >= 2 t_end / 3)",
         non_negative,
     )
-    p["output_interval"] = Parameter(
-        0.1, "seconds between particle snapshots (0: none)", COMMON["output_interval"].check
-    )
-    p["gauge_interval"] = Parameter(0.01, "seconds between gauge samples", positive)
+    p.update(intervals(0.1, 0.01))
     return p
 
 

@@ -7,6 +7,7 @@ the scene's own units (ratios to dx, to g H) have their defaults here."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import warnings
@@ -224,6 +225,14 @@ def _effect_parameter(q: dict) -> "Parameter":
 COMMON.update({name: _effect_parameter(q) for name, q in EFFECT_PARAMETERS.items()})
 
 DT_PRESETS = {"default": (_SOLVER.dt_acoustic_coef, _SOLVER.dt_force_coef), "paper": (1.5, 0.3)}
+
+
+def intervals(output: float, gauges: float) -> dict[str, Parameter]:
+    """A case's own defaults of the snapshot and gauge intervals (their help and checks stay COMMON's)."""
+    return {
+        "output_interval": dataclasses.replace(COMMON["output_interval"], default=output),
+        "gauge_interval": dataclasses.replace(COMMON["gauge_interval"], default=gauges),
+    }
 
 
 def parse_value(key: str, text: str, default: Any) -> Any:
