@@ -45,6 +45,7 @@ from ..model.inlets import Inlet
 from ..model.outlets import Outlet
 from ..model.parameters import COMMON, Parameter, in_range, intervals, non_negative, positive
 from ..model.scene import Scene
+from ..support.plots import pyplot, save_png
 
 G = 9.81
 SECTIONS = (0.3, 0.55, 0.8)  # over the chute's length
@@ -237,7 +238,54 @@ def build(params: dict, variant: str) -> Scene:
         }
     )
     scene.validation = lambda g: chute_validation(scene, g)
+    scene.reports.append(report)
     return scene
+
+
+def report(scene: Scene, run_dir, g: dict) -> list[str]:
+    """energy_line.png: along the chute, the bed, the water surface and the energy line E = z + d cos theta + V^2
+    / 2g of the mean depths over the last half (V = q / d), against the inlet's energy and the reference profile's
+    surface."""
+    d = scene.data
+    t = np.asarray(g["t_s"], dtype=float)
+    window = t >= 0.5 * float(t[-1])
+    if window.sum() < 2:
+        return []
+    x = np.asarray(d["x"])
+    theta, length, q = d["theta_rad"], d["length"], d["q"]
+    depth = np.nanmean(np.column_stack([np.asarray(g[f"depth_{k}_m"], dtype=float) for k in range(len(x))])[window], 0)
+    start = d["buffer"]
+    released = x > start
+    bed = (length - x) * math.sin(theta)
+    profile = chute_profile(np.maximum(x - start, 0.0), q, d["d0"], theta, d["manning_n_reference"])
+    e_in = specific_energy((length - start) * math.sin(theta), d["d0"], d["V0"], theta)
+    energy = bed + depth * math.cos(theta) + (q / depth) ** 2 / (2 * G)
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(8, 4.5), dpi=110)
+    ax.plot(x, bed, color="0.3", lw=1.5, label="bed")
+    ax.plot(x, bed + depth * math.cos(theta), color="tab:blue", label="water surface (mean, last half)")
+    ax.plot(
+        x[released],
+        bed[released] + profile[released] * math.cos(theta),
+        "--",
+        color="tab:blue",
+        lw=0.8,
+        label="reference profile's surface",
+    )
+    ax.plot(x[released], energy[released], color="tab:red", label="energy line z + d cos(theta) + V^2/2g")
+    ax.axhline(e_in, color="tab:red", ls=":", lw=0.8, label="the inlet's energy")
+    ax.set_xlabel("distance along the bed from the head (m)")
+    ax.set_ylabel("elevation above the foot's bed (m)")
+    n_ref = d["manning_n_reference"]
+    ax.set_title(
+        f"chute {math.degrees(theta):.0f} deg, d0 = {d['d0']:.3g} m, dx = {scene.dx:.3g} m"
+        + (f", friction (n = {n_ref:g})" if n_ref else ", frictionless")
+    )
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    save_png(fig, run_dir / "energy_line.png")
+    return ["energy_line.png"]
 
 
 def specific_energy(z: float, depth: float, speed: float, theta: float) -> float:

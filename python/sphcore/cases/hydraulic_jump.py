@@ -35,6 +35,7 @@ from ..model.inlets import Inlet
 from ..model.outlets import Outlet
 from ..model.parameters import COMMON, Parameter, in_range, intervals, positive
 from ..model.scene import Scene
+from ..support.plots import pyplot, save_png
 
 G = 9.81
 
@@ -156,7 +157,52 @@ def build(params: dict, variant: str) -> Scene:
         }
     )
     scene.validation = lambda g: jump_validation(scene, g)
+    scene.reports.append(report)
     return scene
+
+
+def report(scene: Scene, run_dir, g: dict) -> list[str]:
+    """surface.png: the mean water surface over the last half against the measured y1, the measured y2 and
+    Bélanger's y2 from the measured y1 and F1, the mean toe and the roller's end."""
+    v = jump_validation(scene, g)
+    if "y1_m" not in v:
+        return []
+    d = scene.data
+    x = np.asarray(d["x"])
+    t = np.asarray(g["t_s"], dtype=float)
+    window = t >= 0.5 * float(t[-1])
+    levels = np.column_stack([np.asarray(g[f"level_surface_{k}_m"], dtype=float) for k in range(len(x))])
+    mean = np.nanmean(levels[window], axis=0)
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(8, 4), dpi=110)
+    ax.plot(x, mean, color="tab:blue", label="water surface (mean, last half)")
+    ax.axhline(
+        v["y1_m"], color="0.4", ls=":", lw=0.8, label=f"y1 measured {v['y1_m']:.4g} m (F1 = {v['froude_measured']:.2f})"
+    )
+    ax.axhline(v["y2_m"], color="tab:blue", ls=":", lw=0.8, label=f"y2 measured {v['y2_m']:.4g} m")
+    ax.axhline(
+        v["belanger_ratio"] * v["y1_m"],
+        color="tab:red",
+        ls="--",
+        lw=0.8,
+        label=f"Bélanger's y2 {v['belanger_ratio'] * v['y1_m']:.4g} m ({v['belanger_error']:+.1%})",
+    )
+    ax.axvline(v["toe_m"], color="0.4", lw=0.8, label=f"mean toe {v['toe_m']:.3g} m")
+    if v.get("roller_length_m"):
+        ax.axvline(
+            v["toe_m"] + v["roller_length_m"],
+            color="tab:green",
+            lw=0.8,
+            label=f"roller's end (L_r = {v['roller_length_m']:.3g} m; Hager {v['roller_length_hager_m']:.3g} m)",
+        )
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("level above the bed (m)")
+    ax.set_title(f"hydraulic jump, F1 = {scene.params['froude']:g} nominal, dx = {scene.dx:.3g} m")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    save_png(fig, run_dir / "surface.png")
+    return ["surface.png"]
 
 
 def hager_roller_length(froude: float) -> float:
