@@ -78,7 +78,10 @@ def chute_profile(s: np.ndarray, q: float, d0: float, theta: float, manning_n: f
         return (st - sf) / (ct - q * q / (G * d**3))
 
     if not d0 < crit:
-        raise InputError(f"chute: the inflow depth {d0:.4g} m is not supercritical (critical depth {crit:.4g} m)")
+        raise InputError(
+            f"chute: the inflow depth {d0:.4g} m is not supercritical (critical depth {crit:.4g} m): raise "
+            f"inflow_froude above 1"
+        )
     order = np.argsort(s)
     out = np.empty_like(s)
     d, at = d0, 0.0
@@ -94,7 +97,11 @@ def chute_profile(s: np.ndarray, q: float, d0: float, theta: float, manning_n: f
             d += h * (k1 + 2 * k2 + 2 * k3 + k4) / 6.0
             at += h
             if not (0 < d < crit):
-                raise InputError(f"chute: the profile reaches critical depth at s = {at:.3g} m")
+                raise InputError(
+                    f"chute: the supercritical profile reaches critical depth at s = {at:.3g} m (the friction holds "
+                    f"the flow back more than the slope drives it; a jump would form): steepen slope_deg, lower "
+                    f"manning_n or shorten length_over_depth"
+                )
         out[i] = d
     return out
 

@@ -84,7 +84,8 @@ def build(params: dict, variant: str) -> Scene:
     if z_m > z_inlet - 2 * dx:
         raise InputError(
             f"plunging-jet: the inlet {params['fall']:.3g} m above the pool leaves no room to measure the jet (at "
-            f"{z_m - depth:.3g} m above the surface): raise fall"
+            f"{z_m - depth:.3g} m above the surface, 2 dx below the inlet at least): raise fall above "
+            f"{3 * h + 2 * dx:.3g} m"
         )
     if depth < 6 * dx:
         raise InputError(f"plunging-jet: the pool must be at least 6 dx deep (pool_depth >= {6 * dx:.3g} m)")
