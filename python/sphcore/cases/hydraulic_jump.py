@@ -238,6 +238,36 @@ def roller(scene: Scene, gauges: dict, window: np.ndarray, toe: float, y1: float
     return out
 
 
+def equilibrium_toe(x: np.ndarray, mean: np.ndarray, upstream: np.ndarray, q: float, y2: float) -> dict:
+    """Where Bélanger puts the toe: the first x of the supercritical reach (upstream) whose conjugate depth,
+    belanger(F(x)) y1(x) from the mean depth y1(x) there, falls to the measured y2; the supercritical flow thickens
+    (its F falls) downstream, so its conjugate depth falls too. None where the reach's conjugate depths stay above
+    y2 (Bélanger puts the toe further downstream) or below it (further upstream)."""
+    xs, ys = x[upstream], mean[upstream]
+    good = np.isfinite(ys) & (ys > 0)
+    xs, ys = xs[good], ys[good]
+    if len(xs) < 2:
+        return {}
+    conjugate = np.array([belanger(q / (y * math.sqrt(G * y))) * y for y in ys])
+    below = np.nonzero(conjugate <= y2)[0]
+    out = {"conjugate_depth_range_m": [float(conjugate.min()), float(conjugate.max())]}
+    if below.size == 0:
+        out["belanger_toe_m"] = None
+        out["belanger_toe_note"] = (
+            "the conjugate depths upstream stay above y2: Bélanger puts the toe further downstream"
+        )
+    elif below[0] == 0:
+        out["belanger_toe_m"] = None
+        out["belanger_toe_note"] = (
+            "the conjugate depths upstream are below y2 already: Bélanger puts the toe further upstream"
+        )
+    else:
+        i = int(below[0])
+        f = (conjugate[i - 1] - y2) / (conjugate[i - 1] - conjugate[i])
+        out["belanger_toe_m"] = float(xs[i - 1] + f * (xs[i] - xs[i - 1]))
+    return out
+
+
 def jump_validation(scene: Scene, gauges: dict) -> dict:
     d = scene.data
     x = np.asarray(d["x"])
@@ -277,6 +307,7 @@ def jump_validation(scene: Scene, gauges: dict) -> dict:
     F1 = d["q"] / (y1 * math.sqrt(G * y1))
     ratio = y2 / y1
     out.update(roller(scene, gauges, window, toe, y1, F1))
+    out.update(equilibrium_toe(x, mean, past_inlet & (x < toe - 2 * y1n), d["q"], y2))
     out.update(
         y1_m=y1,
         y2_m=y2,
