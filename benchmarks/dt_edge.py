@@ -17,6 +17,7 @@ import time
 from sphcore import DivergedError, load_scene, run_scene
 from sphcore.model.parameters import DT_PRESETS
 
+MODES = ("both", "acoustic", "force")  # which coefficients are scaled
 SCALES = (1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0)
 #: Short but demanding windows: the still tank through its start-up, the dam break through the surge.
 CASES = {
@@ -62,7 +63,7 @@ def main() -> None:
     ap.add_argument("--backend", default="omp")
     ap.add_argument("--precision", default="double")
     ap.add_argument("--presets", nargs="+", default=list(DT_PRESETS), choices=list(DT_PRESETS))
-    ap.add_argument("--modes", nargs="+", default=["both", "acoustic", "force"], choices=["both", "acoustic", "force"])
+    ap.add_argument("--modes", nargs="+", default=list(MODES), choices=MODES)
     args = ap.parse_args()
     print(f"time-step edge, {args.backend}/{args.precision}, {platform.node()}, {time.strftime('%Y-%m-%d')}")
     print(

@@ -254,18 +254,13 @@ def report(scene: Scene, run_dir, g: dict) -> list[str]:
     / 2g of the mean depths over the last half (V = q / d), against the inlet's energy and the reference profile's
     surface."""
     d = scene.data
-    t = np.asarray(g["t_s"], dtype=float)
-    window = t >= 0.5 * float(t[-1])
+    window, depth, profile, e_in = _along(scene, g)
     if window.sum() < 2:
         return []
     x = np.asarray(d["x"])
     theta, length, q = d["theta_rad"], d["length"], d["q"]
-    depth = np.nanmean(np.column_stack([np.asarray(g[f"depth_{k}_m"], dtype=float) for k in range(len(x))])[window], 0)
-    start = d["buffer"]
-    released = x > start
+    released = x > d["buffer"]
     bed = (length - x) * math.sin(theta)
-    profile = chute_profile(np.maximum(x - start, 0.0), q, d["d0"], theta, d["manning_n_reference"])
-    e_in = specific_energy((length - start) * math.sin(theta), d["d0"], d["V0"], theta)
     energy = bed + depth * math.cos(theta) + (q / depth) ** 2 / (2 * G)
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 4.5), dpi=110)
@@ -295,6 +290,22 @@ def report(scene: Scene, run_dir, g: dict) -> list[str]:
     return ["energy_line.png"]
 
 
+def _along(scene: Scene, gauges: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """What the validation and the plot both read: the window (the last half of the run), the bins' mean depths
+    over it, the reference profile at the bins and the inlet's energy, both from the buffer's end, where the
+    water is released."""
+    d = scene.data
+    theta, length, x = d["theta_rad"], d["length"], np.asarray(d["x"])
+    t = np.asarray(gauges["t_s"], dtype=float)
+    window = t >= 0.5 * float(t[-1])
+    depths = np.column_stack([np.asarray(gauges[f"depth_{k}_m"], dtype=float) for k in range(len(x))])
+    mean = np.nanmean(depths[window], axis=0) if window.any() else np.full(len(x), np.nan)
+    start = d["buffer"]
+    profile = chute_profile(np.maximum(x - start, 0.0), d["q"], d["d0"], theta, d["manning_n_reference"])
+    e_in = specific_energy((length - start) * math.sin(theta), d["d0"], d["V0"], theta)
+    return window, mean, profile, e_in
+
+
 def specific_energy(z: float, depth: float, speed: float, theta: float) -> float:
     """E = z + d cos theta + V^2 / 2g (m): z the bed's elevation, d normal to the bed."""
     return z + depth * math.cos(theta) + speed * speed / (2 * G)
@@ -305,15 +316,11 @@ def chute_validation(scene: Scene, gauges: dict) -> dict:
     theta, length, q = d["theta_rad"], d["length"], d["q"]
     x = np.asarray(d["x"])
     t = np.asarray(gauges["t_s"], dtype=float)
-    window = t >= 0.5 * float(t[-1])
+    window, mean, profile, e_in = _along(scene, gauges)
     if window.sum() < 4:
         return {"note": "too few samples in the last half of the run"}
-    depths = np.column_stack([np.asarray(gauges[f"depth_{k}_m"], dtype=float) for k in range(len(x))])
-    mean = np.nanmean(depths[window], axis=0)
     n_ref = d["manning_n_reference"]
-    start = d["buffer"]  # the inlet's section: where the buffer releases the water
-    profile = chute_profile(np.maximum(x - start, 0.0), q, d["d0"], theta, n_ref)
-    e_in = specific_energy((length - start) * math.sin(theta), d["d0"], d["V0"], theta)
+    start = d["buffer"]
     sections = []
     for k, s in enumerate(d["sections"]):
         depth = float(np.mean(np.asarray(gauges[f"depth_s{k}_m"], dtype=float)[window]))

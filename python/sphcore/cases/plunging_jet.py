@@ -146,11 +146,7 @@ def build(params: dict, variant: str) -> Scene:
     scene.data.update(
         {
             "q": q,
-            "z_inlet": z_inlet,
             "z_m": z_m,
-            "floor_m": [x_start, x_end],
-            "free_fall_m_s": v_ff,
-            "impact_free_fall_m_s": math.sqrt(v_ff * v_ff + 2 * G * (z_m - depth)),
             "depth": depth,
         }
     )
