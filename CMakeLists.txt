@@ -52,6 +52,7 @@ target_compile_options(sphcore_host PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall
 if(SPHCORE_ENABLE_CUDA)
   include(cmake/SphcoreCuda.cmake)
   target_compile_definitions(sphcore_host PUBLIC SPHCORE_HAVE_CUDA=1)
+  target_compile_definitions(sphcore_host PRIVATE SPHCORE_CUDA_COMPILER_PATH="${CMAKE_CUDA_COMPILER}")
   target_link_libraries(sphcore_host PUBLIC sphcore_cuda)
   # Everything CUDA touches (the backend, the module against it, the CUDA tests and benchmarks): what CI's
   # compile-only check builds (`--target sphcore_cuda_check`); each CUDA target adds itself.
@@ -75,6 +76,7 @@ if(SPHCORE_BUILD_PYTHON)
   # the sources an effect set built on demand is made from (python/sphcore/model/effect_sets.py), in the same
   # layout as here: the core's headers and effects.json, the templates, the plugin project, the CMake module
   install(DIRECTORY cpp/sphcore DESTINATION sphcore/_cxx/cpp)
+  install(DIRECTORY cuda DESTINATION sphcore/_cxx FILES_MATCHING PATTERN "*.cuh") # a plugin's CUDA passes
   install(FILES cpp/src/effect_set.cpp.in cpp/src/effect_plugin.cpp.in cpp/src/effect_registry.cpp.in
     cpp/src/effect_vocabulary.hpp.in cpp/src/effect_terms.hpp.in DESTINATION sphcore/_cxx/cpp/src)
   install(FILES cpp/plugin/CMakeLists.txt DESTINATION sphcore/_cxx/cpp/plugin)

@@ -116,7 +116,8 @@ def main() -> int:
     passes = 3 * steps
     name = args.card or card(args.backend)
     pairs_per_s = n_fluid * neighbours * passes / wall
-    bound = BOUNDS.get(name)
+    # the card's name as the build reports it carries its architecture and memory after the model
+    bound = next((v for model, v in BOUNDS.items() if name.startswith(model)), None)
     bound_pairs = bound[0] / bound[1] if bound else None
     row = {
         "date": datetime.date.today().isoformat(), "commit": commit(), "card": name, "backend": args.backend,

@@ -7,7 +7,7 @@
 #   explicit instantiation per file, so builds parallelise and errors stay readable), and the typed registry
 #   that lists them per (precision, dimension).
 # Outputs: SPHCORE_HOST_EFFECT_SOURCES, SPHCORE_CUDA_EFFECT_SOURCES, SPHCORE_GENERATED_INCLUDE_DIR,
-# SPHCORE_HOST_ENTRIES.
+# SPHCORE_HOST_ENTRIES, SPHCORE_CUDA_ENTRIES, SPHCORE_CUDA_PASS_OPTIONS.
 # SPHCORE_ROOT: the sources (this project's, or those an effect set built on demand is made from: cpp/plugin)
 if(NOT DEFINED SPHCORE_ROOT)
   set(SPHCORE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
@@ -115,6 +115,14 @@ foreach(_dim 2 3)
 endforeach()
 set(SPHCORE_EFFECT_SET_NAMES "")
 set(SPHCORE_HOST_ENTRIES "")  # dim|real|entry function of each host translation unit (cpp/plugin)
+set(SPHCORE_CUDA_ENTRIES "")  # the same of each CUDA translation unit
+# nvcc's options for the CUDA pair loops (the module's and a plugin's): at most 64 registers per thread (4 blocks
+# of 256 threads per SM instead of 3), and single precision's division and square root approximate (a few ulp),
+# denormals flushed to zero. Only the passes: the stage updates, reductions and gauges keep IEEE arithmetic, and
+# double is unaffected by the single-precision flags. Measured in benchmarks/RESULTS.md ("leave-one-out", issue 23).
+# A cache entry: -DSPHCORE_CUDA_PASS_OPTIONS="" builds the passes with nvcc's defaults (IEEE, no register cap).
+set(SPHCORE_CUDA_PASS_OPTIONS "-maxrregcount=64;-prec-div=false;-prec-sqrt=false;-ftz=true" CACHE STRING
+  "nvcc options of the CUDA pair loops")
 
 foreach(_set IN LISTS SPHCORE_EFFECT_SETS)
   string(REPLACE ":" ";" _parts "${_set}")
@@ -165,6 +173,7 @@ foreach(_set IN LISTS SPHCORE_EFFECT_SETS)
           set(SPHCORE_BACKEND_HEADER "cuda/backend_cuda.cuh")
           set(_src ${_gen}/cuda_${_name}.cu)
           list(APPEND SPHCORE_CUDA_EFFECT_SOURCES ${_src})
+          list(APPEND SPHCORE_CUDA_ENTRIES "${SPHCORE_DIM}|${SPHCORE_REAL}|${SPHCORE_ENTRY_FN}")
         endif()
         configure_file(${SPHCORE_ROOT}/cpp/src/effect_set.cpp.in ${_src} @ONLY)
         string(APPEND SPHCORE_REGISTRY_DECLS "PassEntry<${SPHCORE_REAL}, ${SPHCORE_DIM}> ${SPHCORE_ENTRY_FN}();\n")

@@ -22,6 +22,7 @@ void bind_build_info(py::module_& m)
             d["backends"] = b.backends;
             d["precisions"] = b.precisions;
             d["effect_sets"] = b.effect_sets;
+            d["cuda_effect_sets"] = b.cuda_effect_sets;
             d["cxx_compiler"] = b.cxx_compiler;
             d["cuda_version"] = b.cuda_version.empty() ? py::object(py::none()) : py::object(py::str(b.cuda_version));
             d["cuda_architectures"] = b.cuda_architectures;
@@ -32,6 +33,7 @@ void bind_build_info(py::module_& m)
             plugin["source_dir"] = b.source_dir;
             plugin["cxx_compiler_path"] = b.cxx_compiler_path;
             plugin["build_type"] = b.build_type;
+            plugin["cuda_compiler_path"] = b.cuda_compiler_path;
             d["effect_set_builds"] = plugin;
             return d;
         },

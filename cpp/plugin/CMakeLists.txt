@@ -1,8 +1,11 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # One effect set built on demand (python/sphcore/engine/effect_sets.py runs this): the host pair loops of the set
-# (2D and 3D, float and double) as a module that sphcore._core.load_effect_set loads beside the compiled ones.
+# (2D and 3D, float and double) as a module that sphcore._core.load_effect_set loads beside the compiled ones;
+# with SPHCORE_PLUGIN_CUDA=ON also its CUDA pair loops (for a module built with CUDA), with the module's nvcc,
+# architectures and pass options.
 #   cmake -S <this folder> -B <build> -DSPHCORE_ROOT=<sources> -DSPHCORE_EFFECT_SETS=<kernel:viscosity:wall[:diffusion]>
 #         -DSPHCORE_VERSION=<version> -DSPHCORE_PLUGIN_OUTPUT=<file> -DCMAKE_CXX_COMPILER=<the module's> -DCMAKE_BUILD_TYPE=<its>
+#         [-DSPHCORE_PLUGIN_CUDA=ON -DCMAKE_CUDA_COMPILER=<the module's nvcc> -DCMAKE_CUDA_ARCHITECTURES=<its>]
 cmake_minimum_required(VERSION 3.24)
 project(sphcore_effect_set LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
@@ -17,7 +20,14 @@ list(LENGTH SPHCORE_EFFECT_SETS _n)
 if(NOT _n EQUAL 1)
   message(FATAL_ERROR "cpp/plugin builds one effect set, not ${_n}")
 endif()
-set(SPHCORE_ENABLE_CUDA OFF)
+option(SPHCORE_PLUGIN_CUDA "Also build the set's CUDA passes" OFF)
+set(SPHCORE_ENABLE_CUDA ${SPHCORE_PLUGIN_CUDA})
+if(SPHCORE_PLUGIN_CUDA)
+  enable_language(CUDA)
+  find_package(CUDAToolkit REQUIRED)
+  set(CMAKE_CUDA_STANDARD 17)
+  set(CMAKE_CUDA_STANDARD_REQUIRED ON)
+endif()
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 include(${SPHCORE_ROOT}/cmake/SphcoreEffectSets.cmake)
 list(FILTER SPHCORE_HOST_EFFECT_SOURCES EXCLUDE REGEX "effect_registry\\.cpp$")
@@ -28,8 +38,27 @@ foreach(_e IN LISTS SPHCORE_HOST_ENTRIES)
   list(GET _p 2 _fn)
   set(SPHCORE_PLUGIN_FN_${_dim}_${_real} ${_fn})
 endforeach()
+set(SPHCORE_PLUGIN_HAS_CUDA 0)
+if(SPHCORE_PLUGIN_CUDA)
+  set(SPHCORE_PLUGIN_HAS_CUDA 1)
+  foreach(_e IN LISTS SPHCORE_CUDA_ENTRIES)
+    string(REPLACE "|" ";" _p "${_e}")
+    list(GET _p 0 _dim)
+    list(GET _p 1 _real)
+    list(GET _p 2 _fn)
+    set(SPHCORE_PLUGIN_CUDA_FN_${_dim}_${_real} ${_fn})
+  endforeach()
+endif()
 configure_file(${SPHCORE_ROOT}/cpp/src/effect_plugin.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/plugin.cpp @ONLY)
 add_library(sphcore_effect_set MODULE ${SPHCORE_HOST_EFFECT_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/generated/plugin.cpp)
+if(SPHCORE_PLUGIN_CUDA)
+  target_sources(sphcore_effect_set PRIVATE ${SPHCORE_CUDA_EFFECT_SOURCES})
+  set_source_files_properties(${SPHCORE_CUDA_EFFECT_SOURCES} PROPERTIES COMPILE_OPTIONS "${SPHCORE_CUDA_PASS_OPTIONS}")
+  target_compile_options(sphcore_effect_set PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:--extended-lambda --expt-relaxed-constexpr>)
+  target_compile_definitions(sphcore_effect_set PRIVATE SPHCORE_HAVE_CUDA=1)
+  target_link_libraries(sphcore_effect_set PRIVATE CUDA::cudart_static)
+  set_target_properties(sphcore_effect_set PROPERTIES CUDA_SEPARABLE_COMPILATION OFF)
+endif()
 target_include_directories(sphcore_effect_set PRIVATE ${SPHCORE_ROOT}/cpp ${SPHCORE_ROOT} ${SPHCORE_GENERATED_INCLUDE_DIR})
 target_link_libraries(sphcore_effect_set PRIVATE OpenMP::OpenMP_CXX)
 target_compile_definitions(sphcore_effect_set PRIVATE SPHCORE_VERSION="${SPHCORE_VERSION}"

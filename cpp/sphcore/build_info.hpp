@@ -13,7 +13,8 @@ struct BuildInfo
     std::string version;
     std::vector<std::string> backends;   ///< "omp", and "cuda" when built
     std::vector<std::string> precisions; ///< "float", "double"
-    std::vector<std::string> effect_sets;
+    std::vector<std::string> effect_sets;      ///< every set with a pass on some backend
+    std::vector<std::string> cuda_effect_sets; ///< the sets with a CUDA pass (compiled or loaded)
     std::string cxx_compiler;
     std::string cuda_version; ///< empty without CUDA
     std::string cuda_architectures;
@@ -24,11 +25,13 @@ struct BuildInfo
     std::string source_dir;        ///< the sources this build was made from (absent after a wheel's install)
     std::string cxx_compiler_path; ///< the compiler that built it
     std::string build_type;        ///< CMake's build type (Release)
+    std::string cuda_compiler_path; ///< the CUDA compiler that built the CUDA backend (empty without it)
 };
 
 BuildInfo build_info();
 
-/// Loads an effect set built on demand (a plugin: a shared library exporting sphcore_effect_set_v1) and adds its
-/// host entries to the pass tables; returns the set's name. InputError when it cannot be used, with why.
+/// Loads an effect set built on demand (a plugin: a shared library exporting sphcore_effect_set_v1, and
+/// sphcore_effect_set_cuda_v1 when it was built with its CUDA passes) and adds its host entries, and its CUDA
+/// entries in a build with CUDA, to the pass tables; returns the set's name. InputError when it cannot be used.
 std::string load_effect_set(const std::string& path);
 } // namespace sphcore

@@ -215,8 +215,13 @@ template <class Real, int Dim> struct GridView
     }
 
     /// Candidates tested per chunk of a row before the body runs on the chunk's hits (a row of cells holds about
-    /// 17 candidates at reach 2 in 3D, so one chunk is mostly one row).
+    /// 17 candidates at reach 2 in 3D, so one chunk is mostly one row). SPHCORE_HIT_CHUNK overrides it for the
+    /// GPU's leave-one-out timings (benchmarks/RESULTS.md); the order of the sums does not depend on it.
+#ifdef SPHCORE_HIT_CHUNK
+    static constexpr int hit_chunk = SPHCORE_HIT_CHUNK;
+#else
     static constexpr int hit_chunk = 32;
+#endif
 
   private:
     /// The candidates [begin, end) in two phases per chunk: first the distance test alone, branch-free, writing

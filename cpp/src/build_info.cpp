@@ -31,6 +31,9 @@
 #ifndef SPHCORE_BUILD_TYPE
 #define SPHCORE_BUILD_TYPE ""
 #endif
+#ifndef SPHCORE_CUDA_COMPILER_PATH
+#define SPHCORE_CUDA_COMPILER_PATH ""
+#endif
 
 namespace sphcore {
 BuildInfo build_info()
@@ -48,11 +51,19 @@ BuildInfo build_info()
     info.backends.push_back("cuda");
     info.cuda_version = cuda::runtime_version();
     info.cuda_architectures = SPHCORE_CUDA_ARCHS;
+    info.cuda_compiler_path = SPHCORE_CUDA_COMPILER_PATH;
     info.gpus = cuda::visible_devices();
 #endif
+    const auto add = [](std::vector<std::string>& names, const std::string& name) {
+        if (std::find(names.begin(), names.end(), name) == names.end())
+            names.push_back(name);
+    };
     for (const CompiledSet& e : compiled_sets())
-        if (std::find(info.effect_sets.begin(), info.effect_sets.end(), e.key.name()) == info.effect_sets.end())
-            info.effect_sets.push_back(e.key.name());
+    {
+        add(info.effect_sets, e.key.name());
+        if (e.backend == BackendId::cuda)
+            add(info.cuda_effect_sets, e.key.name());
+    }
 #ifdef _OPENMP
     info.openmp_threads = omp_get_max_threads();
 #endif
@@ -80,10 +91,22 @@ std::string load_effect_set(const std::string& path)
                          "): delete it, and sphcore builds it again for this one");
     }
     // the library stays loaded for the life of the process: its passes are in the tables from now on
-    add_pass<float, 2>(e.f2);
-    add_pass<double, 2>(e.d2);
-    add_pass<float, 3>(e.f3);
-    add_pass<double, 3>(e.d3);
+    const auto add_all = [](const PluginEntries& entries) {
+        add_pass<float, 2>(entries.f2);
+        add_pass<double, 2>(entries.d2);
+        add_pass<float, 3>(entries.f3);
+        add_pass<double, 3>(entries.d3);
+    };
+    add_all(e);
+#ifdef SPHCORE_HAVE_CUDA
+    // the same set's CUDA passes, when the plugin was built with them (a build without CUDA leaves them alone)
+    if (const auto cuda_entry = reinterpret_cast<Entry>(dlsym(handle, "sphcore_effect_set_cuda_v1")))
+    {
+        PluginEntries c{};
+        if (cuda_entry(abi.c_str(), &c) == 0)
+            add_all(c);
+    }
+#endif
     return e.d3.key.name();
 }
 } // namespace sphcore

@@ -70,3 +70,36 @@ def test_building_on_demand_can_be_turned_off(tmp_path):
     assert off.returncode != 0
     assert "SPHCORE_BUILD_ON_DEMAND=0" in off.stderr and "SPHCORE_EFFECT_SETS" in off.stderr
     assert not (tmp_path / "empty-cache").exists()
+
+
+def test_cuda_sets_have_their_own_library_in_the_cache(tmp_path, monkeypatch):
+    """A CUDA set built on demand is `<set>-cuda.so` (its host and CUDA passes): the host backend may load it, the
+    CUDA backend only that one, never the host-only `<set>.so`."""
+    from sphcore.model import effect_sets
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    folder = effect_sets.cache_dir()
+    folder.mkdir(parents=True)
+    for name in ("a-b-lj.so", "c-d-lj-cuda.so"):
+        (folder / name).write_bytes(b"")
+    assert effect_sets.cached_sets("omp") == ["a-b-lj", "c-d-lj"]
+    assert effect_sets.cached_sets("cuda") == ["c-d-lj"]
+    assert effect_sets.cached_path("c-d-lj", "cuda").name == "c-d-lj-cuda.so"
+    assert effect_sets.cached_path("c-d-lj").name == "c-d-lj.so"
+
+
+def test_a_cuda_set_is_refused_with_why_where_it_cannot_be_built(monkeypatch):
+    """Without a CUDA backend, or without nvcc, a CUDA set cannot be built on demand, and the reason says so."""
+    from sphcore.model import effect_sets
+
+    monkeypatch.setenv("SPHCORE_BUILD_ON_DEMAND", "1")
+    why = effect_sets.why_not_buildable("cuda")
+    if "cuda" not in sphcore.build_info()["backends"]:
+        assert why is not None and "no CUDA backend" in why and "SPHCORE_ENABLE_CUDA=ON" in why
+    else:
+        monkeypatch.setenv("PATH", "/nonexistent")
+        monkeypatch.delenv("CUDACXX", raising=False)
+        monkeypatch.setattr(effect_sets, "cuda_compiler", lambda: None)
+        why = effect_sets.why_not_buildable("cuda")
+        assert why is not None and ("nvcc" in why or "CMake" in why)
+    assert effect_sets.why_not_buildable("omp") is None or "CUDA" not in effect_sets.why_not_buildable("omp")

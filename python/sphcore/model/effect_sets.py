@@ -2,8 +2,10 @@
 """Effect sets this build has or can have: the compiled ones (sphcore.build_info()["effect_sets"]), the ones built
 on demand into the user cache for this build (engine/effect_sets.py builds and loads them), and whether a missing
 one can be built here. A set built on demand is the CPU pair loop of one set (2D and 3D, float and double), made
-from the installed sources with this build's compiler and build type (cpp/plugin); `SPHCORE_BUILD_ON_DEMAND=0`
-turns building off (a machine without compilers), and a run that needs a missing set then stops as before."""
+from the installed sources with this build's compiler and build type (cpp/plugin); for a CUDA run (a build with
+CUDA, its nvcc still there) the same with the set's CUDA pair loops beside (`<set>-cuda.so`).
+`SPHCORE_BUILD_ON_DEMAND=0` turns building off (a machine without compilers), and a run that needs a missing set
+then stops as before."""
 
 from __future__ import annotations
 
@@ -30,20 +32,31 @@ def cache_dir() -> Path:
     return cache_root() / f"{info['version']}-{hashlib.sha256(abi.encode()).hexdigest()[:12]}"
 
 
-def cached_path(name: str) -> Path:
-    return cache_dir() / f"{name}.so"
+def cached_path(name: str, backend: str = "omp") -> Path:
+    """The set's library in the cache: `<set>.so` (host passes), `<set>-cuda.so` (host and CUDA passes)."""
+    return cache_dir() / (f"{name}-cuda.so" if backend == "cuda" else f"{name}.so")
 
 
-def cached_sets() -> list[str]:
-    """The sets built on demand for this build, in the cache."""
+def cached_sets(backend: str = "omp") -> list[str]:
+    """The sets built on demand for this build, in the cache, that the backend can load (a CUDA set's library
+    holds its host passes too)."""
     folder = cache_dir()
-    return sorted(p.stem for p in folder.glob("*.so")) if folder.is_dir() else []
+    if not folder.is_dir():
+        return []
+    cuda = sorted(p.name[: -len("-cuda.so")] for p in folder.glob("*-cuda.so"))
+    if backend == "cuda":
+        return cuda
+    return sorted(set(cuda) | {p.stem for p in folder.glob("*.so") if not p.name.endswith("-cuda.so")})
 
 
 def cache_listing() -> dict:
     """What `sphcore info` shows of the cache: its folder, the sets built there for this build, and whether a
     missing set is built on demand here ("on", or why not)."""
-    return {"folder": str(cache_dir()), "sets": cached_sets(), "on_demand": why_not_buildable() or "on"}
+    out = {"folder": str(cache_dir()), "sets": cached_sets(), "on_demand": why_not_buildable() or "on"}
+    if "cuda" in _core.build_info()["backends"]:
+        out["cuda_sets"] = cached_sets("cuda")
+        out["cuda_on_demand"] = why_not_buildable("cuda") or "on"
+    return out
 
 
 def sources() -> Path | None:
@@ -57,8 +70,18 @@ def sources() -> Path | None:
     return None
 
 
-def why_not_buildable() -> str | None:
-    """None when a missing set can be built here, else why not (for the message that stops the run)."""
+def cuda_compiler() -> str | None:
+    """The nvcc that built this build's CUDA backend when it is still there, else nvcc on the PATH (or CUDACXX)."""
+    built_with = _core.build_info()["effect_set_builds"].get("cuda_compiler_path") or ""
+    for candidate in (built_with, os.environ.get("CUDACXX", ""), "nvcc"):
+        if candidate and shutil.which(candidate):
+            return shutil.which(candidate)
+    return None
+
+
+def why_not_buildable(backend: str = "omp") -> str | None:
+    """None when a missing set can be built here for the backend, else why not (for the message that stops the
+    run)."""
     if os.environ.get("SPHCORE_BUILD_ON_DEMAND", "1").strip() in ("0", "off", "no", "false"):
         return "building effect sets on demand is off (SPHCORE_BUILD_ON_DEMAND=0)"
     if shutil.which("cmake") is None:
@@ -68,4 +91,11 @@ def why_not_buildable() -> str | None:
         return f"building it on demand needs the compiler that built sphcore ({compiler or 'unknown'}), not found here"
     if sources() is None:
         return "building it on demand needs sphcore's C++ sources, which this installation lacks"
+    if backend == "cuda":
+        if "cuda" not in _core.build_info()["backends"]:
+            return "this build has no CUDA backend (reinstall with SPHCORE_ENABLE_CUDA=ON)"
+        if cuda_compiler() is None:
+            return "building its CUDA passes needs nvcc, which is not on the PATH (or set CUDACXX)"
+        if not (sources() / "cuda" / "backend_cuda.cuh").is_file():
+            return "building its CUDA passes needs sphcore's CUDA headers, which this installation lacks"
     return None

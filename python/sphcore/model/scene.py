@@ -34,9 +34,11 @@ KNOWN_EFFECTS = {
 SHIFT_PARAMETERS = ("shifting", "shift_coef", "shift_speed_floor_over_c0", "shift_surface_band", "shift_max_over_dx")
 
 
-def compiled_effect_sets() -> list[str]:
-    """Names of the effect sets this build compiled (sphcore.build_info()["effect_sets"])."""
-    return list(_core.build_info()["effect_sets"])
+def compiled_effect_sets(backend: str = "omp") -> list[str]:
+    """Names of the effect sets this build compiled, or loaded, for the backend (sphcore.build_info()'s
+    "effect_sets"; "cuda_effect_sets" for the CUDA passes)."""
+    info = _core.build_info()
+    return list(info.get("cuda_effect_sets", []) if backend == "cuda" else info["effect_sets"])
 
 
 def effect_set_name(kernel: str, viscosity: str, wall: str, diffusion: str) -> str:
