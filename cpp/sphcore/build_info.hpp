@@ -11,8 +11,8 @@ namespace sphcore {
 struct BuildInfo
 {
     std::string version;
-    std::vector<std::string> backends;   ///< "omp", and "cuda" when built
-    std::vector<std::string> precisions; ///< "float", "double"
+    std::vector<std::string> backends;         ///< "omp", and "cuda" when built
+    std::vector<std::string> precisions;       ///< "float", "double"
     std::vector<std::string> effect_sets;      ///< every set with a pass on some backend
     std::vector<std::string> cuda_effect_sets; ///< the sets with a CUDA pass (compiled or loaded)
     std::string cxx_compiler;
@@ -21,10 +21,10 @@ struct BuildInfo
     std::vector<std::string> gpus; ///< visible GPUs (empty without CUDA or without a device)
     int openmp_threads = 1;
     // what an effect set built on demand needs to match this build (python/sphcore/engine/effect_sets.py)
-    std::string plugin_abi;        ///< version, compiler and the sizes of what crosses (effect_registry.hpp)
-    std::string source_dir;        ///< the sources this build was made from (absent after a wheel's install)
-    std::string cxx_compiler_path; ///< the compiler that built it
-    std::string build_type;        ///< CMake's build type (Release)
+    std::string plugin_abi;         ///< version, compiler and the sizes of what crosses (effect_registry.hpp)
+    std::string source_dir;         ///< the sources this build was made from (absent after a wheel's install)
+    std::string cxx_compiler_path;  ///< the compiler that built it
+    std::string build_type;         ///< CMake's build type (Release)
     std::string cuda_compiler_path; ///< the CUDA compiler that built the CUDA backend (empty without it)
 };
 
