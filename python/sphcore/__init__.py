@@ -23,6 +23,7 @@ __version__ = _build_info()["version"]
 # The public API: what examples, docs and users import, from here (ARCHITECTURE.md lists the layers behind it).
 from . import _compat  # noqa: E402, F401  (the import paths of the last release, for one release)
 from .apps.calibrate import calibrate_friction, sweep_friction  # noqa: E402
+from .apps.probe import probe  # noqa: E402
 from .apps.study import run_study  # noqa: E402
 from .cases import case_names  # noqa: E402
 from .cases.loader import load_scene  # noqa: E402
@@ -109,6 +110,7 @@ __all__ = [
     "run_study",
     "calibrate_friction",
     "sweep_friction",
+    "probe",
     # errors
     "SphcoreError",
     "InputError",

@@ -26,6 +26,7 @@ from ..model.parameters import parse_overrides
 from ..run.runner import resume_run, run_scene
 from ..support.atomic import make_writable_folder
 from .calibrate import calibrate_friction, sweep_friction
+from .probe import probe, read_gauges
 from .study import list_metrics, parse_factors, rescore, run_study
 
 
@@ -138,6 +139,20 @@ def _parser() -> argparse.ArgumentParser:
         "--confirm", type=float, default=0.0, metavar="T", help="also run the calibrated channel for T s (steady state)"
     )
     cal.add_argument("--overwrite", action="store_true", help="write into an existing folder")
+    pr = sub.add_parser(
+        "probe",
+        help="gauges on a finished run: levels, velocities, pressures, discharges and forces from its snapshots "
+        "(docs/gauges.md)",
+    )
+    pr.add_argument("run_dir", help="the run's folder (with run.json and particles/)")
+    pr.add_argument(
+        "--gauges",
+        metavar="FILE.json",
+        help='a list of gauges, e.g. [{"type": "level", "name": "g1", "point": [0.5]}] (default: the scene\'s own)',
+    )
+    pr.add_argument("--out", help="where probe.csv, envelope.csv and the plots go (default RUN_DIR/probe)")
+    pr.add_argument("--scene", help="the scene file of a run made from one, when run.json does not name it")
+    pr.add_argument("--no-plots", action="store_true", help="write the CSV files only")
     return ap
 
 
@@ -430,6 +445,18 @@ def _cmd_calibrate(args) -> int:
     return 0 if result["c_rough"] is not None else 1
 
 
+def _cmd_probe(args) -> int:
+    gauges = read_gauges(Path(args.gauges)) if args.gauges else None
+    result = probe(Path(args.run_dir), gauges, Path(args.out) if args.out else None, args.scene, not args.no_plots)
+    n = len(result["t_s"])
+    print(
+        f"probe: {len(result['columns'])} columns at {n} snapshots (t = {result['t_s'][0]:.4g} ... "
+        f"{result['t_s'][-1]:.4g} s) in {result['out']}: probe.csv, envelope.csv"
+        + ("" if args.no_plots else ", probe.png")
+    )
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
@@ -439,6 +466,8 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_study(args)
         if args.command == "calibrate-friction":
             return _cmd_calibrate(args)
+        if args.command == "probe":
+            return _cmd_probe(args)
         return _cmd_info(args)
     except InputError as exc:
         return _bad_input(str(exc))

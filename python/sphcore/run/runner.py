@@ -423,6 +423,7 @@ class _Run:
         return {
             "status": status,
             "case": scene.case,
+            "source": self.source,  # the built-in case's name or the scene file's path (sphcore probe rebuilds it)
             "backend": self.backend,
             "precision": self.precision,
             "kernel": solver.kernel_name,
