@@ -52,7 +52,9 @@ target_compile_options(sphcore_host PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall
 if(SPHCORE_ENABLE_CUDA)
   include(cmake/SphcoreCuda.cmake)
   target_compile_definitions(sphcore_host PUBLIC SPHCORE_HAVE_CUDA=1)
-  target_compile_definitions(sphcore_host PRIVATE SPHCORE_CUDA_COMPILER_PATH="${CMAKE_CUDA_COMPILER}")
+  string(REPLACE ";" " " _pass_options "${SPHCORE_CUDA_PASS_OPTIONS}")
+  target_compile_definitions(sphcore_host PRIVATE SPHCORE_CUDA_COMPILER_PATH="${CMAKE_CUDA_COMPILER}"
+    SPHCORE_CUDA_PASS_OPTIONS_TEXT="${_pass_options}")
   target_link_libraries(sphcore_host PUBLIC sphcore_cuda)
   # Everything CUDA touches (the backend, the module against it, the CUDA tests and benchmarks): what CI's
   # compile-only check builds (`--target sphcore_cuda_check`); each CUDA target adds itself.

@@ -34,6 +34,7 @@ void bind_build_info(py::module_& m)
             plugin["cxx_compiler_path"] = b.cxx_compiler_path;
             plugin["build_type"] = b.build_type;
             plugin["cuda_compiler_path"] = b.cuda_compiler_path;
+            plugin["cuda_pass_options"] = b.cuda_pass_options;
             d["effect_set_builds"] = plugin;
             return d;
         },

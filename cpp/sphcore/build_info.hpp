@@ -26,6 +26,7 @@ struct BuildInfo
     std::string cxx_compiler_path;  ///< the compiler that built it
     std::string build_type;         ///< CMake's build type (Release)
     std::string cuda_compiler_path; ///< the CUDA compiler that built the CUDA backend (empty without it)
+    std::string cuda_pass_options; ///< nvcc options of its CUDA pair loops (SPHCORE_CUDA_PASS_OPTIONS), space-separated
 };
 
 BuildInfo build_info();

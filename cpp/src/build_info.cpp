@@ -34,6 +34,9 @@
 #ifndef SPHCORE_CUDA_COMPILER_PATH
 #define SPHCORE_CUDA_COMPILER_PATH ""
 #endif
+#ifndef SPHCORE_CUDA_PASS_OPTIONS_TEXT
+#define SPHCORE_CUDA_PASS_OPTIONS_TEXT ""
+#endif
 
 namespace sphcore {
 BuildInfo build_info()
@@ -52,6 +55,7 @@ BuildInfo build_info()
     info.cuda_version = cuda::runtime_version();
     info.cuda_architectures = SPHCORE_CUDA_ARCHS;
     info.cuda_compiler_path = SPHCORE_CUDA_COMPILER_PATH;
+    info.cuda_pass_options = SPHCORE_CUDA_PASS_OPTIONS_TEXT;
     info.gpus = cuda::visible_devices();
 #endif
     const auto add = [](std::vector<std::string>& names, const std::string& name) {

@@ -76,8 +76,9 @@ def test_run_json_contract(short_run):
     missing = [k for k in RUN_JSON_KEYS if k not in rec]
     assert not missing, f"run.json lacks {missing}"
     assert rec["status"] == "ok"
-    assert rec["case"] == "dam-break-2d"
+    assert rec["case"] == "dam-break-2d" and rec["source"] == "dam-break-2d"
     assert rec["backend"] == "omp" and rec["precision"] == "double"
+    assert rec["phase_times_synchronised"] is True  # the host's phases are what they took
     assert rec["kernel"] == "wendland-artificial-lj"
     assert isinstance(rec["effects"], list) and "kernel:wendland" in rec["effects"]
     params = rec["parameters"]

@@ -72,6 +72,7 @@ def build(name: str, spec: str, path: Path, cuda: bool = False) -> None:
                 configure += [
                     "-DSPHCORE_PLUGIN_CUDA=ON", f"-DCMAKE_CUDA_COMPILER={cuda_compiler()}",
                     f"-DCMAKE_CUDA_ARCHITECTURES={info['cuda_architectures'] or '90'}",
+                    f"-DSPHCORE_CUDA_PASS_OPTIONS={';'.join(b.get('cuda_pass_options', '').split())}",
                 ]  # fmt: skip
             for argv in (configure, ["cmake", "--build", str(Path(tmp) / "build"), "-j", str(jobs)]):
                 done = subprocess.run(argv, capture_output=True, text=True)

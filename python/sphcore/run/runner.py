@@ -208,6 +208,12 @@ class _Run:
         self.backend, self.precision, self.source = backend, precision, source
         # over MPI every rank runs this loop alike (the solver's gathers are collective); only the first writes
         self.root = not isinstance(solver, DomainSolver) or solver.is_root
+        # exact phase times (a synchronisation at every phase boundary, slower on the GPU): SPHCORE_SYNC_PHASES=1;
+        # without it a GPU's phase times are the host's launch times and the kernels' time lands in the phase
+        # that waits for them (docs/performance.md)
+        self.sync_phases = os.environ.get("SPHCORE_SYNC_PHASES", "0").strip() in ("1", "on", "yes", "true")
+        if self.sync_phases:
+            solver.set_profiling(True)
         p = scene.params
         self.snapshots_on = bool(snapshots) and p["output_interval"] > 0
         self.checkpoints = checkpoints
@@ -456,6 +462,7 @@ class _Run:
             "force_passes": int(solver.force_passes),
             "dt": {k: v for k, v in solver.dt_stats().items() if k in ("min_s", "max_s", "mean_s", "limited_by")},
             "phase_times_s": solver.phase_times(),
+            "phase_times_synchronised": self.sync_phases or self.backend == "omp",
             "volume_initial_m3": self.volume_initial,
             "volume_final_m3": fluid_volume(scene, final),
             "density_min": self.monitors.state["density_min"],

@@ -1,0 +1,116 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""The Nagore spillway's geometry (issue 28, item 1; examples/nagore/geometry.py): one watertight mesh of the
+fluid's domain with its normals into the fluid, and the dimensions kept from METHOD.md measured on the mesh
+itself: the crest's radius and net length (the radius and the cut's angle kept), the shaft's radius and its
+tangency level, the gallery's section and slope, the bucket's lip level (within 1 % or 0.05 m)."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import sys
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def geometry():
+    spec = importlib.util.spec_from_file_location("nagore_geometry", ROOT / "examples" / "nagore" / "geometry.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # its dataclass looks its module up
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def spillway(geometry):
+    return geometry.build()
+
+
+def solid_angle(points, triangles, x):
+    """The solid angle the closed mesh subtends at x (Van Oosterom and Strackee): 4 pi inside for outward
+    normals, -4 pi inside for inward ones, 0 outside."""
+    a, b, c = (points[triangles[:, k]] - x for k in range(3))
+    la, lb, lc = (np.linalg.norm(v, axis=1) for v in (a, b, c))
+    num = np.einsum("ij,ij->i", a, np.cross(b, c))
+    den = la * lb * lc + np.einsum("ij,ij->i", a, b) * lc + np.einsum("ij,ij->i", a, c) * lb
+    den += np.einsum("ij,ij->i", b, c) * la
+    return float(2 * np.arctan2(num, den).sum())
+
+
+def test_the_mesh_is_watertight_and_its_normals_point_into_the_fluid(geometry, spillway):
+    P, T = spillway.points, spillway.triangles
+    directed = Counter(map(tuple, np.concatenate([T[:, [0, 1]], T[:, [1, 2]], T[:, [2, 0]]])))
+    undirected = Counter(tuple(sorted(e)) for e in directed.elements())
+    assert all(n == 2 for n in undirected.values()), "an edge not shared by exactly two triangles"
+    assert all(n == 1 for n in directed.values()), "two neighbouring triangles of opposite sense"
+    area = np.linalg.norm(np.cross(P[T[:, 1]] - P[T[:, 0]], P[T[:, 2]] - P[T[:, 0]]), axis=1) / 2
+    assert area.min() > 1e-6
+    assert geometry._signed_volume(P, T) < 0  # inward normals: the outward convention's volume is negative
+    for inside in ([50.0, 0.0, 2.5], [0.0, 0.0, 15.0], [12.0, 0.0, 20.0]):  # gallery, shaft, reservoir
+        assert solid_angle(P, T, np.array(inside)) == pytest.approx(-4 * math.pi, abs=1e-6)
+    for outside in ([5.5, 0.0, 20.0], [-5.5, 0.0, 26.0], [50.0, 0.0, 8.0]):  # the crest's ring, the tower, rock
+        assert solid_angle(P, T, np.array(outside)) == pytest.approx(0.0, abs=1e-6)
+
+
+def test_the_crest_keeps_the_radius_and_the_cut(geometry, spillway):
+    P, z_crest = spillway.points, geometry.CREST_M - geometry.DATUM_M
+    apex = P[(np.abs(P[:, 2] - z_crest) < 1e-9) & (np.hypot(P[:, 0], P[:, 1]) < 10)]  # not the reservoir's wall
+    r = np.hypot(apex[:, 0], apex[:, 1])
+    assert np.all(np.abs(r - 6.98) < 0.05)
+    angles = np.sort(np.arctan2(apex[:, 1], apex[:, 0]) % (2 * math.pi))
+    gaps = np.diff(np.concatenate([angles, [angles[0] + 2 * math.pi]]))
+    cut = gaps.max()
+    assert math.degrees(cut) == pytest.approx(37.91, abs=1e-6)
+    assert np.mean(angles[np.argmax(gaps)] + cut / 2) == pytest.approx(math.pi, abs=1e-6)  # upstream: -x
+    assert 6.98 * (2 * math.pi - cut) == pytest.approx(39.24, abs=0.01)
+    assert spillway.dims["crest_length_m"] == pytest.approx(39.24, abs=0.01)
+
+
+def test_the_shaft_and_its_tangency(geometry, spillway):
+    prof = spillway.crest
+    zt, zb = geometry.SHAFT_TANGENT_M - geometry.DATUM_M, geometry.SHAFT_BOTTOM_M - geometry.DATUM_M
+    assert prof[0] == pytest.approx([3.80, zt], abs=1e-9)
+    # the profile leaves the wall vertically: r - 3.8 grows as (z - zt)^2 near it, and only outwards
+    d = np.diff(prof[:4], axis=0)
+    assert abs(d[0, 0] / d[0, 1]) < 0.05 and np.all(prof[:, 0] >= 3.80 - 1e-9)
+    assert np.all(np.diff(prof[: np.argmax(prof[:, 1]) + 1, 1]) > 0)  # rises all the way to the apex
+    P = spillway.points
+    shaft = P[(P[:, 2] > zb + 1e-6) & (P[:, 2] < zt - 1e-6) & (np.hypot(P[:, 0], P[:, 1]) < 5)]
+    assert len(shaft) > 0 and np.all(np.abs(np.hypot(shaft[:, 0], shaft[:, 1]) - 3.80) < 1e-9)
+
+
+def test_the_gallery_section_slope_and_the_lip(geometry, spillway):
+    P = spillway.points
+    x0, x1 = spillway.dims["gallery_x_m"]
+    assert x1 - x0 == pytest.approx(68.15, rel=1e-9)
+    floors = []
+    for x in (x0 + 5.0, x0 + 34.0, x1 - 5.0):
+        s = P[np.abs(P[:, 0] - x) < 0.6]  # the section's ring nearest x (rings about 1 m apart)
+        ring = s[np.abs(s[:, 0] - s[np.argmin(np.abs(s[:, 0] - x)), 0]) < 0.1]  # tilted 1 %: 0.03 m across
+        assert np.ptp(ring[:, 1]) == pytest.approx(9.00, abs=0.05)
+        assert np.ptp(ring[:, 2]) == pytest.approx(5.75, abs=0.05)
+        floors.append((ring[0, 0], ring[:, 2].min()))
+    (xa, za), (xb, zb) = floors[0], floors[-1]
+    assert (za - zb) / (xb - xa) == pytest.approx(0.01, rel=0.01)
+    # the gallery's floor at its entrance is the datum (563.77 m): z = 0 there
+    assert floors[0][1] + 0.01 * (floors[0][0] - x0) == pytest.approx(0.0, abs=0.01)
+    lip = P[np.argmax(P[:, 0])]  # the lip's floor point is the conduit's furthest point downstream
+    assert lip[2] + geometry.DATUM_M == pytest.approx(569.50, abs=0.05)
+
+
+def test_the_mesh_round_trips_through_meshio(spillway, tmp_path):
+    meshio = pytest.importorskip("meshio")
+    spillway.write(tmp_path / "spillway.vtk")
+    m = meshio.read(tmp_path / "spillway.vtk")
+    assert len(m.points) == len(spillway.points) and len(m.cells_dict["triangle"]) == len(spillway.triangles)
+
+
+def test_the_crest_profile_table_is_in_m_asl(geometry):
+    table = geometry.crest_profile_table()
+    assert table[0][2] == pytest.approx(581.83) and max(t[2] for t in table) == pytest.approx(588.0)
