@@ -22,11 +22,12 @@ What the paper gives and what is kept (METHOD.md):
 
 Guessed (METHOD.md does not say; each a parameter of `build`): the transition's length, 6 m on the same 1 % slope
 (so that the ellipse's floor at 563.83 m meets the gallery's at 563.77 m); the chamfers, 1.0 m; the bucket, a
-circular arc of radius 20 m tangent to the gallery's floor, rising to the lip (a lip angle of 47 deg), the
-conduit's roof following the floor (the real bucket is open; here the domain ends at the lip's section, where a
-level-held outlet will stand); the reservoir, a cylinder of radius 18 m around the shaft with its floor at 580 m
-(P = 8 m below the crest, P / Ho = 2.3) and a lid at 595 m; the tower, a solid sector from the shaft's wall to the
-crest's upstream face, up to 593 m (above every studied reservoir level).
+circular arc of radius 20 m tangent to the gallery's floor, rising to the lip (a lip angle of 47 deg), the conduit's
+roof following the floor (the real bucket is open), and beyond the lip a reach of the lip's section 16 m long with
+its floor at the lip's level (the downstream reservoir, where the level is held), closed at its end; the reservoir,
+a cylinder of radius 18 m around the shaft with its floor at 580 m (P = 8 m below the crest, P / Ho = 2.3) and a lid
+at 595 m; the tower, a solid sector from the shaft's wall to the crest's upstream face, up to 593 m (above every
+studied reservoir level).
 
 `build()` returns a `Spillway` (points, triangles, the kept dimensions); `write(path)` writes it with meshio (STL,
 OBJ, VTK, ... by extension). The mesh is watertight (every edge in exactly two triangles, each once per sense) and
@@ -163,10 +164,13 @@ def build(
     reservoir_floor_m: float = 580.0,
     lid_m: float = 595.0,
     tower_top_m: float = 593.0,
+    tail_length: float = 16.0,
     spacing: float = 1.0,
 ) -> Spillway:
     """The spillway's domain as a watertight mesh; `n_around`: points around every section (the cut's two angles
-    are added), `spacing`: about the triangles' length along the conduit (m)."""
+    are added), `spacing`: about the triangles' length along the conduit (m). Beyond the lip the lip's section is
+    carried `tail_length` downstream (a reach with its floor at the lip's level, where the downstream level is
+    held), and closed there."""
     zt = SHAFT_TANGENT_M - DATUM_M
     zb = SHAFT_BOTTOM_M - DATUM_M
     z_floor = reservoir_floor_m - DATUM_M
@@ -313,6 +317,12 @@ def build(
             r = r_rect
         ring = np.asarray(c) + r[:, None] * (np.cos(angles)[:, None] * e_u + np.sin(angles)[:, None] * y_hat)
         loft.append(ring)
+    # the tail: the lip's section carried downstream (floor level with the lip), the domain's end
+    n_tail = max(2, int(math.ceil(tail_length / spacing)) + 1)
+    lip_ring = loft[-1]
+    for d in np.linspace(0.0, tail_length, n_tail)[1:]:
+        loft.append(lip_ring + np.array([d, 0.0, 0.0]))
+    end_centre = np.asarray(path[-1]) + np.array([tail_length, 0.0, 0.0])
     # the shaft's first ring is the revolved part's first profile point at every angle: share it (the revolved
     # rings at the cut are doubled: each loft angle maps to its first revolved ring)
     n_a = len(angles)
@@ -331,10 +341,10 @@ def build(
             q1 = (q + 1) % n_a
             a0, a1, b0, b1 = index(ring, q), index(ring, q1), index(ring + 1, q), index(ring + 1, q1)
             tris += [(a0, b1, a1), (a0, b0, b1)]  # the revolved part's sense across the shared ring
-    # the lip's section closes the domain (where the downstream outlet will stand): a fan from its centre
+    # the tail's end section closes the domain: a fan from its centre
     last = len(loft) - 1
     centre_index = offset + len(loft_pts)
-    pts.append(np.asarray(path[-1]).reshape(1, 3))
+    pts.append(end_centre.reshape(1, 3))
     for q in range(n_a):
         q1 = (q + 1) % n_a
         tris.append((index(last, q), centre_index, index(last, q1)))
@@ -364,6 +374,7 @@ def build(
         "lip_m": LIP_M,
         "lip_angle_deg": math.degrees(lip),
         "lip_x_m": float(cx + bucket_radius * math.sin(lip)),
+        "tail_m": [float(cx + bucket_radius * math.sin(lip)), float(cx + bucket_radius * math.sin(lip)) + tail_length],
         "guessed": {
             "transition_length_m": transition_length,
             "chamfer_m": chamfer,

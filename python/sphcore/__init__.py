@@ -51,7 +51,8 @@ from .model.gauges import (  # noqa: E402
 )
 from .model.inlets import Inlet, parse_hydrograph  # noqa: E402
 from .model.outlets import Outlet  # noqa: E402
-from .model.parameters import parse_overrides  # noqa: E402
+from .model.parameters import COMMON as COMMON_PARAMETERS  # noqa: E402
+from .model.parameters import Parameter, in_range, parse_overrides  # noqa: E402
 from .model.scene import Scene  # noqa: E402
 from .run.runner import resume_run, run_scene  # noqa: E402
 from .support.plots import pyplot, save_png  # noqa: E402
@@ -85,6 +86,9 @@ __all__ = [
     "load_scene",
     "case_names",
     "parse_overrides",
+    "Parameter",
+    "in_range",
+    "COMMON_PARAMETERS",
     "geometry",
     # what a scene declares
     "PointGauge",

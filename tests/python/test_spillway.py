@@ -100,8 +100,12 @@ def test_the_gallery_section_slope_and_the_lip(geometry, spillway):
     assert (za - zb) / (xb - xa) == pytest.approx(0.01, rel=0.01)
     # the gallery's floor at its entrance is the datum (563.77 m): z = 0 there
     assert floors[0][1] + 0.01 * (floors[0][0] - x0) == pytest.approx(0.0, abs=0.01)
-    lip = P[np.argmax(P[:, 0])]  # the lip's floor point is the conduit's furthest point downstream
-    assert lip[2] + geometry.DATUM_M == pytest.approx(569.50, abs=0.05)
+    # the lip: the bucket's floor rises to it, and the tail beyond it keeps its level to the domain's end
+    x_lip, x_tail = spillway.dims["tail_m"]
+    tail = P[(P[:, 0] > x_lip + 1.0) & (np.abs(P[:, 1]) < 1.0)]
+    assert tail[:, 2].min() + geometry.DATUM_M == pytest.approx(569.50, abs=0.05)
+    bucket = P[(P[:, 0] > x1) & (P[:, 0] < x_lip - 0.5) & (np.abs(P[:, 1]) < 1.0)]
+    assert bucket[:, 2].min() < 0.0 and x_tail - x_lip == pytest.approx(16.0)
 
 
 def test_the_mesh_round_trips_through_meshio(spillway, tmp_path):
@@ -114,3 +118,29 @@ def test_the_mesh_round_trips_through_meshio(spillway, tmp_path):
 def test_the_crest_profile_table_is_in_m_asl(geometry):
     table = geometry.crest_profile_table()
     assert table[0][2] == pytest.approx(581.83) and max(t[2] for t in table) == pytest.approx(588.0)
+
+
+def test_the_coarse_preset_runs_a_second_with_its_mass_balanced(tmp_path):
+    """examples/nagore/scene.py at its coarse preset (1.25 m particles: about 5,200 fluid and 40,000 wall
+    particles, 2 CPU cores) for 1 s: the monitors hold, every particle is accounted for (initial + in - out - lost),
+    the fluid's volume grows by what the inlet brought within 1 %, the datum is in run.json, the gauges ran."""
+    import json
+    import subprocess
+
+    out = tmp_path / "nagore"
+    done = subprocess.run(
+        [sys.executable, "-m", "sphcore", "run", str(ROOT / "examples" / "nagore" / "scene.py"), "--set",
+         "preset=coarse", "--set", "t_end=1", "--set", "output_interval=0", "--out", str(out), "--quiet"],
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    rec = json.loads((out / "run.json").read_text())
+    assert rec["status"] == "ok" and rec["monitors"]["nonfinite_max"] == 0
+    assert rec["n_fluid_final"] == rec["n_fluid"] + rec["particles_in"] - rec["particles_out"] - rec["particles_lost"]
+    assert rec["particles_in"] > 0 and rec["particles_lost"] == 0
+    dx = rec["parameters"]["dx"]
+    expected = rec["volume_initial_m3"] + (rec["particles_in"] - rec["particles_out"]) * dx**3
+    assert rec["volume_final_m3"] == pytest.approx(expected, rel=0.01)
+    assert rec["parameters"]["datum_m"] == 563.77 and rec["parameters"]["discharge"] == 378.0
+    header = (out / "gauges.csv").read_text().splitlines()[0].split(",")
+    assert {"level_reservoir_m", "q_shaft_m3s", "q_gallery_m3s", "level_gallery_0_m"} <= set(header)

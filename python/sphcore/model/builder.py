@@ -107,7 +107,7 @@ def _merge_points(points: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray
 def load_mesh(source, scale: float = 1.0, dx: float | None = None, domain_extent=None) -> TriMesh:
     """A TriMesh from a file name (meshio: STL, OBJ, PLY, VTK, VTU, Gmsh), a meshio.Mesh or a TriMesh, scaled
     by `scale`. Quads are split into triangles. Bad files are InputErrors naming the file and the formats; a
-    mesh larger than UNITS_LIMIT_M, or than 10 x the domain, warns that it may be in millimetres."""
+    mesh larger than 10 x the domain (UNITS_LIMIT_M without a domain) warns that it may be in millimetres."""
     if not (isinstance(scale, (int, float)) and math.isfinite(scale) and scale > 0):
         raise InputError(f"mesh scale={scale!r} must be a positive finite number (0.001 turns millimetres into m)")
     if isinstance(source, TriMesh):
@@ -167,9 +167,11 @@ def load_mesh(source, scale: float = 1.0, dx: float | None = None, domain_extent
 def _check_units(mesh: TriMesh, scale: float, domain_extent) -> None:
     ext = mesh.extent
     lo, hi = mesh.points.min(axis=0), mesh.points.max(axis=0)
-    big = ext.max() > UNITS_LIMIT_M
-    if domain_extent is not None and ext.max() > 10 * float(np.max(domain_extent)):
-        big = True
+    # against the scene's domain when there is one (a spillway's mesh is rightly 100 m and more), else absolute
+    if domain_extent is not None:
+        big = ext.max() > 10 * float(np.max(domain_extent))
+    else:
+        big = ext.max() > UNITS_LIMIT_M
     if big:
         spans = " x ".join(f"{e:.4g}" for e in ext)
         warnings.warn(
@@ -202,6 +204,59 @@ def winding_number(points: np.ndarray, mesh: TriMesh, chunk: int = 4_000_000) ->
         )
         out[s : s + step] = 2.0 * np.arctan2(det, den).sum(axis=1) / (4.0 * math.pi)
     return out
+
+
+def inside_closed_mesh(points: np.ndarray, mesh: TriMesh) -> np.ndarray:
+    """Which points lie inside a watertight triangle mesh: the parity of the crossings of a vertical ray from each
+    point up to the mesh, found once per (x, y) column of points (a lattice's points share their columns) among
+    the triangles whose footprint covers it (a grid of buckets). Either winding; O(columns x triangles per
+    bucket), where the solid angles of winding_number cost O(points x triangles)."""
+    tri = mesh.points[mesh.triangles]  # (m, 3, 3)
+    inside = np.zeros(len(points), dtype=bool)
+    if len(points) == 0 or len(tri) == 0:
+        return inside
+    extent = float(np.max(mesh.extent)) or 1.0
+    # a column's ray is moved by a tiny irrational fraction of the mesh's size, off the triangles' shared edges
+    shift = extent * np.array([1.1102230246251565e-9, 2.718281828459045e-9])
+    cols, which = np.unique(points[:, :2], axis=0, return_inverse=True)
+    which = which.reshape(-1)
+    cxy = cols + shift
+    lo_t, hi_t = tri[:, :, :2].min(axis=1), tri[:, :, :2].max(axis=1)
+    cell = max(float(np.median(np.max(hi_t - lo_t, axis=1))), extent * 1e-6)
+    origin = lo_t.min(axis=0)
+    i0 = np.floor((lo_t - origin) / cell).astype(np.int64)
+    i1 = np.floor((hi_t - origin) / cell).astype(np.int64)
+    buckets: dict[tuple[int, int], list[int]] = {}
+    for t in range(len(tri)):
+        for ix in range(i0[t, 0], i1[t, 0] + 1):
+            for iy in range(i0[t, 1], i1[t, 1] + 1):
+                buckets.setdefault((ix, iy), []).append(t)
+    a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
+    order = np.argsort(which, kind="stable")
+    starts = np.searchsorted(which[order], np.arange(len(cols) + 1))
+    keys = np.floor((cxy - origin) / cell).astype(np.int64)
+    for k in range(len(cols)):
+        cand = buckets.get((int(keys[k, 0]), int(keys[k, 1])))
+        if not cand:
+            continue
+        cand = np.asarray(cand)
+        p = cxy[k]
+        ta, tb, tc = a[cand], b[cand], c[cand]
+        # barycentric coordinates of the column in each triangle's footprint
+        d = (tb[:, 1] - tc[:, 1]) * (ta[:, 0] - tc[:, 0]) + (tc[:, 0] - tb[:, 0]) * (ta[:, 1] - tc[:, 1])
+        ok = np.abs(d) > 1e-300
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = ((tb[:, 1] - tc[:, 1]) * (p[0] - tc[:, 0]) + (tc[:, 0] - tb[:, 0]) * (p[1] - tc[:, 1])) / d
+            v = ((tc[:, 1] - ta[:, 1]) * (p[0] - tc[:, 0]) + (ta[:, 0] - tc[:, 0]) * (p[1] - tc[:, 1])) / d
+            w = 1.0 - u - v
+        hit = ok & (u >= 0) & (v >= 0) & (w >= 0)
+        if not hit.any():
+            continue
+        z = np.sort(u[hit] * ta[hit, 2] + v[hit] * tb[hit, 2] + w[hit] * tc[hit, 2])
+        members = order[starts[k] : starts[k + 1]]
+        above = len(z) - np.searchsorted(z, points[members, 2], side="right")
+        inside[members] = above % 2 == 1
+    return inside
 
 
 def _oriented_faces(mesh: TriMesh, fluid_side: str | None, flip: bool, what: str) -> np.ndarray:
@@ -343,9 +398,12 @@ class SceneBuilder:
         self._fluid.append(pts)
         return pts
 
-    def fluid_inside_mesh(self, mesh, scale: float = 1.0, origin=None) -> np.ndarray:
+    def fluid_inside_mesh(self, mesh, scale: float = 1.0, origin=None, where=None) -> np.ndarray:
         """Fluid on the lattice origin + (i + 1/2) dx (origin: the mesh's lowest corner) inside a closed triangle
-        mesh (winding number > 1/2). The mesh must be watertight: every edge shared by exactly two triangles."""
+        mesh (`inside_closed_mesh`: the parity of a vertical ray's crossings). The mesh must be watertight: every
+        edge shared by exactly two triangles.
+        `where`: a function of the (n, 3) lattice points returning which to fill (a reservoir below its level, a
+        full gallery, ...), applied before the inside test."""
         self._need3d("fluid_inside_mesh")
         m = load_mesh(mesh, scale, self.dx, self.hi - self.lo)
         open_edges = m.open_edges()
@@ -359,7 +417,15 @@ class SceneBuilder:
         origin = lo if origin is None else self._vector(origin, "origin")
         start = origin + np.floor((lo - origin) / self.dx) * self.dx
         pts = geometry.lattice_box(start, hi + self.dx, self.dx)
-        pts = pts[np.abs(winding_number(pts, m)) > 0.5]
+        if where is not None:
+            keep = np.asarray(where(pts), dtype=bool)
+            if keep.shape != (len(pts),):
+                raise InputError(
+                    f"scene {self.case}: fluid_inside_mesh's where() must return one bool per point "
+                    f"(got shape {keep.shape} for {len(pts)} points)"
+                )
+            pts = pts[keep]
+        pts = pts[inside_closed_mesh(pts, m)]
         if len(pts) == 0:
             raise InputError(
                 f"scene {self.case}: mesh {m.name} holds no lattice point at dx = {self.dx} m (it spans "

@@ -1,0 +1,158 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""The Nagore morning-glory spillway as a scene (issue 28; docs/spillway.md): the domain's mesh of geometry.py as
+walls (every dx/2), the reservoir started at the level USBR's straight-crest relation gives for the discharge and
+the gallery full, as the paper started; an inlet on the reservoir's upstream side feeding the discharge; the
+downstream reach beyond the bucket's lip held at a level (the bucket half-submerged); the sound speed ten times
+the free fall's speed over the domain's height (23.4 m/s; crest to gallery, 21.8 m/s), not the reservoir's depth. Local coordinates (geometry.py): a level in m a.s.l. is z + datum_m, which
+run.json keeps among the parameters.
+
+    sphcore run examples/nagore/scene.py --set discharge=378 --out runs/nagore-378            # 0.5 m particles
+    sphcore run examples/nagore/scene.py --set preset=coarse --set t_end=1 --out runs/nagore   # 2 CPU cores (1.25 m)
+
+Gauges: the reservoir's level (`level_reservoir_m`, local z), the discharge down the shaft (`q_shaft_m3s`, a
+horizontal section 4 m below the tangency point) and along the gallery (`q_gallery_m3s`, halfway), the level along
+the gallery's axis (`level_gallery_<k>_m`), and the level outlet's own (`outlet_tailwater_level_m`)."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import sphcore
+
+HERE = Path(__file__).resolve().parent
+
+
+def _geometry():
+    if "nagore_geometry" in sys.modules:
+        return sys.modules["nagore_geometry"]
+    spec = importlib.util.spec_from_file_location("nagore_geometry", HERE / "geometry.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+G = _geometry()
+
+#: USBR Design of Small Dams, Fig. 9-23 and 9-24 (../shared/validation/README.md section 4), approximate: the
+#: basic coefficient C0 (m^0.5/s) against P / H0 and the ratio C / C0 against He / H0
+C0_TABLE = ((0.0, 1.71), (0.2, 1.99), (0.4, 2.07), (0.6, 2.13), (1.0, 2.15), (1.5, 2.17), (2.0, 2.18))
+C_RATIO_TABLE = ((0.2, 0.85), (0.4, 0.90), (0.6, 0.94), (0.8, 0.97), (1.0, 1.00), (1.2, 1.02), (1.4, 1.04))
+
+
+def usbr_coefficient(head: float, crest_height: float, design_head: float = G.HO) -> float:
+    """C (m^0.5/s) of Q = C L He^1.5 for a straight crest of height P above its approach floor, at head He."""
+    p, c = zip(*C0_TABLE)
+    c0 = float(np.interp(crest_height / design_head, p, c))
+    r, k = zip(*C_RATIO_TABLE)
+    return c0 * float(np.interp(head / design_head, r, k))
+
+
+def usbr_head(discharge: float, length: float, crest_height: float) -> float:
+    """The head He (m) over a straight crest of length L that passes Q by USBR's relation (fixed point)."""
+    he = G.HO
+    for _ in range(100):
+        he = (discharge / (usbr_coefficient(he, crest_height) * length)) ** (2.0 / 3.0)
+    return he
+
+
+SPEC = dict(
+    sphcore.COMMON_PARAMETERS,
+    discharge=sphcore.Parameter(378.0, "discharge the reservoir's inlet feeds (m^3/s)", sphcore.in_range(10, 1000)),
+    reservoir_level_m=sphcore.Parameter(
+        0.0, "starting reservoir level (m a.s.l.; 0: USBR's straight-crest level for the discharge)"
+    ),
+    tailwater_m=sphcore.Parameter(
+        572.375, "downstream level held beyond the lip (m a.s.l.; 572.375: half the section above the lip's floor)"
+    ),
+    datum_m=sphcore.Parameter(
+        G.DATUM_M, "level of the local z = 0 (m a.s.l.; fixed)", sphcore.in_range(563.77, 563.77)
+    ),
+    preset=sphcore.Parameter(
+        "paper", "paper: 0.5 m particles; coarse: 1.25 m (2 CPU cores)", choices=("paper", "coarse")
+    ),
+)
+
+
+def build(overrides: dict):
+    o = dict(overrides)
+    if o.get("preset") == "coarse":
+        o.setdefault("dx", 1.25)
+    sp = G.build()
+    d = sp.dims
+    lo = sp.points.min(axis=0) - 1.0
+    hi = sp.points.max(axis=0) + 1.0
+    # the sound speed: automatic, 10 x the free fall's speed over the domain's height (sqrt(2 g 27.9 m) = 23.4 m/s;
+    # crest to gallery floor alone, 24.2 m, would give 21.8 m/s): 234 m/s, not from the reservoir's depth
+    b = sphcore.SceneBuilder(
+        3, 0.5, lo, hi, case="nagore", t_end=600.0, c_s=0.0, hydrostatic=False, overrides=o, spec=SPEC,
+        output_interval=5.0, gauge_interval=0.5,
+    )  # fmt: skip
+    p = b.params
+    dx, datum = b.dx, p["datum_m"]
+    z_floor = d["guessed"]["reservoir_floor_m"] - datum
+    r_res = d["guessed"]["reservoir_radius_m"]
+    crest_height = d["crest_m"] - d["guessed"]["reservoir_floor_m"]
+    level = p["reservoir_level_m"] or d["crest_m"] + usbr_head(p["discharge"], d["crest_length_m"], crest_height)
+    z_res, z_tail = level - datum, p["tailwater_m"] - datum
+    z_lip = d["lip_m"] - datum
+    x_lip, x_end = d["tail_m"]
+    if not (z_floor + 2 * dx < z_res < d["guessed"]["tower_top_m"] - datum):
+        raise sphcore.InputError(
+            f"nagore: reservoir_level_m = {level:.2f} m is not between the reservoir's floor and the tower's top"
+        )
+    mesh = _meshio_mesh(sp)
+    walls, _ = b.wall_mesh(mesh, resample=True, fluid_side="inside")
+    r_face = float(sp.crest[-1, 0])
+    x_in = -(r_res - 3.0)  # the inlet's plane, 3 m inside the reservoir's upstream wall
+    zone = 2 * b.params["h_over_dx"] * dx + dx
+    x_out = x_end - 4.5 - zone - dx  # the level outlet's plane: its zone ends before the tilted end section
+
+    def fill(x):
+        r = np.hypot(x[:, 0], x[:, 1])
+        reservoir = (x[:, 2] > z_floor) & (x[:, 2] < z_res) & (r > r_face + 0.5 * dx) & (x[:, 0] > x_in + dx)
+        conduit = (x[:, 2] < z_floor - 1.0) & (x[:, 0] > d["bend_radius_m"]) & (x[:, 0] < x_out)
+        conduit &= (x[:, 0] < x_lip) | (x[:, 2] < z_tail)  # the tail up to the held level
+        keep = reservoir | conduit
+        near, _ = sphcore.geometry.nearest_point(x[keep], walls, 0.45 * dx)  # lattice sites on a wall: not filled
+        keep[np.flatnonzero(keep)[np.isfinite(near)]] = False
+        return keep
+
+    fluid = b.fluid_inside_mesh(mesh, where=fill)
+    half = math.sqrt(r_res**2 - x_in**2) - 1.5 * dx
+    height = z_res - z_floor - 1.5 * dx
+    b.inlet(
+        (x_in, 0.0, z_floor + 0.5 * dx + height / 2), (1.0, 0.0, 0.0), p["discharge"], width=2 * half,
+        height=height, buffer=4 * dx, name="reservoir",
+    )  # fmt: skip
+    b.outlet((x_out, 0.0, z_tail), (1.0, 0.0, 0.0), name="tailwater", level=z_tail, bed=z_lip, width=G.GALLERY_WIDTH)
+    b.level_gauge("reservoir", (0.0, 13.0), bottom=z_floor, top=float(hi[2]) - dx)
+    x_g0, x_g1 = d["gallery_x_m"]
+    b.level_line("gallery", (x_g0 + 1.0, 0.0), (x_g1 - 1.0, 0.0), 35, bottom=float(lo[2]) + 0.1, top=z_floor - 1.0)
+    z_shaft = G.SHAFT_TANGENT_M - datum - 4.0
+    ring = [(3.7 * math.cos(a), 3.7 * math.sin(a), z_shaft) for a in np.linspace(0, 2 * math.pi, 16, endpoint=False)]
+    b.discharge_gauge("shaft", ring, (0.0, 0.0, -1.0))
+    x_mid = 0.5 * (x_g0 + x_g1)
+    floor = -G.GALLERY_SLOPE * (x_mid - x_g0)
+    w, h = G.GALLERY_WIDTH / 2 - 0.1, G.GALLERY_HEIGHT - 0.1
+    section = [(x_mid, -w, floor + 0.05), (x_mid, w, floor + 0.05), (x_mid, w, floor + h), (x_mid, -w, floor + h)]
+    b.discharge_gauge("gallery", section, (1.0, 0.0, 0.0))
+    scene = b.build()
+    height_of = scene.fluid[:, 2]
+    surface = np.where(
+        height_of > z_floor, z_res, z_tail
+    )  # the reservoir under its level, the conduit under the tail's
+    scene.fluid_rho = sphcore.geometry.hydrostatic_density(height_of, surface, p["rho0"], scene.sound_speed, 9.81)
+    scene.data["nagore"] = {"reservoir_level_m": level, "fluid_particles": len(fluid), "dims": d}
+    return scene
+
+
+def _meshio_mesh(sp):
+    import meshio
+
+    return meshio.Mesh(sp.points, [("triangle", sp.triangles)])
