@@ -120,27 +120,51 @@ def test_the_crest_profile_table_is_in_m_asl(geometry):
     assert table[0][2] == pytest.approx(581.83) and max(t[2] for t in table) == pytest.approx(588.0)
 
 
-def test_the_coarse_preset_runs_a_second_with_its_mass_balanced(tmp_path):
-    """examples/nagore/scene.py at its coarse preset (1.25 m particles: about 5,200 fluid and 40,000 wall
-    particles, 2 CPU cores) for 1 s: the monitors hold, every particle is accounted for (initial + in - out - lost),
-    the fluid's volume grows by what the inlet brought within 1 %, the datum is in run.json, the gauges ran."""
+def run_coarse(out, t_end: float) -> dict:
+    """The coarse preset of examples/nagore/scene.py to t_end, its run.json checked for the monitors and the
+    balance of particles and volume."""
     import json
     import subprocess
 
-    out = tmp_path / "nagore"
     done = subprocess.run(
         [sys.executable, "-m", "sphcore", "run", str(ROOT / "examples" / "nagore" / "scene.py"), "--set",
-         "preset=coarse", "--set", "t_end=1", "--set", "output_interval=0", "--out", str(out), "--quiet"],
-        capture_output=True, text=True, timeout=600,
+         "preset=coarse", "--set", f"t_end={t_end}", "--set", "output_interval=0", "--out", str(out), "--quiet"],
+        capture_output=True, text=True, timeout=3600,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
     rec = json.loads((out / "run.json").read_text())
     assert rec["status"] == "ok" and rec["monitors"]["nonfinite_max"] == 0
     assert rec["n_fluid_final"] == rec["n_fluid"] + rec["particles_in"] - rec["particles_out"] - rec["particles_lost"]
-    assert rec["particles_in"] > 0 and rec["particles_lost"] == 0
     dx = rec["parameters"]["dx"]
     expected = rec["volume_initial_m3"] + (rec["particles_in"] - rec["particles_out"]) * dx**3
     assert rec["volume_final_m3"] == pytest.approx(expected, rel=0.01)
+    return rec
+
+
+def test_the_coarse_preset_runs_a_second_with_its_mass_balanced(tmp_path):
+    """examples/nagore/scene.py at its coarse preset (1.25 m particles: about 5,200 fluid and 40,000 wall
+    particles, 2 CPU cores) for 1 s: the monitors hold, every particle is accounted for (initial + in - out - lost),
+    the fluid's volume grows by what the inlet brought within 1 %, the datum is in run.json, the gauges ran."""
+    out = tmp_path / "nagore"
+    rec = run_coarse(out, 1.0)
+    assert rec["particles_in"] > 0 and rec["particles_lost"] == 0
     assert rec["parameters"]["datum_m"] == 563.77 and rec["parameters"]["discharge"] == 378.0
     header = (out / "gauges.csv").read_text().splitlines()[0].split(",")
     assert {"level_reservoir_m", "q_shaft_m3s", "q_gallery_m3s", "level_gallery_0_m"} <= set(header)
+
+
+@pytest.mark.validate
+def test_the_coarse_preset_for_ten_seconds(tmp_path):
+    """The validate suite's longer version (about 6 minutes on 2 cores): 10 s of the coarse preset, the water
+    over the crest and down the shaft; the monitors hold and the balance of particles and volume is kept."""
+    import csv
+
+    rec = run_coarse(tmp_path / "nagore", 10.0)
+    with open(tmp_path / "nagore" / "gauges.csv") as f:
+        rows = list(csv.DictReader(f))
+    late = [r for r in rows if float(r["t_s"]) >= 5.0]
+    q_shaft = np.mean([float(r["q_shaft_m3s"]) for r in late])
+    level = np.mean([float(r["level_reservoir_m"]) for r in late]) + rec["parameters"]["datum_m"]
+    print(f"nagore coarse 10 s: in {rec['particles_in']}, out {rec['particles_out']}, shaft Q {q_shaft:.1f} m^3/s "
+          f"over 5-10 s, reservoir {level:.2f} m a.s.l., density {rec['density_min']:.0f}-{rec['density_max']:.0f}")  # fmt: skip
+    assert q_shaft > 0  # water goes over the crest and down the shaft
