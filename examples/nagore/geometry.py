@@ -149,10 +149,14 @@ class Spillway:
     dims: dict = field(default_factory=dict)  #: the dimensions kept and guessed (m, m a.s.l., deg)
     crest: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  #: the crest profile (r, z)
 
-    def write(self, path) -> None:
+    def mesh(self):
+        """The mesh as a meshio.Mesh (what SceneBuilder.wall_mesh and fluid_inside_mesh take)."""
         import meshio
 
-        meshio.write(str(path), meshio.Mesh(self.points, [("triangle", self.triangles)]))
+        return meshio.Mesh(self.points, [("triangle", self.triangles)])
+
+    def write(self, path) -> None:
+        self.mesh().write(str(path))
 
 
 def build(

@@ -106,7 +106,7 @@ def build(overrides: dict):
         raise sphcore.InputError(
             f"nagore: reservoir_level_m = {level:.2f} m is not between the reservoir's floor and the tower's top"
         )
-    mesh = _meshio_mesh(sp)
+    mesh = sphcore.load_mesh(sp.mesh())  # once: the walls and the fill take the same triangles
     walls, _ = b.wall_mesh(mesh, resample=True, fluid_side="inside")
     r_face = float(sp.crest[-1, 0])
     x_in = -(r_res - 3.0)  # the inlet's plane, 3 m inside the reservoir's upstream wall
@@ -150,9 +150,3 @@ def build(overrides: dict):
     scene.fluid_rho = sphcore.geometry.hydrostatic_density(height_of, surface, p["rho0"], scene.sound_speed, 9.81)
     scene.data["nagore"] = {"reservoir_level_m": level, "fluid_particles": len(fluid), "dims": d}
     return scene
-
-
-def _meshio_mesh(sp):
-    import meshio
-
-    return meshio.Mesh(sp.points, [("triangle", sp.triangles)])

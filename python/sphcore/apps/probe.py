@@ -16,7 +16,6 @@ highest and lowest level along the line)."""
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 from pathlib import Path
@@ -30,6 +29,7 @@ from ..engine.gauge_set import GaugeSet
 from ..engine.solver import make_solver
 from ..model import gauges as G
 from ..model.errors import InputError
+from ..run.gauge_files import write_gauges_csv
 
 #: The gauge kinds a --gauges file may name, and the classes they make.
 KINDS = {
@@ -141,16 +141,17 @@ def probe(
             envelope[c] = {"min": math.nan, "t_min_s": math.nan, "max": math.nan, "t_max_s": math.nan}
     out = Path(out) if out is not None else run_dir / "probe"
     out.mkdir(parents=True, exist_ok=True)
-    with open(out / "probe.csv", "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["t_s", "step", *gauge_set.columns])
-        for t, s, row in zip(times, steps, values):
-            w.writerow([repr(float(t)), s, *(repr(float(v)) for v in row)])
-    with open(out / "envelope.csv", "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["column", "min", "t_min_s", "max", "t_max_s"])
-        for c, e in envelope.items():
-            w.writerow([c, *(repr(float(e[k])) for k in ("min", "t_min_s", "max", "t_max_s"))])
+    # written as the run's gauges.csv is (its 9 digits, atomically: a full disk is an OutputError, nothing half)
+    write_gauges_csv(
+        out / "probe.csv",
+        [
+            {"t_s": float(t), "step": s, **dict(zip(gauge_set.columns, map(float, row)))}
+            for t, s, row in zip(times, steps, values)
+        ],
+    )
+    write_gauges_csv(
+        out / "envelope.csv", [{"column": c, **{k: float(v) for k, v in e.items()}} for c, e in envelope.items()]
+    )
     result = {
         "columns": list(gauge_set.columns),
         "t_s": times,

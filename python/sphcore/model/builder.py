@@ -8,10 +8,10 @@
     scene = b.build()
 
 Fluid regions: boxes, and the inside of a closed (watertight) triangle mesh, filled on a lattice of spacing dx
-(generalised winding number). Walls: boxes (the tank faces), planes (3D rectangles), 2D polylines and triangle
-meshes read with meshio (STL, OBJ, PLY, VTK, VTU, Gmsh), with wall particles on the mesh nodes or resampled on the
-triangles; every wall particle gets a unit normal pointing into the fluid. Everything is checked here or in
-Scene.validate before it reaches the C++ core; docs/scenes.md lists the rules and the messages.
+(the parity of a vertical ray's crossings). Walls: boxes (the tank faces), planes (3D rectangles), 2D polylines
+and triangle meshes read with meshio (STL, OBJ, PLY, VTK, VTU, Gmsh), with wall particles on the mesh nodes or
+resampled on the triangles; every wall particle gets a unit normal pointing into the fluid. Everything is checked
+here or in Scene.validate before it reaches the C++ core; docs/scenes.md lists the rules and the messages.
 
 meshio is imported only where a mesh file is read (the GPU machines may lack it)."""
 
@@ -184,33 +184,11 @@ def _check_units(mesh: TriMesh, scale: float, domain_extent) -> None:
         )
 
 
-def winding_number(points: np.ndarray, mesh: TriMesh, chunk: int = 4_000_000) -> np.ndarray:
-    """Generalised winding number of a closed triangle mesh at each point (van Oosterom & Strackee solid
-    angles): 1 inside an outward-wound mesh, 0 outside, -1 inside an inward-wound one."""
-    tri = mesh.points[mesh.triangles]  # (m, 3, 3)
-    out = np.zeros(len(points))
-    step = max(1, chunk // max(len(tri), 1))
-    for s in range(0, len(points), step):
-        q = points[s : s + step, None, None, :]
-        r = tri[None, :, :, :] - q  # (p, m, 3, 3)
-        a, b, c = r[:, :, 0], r[:, :, 1], r[:, :, 2]
-        la, lb, lc = (np.linalg.norm(v, axis=-1) for v in (a, b, c))
-        det = np.einsum("pmi,pmi->pm", a, np.cross(b, c))
-        den = (
-            la * lb * lc
-            + np.einsum("pmi,pmi->pm", a, b) * lc
-            + np.einsum("pmi,pmi->pm", b, c) * la
-            + np.einsum("pmi,pmi->pm", c, a) * lb
-        )
-        out[s : s + step] = 2.0 * np.arctan2(det, den).sum(axis=1) / (4.0 * math.pi)
-    return out
-
-
 def inside_closed_mesh(points: np.ndarray, mesh: TriMesh) -> np.ndarray:
     """Which points lie inside a watertight triangle mesh: the parity of the crossings of a vertical ray from each
     point up to the mesh, found once per (x, y) column of points (a lattice's points share their columns) among
     the triangles whose footprint covers it (a grid of buckets). Either winding; O(columns x triangles per
-    bucket), where the solid angles of winding_number cost O(points x triangles)."""
+    bucket), where a generalised winding number (solid angles) costs O(points x triangles)."""
     tri = mesh.points[mesh.triangles]  # (m, 3, 3)
     inside = np.zeros(len(points), dtype=bool)
     if len(points) == 0 or len(tri) == 0:

@@ -73,10 +73,8 @@ def sources() -> Path | None:
 def cuda_compiler() -> str | None:
     """The nvcc that built this build's CUDA backend when it is still there, else nvcc on the PATH (or CUDACXX)."""
     built_with = _core.build_info()["effect_set_builds"].get("cuda_compiler_path") or ""
-    for candidate in (built_with, os.environ.get("CUDACXX", ""), "nvcc"):
-        if candidate and shutil.which(candidate):
-            return shutil.which(candidate)
-    return None
+    found = (shutil.which(c) for c in (built_with, os.environ.get("CUDACXX", ""), "nvcc") if c)
+    return next((f for f in found if f), None)
 
 
 def why_not_buildable(backend: str = "omp") -> str | None:
