@@ -38,6 +38,8 @@ COLUMNS = [
 #: the issue's count model of the H100's cell-list bound: 3.35e13 FP32 thread-instructions/s over about 90
 #: issue slots per real pair, the candidate test included (issue 23); the H200 is the same GH100 chip at the same
 #: clocks (only its memory differs), so the same bound; other cards: not modelled
+#: fluid particles above which the neighbours are counted on a slab of them (pair_counts)
+MAX_COUNTED = 2_000_000
 BOUNDS = {"NVIDIA H100 80GB HBM3": (3.35e13, 90), "NVIDIA H200": (3.35e13, 90)}
 
 
@@ -63,10 +65,22 @@ def card(backend: str) -> str:
 
 def pair_counts(pos: np.ndarray, fluid: np.ndarray, support: float, cells_per_support: int, lo, hi) -> tuple:
     """(fluid neighbours within the support per fluid particle, candidates per fluid particle) at these
-    positions: the first from the grid's own pair search, the second from the cell counts."""
+    positions: the first from the grid's own pair search (over more than MAX_COUNTED fluid particles, on the middle
+    MAX_COUNTED / 2 of them by x), the second from the cell counts."""
     fp = pos[fluid]
-    pairs = _core.neighbour_pairs(fp, list(lo), list(hi), support, [False] * 3)
-    neighbours = len(pairs["first"]) / max(1, len(fp))
+    if len(fp) <= MAX_COUNTED:
+        pairs = _core.neighbour_pairs(fp, list(lo), list(hi), support, [False] * 3)
+        neighbours = len(pairs["first"]) / max(1, len(fp))
+    else:  # the middle MAX_COUNTED / 2 by x, with every particle within the support of them (the pairs of all
+        # 1e7 would take tens of GB)
+        x = fp[:, 0]
+        ranked = np.sort(x)
+        half = MAX_COUNTED // 4
+        a, b = ranked[len(x) // 2 - half], ranked[len(x) // 2 + half]
+        outer = (x >= a - support) & (x <= b + support)
+        inner = (x[outer] >= a) & (x[outer] <= b)
+        pairs = _core.neighbour_pairs(fp[outer], list(lo), list(hi), support, [False] * 3)
+        neighbours = np.count_nonzero(inner[pairs["first"]]) / max(1, np.count_nonzero(inner))
     side = support / cells_per_support
     cell = np.floor((pos - np.asarray(lo)) / side).astype(np.int64)
     n = cell.max(axis=0) + 1 + 2 * cells_per_support

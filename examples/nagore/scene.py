@@ -106,7 +106,7 @@ def build(overrides: dict):
         raise sphcore.InputError(
             f"nagore: reservoir_level_m = {level:.2f} m is not between the reservoir's floor and the tower's top"
         )
-    mesh = sphcore.load_mesh(sp.mesh())  # once: the walls and the fill take the same triangles
+    mesh = sphcore.load_mesh(sp.mesh(), domain_extent=b.hi - b.lo)  # once: the walls and the fill share it
     walls, _ = b.wall_mesh(mesh, resample=True, fluid_side="inside")
     r_face = float(sp.crest[-1, 0])
     x_in = -(r_res - 3.0)  # the inlet's plane, 3 m inside the reservoir's upstream wall

@@ -47,7 +47,8 @@ from ..run.runner import git_commit
 from ..support.atomic import make_writable_folder, write_json, write_text
 from ..support.plots import pyplot, save_png
 from .metrics import Metric
-from .study import run_study
+from .engines import check_engine, open_engine
+from .study import available_cores, check_gpus, run_study
 
 CASE = "friction-channel-2d"
 
@@ -92,9 +93,9 @@ def first_guess(conditions: dict) -> float:
 class _Search:
     """The members run so far and the bracket they give."""
 
-    def __init__(self, out: Path, overrides: dict, backend: str, precision: str, jobs: int, timeout, stream):
+    def __init__(self, out: Path, overrides: dict, backend: str, precision: str, jobs: int, timeout, stream, engine):
         self.out, self.overrides, self.backend, self.precision = out, overrides, backend, precision
-        self.jobs, self.timeout, self.stream = jobs, timeout, stream
+        self.jobs, self.timeout, self.stream, self.engine = jobs, timeout, stream, engine
         self.members: list[dict] = []
         self.rounds = 0
 
@@ -116,6 +117,7 @@ class _Search:
             progress=False,
             overwrite=True,
             stream=io.StringIO(),
+            engine=self.engine,
         )
         out = []
         for row in rows:
@@ -158,12 +160,17 @@ def calibrate_friction(
     confirm_time: float = 0.0,
     overwrite: bool = False,
     stream=None,
+    engine: str = "auto",
+    scheduler: str | None = None,
+    workers_per_gpu: int = 1,
+    gpus: list[str] | None = None,
 ) -> dict:
     """Calibrates C_rough for Manning's n at unit discharge q and slope S0 (module docstring); `overrides`: the
     channel's other parameters (dx, h_over_dx, wall_dx_over_dx, viscosity, t_end, ...). Returns calibration.json's
     content. verify_discharge: also run the calibrated C_rough at this q and report its objective (no re-tuning).
     confirm_time > 0: also run the calibrated channel for this long and report its mean velocity over the last
-    third against Manning's (the steady state's check). Raises InputError for bad input, before running."""
+    third against Manning's (the steady state's check). engine, scheduler, workers_per_gpu: where the members run
+    (sphcore.apps.engines; one engine for all the rounds); gpus: the GPUs its CUDA members may use. Raises InputError for bad input, before running."""
     stream = stream or sys.stdout
     overrides = dict(overrides or {})
     for key in ("c_rough", "manning_n", "unit_discharge", "slope"):
@@ -175,6 +182,7 @@ def calibrate_friction(
         raise InputError(f"--max-members {max_members}: give at least 3 (C_rough = 0, the first guess, a bracket)")
     if not (isinstance(jobs, int) and jobs >= 1):
         raise InputError(f"--jobs {jobs}: give a whole number of members to run at once, at least 1")
+    engine = check_engine(engine, scheduler, workers_per_gpu)
     target = dict(overrides, manning_n=manning_n, unit_discharge=unit_discharge, slope=slope)
     scene = load_scene(CASE, dict(target, c_rough=0.0))  # checks every parameter and the flow (Froude)
     p = scene.params
@@ -215,25 +223,28 @@ def calibrate_friction(
         file=stream,
         flush=True,
     )
-    search = _Search(out, target, backend, precision, jobs, timeout, stream)
-    result = {"conditions": conditions, "tolerance": tol, "max_members": max_members, "git_commit": git_commit()}
-    c_rough, message = _search(search, conditions, tol, max_members)
-    result.update(c_rough=c_rough, message=message, converged=c_rough is not None and "converged" in message)
-    best = _best(search.members)
-    if best is not None:
-        result["residual"] = best["objective"]
-        result["depth_error_implied"] = implied_depth_error(best["objective"])
-    result["members"] = search.members
-    if c_rough is not None and verify_discharge is not None:
-        row = search.run([c_rough], {"unit_discharge": verify_discharge}, tag="verify")[0]
-        result["verify"] = {
-            "unit_discharge": verify_discharge,
-            "objective": row["objective"],
-            "depth_error_implied": implied_depth_error(row["objective"]) if row["objective"] is not None else None,
-            "status": row["status"],
-        }
-    if c_rough is not None and confirm_time > 0:
-        result["confirm"] = _confirm(search, c_rough, confirm_time, conditions)
+    gpus = check_gpus(gpus) if backend == "cuda" else []
+    with open_engine(engine, scheduler, jobs, max(1, available_cores() // jobs), gpus, workers_per_gpu) as eng:
+        print(f"calibrate-friction: members on {eng.describe()}", file=stream, flush=True)
+        search = _Search(out, target, backend, precision, jobs, timeout, stream, eng)
+        result = {"conditions": conditions, "tolerance": tol, "max_members": max_members, "git_commit": git_commit()}
+        c_rough, message = _search(search, conditions, tol, max_members)
+        result.update(c_rough=c_rough, message=message, converged=c_rough is not None and "converged" in message)
+        best = _best(search.members)
+        if best is not None:
+            result["residual"] = best["objective"]
+            result["depth_error_implied"] = implied_depth_error(best["objective"])
+        result["members"] = search.members
+        if c_rough is not None and verify_discharge is not None:
+            row = search.run([c_rough], {"unit_discharge": verify_discharge}, tag="verify")[0]
+            result["verify"] = {
+                "unit_discharge": verify_discharge,
+                "objective": row["objective"],
+                "depth_error_implied": implied_depth_error(row["objective"]) if row["objective"] is not None else None,
+                "status": row["status"],
+            }
+        if c_rough is not None and confirm_time > 0:
+            result["confirm"] = _confirm(search, c_rough, confirm_time, conditions)
     _write(out, result)
     print(f"calibrate-friction: {message}", file=stream, flush=True)
     return result

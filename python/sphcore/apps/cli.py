@@ -27,6 +27,7 @@ from ..run.runner import resume_run, run_scene
 from ..support.atomic import make_writable_folder
 from .calibrate import calibrate_friction, sweep_friction
 from .probe import probe, read_gauges
+from .engines import ENGINES
 from .study import list_metrics, parse_factors, rescore, run_study
 
 
@@ -107,6 +108,10 @@ def _parser() -> argparse.ArgumentParser:
         help="score the members of the study in DIR with --metric or --metric-file, running nothing",
     )
     study.add_argument("--quiet", action="store_true", help="no line per finished member")
+    study.add_argument(
+        "--resume", metavar="DIR", help="run the members of the study in DIR that did not finish (its own plan)"
+    )
+    add_engine_options(study)
     cal = sub.add_parser(
         "calibrate-friction",
         help="find the wall friction C_rough that gives Manning's n in a straight channel (docs/friction.md)",
@@ -139,6 +144,7 @@ def _parser() -> argparse.ArgumentParser:
         "--confirm", type=float, default=0.0, metavar="T", help="also run the calibrated channel for T s (steady state)"
     )
     cal.add_argument("--overwrite", action="store_true", help="write into an existing folder")
+    add_engine_options(cal)
     pr = sub.add_parser(
         "probe",
         help="gauges on a finished run: levels, velocities, pressures, discharges and forces from its snapshots "
@@ -374,6 +380,26 @@ def _measure(scene, backend: str, particle_steps: float) -> dict:
     }
 
 
+def add_engine_options(p) -> None:
+    """Where the members of a study or a calibration run (sphcore.apps.engines, docs/ensembles.md)."""
+    p.add_argument(
+        "--engine",
+        choices=ENGINES,
+        default="auto",
+        help="where members run: dask (Dask distributed), local (processes here); auto: dask if installed",
+    )
+    p.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument(
+        "--workers-per-gpu", type=int, default=1, metavar="K", help="members sharing each GPU of a local Dask cluster"
+    )
+    p.add_argument("--gpus", metavar="IDS", help="the GPUs CUDA members may use, e.g. 0,1 (default: every visible)")
+
+
+def _engine_args(args) -> dict:
+    gpus = [g for g in args.gpus.split(",") if g.strip()] if args.gpus else None
+    return dict(engine=args.engine, scheduler=args.scheduler, workers_per_gpu=args.workers_per_gpu, gpus=gpus)
+
+
 def _cmd_study(args) -> int:
     if args.list_metrics:
         print(list_metrics())
@@ -385,6 +411,20 @@ def _cmd_study(args) -> int:
             raise InputError("--rescore DIR needs the metric to score with: --metric NAME or --metric-file PATH.py:F")
         rescore(args.rescore, args.metric_file or args.metric)
         return 0
+    if args.resume:
+        if args.case or args.grid or args.oat:
+            raise InputError("--resume DIR runs the plan saved in DIR: drop the case and its factors")
+        rows = run_study(
+            None,
+            metric=args.metric_file or args.metric,
+            out=args.resume,
+            jobs=args.jobs,
+            timeout=args.timeout,
+            progress=not args.quiet,
+            resume=True,
+            **_engine_args(args),
+        )
+        return 0 if all(r["status"] == "ok" for r in rows) else 1
     if not args.case:
         raise InputError(
             "sphcore study needs a CASE (a built-in case, see `sphcore info`, or a scene file) and "
@@ -407,6 +447,7 @@ def _cmd_study(args) -> int:
         overwrite=args.overwrite,
         progress=not args.quiet,
         dry_run=args.dry_run,
+        **_engine_args(args),
     )
     return 0
 
@@ -421,6 +462,7 @@ def _cmd_calibrate(args) -> int:
         max_members=args.max_members,
         timeout=args.timeout,
         overwrite=args.overwrite,
+        **_engine_args(args),
     )
     if args.sweep_q:
         try:

@@ -12,7 +12,8 @@ values:
   factor with the rest at the baseline, 1 + sum(len(values) - 1) runs.
 
 Every member runs in its own process (`python -m sphcore.apps.study_member`), so a crash, a divergence or a bad value
-in one is reported and the others go on. Up to `jobs` members run at once; OpenMP members get
+in one is reported and the others go on; the engine (sphcore.apps.engines: this machine's processes or Dask
+distributed) decides where. Up to `jobs` members run at once; OpenMP members get
 max(1, cores // jobs) threads each (cores: $OMP_NUM_THREADS if set, else the CPUs this process may use); CUDA
 members get one visible GPU each (CUDA_VISIBLE_DEVICES), by default one member per GPU. Timings of members that
 ran side by side share the machine's memory bandwidth: compare them with care (jobs = 1 on the CPU is the clean
@@ -28,7 +29,8 @@ The study folder:
   the solver loop), member_time_s (the member process: start-up, scene, loop, report), particle_steps_per_s,
   force_passes, steps, n_particles, peak_host_memory_bytes (the member process's peak resident set),
   memory_peak_bytes (run.json's: every buffer the solver allocated on its backend, counted at its high-water
-  mark; on omp it lives in host memory), backend, precision, threads, gpu, pareto,
+  mark; on omp it lives in host memory), backend, precision, threads, gpu, worker and host (where it ran: the
+  engine's worker, sphcore.apps.engines), pareto,
   run_dir, error (empty for ok members), parameters (JSON: every parameter, backend and precision). A number a
   member did not produce is `nan`;
 - study.md: the same as a Markdown table, the plan, the observed orders of convergence, the failed members;
@@ -43,6 +45,7 @@ error), metric_failed (the run finished but the metric had nothing to compare).
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import datetime as _dt
 import io
@@ -73,6 +76,7 @@ from ..model.parameters import parse_value, resolve
 from ..run.runner import git_commit
 from ..support.atomic import make_writable_folder, write_json, write_text
 from ..support.plots import pyplot, save_png
+from .engines import PARTIAL, check_engine, eta_text, finished, kill_running, member_folders, open_engine
 from .metrics import DEFAULT_METRIC, METRICS, Metric, from_callable, load_metric_file
 
 RUN_OPTIONS = {"backend": ("omp", "cuda"), "precision": ("float", "double")}
@@ -116,6 +120,8 @@ def configurations(factors: dict[str, list], mode: str) -> list[dict]:
     names = list(factors)
     if mode == "grid":
         return [dict(zip(names, combo)) for combo in itertools.product(*(factors[n] for n in names))]
+    if mode == "list":  # an ensemble: member k takes the k-th value of every factor
+        return [dict(zip(names, vals)) for vals in zip(*(factors[n] for n in names))]
     if mode == "oat":
         base = {n: factors[n][0] for n in names}
         out = [dict(base)]
@@ -123,13 +129,18 @@ def configurations(factors: dict[str, list], mode: str) -> list[dict]:
             for v in factors[n][1:]:
                 out.append(dict(base, **{n: v}))
         return out
-    raise InputError(f"mode must be 'grid' (full factorial) or 'oat' (one factor at a time), not {mode!r}")
+    raise InputError(
+        f"mode must be 'grid' (full factorial), 'oat' (one factor at a time) or 'list' (given runs), not {mode!r}"
+    )
 
 
 def describe_plan(factors: dict[str, list], mode: str) -> str:
     counts = {n: len(v) for n, v in factors.items()}
     if not factors:
         return "a single run (no factors)"
+    if mode == "list":
+        n = len(next(iter(factors.values())))
+        return f"a list of {n} run{'s' * (n != 1)} setting {', '.join(factors)}"
     if mode == "grid":
         n = math.prod(counts.values())
         return (
@@ -177,9 +188,10 @@ def _case_spec(case: str):
     return with_preset(module, variant, {}, case)[0]
 
 
-def typed_factors(case: str, factors: dict[str, list], overrides: dict) -> dict[str, list]:
+def typed_factors(case: str, factors: dict[str, list], overrides: dict, unique: bool = True) -> dict[str, list]:
     """Factor values converted to the parameters' types, names checked; InputError for unknown names, values of
-    the wrong type, duplicates, or a factor also given as a fixed override."""
+    the wrong type, duplicates (unique: a grid's or one-at-a-time factor), or a factor also given as a fixed
+    override."""
     spec = _case_spec(case)
     out: dict[str, list] = {}
     for key, values in factors.items():
@@ -209,7 +221,7 @@ def typed_factors(case: str, factors: dict[str, list], overrides: dict) -> dict[
             ]
         else:
             vals = list(values)  # a scene file takes its overrides as given (strings from the command line)
-        if len(set(map(repr, vals))) != len(vals):
+        if unique and len(set(map(repr, vals))) != len(vals):
             raise InputError(f"factor {key} lists a value twice: {', '.join(map(_fmt_value, vals))}")
         out[key] = vals
     return out
@@ -307,62 +319,6 @@ def machine() -> dict:
 
 
 # ---- running ---------------------------------------------------------------------------------------------
-@dataclass
-class _Running:
-    member: Member
-    proc: subprocess.Popen
-    start: float
-    slot: int
-    log: Any
-
-
-def _member_env(threads: int, gpu: str | None) -> dict:
-    env = dict(os.environ)
-    env["OMP_NUM_THREADS"] = str(threads)
-    if gpu is not None:
-        env["CUDA_VISIBLE_DEVICES"] = gpu
-    return env
-
-
-def _start(
-    member: Member, case: str, out: Path, slot: int, threads: int, gpus: list[str], snapshots: bool, overwrite: bool
-) -> _Running:
-    run_dir = out / "runs" / member.name
-    if run_dir.exists():
-        if not overwrite:
-            raise InputError(f"{run_dir} exists: choose another --out or add --overwrite")
-        shutil.rmtree(run_dir)
-    run_dir.mkdir(parents=True)
-    spec = {
-        "case": case,
-        "overrides": member.overrides,
-        "backend": member.backend,
-        "precision": member.precision,
-        "run_dir": str(run_dir.resolve()),
-        "snapshots": snapshots,
-    }
-    write_json(run_dir / "member_spec.json", spec)
-    gpu = gpus[slot % len(gpus)] if member.backend == "cuda" and gpus else None
-    log = open(run_dir / "member.log", "w")
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "sphcore.apps.study_member", str(run_dir / "member_spec.json")],
-        stdout=log,
-        stderr=subprocess.STDOUT,
-        env=_member_env(threads, gpu),
-        start_new_session=True,
-    )
-    member.threads, member.gpu = threads, gpu
-    return _Running(member, proc, time.perf_counter(), slot, log)
-
-
-def _kill(proc: subprocess.Popen) -> None:
-    try:
-        os.killpg(proc.pid, signal.SIGKILL)  # the member's own session: it and anything it started
-    except (ProcessLookupError, PermissionError):
-        pass
-    proc.wait()
-
-
 def _nan(value) -> float:
     try:
         v = float(value)
@@ -379,19 +335,21 @@ def _last_line(path: Path) -> str:
     return lines[-1][:300] if lines else ""
 
 
-def collect(
-    member: Member, out: Path, metric: Metric, returncode: int, elapsed: float, timed_out: bool = False
-) -> dict:
-    """The study row of a finished member: member.json, run.json and the metric."""
-    run_dir = out / "runs" / member.name
+def collect(member: Member, out: Path, metric: Metric, info: dict) -> dict:
+    """The study row of a member the engine ran (info: sphcore.apps.engines.execute_member's) or found finished:
+    member.json, run.json and the metric."""
+    run_dir = out / info["folder"]
+    returncode, elapsed, timed_out = info.get("returncode"), info.get("elapsed_s", math.nan), info.get("timed_out")
     row = {"member": member.name, "status": "failed", **member.factors, "metric_name": metric.name}
     for c in NUMBER_COLUMNS:
         row[c] = math.nan
     row.update(
         backend=member.backend,
         precision=member.precision,
-        threads=member.threads,
-        gpu=member.gpu or "none",
+        threads=info.get("threads", member.threads),
+        gpu=info.get("gpu") or "none",
+        worker=info.get("worker", ""),
+        host=info.get("host", ""),
         pareto=False,
         run_dir=str(run_dir.relative_to(out)),
         error="",
@@ -419,17 +377,24 @@ def collect(
             n_particles=n,
             memory_peak_bytes=int(record.get("memory_peak_bytes", 0)),
         )
+    if not math.isfinite(row["member_time_s"]):  # found finished (--resume): the process's own clock
+        row["member_time_s"] = _nan(result.get("process_time_s"))
     if "peak_host_memory_bytes" in result:
         row["peak_host_memory_bytes"] = int(result["peak_host_memory_bytes"])
-    if timed_out:
-        row["error"] = f"timed out after {elapsed:.0f} s (killed); see {row['run_dir']}/member.log"
+    if info.get("lost"):
+        row["error"] = info["lost"]
+    elif timed_out:
+        row["error"] = (
+            f"timed out after {elapsed:.0f} s (killed); see {row['run_dir']}/member.log"
+            + ("; `sphcore study --resume` continues it from its checkpoint" if (run_dir / "checkpoint.h5").is_file() else "")
+        )
     elif result:
         row["status"] = result.get("status", "failed")
         row["error"] = result.get("error") or ""
     else:
         how = (
             f"was killed by signal {signal.Signals(-returncode).name}"
-            if returncode < 0
+            if returncode is not None and returncode < 0
             else f"exited with code {returncode}"
         )
         last = _last_line(run_dir / "member.log")
@@ -467,27 +432,54 @@ def run_study(
     progress: bool = True,
     dry_run: bool = False,
     stream=None,
+    runs: list[dict] | None = None,
+    engine="auto",
+    scheduler: str | None = None,
+    workers_per_gpu: int = 1,
+    resume: bool = False,
+    gpus: list[str] | None = None,
 ) -> list[dict]:
     """Runs a study (module docstring) and returns its rows (one dict per member, as study.csv).
 
     case: a built-in case name or a scene file path. factors: {parameter: [values]} (strings are parsed to the
-    parameter's type; `precision` and `backend` may be factors). mode: "grid" or "oat". metric: a built-in name
+    parameter's type; `precision` and `backend` may be factors). mode: "grid" or "oat". runs: instead of
+    factors, any list of members, each a dict of parameters (mode "list"; an ensemble). metric: a built-in name
     (sphcore.apps.metrics.METRICS), "path.py:function", or a function of the run folder; None: the case's default.
     overrides: fixed parameters of every member. jobs: members at once (default 1 on omp, one per GPU on cuda).
-    timeout: seconds a member may run before it is killed (failed). Raises InputError for bad input, before
-    anything is run or written."""
+    timeout: seconds a member may run before it is killed (it stays resumable). engine: "auto", "local", "dask"
+    (sphcore.apps.engines) or an engine already entered (a calibration's rounds share one); scheduler: a Dask
+    scheduler's address; workers_per_gpu: members sharing each GPU of a local Dask cluster; gpus: the device ids
+    CUDA members may use (default: every GPU this process sees, visible_gpus). resume: `out` is a
+    study folder: run only its members that did not finish (the plan is the folder's own). Raises InputError for
+    bad input, before anything is run or written."""
     stream = stream or sys.stdout
+    if resume:
+        if out is None:
+            raise InputError("--resume needs the study folder: sphcore study --resume DIR")
+        saved = _saved_plan(Path(out))
+        case, factors, mode, overrides = saved["case"], saved["factors"], saved["mode"], saved["overrides"]
+        runs, backend, precision = saved.get("runs"), saved.get("backend", backend), saved.get("precision", precision)
+        factors = None if runs is not None else factors
+        snapshots = saved.get("snapshots", snapshots)
+        metric = metric if metric is not None else saved["metric"]["name"]
+        timeout = timeout if timeout is not None else saved.get("timeout_s")
     case = str(case)
     if case.endswith(".py"):
         if not Path(case).is_file():
             raise InputError(f"scene file {case} does not exist")
         case = str(Path(case).resolve())
     overrides = dict(overrides or {})
-    factors = typed_factors(case, dict(factors or {}), overrides)
+    if runs is not None:
+        if factors:
+            raise InputError("give either factors (a grid or one factor at a time) or a list of runs, not both")
+        mode, factors = "list", _list_factors(runs)
+    factors = typed_factors(case, dict(factors or {}), overrides, unique=mode != "list")
     metric = resolve_metric(metric, case)
     members = plan_members(case, factors, mode, overrides, backend, precision)
     uses_cuda = any(m.backend == "cuda" for m in members)
-    gpus = visible_gpus() if uses_cuda else []
+    gpus = check_gpus(gpus) if uses_cuda else []
+    owned = not hasattr(engine, "submit")
+    engine_name = check_engine(engine, scheduler, workers_per_gpu) if owned else engine.name
     if jobs is None:
         jobs = max(1, len(gpus)) if uses_cuda else 1
     if not isinstance(jobs, int) or jobs < 1:
@@ -495,22 +487,30 @@ def run_study(
     if timeout is not None and not (timeout > 0):
         raise InputError(f"--timeout {timeout}: give a positive number of seconds")
     jobs = min(jobs, len(members))
+    if engine_name == "dask" and uses_cuda and not scheduler:
+        jobs = max(1, len(gpus)) * workers_per_gpu
     threads = max(1, available_cores() // jobs)
     if out is None:
         stem = Path(case).stem if case.endswith(".py") else case
         out = Path("studies") / f"{stem}-{_dt.datetime.now().strftime('%Y%m%d-%H%M%S')}"
     out = Path(out)
     plan = describe_plan(factors, mode)
-    head = (
-        f"study of {Path(case).name if case.endswith('.py') else case}: {plan}; metric {metric.name}; "
-        f"{jobs} at a time, {threads} OpenMP thread{'s' * (threads != 1)} each"
-        + (f", GPUs {','.join(gpus)}" if gpus else "")
-        + f"; output in {out}"
-    )
-    if not dry_run:
+    if not dry_run and not resume:
         _check_out(out, overwrite)
-    print(head, file=stream, flush=True)
+    runs_dir = out / "runs"
+    if not resume:
+        for m in members:  # another study's members in this folder (--overwrite): run again
+            for folder in member_folders(runs_dir, m.name):
+                if folder.exists() and not dry_run:
+                    shutil.rmtree(folder)
+    done = [m for m in members if finished(runs_dir, m.name)] if resume else []
+    todo = [m for m in members if m not in done]
+    head_of = lambda where: (  # noqa: E731
+        f"study of {Path(case).name if case.endswith('.py') else case}: {plan}; metric {metric.name}; {where}; "
+        f"output in {out}" + (f"; resuming: {len(done)} finished, {len(todo)} to run" if resume else "")
+    )
     if dry_run:
+        print(head_of(f"{jobs} at a time, {engine_name} engine"), file=stream, flush=True)
         for m in members:
             print(f"  {m.name}", file=stream)
         return []
@@ -521,48 +521,61 @@ def run_study(
         "plan": plan,
         "factors": factors,
         "overrides": overrides,
+        "runs": [m.factors for m in members] if mode == "list" else None,
+        "backend": backend,
+        "precision": precision,
+        "snapshots": snapshots,
         "metric": {"name": metric.name, "description": metric.description},
         "jobs": jobs,
         "threads_per_member": threads,
         "timeout_s": timeout,
+        "engine": engine_name,
+        "scheduler": scheduler,
         "machine": machine(),
         "started": _dt.datetime.now().astimezone().isoformat(timespec="seconds"),
         "git_commit": _git_commit(),
         "load_average_start": _load(),
     }
     rows: dict[int, dict] = {}
-    pending = deque(members)
-    running: dict[int, _Running] = {}
-    free = list(range(jobs))
-    try:
-        while pending or running:
-            while pending and free:
-                slot = free.pop(0)
-                m = pending.popleft()
-                running[slot] = _start(m, case, out, slot, threads, gpus, snapshots, overwrite)
-            time.sleep(0.05)
-            for slot, r in list(running.items()):
-                elapsed = time.perf_counter() - r.start
-                rc = r.proc.poll()
-                timed_out = rc is None and timeout is not None and elapsed > timeout
-                if rc is None and not timed_out:
-                    continue
-                if timed_out:
-                    _kill(r.proc)
-                    rc = r.proc.returncode
-                r.log.close()
-                row = collect(r.member, out, metric, rc, elapsed, timed_out)
-                rows[r.member.index] = row
-                del running[slot]
-                free.append(slot)
+    for m in done:
+        rows[m.index] = collect(m, out, metric, {"folder": str(member_folders(runs_dir, m.name)[0].relative_to(out))})
+    ctx = open_engine(engine_name, scheduler, jobs, threads, gpus, workers_per_gpu) if owned else contextlib.nullcontext(engine)
+    with ctx as eng:
+        print(head_of(eng.describe()), file=stream, flush=True)
+        meta["engine_description"] = eng.describe()
+        by_future = {}
+        for m in todo:
+            spec = {
+                "name": m.name,
+                "case": case,
+                "overrides": m.overrides,
+                "backend": m.backend,
+                "precision": m.precision,
+                "snapshots": snapshots,
+            }
+            by_future[eng.submit(spec, str(runs_dir.resolve()), timeout)] = m
+        times: list[float] = []
+        try:
+            for fut in eng.as_completed(list(by_future)):
+                m = by_future[fut]
+                info = _result(fut, runs_dir, m, out)
+                rows[m.index] = row = collect(m, out, metric, info)
+                if math.isfinite(row["member_time_s"]):
+                    times.append(row["member_time_s"])
                 if progress:
-                    print(f"[{len(rows)}/{len(members)}] {_progress_line(row)}", file=stream, flush=True)
+                    left = len(members) - len(rows)
+                    failed = sum(r["status"] != "ok" for r in rows.values())
+                    print(
+                        f"[{len(rows)}/{len(members)}] {_progress_line(row)} | done {len(rows)}, running "
+                        f"{min(left, eng.capacity)}, failed {failed}, ETA {eta_text(times, left, eng.capacity)}",
+                        file=stream,
+                        flush=True,
+                    )
                 write_outputs(out, [rows[i] for i in sorted(rows)], list(factors), meta, plots=False)
-    except BaseException:
-        for r in running.values():
-            _kill(r.proc)
-            r.log.close()
-        raise
+        except BaseException:
+            if owned:
+                kill_running()
+            raise
     ordered = [rows[i] for i in sorted(rows)]
     mark_pareto(ordered)
     meta["finished"] = _dt.datetime.now().astimezone().isoformat(timespec="seconds")
@@ -572,12 +585,66 @@ def run_study(
     summary = f"study finished: {len(ordered) - len(failed)} of {len(ordered)} members ok"
     if failed:
         summary += "; not ok: " + ", ".join(f"{r['member']} ({r['status']})" for r in failed)
+        if any((out / r["run_dir"]).name.endswith(PARTIAL) for r in failed):
+            summary += (
+                f"\nmembers that did not finish run again (from their checkpoint where they have one) with: "
+                f"sphcore study --resume {out}"
+            )
     for o in orders:
         summary += (
             f"\nobserved order {o['order']:.2f} ({_group_label(o['group'])}, dx {o['dx_min']:.4g}-{o['dx_max']:.4g})"
         )
     print(summary + f"\nresults: {out / 'study.md'}, {out / 'study.csv'}", file=stream, flush=True)
     return ordered
+
+
+def _list_factors(runs: list[dict]) -> dict[str, list]:
+    """A list of runs as factors (the union of their keys, each member's values in order) for typed_factors;
+    every run must give the same keys."""
+    if not isinstance(runs, (list, tuple)) or not runs or not all(isinstance(r, dict) for r in runs):
+        raise InputError("runs: give a non-empty list of dicts of parameters, one per member")
+    keys = list(runs[0])
+    for i, r in enumerate(runs):
+        if list(r) != keys and set(r) != set(keys):
+            raise InputError(f"runs[{i}] sets {sorted(r)}, runs[0] {sorted(keys)}: every run sets the same parameters")
+    return {k: [r[k] for r in runs] for k in keys}
+
+
+def _result(fut, runs_dir: Path, m: Member, out: Path) -> dict:
+    """The engine's answer for one member; a Dask worker that died twice (KilledWorker) or a task that raised
+    becomes a failed row's info."""
+    try:
+        return fut.result()
+    except Exception as exc:
+        final, partial = member_folders(runs_dir, m.name)
+        folder = final if final.exists() else partial
+        why = (
+            "its worker died twice while running it (Dask KilledWorker): reported, not retried again"
+            if type(exc).__name__ == "KilledWorker"
+            else f"the engine could not run it: {type(exc).__name__}: {exc}"
+        )
+        return {"folder": str(folder.relative_to(out)), "returncode": None, "lost": why}
+
+
+def check_gpus(gpus: list[str] | None) -> list[str]:
+    """The GPUs a study may use: the given ids (each one this process sees) or every visible one."""
+    seen = visible_gpus()
+    if gpus is None:
+        return seen
+    gpus = [str(g).strip() for g in gpus]
+    bad = [g for g in gpus if g not in seen]
+    if bad or not gpus:
+        raise InputError(
+            f"--gpus {','.join(gpus)}: give ids among the GPUs this machine shows ({','.join(seen) or 'none'})"
+        )
+    return gpus
+
+
+def _saved_plan(out: Path) -> dict:
+    try:
+        return json.loads((out / "study.json").read_text())
+    except (OSError, ValueError) as exc:
+        raise InputError(f"--resume {out}: no readable study.json there ({exc}); give the folder of a study") from None
 
 
 def _load() -> list[float] | None:
@@ -683,6 +750,8 @@ def columns(factor_names: list[str]) -> list[str]:
         "precision",
         "threads",
         "gpu",
+        "worker",
+        "host",
         "pareto",
         "run_dir",
         "error",

@@ -1,8 +1,10 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """One member of a study (sphcore.apps.study), in its own process: `python -m sphcore.apps.study_member SPEC.json`.
 
-SPEC.json: {"case", "overrides", "backend", "precision", "run_dir", "snapshots"}. Runs the scene into run_dir
-like `sphcore run` (no progress, no checkpoints, snapshots only on request) and writes run_dir/member.json:
+SPEC.json: {"case", "overrides", "backend", "precision", "run_dir", "snapshots", "resume"}. Runs the scene into
+run_dir like `sphcore run` (no progress, checkpoints as the case sets them, snapshots only on request), or with
+"resume" continues it from run_dir's checkpoint (a member killed part-way: sphcore.apps.engines), and writes
+run_dir/member.json:
 {"status", "error", "warnings", "peak_host_memory_bytes" (this process's peak resident set, getrusage),
 "process_time_s"}. Whatever happens in the run, member.json is written; only a killed process leaves none,
 which the study reports from the exit status."""
@@ -20,8 +22,9 @@ from pathlib import Path
 from ..cases.loader import load_scene
 from ..engine.backends import check_backend
 from ..model.errors import DivergedError, InputError
-from ..run.runner import run_scene
+from ..run.runner import resume_run, run_scene
 from ..support.atomic import write_json
+from .engines import die_with_parent
 
 
 def peak_rss_bytes() -> int:
@@ -31,6 +34,7 @@ def peak_rss_bytes() -> int:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    die_with_parent()
     spec = json.loads(Path(argv[0]).read_text())
     out = Path(spec["run_dir"])
     start = time.perf_counter()
@@ -39,18 +43,20 @@ def main(argv: list[str] | None = None) -> int:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             try:
-                scene = load_scene(spec["case"], spec["overrides"])
                 check_backend(spec["backend"], spec["precision"])
-                record = run_scene(
-                    scene,
-                    out,
-                    backend=spec["backend"],
-                    precision=spec["precision"],
-                    progress=False,
-                    snapshots=bool(spec.get("snapshots", False)),
-                    checkpoints=False,
-                    source=spec["case"],
-                )
+                if spec.get("resume"):
+                    record = resume_run(out, progress=False)
+                else:
+                    record = run_scene(
+                        load_scene(spec["case"], spec["overrides"]),
+                        out,
+                        backend=spec["backend"],
+                        precision=spec["precision"],
+                        progress=False,
+                        snapshots=bool(spec.get("snapshots", False)),
+                        checkpoints=True,
+                        source=spec["case"],
+                    )
                 result["status"] = record["status"]
             except DivergedError as exc:
                 result["status"] = "stopped" if "monitor" in exc.diagnosis else "diverged"
