@@ -105,10 +105,10 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ]; then
       snap
     done
   fi
-  if [ "$(left)" -gt 120 ]; then
-    echo "== spheric-2 at DualSPHysics' settings, dx 0.0043 m (about 1.3e7 particles), window 0.005-0.02 s"
+  if [ "$(left)" -gt 170 ]; then
+    echo "== spheric-2 at DualSPHysics' settings, dx 0.004 m (about 1.34e7 particles), window 0.005-0.02 s"
     timeout $(( $(left) - 5 )) python3 benchmarks/performance.py --backend cuda --csv "$OUT/performance.csv" \
-      --dx 0.0043 --window 0.005 0.02 --set h_over_dx=2 --set density_treatment=delta --set c_s=46 2>&1 \
+      --dx 0.004 --window 0.005 0.02 --set h_over_dx=2 --set density_treatment=delta --set c_s=46 2>&1 \
       | tee "$OUT/spheric2_13M.log" | grep -E "n_fluid|n_wall|particle_steps|force_passes|pairs_per_s|bytes_per|fraction|sim_s|Error"
     snap
   fi
