@@ -30,7 +30,9 @@
 #   validate: only the Python module, then the validate suite (scripts/validate.sh, docs/validation.md) on the
 #   machine's cores;
 #   owed / owed2: no build (a module prebuilt here, .devbuild/cuda312/): the Nagore spillway's four discharges,
-#   the ensembles' members per hour on one GPU, spheric-2 at 1.3e7 particles (the block below says more).
+#   the ensembles' members per hour on one GPU, spheric-2 at 1.3e7 particles (the block below says more);
+#   nagdiag: the same module, Nagore at 466 m^3/s to its wall-penetration stop, the particles near it saved;
+#   nagbox: the same, Nagore with the inlet's buffer boxed in, 466 m^3/s to 40 s and 378 m^3/s to 150 s.
 set -uo pipefail
 OUT=${OUT:-$PWD/device-out}
 MODE=${1:-full}
@@ -67,7 +69,7 @@ TARGET=()
 [ "$MODE" = validate ] && SETS=("-DSPHCORE_EFFECT_SETS=wendland:artificial:lj;wendland:artificial:lj:delta") \
   && TARGET=(_core)
 t0=$(date +%s)
-if [ "$MODE" = owed ] || [ "$MODE" = owed2 ]; then
+if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MODE" = nagbox ]; then
   # No build on the machine: the module comes prebuilt for its Python 3.12 (built here with nvcc, the two sets
   # wendland:artificial:lj[:delta], carried in .devbuild/cuda312/), with the wheels of .whl/ (meshio, Dask).
   # owed: the Nagore spillway at 0.5 m for the four discharges side by side (issue 28), then the ensembles'
@@ -95,6 +97,33 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ]; then
     wait; snap
     for q in 378 466 244 335; do tail -2 "$OUT/nagore-$q.log"; done
     echo "== nagore done at $(( $(date +%s) - t0 )) s"
+  fi
+  if [ "$MODE" = nagdiag ]; then
+    echo "== nagore 466 at 0.5 m alone, snapshots every 0.5 s, to its wall-penetration stop (about 24 s)"
+    timeout -s KILL 300 python3 -m sphcore run examples/nagore/scene.py --backend cuda --precision float \
+      --set discharge=466 --set t_end=40 --set output_interval=0.5 --set checkpoint_wall_interval=60 --quiet \
+      --out /tmp/nagore-diag > "$OUT/nagore-diag.log" 2>&1
+    tail -3 "$OUT/nagore-diag.log"
+    mkdir -p "$OUT/nagore-diag"; cp /tmp/nagore-diag/run.json /tmp/nagore-diag/gauges.csv "$OUT/nagore-diag/"
+    python3 scripts/nagore_diag.py /tmp/nagore-diag "$OUT/nagore-diag/near_stop.npz" --log "$OUT/nagore-diag.log" \
+      --radius 4 --last 10
+    python3 scripts/nagore_diag.py /tmp/nagore-diag "$OUT/nagore-diag/inlet.npz" --point -15 0 17 --radius 5 --last 3
+    snap; echo "== done $(( $(date +%s) - t0 )) s"; exit 0
+  fi
+  if [ "$MODE" = nagbox ]; then
+    # the inlet's buffer boxed in (examples/nagore/scene.py): 466 m^3/s to 40 s (it stopped at 20-24.5 s without
+    # the box), then 378 m^3/s for as long as the call allows (to 150 s)
+    for run in "466 40" "378 150"; do
+      set -- $run
+      echo "== nagore $1 at 0.5 m alone to t = $2 s"
+      timeout -s KILL $(( $(left) - 15 )) python3 -m sphcore run examples/nagore/scene.py --backend cuda \
+        --precision float --set discharge=$1 --set t_end=$2 --set output_interval=10 --set checkpoint_wall_interval=30 \
+        --quiet --out /tmp/nagore-box-$1 > "$OUT/nagore-box-$1.log" 2>&1; echo "exit $?" >> "$OUT/nagore-box-$1.log"
+      tail -2 "$OUT/nagore-box-$1.log"
+      mkdir -p "$OUT/nagore-box-$1"; cp /tmp/nagore-box-$1/run.json /tmp/nagore-box-$1/gauges.csv "$OUT/nagore-box-$1/"
+      snap
+    done
+    echo "== done $(( $(date +%s) - t0 )) s"; exit 0
   fi
   if [ "$MODE" = owed2 ]; then
     echo "== nagore 378 at 0.5 m alone for 120 s of wall time (its rate against four side by side)"

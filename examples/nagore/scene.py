@@ -130,6 +130,20 @@ def build(overrides: dict):
         (x_in, 0.0, z_floor + 0.5 * dx + height / 2), (1.0, 0.0, 0.0), p["discharge"], width=2 * half,
         height=height, buffer=4 * dx, name="reservoir",
     )  # fmt: skip
+    # The inlet's buffer in a closed box: a roof over it and a plate on each side, from behind the reservoir's wall
+    # to the inlet's plane, open only through the plane. Without them reservoir water fell into the slot between
+    # the buffer's back and the curved wall (1 m wide, 10 m deep), reached 15 m/s, was rammed by the buffer and
+    # the next layer inserted on it, and drove particles through the floor (the GPU runs of 2026-12-21).
+    x_back = -r_res - 0.5 * dx  # the domain box ends a dx behind the wall
+    length, z_top = x_in - x_back, z_floor + height + dx
+    x_mid_box = 0.5 * (x_back + x_in)
+    # Each plate is two layers dx/2 apart, normals out of each face: water on both sides of it (the buffer's and
+    # the reservoir's) is then in front of its nearest wall particle (the wall-penetration monitor's test).
+    for face in (-1.0, 1.0):
+        b.wall_plane((x_mid_box, 0.0, z_top + 0.25 * face * dx), (0.0, 0.0, face), (2 * half + 3 * dx, length))
+        for side in (-1.0, 1.0):
+            y = side * (half + (0.5 + 0.25 * face) * dx)
+            b.wall_plane((x_mid_box, y, 0.5 * (z_floor + z_top)), (0.0, side * face, 0.0), (z_top - z_floor, length))
     b.outlet((x_out, 0.0, z_tail), (1.0, 0.0, 0.0), name="tailwater", level=z_tail, bed=z_lip, width=G.GALLERY_WIDTH)
     b.level_gauge("reservoir", (0.0, 13.0), bottom=z_floor, top=float(hi[2]) - dx)
     x_g0, x_g1 = d["gallery_x_m"]
