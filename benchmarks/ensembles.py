@@ -5,7 +5,8 @@ member (--case, --set) M times on the study runner's Dask engine, for each count
 build sees, one local worker per GPU per share). Appends one row per configuration to
 benchmarks/results/ensembles.csv:
 
-  date, commit, card, backend, case, n_particles, steps, n_gpus, workers_per_gpu, members, wall_s,
+  date, commit, card, backend, case, n_particles, steps, n_gpus, workers_per_gpu, at_once (members at once),
+  threads (OpenMP threads per member), members, wall_s,
   members_per_hour, efficiency (members_per_hour over n_gpus x the first row's per GPU), identical (every member's
   gauges.csv bitwise that of the first member of the first configuration: deterministic runs agree wherever and
   however many at once they ran), gpus_used (the GPUs the study's own rows name)
@@ -31,7 +32,8 @@ from sphcore.apps import study
 ROOT = Path(__file__).resolve().parents[1]
 CSV = ROOT / "benchmarks" / "results" / "ensembles.csv"
 COLUMNS = [
-    "date", "commit", "card", "backend", "case", "n_particles", "steps", "n_gpus", "workers_per_gpu", "members",
+    "date", "commit", "card", "backend", "case", "n_particles", "steps", "n_gpus", "workers_per_gpu", "at_once",
+    "threads", "members",
     "wall_s", "members_per_hour", "efficiency", "identical", "gpus_used",
 ]  # fmt: skip
 
@@ -53,7 +55,7 @@ def main() -> int:
     ap.add_argument("--gpus", default="1", help="comma-separated counts of GPUs (cuda)")
     ap.add_argument("--backend", default="cuda", choices=("omp", "cuda"))
     ap.add_argument("--precision", default="float", choices=("float", "double"))
-    ap.add_argument("--jobs", type=int, default=2, help="omp: members at once")
+    ap.add_argument("--jobs", default="1,2", help="omp: comma-separated counts of members at once")
     ap.add_argument("--out", type=Path, default=Path("ensembles-bench"))
     ap.add_argument("--csv", type=Path, default=CSV)
     args = ap.parse_args()
@@ -63,13 +65,16 @@ def main() -> int:
     runs = [dict(overrides) for _ in range(args.members)]
     visible = study.visible_gpus() if args.backend == "cuda" else []
     card = study.machine()["gpus"][0] if visible else study.machine()["processor"]
-    configs = [(n, k) for n in _ints(args.gpus) for k in _ints(args.workers_per_gpu)] if visible else [(0, 1)]
+    if visible:
+        configs = [(n, k) for n in _ints(args.gpus) for k in _ints(args.workers_per_gpu)]
+    else:
+        configs = [(0, j) for j in _ints(args.jobs)]  # the CPU: j workers of cores // j threads
     rows, reference, per_gpu = [], None, None
     for n_gpus, k in configs:
         if visible and n_gpus > len(visible):
             print(f"skipped: {n_gpus} GPUs asked for, {len(visible)} visible")
             continue
-        out = args.out / (f"gpus{n_gpus}_share{k}" if visible else "cpu")
+        out = args.out / (f"gpus{n_gpus}_share{k}" if visible else f"cpu_jobs{k}")
         start = time.perf_counter()
         result = study.run_study(
             args.case,
@@ -78,7 +83,7 @@ def main() -> int:
             out=out,
             backend=args.backend,
             precision=args.precision,
-            jobs=None if visible else args.jobs,
+            jobs=None if visible else k,
             engine="dask",
             workers_per_gpu=k,
             gpus=visible[:n_gpus] if visible else None,
@@ -98,7 +103,9 @@ def main() -> int:
             "n_particles": int(result[0]["n_particles"]) if result else 0,
             "steps": int(result[0]["steps"]) if result else 0,
             "n_gpus": n_gpus,
-            "workers_per_gpu": k,
+            "workers_per_gpu": k if visible else 0,
+            "at_once": n_gpus * k if visible else k,
+            "threads": int(result[0]["threads"]) if result else 0,
             "members": len(result),
             "wall_s": round(wall, 2),
             "members_per_hour": round(rate, 1),

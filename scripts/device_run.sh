@@ -32,7 +32,8 @@
 #   owed / owed2: no build (a module prebuilt here, .devbuild/cuda312/): the Nagore spillway's four discharges,
 #   the ensembles' members per hour on one GPU, spheric-2 at 1.3e7 particles (the block below says more);
 #   nagdiag: the same module, Nagore at 466 m^3/s to its wall-penetration stop, the particles near it saved;
-#   nagbox: the same, Nagore with the inlet's buffer boxed in, 466 m^3/s to 40 s and 378 m^3/s to 150 s.
+#   nagbox: the same, Nagore with the inlet's buffer boxed in, 466 m^3/s to 40 s and 378 m^3/s to 150 s;
+#   nagvisc: the same, 378 m^3/s with half the sound speed and two artificial viscosities, to 45 s.
 set -uo pipefail
 OUT=${OUT:-$PWD/device-out}
 MODE=${1:-full}
@@ -69,7 +70,7 @@ TARGET=()
 [ "$MODE" = validate ] && SETS=("-DSPHCORE_EFFECT_SETS=wendland:artificial:lj;wendland:artificial:lj:delta") \
   && TARGET=(_core)
 t0=$(date +%s)
-if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MODE" = nagbox ]; then
+if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MODE" = nagbox ] || [ "$MODE" = nagvisc ]; then
   # No build on the machine: the module comes prebuilt for its Python 3.12 (built here with nvcc, the two sets
   # wendland:artificial:lj[:delta], carried in .devbuild/cuda312/), with the wheels of .whl/ (meshio, Dask).
   # owed: the Nagore spillway at 0.5 m for the four discharges side by side (issue 28), then the ensembles'
@@ -109,6 +110,21 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
       --radius 4 --last 10
     python3 scripts/nagore_diag.py /tmp/nagore-diag "$OUT/nagore-diag/inlet.npz" --point -15 0 17 --radius 5 --last 3
     snap; echo "== done $(( $(date +%s) - t0 )) s"; exit 0
+  fi
+  if [ "$MODE" = nagvisc ]; then
+    # the drowned crest against the artificial viscosity's nu ~ alpha c_s h / 10: 378 m^3/s with c_s = 120 m/s
+    # (half the automatic 232 m/s), alpha 0.01 and then 0.005, each to t = 45 s
+    for run in "120 0.01" "120 0.005"; do
+      set -- $run
+      echo "== nagore 378 at 0.5 m, c_s $1 m/s, alpha $2, to t = 45 s"
+      timeout -s KILL $(( $(left) - 10 )) python3 -m sphcore run examples/nagore/scene.py --backend cuda \
+        --precision float --set discharge=378 --set c_s=$1 --set alpha=$2 --set t_end=45 --set output_interval=15 \
+        --set checkpoint_wall_interval=20 --quiet --out /tmp/nagore-visc-$2 > "$OUT/nagore-visc-$2.log" 2>&1
+      echo "exit $?" >> "$OUT/nagore-visc-$2.log"; tail -2 "$OUT/nagore-visc-$2.log"
+      mkdir -p "$OUT/nagore-visc-$2"; cp /tmp/nagore-visc-$2/run.json /tmp/nagore-visc-$2/gauges.csv "$OUT/nagore-visc-$2/"
+      snap
+    done
+    echo "== done $(( $(date +%s) - t0 )) s"; exit 0
   fi
   if [ "$MODE" = nagbox ]; then
     # the inlet's buffer boxed in (examples/nagore/scene.py): 466 m^3/s to 40 s (it stopped at 20-24.5 s without

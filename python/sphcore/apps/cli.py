@@ -388,7 +388,7 @@ def add_engine_options(p) -> None:
         default="auto",
         help="where members run: dask (Dask distributed), local (processes here); auto: dask if installed",
     )
-    p.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler: tcp://host:8786 or its --scheduler-file JSON")
     p.add_argument(
         "--workers-per-gpu", type=int, default=1, metavar="K", help="members sharing each GPU of a local Dask cluster"
     )

@@ -12,7 +12,8 @@ worker leaves no orphan writing into the folder of the next attempt.
 
 Engines (`engine=`):
 - "local": up to `jobs` member processes at once on this machine (no dependency);
-- "dask": Dask distributed (`pip install "sphcore[dask]"`): a running scheduler (`scheduler="tcp://host:8786"`:
+- "dask": Dask distributed (`pip install "sphcore[dask]"`): a running scheduler (`scheduler="tcp://host:8786"`, or
+  the JSON file of `dask scheduler --scheduler-file`:
   its workers may be on other hosts sharing the study folder's filesystem), or a local cluster of one worker per
   visible GPU (CUDA_VISIBLE_DEVICES pinned per worker; `workers_per_gpu` > 1 shares a GPU among small members)
   or, on the CPU, `jobs` workers of cores // jobs OpenMP threads each. Each worker runs one member at a time; a
@@ -44,6 +45,7 @@ from ..support.atomic import write_json
 ENGINES = ("auto", "local", "dask")
 PARTIAL = ".partial"
 CHECKPOINT_FILE = "checkpoint.h5"
+ENGINE_FILE = "engine.json"
 #: the environment variable a member process reads to die with the process that started it
 PARENT_PID_VARIABLE = "SPHCORE_MEMBER_PARENT_PID"
 
@@ -175,6 +177,7 @@ def execute_member(
             with _RUNNING_LOCK:
                 _RUNNING.discard(proc)
     info.update(returncode=proc.returncode, elapsed_s=time.perf_counter() - start, resumed=resume)
+    write_json(partial / ENGINE_FILE, info)  # where and how long it ran, for a study that finds it finished
     folder = partial
     if (partial / "member.json").is_file() and not info["timed_out"]:
         try:
@@ -297,7 +300,11 @@ class DaskEngine:
 
         if self.scheduler:
             try:
-                self.client = Client(self.scheduler, timeout="20s")
+                if self.scheduler.endswith(".json") and os.path.isfile(self.scheduler):  # `dask scheduler --scheduler-file`
+                    self.client = Client(scheduler_file=self.scheduler, timeout="20s")
+                else:
+                    _reachable(self.scheduler)
+                    self.client = Client(self.scheduler, timeout="20s")
             except (OSError, TimeoutError) as exc:
                 raise InputError(
                     f"--scheduler {self.scheduler}: no Dask scheduler answered ({exc}); start one with "
@@ -328,11 +335,13 @@ class DaskEngine:
             }
         self.worker_names = list(workers)
         self.dashboard_on = self.dashboard and _has_bokeh()
-        dashboard = ":0" if self.dashboard_on else None
         with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
             self.cluster = SpecCluster(
                 workers=workers,
-                scheduler={"cls": Scheduler, "options": {"dashboard_address": dashboard}},
+                scheduler={  # any free ports: several studies may run on one machine
+                    "cls": Scheduler,
+                    "options": {"port": 0, "dashboard": self.dashboard_on, "dashboard_address": ":0"},
+                },
                 silence_logs=logging.ERROR,
                 name="sphcore",
             )
@@ -373,6 +382,16 @@ class DaskEngine:
         return as_completed(futures)
 
 
+def _reachable(address: str) -> None:
+    """A quick TCP connection to a tcp:// scheduler address (OSError at once where nothing listens, instead of
+    Dask's 20 s time-out)."""
+    if not address.startswith("tcp://"):
+        return
+    host, _, port = address[len("tcp://") :].rpartition(":")
+    if port.isdigit():
+        socket.create_connection((host.strip("[]") or "127.0.0.1", int(port)), timeout=5).close()
+
+
 def _has_bokeh() -> bool:
     try:
         import bokeh  # noqa: F401
@@ -403,8 +422,12 @@ def eta_text(done_times: list[float], remaining: int, capacity: int) -> str:
     return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}"
 
 
-def read_member_result(folder: Path) -> dict:
+def found_finished(runs_dir: Path, name: str) -> dict:
+    """The engine's info of a member an earlier study finished (its engine.json), as execute_member returns it."""
+    final, _ = member_folders(runs_dir, name)
     try:
-        return json.loads((folder / "member.json").read_text())
+        info = json.loads((final / ENGINE_FILE).read_text())
     except (OSError, ValueError):
-        return {}
+        info = {}
+    info["folder"] = str(final.relative_to(runs_dir.parent))
+    return info

@@ -76,7 +76,16 @@ from ..model.parameters import parse_value, resolve
 from ..run.runner import git_commit
 from ..support.atomic import make_writable_folder, write_json, write_text
 from ..support.plots import pyplot, save_png
-from .engines import PARTIAL, check_engine, eta_text, finished, kill_running, member_folders, open_engine
+from .engines import (
+    PARTIAL,
+    check_engine,
+    eta_text,
+    finished,
+    found_finished,
+    kill_running,
+    member_folders,
+    open_engine,
+)
 from .metrics import DEFAULT_METRIC, METRICS, Metric, from_callable, load_metric_file
 
 RUN_OPTIONS = {"backend": ("omp", "cuda"), "precision": ("float", "double")}
@@ -538,7 +547,7 @@ def run_study(
     }
     rows: dict[int, dict] = {}
     for m in done:
-        rows[m.index] = collect(m, out, metric, {"folder": str(member_folders(runs_dir, m.name)[0].relative_to(out))})
+        rows[m.index] = collect(m, out, metric, found_finished(runs_dir, m.name))
     ctx = open_engine(engine_name, scheduler, jobs, threads, gpus, workers_per_gpu) if owned else contextlib.nullcontext(engine)
     with ctx as eng:
         print(head_of(eng.describe()), file=stream, flush=True)
