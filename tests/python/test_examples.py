@@ -32,3 +32,21 @@ def test_example_runs(tmp_path, script, args, expect):
     )
     assert p.returncode == 0, p.stderr[-2000:]
     assert expect in p.stdout, p.stdout
+
+
+def test_the_ensemble_example_draws_its_band(tmp_path):
+    """examples/ensemble_hydrograph.py with 2 of its 100 members (on a local Dask cluster): band.csv and band.png."""
+    pytest.importorskip("distributed")
+    out = tmp_path / "ens"
+    p = subprocess.run(
+        [sys.executable, str(EXAMPLES / "ensemble_hydrograph.py"), "--members", "2", "--out", str(out)],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert "2 of 2 members ok" in p.stdout, p.stdout
+    assert (out / "band.png").stat().st_size > 1000
+    rows = (out / "band.csv").read_text().splitlines()
+    assert rows[0].startswith("t_s,level_section_m_mean") and len(rows) > 100

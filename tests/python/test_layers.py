@@ -14,7 +14,9 @@ PACKAGE = Path(__file__).resolve().parents[2] / "python" / "sphcore"
 #: bottom to top; a module may import from its own layer and those before it
 LAYERS = ["model", "support", "engine", "cases", "run", "apps"]
 #: what a module may import inside a function: optional or heavy dependencies only
-DEFERRED_OK = {"matplotlib", "mpi4py", "meshio", "importlib"}  # meshio: a tenth of a second at every start
+#: optional dependencies (mpi4py; Dask's distributed and dask, bokeh for its dashboard) and the slow ones (meshio: a
+#: tenth of a second at every start)
+DEFERRED_OK = {"matplotlib", "mpi4py", "meshio", "importlib", "distributed", "dask", "bokeh"}
 #: what the layers may take from the package's root (the public facade imports them, not the other way)
 ROOT_OK = {"_core", "__version__"}
 

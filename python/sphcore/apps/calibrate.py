@@ -46,9 +46,9 @@ from ..model.scene import effect_set_name
 from ..run.runner import git_commit
 from ..support.atomic import make_writable_folder, write_json, write_text
 from ..support.plots import pyplot, save_png
+from .engines import available_cores, check_engine, open_engine
 from .metrics import Metric
-from .engines import check_engine, open_engine
-from .study import available_cores, check_gpus, run_study
+from .study import check_gpus, run_study
 
 CASE = "friction-channel-2d"
 

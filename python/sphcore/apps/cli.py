@@ -26,8 +26,8 @@ from ..model.parameters import parse_overrides
 from ..run.runner import resume_run, run_scene
 from ..support.atomic import make_writable_folder
 from .calibrate import calibrate_friction, sweep_friction
-from .probe import probe, read_gauges
 from .engines import ENGINES
+from .probe import probe, read_gauges
 from .study import list_metrics, parse_factors, rescore, run_study
 
 
@@ -388,7 +388,9 @@ def add_engine_options(p) -> None:
         default="auto",
         help="where members run: dask (Dask distributed), local (processes here); auto: dask if installed",
     )
-    p.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler: tcp://host:8786 or its --scheduler-file JSON")
+    p.add_argument(
+        "--scheduler", metavar="ADDRESS", help="a running Dask scheduler: tcp://host:8786 or its --scheduler-file JSON"
+    )
     p.add_argument(
         "--workers-per-gpu", type=int, default=1, metavar="K", help="members sharing each GPU of a local Dask cluster"
     )

@@ -27,6 +27,7 @@ import concurrent.futures as _cf
 import contextlib
 import ctypes
 import json
+import logging
 import math
 import os
 import queue
@@ -129,7 +130,7 @@ def execute_member(
     info = {
         "host": socket.gethostname(),
         "worker": _worker_name(),
-        "threads": int(threads or _env_threads()),
+        "threads": int(threads or available_cores()),
         "gpu": gpu if gpu is not None else os.environ.get("CUDA_VISIBLE_DEVICES"),
         "resumed": False,
         "timed_out": False,
@@ -191,7 +192,8 @@ def execute_member(
     return info
 
 
-def _env_threads() -> int:
+def available_cores() -> int:
+    """The OpenMP threads this process may use: $OMP_NUM_THREADS if set, else the CPUs it may run on."""
     env = os.environ.get("OMP_NUM_THREADS", "").split(",")[0].strip()
     if env.isdigit() and int(env) > 0:
         return int(env)
@@ -293,14 +295,14 @@ class DaskEngine:
         self.dashboard_on = False
 
     def __enter__(self):
-        import logging
-
         import dask
         from distributed import Client, Nanny, Scheduler, SpecCluster
 
         if self.scheduler:
             try:
-                if self.scheduler.endswith(".json") and os.path.isfile(self.scheduler):  # `dask scheduler --scheduler-file`
+                if self.scheduler.endswith(".json") and os.path.isfile(
+                    self.scheduler
+                ):  # `dask scheduler --scheduler-file`
                     self.client = Client(scheduler_file=self.scheduler, timeout="20s")
                 else:
                     _reachable(self.scheduler)
@@ -316,7 +318,7 @@ class DaskEngine:
             pins = [g for g in self.gpus for _ in range(self.workers_per_gpu)]
         else:
             pins = [None] * self.jobs
-        threads = self.threads if not self.gpus else max(1, _env_threads() // len(pins))
+        threads = self.threads if not self.gpus else max(1, available_cores() // len(pins))
         workers = {}
         for i, gpu in enumerate(pins):
             env = {"OMP_NUM_THREADS": str(threads)}
@@ -373,7 +375,12 @@ class DaskEngine:
 
     def submit(self, spec: dict, runs_dir: str, timeout):
         return self.client.submit(
-            execute_member, spec, runs_dir, timeout, key=f"member-{spec['name']}-{os.getpid()}-{time.time_ns()}", pure=False
+            execute_member,
+            spec,
+            runs_dir,
+            timeout,
+            key=f"member-{spec['name']}-{os.getpid()}-{time.time_ns()}",
+            pure=False,
         )
 
     def as_completed(self, futures):

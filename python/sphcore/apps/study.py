@@ -57,10 +57,7 @@ import platform
 import re
 import shutil
 import signal
-import subprocess
 import sys
-import time
-from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -78,6 +75,7 @@ from ..support.atomic import make_writable_folder, write_json, write_text
 from ..support.plots import pyplot, save_png
 from .engines import (
     PARTIAL,
+    available_cores,
     check_engine,
     eta_text,
     finished,
@@ -296,16 +294,6 @@ def resolve_metric(metric, case: str) -> Metric:
 
 
 # ---- machine ---------------------------------------------------------------------------------------------
-def available_cores() -> int:
-    env = os.environ.get("OMP_NUM_THREADS", "").split(",")[0].strip()
-    if env.isdigit() and int(env) > 0:
-        return int(env)
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:
-        return os.cpu_count() or 1
-
-
 def visible_gpus() -> list[str]:
     """The device ids a member may get in CUDA_VISIBLE_DEVICES, one per GPU this process sees."""
     n = len(_core.build_info()["gpus"])
@@ -393,9 +381,10 @@ def collect(member: Member, out: Path, metric: Metric, info: dict) -> dict:
     if info.get("lost"):
         row["error"] = info["lost"]
     elif timed_out:
-        row["error"] = (
-            f"timed out after {elapsed:.0f} s (killed); see {row['run_dir']}/member.log"
-            + ("; `sphcore study --resume` continues it from its checkpoint" if (run_dir / "checkpoint.h5").is_file() else "")
+        row["error"] = f"timed out after {elapsed:.0f} s (killed); see {row['run_dir']}/member.log" + (
+            "; `sphcore study --resume` continues it from its checkpoint"
+            if (run_dir / "checkpoint.h5").is_file()
+            else ""
         )
     elif result:
         row["status"] = result.get("status", "failed")
@@ -548,7 +537,11 @@ def run_study(
     rows: dict[int, dict] = {}
     for m in done:
         rows[m.index] = collect(m, out, metric, found_finished(runs_dir, m.name))
-    ctx = open_engine(engine_name, scheduler, jobs, threads, gpus, workers_per_gpu) if owned else contextlib.nullcontext(engine)
+    ctx = (
+        open_engine(engine_name, scheduler, jobs, threads, gpus, workers_per_gpu)
+        if owned
+        else contextlib.nullcontext(engine)
+    )
     with ctx as eng:
         print(head_of(eng.describe()), file=stream, flush=True)
         meta["engine_description"] = eng.describe()
