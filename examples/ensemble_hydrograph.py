@@ -13,7 +13,8 @@ Distributions (numpy's default generator, seed 2026, so the same members every t
 - the wall friction C_rough ~ uniform(0, 4e-3) (the calibrated values of docs/friction.md are 1e-3 to 2.5e-3).
 The channel ends in an outlet held at 0.04 m (a tailgate), so the level at the section carries the backwater of
 both the discharge and the friction. (With the case's free overfall instead, a third of the members at this dx
-were stopped by the wall-penetration monitor: water creeping round the floor's open end reads as through it.)
+were stopped by the wall-penetration monitor: with friction the slow bottom layer wraps round the thin floor's
+open end and under it, the wrong side of the wall.)
 At dx = 0.01 m (twice the case's default spacing: 2D, 5 rows of fluid) each member runs 1.6 s of flow in about
 4 s on one core: 100 members in about 3 minutes on 2 CPU cores (2 workers). Writes, in --out: the study
 (study.csv with every member's parameters, runs/<member>/gauges.csv), band.csv (t, mean, p05, p95 of

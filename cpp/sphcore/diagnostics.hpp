@@ -58,13 +58,15 @@ template <class Backend, class Real, int Dim> class Diagnostics
             grid.reach = 1;
             grid.support2 = std::min(grid.support2, side * side);
         }
-        // A particle through a wall of spacing s has a wall particle within s/2 across in 2D, s/sqrt(2) in 3D.
+        // A particle through a wall of spacing s has a wall particle within s/2 across in 2D, s/sqrt(2) in 3D,
+        // and the wall particles within 1.5 s across centre on it within 0.2 s (WallSumsOf::enclosed).
         const double spacing = c.config.wall_spacing > 0 ? c.config.wall_spacing : c.config.dx;
         const WallSums walls = reduce(Backend{}, p.n, WallSums{}, CombineOp<WallSums>{},
                                       WallSumsOf<Real, Dim>{p, grid, mass, c.params.wall,
                                                             m_wall_count > 0 ? m_wall_normals.data() : nullptr,
                                                             m_wall_id_base, static_cast<ParticleId>(m_wall_count),
-                                                            1.1 * 0.25 * spacing * spacing * (Dim - 1)});
+                                                            1.1 * 0.25 * spacing * spacing * (Dim - 1),
+                                                            2.25 * spacing * spacing, 0.04 * spacing * spacing});
         MonitorSample out;
         out.kinetic = sums.kinetic;
         out.potential = sums.potential;

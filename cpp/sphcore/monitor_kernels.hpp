@@ -72,6 +72,34 @@ template <class Real, int Dim> struct WallSumsOf
     const VecT* normals; ///< by wall id - base, or null
     ParticleId base, count;
     double lateral2; ///< a particle through a wall has a wall particle this close across (squared, lateral)
+    double beside2;  ///< the wall particles beside it that `enclosed` weighs: this close across (squared)
+    double edge2;    ///< ... and their weighted mean offset across at most this (squared) where the wall goes on
+
+    /// Behind its nearest wall particle (normal n), a particle is through the wall only where the wall goes on
+    /// around it: the wall particles of the same surface (normals within about 25 degrees of n) beside it,
+    /// projected on the plane of n and weighted by (1 - d^2 / R^2)^2 (d their distance across, R^2 = beside2),
+    /// centre on it. On a regular wall of spacing s (R = 1.5 s) that mean is within 0.05 s of the particle
+    /// wherever the wall goes on around it; past an open end (water falling off a floor's edge or creeping round
+    /// it) the wall particles lie on one side and it is 0.24 s under the last one, 0.1 s at 0.3 s inside it: with
+    /// edge2 = (0.2 s)^2 a particle within 0.1 s of an end or past it is beside the wall, not through it.
+    SPHCORE_INLINE bool enclosed(Index a, const VecT& n) const
+    {
+        VecT sum = VecT::zero();
+        double weight = 0;
+        grid.for_each_neighbour(p.pos[a], [&](Index b, const VecT& r_ab, Real) {
+            if (p.kind[b] != Kind::Wall || p.id[b] < base || p.id[b] - base >= count)
+                return;
+            if (double(dot(normals[p.id[b] - base], n)) < 0.9)
+                return;
+            const VecT across = r_ab - dot(r_ab, n) * n;
+            const double q = 1.0 - double(dot(across, across)) / beside2;
+            if (q <= 0)
+                return;
+            sum += Real(q * q) * across;
+            weight += q * q;
+        });
+        return weight > 0 && double(dot(sum, sum)) <= edge2 * weight * weight;
+    }
 
     SPHCORE_INLINE WallSums operator()(Index a) const
     {
@@ -102,7 +130,7 @@ template <class Real, int Dim> struct WallSumsOf
                 // Behind the wall only within the layer's extent: a particle past an open end (water falling
                 // off a floor's edge) is beside the last wall particle, not through it.
                 const double normal_part = double(dot(r_nearest, normals[k]));
-                if (nearest2 - normal_part * normal_part <= lateral2 || normal_part >= 0)
+                if (normal_part >= 0 || (nearest2 - normal_part * normal_part <= lateral2 && enclosed(a, normals[k])))
                 {
                     e.distance = normal_part;
                     e.at = a;

@@ -246,25 +246,66 @@ def test_speed_monitor_catches_a_driven_flow_blowing_up(tmp_path):
     assert " m/s, " in proc.stderr and "x the sound speed" in proc.stderr
 
 
-@pytest.mark.parametrize("x, through", [(0.05, True), (0.1 + 0.6 * DX, False)])
-def test_wall_penetration_needs_the_wall_behind(x, through):
-    """A fluid particle under a floor counts as through it; one as deep but past the floor's open end (water
-    falling off an edge) is beside the last wall particle, not through it."""
+@pytest.mark.parametrize(
+    "x, depth, through",
+    [
+        (0.05, 0.4, True),
+        (0.1 + 0.6 * DX, 0.4, False),
+        (0.1 + 0.07 * DX, 0.84, False),
+        (0.1 - 0.015 * DX, 0.66, False),  # a coarse channel-inflow member's, creeping round the end
+        (0.1 - 0.8 * DX, 1.36, True),  # another's, wrapped under the thin floor: the wrong side
+        (0.1 - 0.15 * DX, 0.84, True),
+    ],
+)
+def test_wall_penetration_needs_the_wall_behind(x, depth, through):
+    """A fluid particle under a floor counts as through it, also under the floor's last span; one as deep but past
+    the floor's open end (water falling off an edge, creeping round it: 0.07 dx past the last wall particle and
+    0.84 dx down, as a coarse channel-inflow member was stopped) is beside the last wall particle, not through it."""
     scene = load_scene("dam-break-2d", {"dx": DX})
     config = scene.solver_config("omp", "double")
     solver = _core.make_solver(config)
     ws = config["wall_spacing"]
     floor = np.column_stack([np.arange(0.0, 0.1 + 1e-9, ws), np.zeros(int(round(0.1 / ws)) + 1)])
-    fluid = np.array([[x, -0.4 * DX], [0.05, 0.5 * DX]])
+    fluid = np.array([[x, -depth * DX], [0.05, 0.5 * DX]])
     pos = np.concatenate([fluid, floor])
     kind = np.concatenate([np.zeros(len(fluid)), np.ones(len(floor))]).astype(np.uint8)
     solver.add_particles(pos, None, None, kind)
     solver.set_wall_normals(len(fluid), np.tile([0.0, 1.0], (len(floor), 1)))
-    depth = solver.monitor()["wall_distance_min_m"]
+    measured = solver.monitor()["wall_distance_min_m"]
     if through:
-        assert depth == pytest.approx(-0.4 * DX)
+        assert measured == pytest.approx(-depth * DX)
     else:
-        assert depth == pytest.approx(0.5 * DX)  # only the particle above the floor is measured
+        assert measured == pytest.approx(0.5 * DX)  # only the particle above the floor is measured
+
+
+@pytest.mark.parametrize(
+    "offset, through",
+    [
+        ((0.05, 0.05, -0.4), True),  # under the middle of a floor
+        ((0.0537, 0.0461, -0.4), True),  # off its lattice
+        ((0.1 - 0.15 * DX, 0.05, -0.84), True),  # under its last span
+        ((0.1 - 0.15 * DX, 0.1 - 0.15 * DX, -0.5), True),  # under its corner's last span
+        ((0.1 + 0.07 * DX, 0.05, -0.84), False),  # past its edge
+        ((0.1 + 0.07 * DX, 0.1 + 0.05 * DX, -0.8), False),  # past its corner
+    ],
+)
+def test_wall_penetration_in_3d_needs_the_wall_around(offset, through):
+    """The same in 3D, on a square floor 0.1 m wide: the wall particles beside a particle behind it must centre on
+    it (WallSumsOf::enclosed) for it to count as through."""
+    scene = load_scene("dam-break-3d", {"dx": DX})
+    config = scene.solver_config("omp", "double")
+    solver = _core.make_solver(config)
+    g = np.arange(0.0, 0.1 + 1e-9, config["wall_spacing"])
+    X, Y = np.meshgrid(g, g, indexing="ij")
+    origin = np.array([0.2, 0.02, 0.2])
+    floor = np.column_stack([X.ravel(), Y.ravel(), np.zeros(X.size)]) + origin
+    x, y, depth = offset
+    fluid = np.array([[x, y, depth * DX], [0.05, 0.05, 0.5 * DX]]) + origin
+    kind = np.concatenate([np.zeros(len(fluid)), np.ones(len(floor))]).astype(np.uint8)
+    solver.add_particles(np.concatenate([fluid, floor]), None, None, kind)
+    solver.set_wall_normals(len(fluid), np.tile([0.0, 0.0, 1.0], (len(floor), 1)))
+    measured = solver.monitor()["wall_distance_min_m"]
+    assert measured == pytest.approx(depth * DX if through else 0.5 * DX)
 
 
 def test_lost_particles_monitor_trips(tmp_path):
