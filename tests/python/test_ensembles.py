@@ -91,7 +91,7 @@ def _parent(pid: int) -> int:
 def test_a_killed_worker_loses_nothing_and_resume_completes(tmp_path, one_thread):
     out = tmp_path / "st"
     args = ["study", "poiseuille-2d", "--grid", "h_over_dx=1.3,1.4,1.5,2.0", "--set", "dx=0.00005"]
-    args += ["--set", "t_end=1.2", "--metric", "profile", "--engine", "dask", "--jobs", "2", "--out", str(out)]
+    args += ["--set", "t_end=0.8", "--metric", "profile", "--engine", "dask", "--jobs", "2", "--out", str(out)]
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     proc = subprocess.Popen(
         [sys.executable, "-m", "sphcore", *args], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env, text=True

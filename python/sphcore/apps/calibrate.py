@@ -182,7 +182,8 @@ def calibrate_friction(
         raise InputError(f"--max-members {max_members}: give at least 3 (C_rough = 0, the first guess, a bracket)")
     if not (isinstance(jobs, int) and jobs >= 1):
         raise InputError(f"--jobs {jobs}: give a whole number of members to run at once, at least 1")
-    engine = check_engine(engine, scheduler, workers_per_gpu)
+    at_once = len(check_gpus(gpus)) * workers_per_gpu if backend == "cuda" else jobs
+    engine = check_engine(engine, scheduler, workers_per_gpu, at_once)
     target = dict(overrides, manning_n=manning_n, unit_discharge=unit_discharge, slope=slope)
     scene = load_scene(CASE, dict(target, c_rough=0.0))  # checks every parameter and the flow (Froude)
     p = scene.params

@@ -386,7 +386,8 @@ def add_engine_options(p) -> None:
         "--engine",
         choices=ENGINES,
         default="auto",
-        help="where members run: dask (Dask distributed), local (processes here); auto: dask if installed",
+        help="where members run: dask (Dask distributed), local (processes here); auto: dask if installed and "
+        "more than one member runs at once",
     )
     p.add_argument(
         "--scheduler", metavar="ADDRESS", help="a running Dask scheduler: tcp://host:8786 or its --scheduler-file JSON"

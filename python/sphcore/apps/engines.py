@@ -18,7 +18,8 @@ Engines (`engine=`):
   visible GPU (CUDA_VISIBLE_DEVICES pinned per worker; `workers_per_gpu` > 1 shares a GPU among small members)
   or, on the CPU, `jobs` workers of cores // jobs OpenMP threads each. Each worker runs one member at a time; a
   worker that dies has its member retried once elsewhere (the scheduler's allowed-failures = 1), then reported;
-- "auto" (default): "dask" where distributed is installed, else "local".
+- "auto" (default): "dask" where distributed is installed and more than one member would run at once (or a
+  scheduler is given), else "local".
 """
 
 from __future__ import annotations
@@ -59,16 +60,17 @@ def dask_available() -> bool:
     return True
 
 
-def check_engine(engine: str, scheduler: str | None, workers_per_gpu: int) -> str:
-    """The engine's name ("local" or "dask") after auto; InputError for a bad choice, before anything runs."""
+def check_engine(engine: str, scheduler: str | None, workers_per_gpu: int, at_once: int = 2) -> str:
+    """The engine's name ("local" or "dask") after auto (at_once: the members that would run at once);
+    InputError for a bad choice, before anything runs."""
     if engine not in ENGINES:
         raise InputError(f"--engine {engine}: choose one of {', '.join(ENGINES)}")
     if not (isinstance(workers_per_gpu, int) and workers_per_gpu >= 1):
         raise InputError(f"--workers-per-gpu {workers_per_gpu}: give a whole number of members per GPU, at least 1")
     if scheduler and engine == "local":
         raise InputError("--scheduler needs the Dask engine: drop --engine local")
-    if engine == "auto":
-        engine = "dask" if (scheduler or dask_available()) else "local"
+    if engine == "auto":  # Dask where it can spread members: one at a time it would only add its start-up
+        engine = "dask" if (scheduler or (at_once > 1 and dask_available())) else "local"
     if engine == "dask" and not dask_available():
         raise InputError(
             'the Dask engine needs Dask distributed: pip install "sphcore[dask]" (or distributed), or use '

@@ -477,11 +477,12 @@ def run_study(
     uses_cuda = any(m.backend == "cuda" for m in members)
     gpus = check_gpus(gpus) if uses_cuda else []
     owned = not hasattr(engine, "submit")
-    engine_name = check_engine(engine, scheduler, workers_per_gpu) if owned else engine.name
     if jobs is None:
         jobs = max(1, len(gpus)) if uses_cuda else 1
     if not isinstance(jobs, int) or jobs < 1:
         raise InputError(f"--jobs {jobs}: give a whole number of members to run at once, at least 1")
+    at_once = max(1, len(gpus)) * workers_per_gpu if uses_cuda else jobs
+    engine_name = check_engine(engine, scheduler, workers_per_gpu, min(at_once, len(members))) if owned else engine.name
     if timeout is not None and not (timeout > 0):
         raise InputError(f"--timeout {timeout}: give a positive number of seconds")
     jobs = min(jobs, len(members))
