@@ -20,7 +20,7 @@ while [ ! -f "$SCHED" ]; do sleep 1; done
 # one member at a time per worker (--nthreads 1); the member's own memory is in its own process (no limit here)
 srun --ntasks="$SLURM_NTASKS" --gpus-per-task=1 --cpus-per-task="$SLURM_CPUS_PER_TASK" \
   env OMP_NUM_THREADS="$SLURM_CPUS_PER_TASK" \
-  dask worker --scheduler-file "$SCHED" --nworkers 1 --nthreads 1 --memory-limit 0 --name "$(hostname)-gpu" &
+  dask worker --scheduler-file "$SCHED" --nworkers 1 --nthreads 1 --memory-limit 0 &
 sleep 20
 # --resume picks up a study an earlier job left unfinished (members killed at the time limit keep a checkpoint)
 if [ -f "$STUDY/study.json" ]; then
