@@ -75,7 +75,8 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
   # wendland:artificial:lj[:delta], carried in .devbuild/cuda312/), with the wheels of .whl/ (meshio, Dask).
   # owed: the Nagore spillway at 0.5 m for the four discharges side by side (issue 28), then the ensembles'
   # members per hour on one GPU (issue 30), then spheric-2 at about 1.3e7 particles (issue 23) while time is
-  # left; owed2: Nagore 378 alone for 120 s (its rate), the ensembles at 1e5 particles, spheric-2. Everything under /tmp/owed-out, packed into $OUT/owed.tgz after each stage.
+  # left; owed2: Nagore 378 alone for 120 s (its rate), the ensembles at 1e5 particles, spheric-2. Everything
+  # under /tmp/owed-out, packed into $OUT/owed.tgz after each stage.
   OUT=/tmp/owed-out; mkdir -p "$OUT"; cp "$RESULT/machine.txt" "$OUT/"
   snap() { tar -czf "$RESULT/owed.tgz" -C "$OUT" . ; true; }
   cp .devbuild/cuda312/_core*.so python/sphcore/
@@ -86,26 +87,28 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
     2>&1 | tee "$OUT/build_info.txt"
   DEADLINE=$(( t0 + ${OWED_SECONDS:-560} ))
   left() { echo $(( DEADLINE - $(date +%s) )); }
+  # One Nagore run at 0.5 m on the GPU in float, killed after WALL seconds: nagore NAME WALL KEY=VALUE ...; its
+  # log, run.json and gauges.csv go to $OUT/nagore-NAME*
+  nagore() {
+    local name=$1 wall=$2 sets=() kv; shift 2
+    for kv in "$@"; do sets+=(--set "$kv"); done
+    timeout -s KILL "$wall" python3 -m sphcore run examples/nagore/scene.py --backend cuda --precision float \
+      "${sets[@]}" --quiet --out "/tmp/nagore-$name" > "$OUT/nagore-$name.log" 2>&1
+    echo "exit $?" >> "$OUT/nagore-$name.log"; tail -2 "$OUT/nagore-$name.log"
+    mkdir -p "$OUT/nagore-$name"
+    cp "/tmp/nagore-$name/run.json" "/tmp/nagore-$name/gauges.csv" "$OUT/nagore-$name/" 2>/dev/null
+  }
   if [ "$MODE" = owed ]; then
     echo "== nagore at 0.5 m, float, t_end ${NAGORE_T:-50} s, the four discharges side by side"
     for q in 378 466 244 335; do
-      ( timeout -s KILL $(( $(left) - 200 )) python3 -m sphcore run examples/nagore/scene.py --backend cuda \
-          --precision float --set discharge=$q --set t_end=${NAGORE_T:-50} --set output_interval=10 \
-          --set checkpoint_wall_interval=30 --quiet --out /tmp/nagore-$q > "$OUT/nagore-$q.log" 2>&1
-        echo "exit $?" >> "$OUT/nagore-$q.log"
-        mkdir -p "$OUT/nagore-$q"; cp /tmp/nagore-$q/*.json /tmp/nagore-$q/*.csv "$OUT/nagore-$q/" 2>/dev/null ) &
+      nagore $q $(( $(left) - 200 )) discharge=$q t_end=${NAGORE_T:-50} output_interval=10 checkpoint_wall_interval=30 &
     done
     wait; snap
-    for q in 378 466 244 335; do tail -2 "$OUT/nagore-$q.log"; done
     echo "== nagore done at $(( $(date +%s) - t0 )) s"
   fi
   if [ "$MODE" = nagdiag ]; then
     echo "== nagore 466 at 0.5 m alone, snapshots every 0.5 s, to its wall-penetration stop (about 24 s)"
-    timeout -s KILL 300 python3 -m sphcore run examples/nagore/scene.py --backend cuda --precision float \
-      --set discharge=466 --set t_end=40 --set output_interval=0.5 --set checkpoint_wall_interval=60 --quiet \
-      --out /tmp/nagore-diag > "$OUT/nagore-diag.log" 2>&1
-    tail -3 "$OUT/nagore-diag.log"
-    mkdir -p "$OUT/nagore-diag"; cp /tmp/nagore-diag/run.json /tmp/nagore-diag/gauges.csv "$OUT/nagore-diag/"
+    nagore diag 300 discharge=466 t_end=40 output_interval=0.5 checkpoint_wall_interval=60
     python3 scripts/nagore_diag.py /tmp/nagore-diag "$OUT/nagore-diag/near_stop.npz" --log "$OUT/nagore-diag.log" \
       --radius 4 --last 10
     python3 scripts/nagore_diag.py /tmp/nagore-diag "$OUT/nagore-diag/inlet.npz" --point -15 0 17 --radius 5 --last 3
@@ -117,11 +120,8 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
     for run in "120 0.01" "120 0.005"; do
       set -- $run
       echo "== nagore 378 at 0.5 m, c_s $1 m/s, alpha $2, to t = 45 s"
-      timeout -s KILL $(( $(left) - 10 )) python3 -m sphcore run examples/nagore/scene.py --backend cuda \
-        --precision float --set discharge=378 --set c_s=$1 --set alpha=$2 --set t_end=45 --set output_interval=15 \
-        --set checkpoint_wall_interval=20 --quiet --out /tmp/nagore-visc-$2 > "$OUT/nagore-visc-$2.log" 2>&1
-      echo "exit $?" >> "$OUT/nagore-visc-$2.log"; tail -2 "$OUT/nagore-visc-$2.log"
-      mkdir -p "$OUT/nagore-visc-$2"; cp /tmp/nagore-visc-$2/run.json /tmp/nagore-visc-$2/gauges.csv "$OUT/nagore-visc-$2/"
+      nagore visc-$2 $(( $(left) - 10 )) discharge=378 c_s=$1 alpha=$2 t_end=45 output_interval=15 \
+        checkpoint_wall_interval=20
       snap
     done
     echo "== done $(( $(date +%s) - t0 )) s"; exit 0
@@ -132,21 +132,14 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
     for run in "466 40" "378 150"; do
       set -- $run
       echo "== nagore $1 at 0.5 m alone to t = $2 s"
-      timeout -s KILL $(( $(left) - 15 )) python3 -m sphcore run examples/nagore/scene.py --backend cuda \
-        --precision float --set discharge=$1 --set t_end=$2 --set output_interval=10 --set checkpoint_wall_interval=30 \
-        --quiet --out /tmp/nagore-box-$1 > "$OUT/nagore-box-$1.log" 2>&1; echo "exit $?" >> "$OUT/nagore-box-$1.log"
-      tail -2 "$OUT/nagore-box-$1.log"
-      mkdir -p "$OUT/nagore-box-$1"; cp /tmp/nagore-box-$1/run.json /tmp/nagore-box-$1/gauges.csv "$OUT/nagore-box-$1/"
+      nagore box-$1 $(( $(left) - 15 )) discharge=$1 t_end=$2 output_interval=10 checkpoint_wall_interval=30
       snap
     done
     echo "== done $(( $(date +%s) - t0 )) s"; exit 0
   fi
   if [ "$MODE" = owed2 ]; then
     echo "== nagore 378 at 0.5 m alone for 120 s of wall time (its rate against four side by side)"
-    timeout -s KILL 120 python3 -m sphcore run examples/nagore/scene.py --backend cuda --precision float \
-      --set discharge=378 --set t_end=50 --set output_interval=10 --set checkpoint_wall_interval=25 --quiet \
-      --out /tmp/nagore-alone > "$OUT/nagore-alone.log" 2>&1
-    mkdir -p "$OUT/nagore-alone"; cp /tmp/nagore-alone/run.json "$OUT/nagore-alone/"; snap
+    nagore alone 120 discharge=378 t_end=50 output_interval=10 checkpoint_wall_interval=25; snap
   fi
   if [ "$(left)" -gt 150 ]; then
     echo "== ensembles: members per hour on one GPU, 1 2 4 8 members sharing it"
