@@ -46,7 +46,7 @@ from ..model.scene import effect_set_name
 from ..run.runner import git_commit
 from ..support.atomic import make_writable_folder, write_json, write_text
 from ..support.plots import pyplot, save_png
-from .engines import available_cores, check_engine, open_engine
+from .engines import open_engine, plan_engine
 from .metrics import Metric
 from .study import check_gpus, run_study
 
@@ -182,8 +182,8 @@ def calibrate_friction(
         raise InputError(f"--max-members {max_members}: give at least 3 (C_rough = 0, the first guess, a bracket)")
     if not (isinstance(jobs, int) and jobs >= 1):
         raise InputError(f"--jobs {jobs}: give a whole number of members to run at once, at least 1")
-    at_once = len(check_gpus(gpus)) * workers_per_gpu if backend == "cuda" else jobs
-    engine = check_engine(engine, scheduler, workers_per_gpu, at_once)
+    gpus = check_gpus(gpus) if backend == "cuda" else []
+    engine, at_once, threads = plan_engine(engine, scheduler, jobs, gpus, workers_per_gpu, backend == "cuda", jobs)
     target = dict(overrides, manning_n=manning_n, unit_discharge=unit_discharge, slope=slope)
     scene = load_scene(CASE, dict(target, c_rough=0.0))  # checks every parameter and the flow (Froude)
     p = scene.params
@@ -224,8 +224,7 @@ def calibrate_friction(
         file=stream,
         flush=True,
     )
-    gpus = check_gpus(gpus) if backend == "cuda" else []
-    with open_engine(engine, scheduler, jobs, max(1, available_cores() // jobs), gpus, workers_per_gpu) as eng:
+    with open_engine(engine, scheduler, at_once, threads, gpus, workers_per_gpu) as eng:
         print(f"calibrate-friction: members on {eng.describe()}", file=stream, flush=True)
         search = _Search(out, target, backend, precision, jobs, timeout, stream, eng)
         result = {"conditions": conditions, "tolerance": tol, "max_members": max_members, "git_commit": git_commit()}

@@ -140,7 +140,7 @@ def execute_member(
         "elapsed_s": 0.0,
         "duplicate": False,
     }
-    if (final / "member.json").is_file():  # an earlier attempt finished it (a retry after a worker's death)
+    if finished(runs, name):  # an earlier attempt finished it (a retry after a worker's death)
         info.update(folder=str(final.relative_to(runs.parent)), duplicate=True)
         return info
     resume = (partial / CHECKPOINT_FILE).is_file()
@@ -164,16 +164,10 @@ def execute_member(
         with _RUNNING_LOCK:
             _RUNNING.add(proc)
         try:
-            while True:
-                wait = 0.5 if timeout is None else max(0.01, min(0.5, timeout - (time.perf_counter() - start)))
-                try:
-                    proc.wait(timeout=wait)
-                    break
-                except subprocess.TimeoutExpired:
-                    if timeout is not None and time.perf_counter() - start > timeout:
-                        _kill(proc)
-                        info["timed_out"] = True
-                        break
+            proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            _kill(proc)
+            info["timed_out"] = True
         finally:
             if proc.returncode is None:
                 _kill(proc)
@@ -187,7 +181,7 @@ def execute_member(
             os.rename(partial, final)  # whole or not at all; fails if another attempt finished first
             folder = final
         except OSError:
-            if (final / "member.json").is_file():
+            if finished(runs, name):
                 shutil.rmtree(partial, ignore_errors=True)
                 folder, info["duplicate"] = final, True
     info["folder"] = str(folder.relative_to(runs.parent))
@@ -288,10 +282,9 @@ class DaskEngine:
         threads: int,
         gpus: list[str],
         workers_per_gpu: int = 1,
-        dashboard: bool = True,
     ):
         self.scheduler, self.jobs, self.threads, self.gpus = scheduler, jobs, threads, gpus
-        self.workers_per_gpu, self.dashboard = workers_per_gpu, dashboard
+        self.workers_per_gpu = workers_per_gpu
         self.cluster = self.client = None
         self.worker_names: list[str] = []
         self.dashboard_on = False
@@ -302,9 +295,8 @@ class DaskEngine:
 
         if self.scheduler:
             try:
-                if self.scheduler.endswith(".json") and os.path.isfile(
-                    self.scheduler
-                ):  # `dask scheduler --scheduler-file`
+                scheduler_file = self.scheduler.endswith(".json") and os.path.isfile(self.scheduler)
+                if scheduler_file:  # `dask scheduler --scheduler-file`
                     self.client = Client(scheduler_file=self.scheduler, timeout="20s")
                 else:
                     _reachable(self.scheduler)
@@ -338,7 +330,7 @@ class DaskEngine:
                 },
             }
         self.worker_names = list(workers)
-        self.dashboard_on = self.dashboard and _has_bokeh()
+        self.dashboard_on = _has_bokeh()
         with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
             self.cluster = SpecCluster(
                 workers=workers,
@@ -407,6 +399,17 @@ def _has_bokeh() -> bool:
     except ImportError:
         return False
     return True
+
+
+def plan_engine(
+    engine: str, scheduler: str | None, jobs: int, gpus: list[str], workers_per_gpu: int, cuda: bool, most: int
+) -> tuple[str, int, int]:
+    """(engine name, members at once, OpenMP threads each) for up to `most` members: CUDA members one per GPU
+    (workers_per_gpu sharing one on a local Dask cluster), OpenMP members `jobs` at once on cores // jobs."""
+    at_once = max(1, len(gpus)) * workers_per_gpu if cuda else jobs
+    name = check_engine(engine, scheduler, workers_per_gpu, min(at_once, most))
+    jobs = at_once if name == "dask" and cuda and not scheduler else min(jobs, most)
+    return name, jobs, max(1, available_cores() // jobs)
 
 
 def open_engine(

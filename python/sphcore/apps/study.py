@@ -74,15 +74,15 @@ from ..run.runner import git_commit
 from ..support.atomic import make_writable_folder, write_json, write_text
 from ..support.plots import pyplot, save_png
 from .engines import (
+    CHECKPOINT_FILE,
     PARTIAL,
     available_cores,
-    check_engine,
     eta_text,
     finished,
     found_finished,
-    kill_running,
     member_folders,
     open_engine,
+    plan_engine,
 )
 from .metrics import DEFAULT_METRIC, METRICS, Metric, from_callable, load_metric_file
 
@@ -171,8 +171,6 @@ class Member:
     backend: str
     precision: str
     parameters: dict = field(default_factory=dict)  # resolved (built-in cases) or the overrides (scene files)
-    threads: int = 1  # OpenMP threads it ran with
-    gpu: str | None = None  # its CUDA_VISIBLE_DEVICES
 
 
 def _fmt_value(v: Any) -> str:
@@ -343,7 +341,7 @@ def collect(member: Member, out: Path, metric: Metric, info: dict) -> dict:
     row.update(
         backend=member.backend,
         precision=member.precision,
-        threads=info.get("threads", member.threads),
+        threads=info.get("threads", 1),  # where it ran: the engine's record (sphcore.apps.engines)
         gpu=info.get("gpu") or "none",
         worker=info.get("worker", ""),
         host=info.get("host", ""),
@@ -383,7 +381,7 @@ def collect(member: Member, out: Path, metric: Metric, info: dict) -> dict:
     elif timed_out:
         row["error"] = f"timed out after {elapsed:.0f} s (killed); see {row['run_dir']}/member.log" + (
             "; `sphcore study --resume` continues it from its checkpoint"
-            if (run_dir / "checkpoint.h5").is_file()
+            if (run_dir / CHECKPOINT_FILE).is_file()
             else ""
         )
     elif result:
@@ -481,14 +479,11 @@ def run_study(
         jobs = max(1, len(gpus)) if uses_cuda else 1
     if not isinstance(jobs, int) or jobs < 1:
         raise InputError(f"--jobs {jobs}: give a whole number of members to run at once, at least 1")
-    at_once = max(1, len(gpus)) * workers_per_gpu if uses_cuda else jobs
-    engine_name = check_engine(engine, scheduler, workers_per_gpu, min(at_once, len(members))) if owned else engine.name
     if timeout is not None and not (timeout > 0):
         raise InputError(f"--timeout {timeout}: give a positive number of seconds")
-    jobs = min(jobs, len(members))
-    if engine_name == "dask" and uses_cuda and not scheduler:
-        jobs = max(1, len(gpus)) * workers_per_gpu
-    threads = max(1, available_cores() // jobs)
+    engine_name, jobs, threads = plan_engine(
+        engine if owned else engine.name, scheduler, jobs, gpus, workers_per_gpu, uses_cuda, len(members)
+    )
     if out is None:
         stem = Path(case).stem if case.endswith(".py") else case
         out = Path("studies") / f"{stem}-{_dt.datetime.now().strftime('%Y%m%d-%H%M%S')}"
@@ -503,13 +498,16 @@ def run_study(
                 if folder.exists() and not dry_run:
                     shutil.rmtree(folder)
     done = [m for m in members if finished(runs_dir, m.name)] if resume else []
-    todo = [m for m in members if m not in done]
-    head_of = lambda where: (  # noqa: E731
-        f"study of {Path(case).name if case.endswith('.py') else case}: {plan}; metric {metric.name}; {where}; "
-        f"output in {out}" + (f"; resuming: {len(done)} finished, {len(todo)} to run" if resume else "")
-    )
+    to_run = [m for m in members if m not in done]
+
+    def head(where: str) -> str:
+        return (
+            f"study of {Path(case).name if case.endswith('.py') else case}: {plan}; metric {metric.name}; {where}; "
+            f"output in {out}" + (f"; resuming: {len(done)} finished, {len(to_run)} to run" if resume else "")
+        )
+
     if dry_run:
-        print(head_of(f"{jobs} at a time, {engine_name} engine"), file=stream, flush=True)
+        print(head(f"{jobs} at a time, {engine_name} engine"), file=stream, flush=True)
         for m in members:
             print(f"  {m.name}", file=stream)
         return []
@@ -544,10 +542,10 @@ def run_study(
         else contextlib.nullcontext(engine)
     )
     with ctx as eng:
-        print(head_of(eng.describe()), file=stream, flush=True)
         meta["engine_description"] = eng.describe()
+        print(head(meta["engine_description"]), file=stream, flush=True)
         by_future = {}
-        for m in todo:
+        for m in to_run:
             spec = {
                 "name": m.name,
                 "case": case,
@@ -558,27 +556,22 @@ def run_study(
             }
             by_future[eng.submit(spec, str(runs_dir.resolve()), timeout)] = m
         times: list[float] = []
-        try:
-            for fut in eng.as_completed(list(by_future)):
-                m = by_future[fut]
-                info = _result(fut, runs_dir, m, out)
-                rows[m.index] = row = collect(m, out, metric, info)
-                if math.isfinite(row["member_time_s"]):
-                    times.append(row["member_time_s"])
-                if progress:
-                    left = len(members) - len(rows)
-                    failed = sum(r["status"] != "ok" for r in rows.values())
-                    print(
-                        f"[{len(rows)}/{len(members)}] {_progress_line(row)} | done {len(rows)}, running "
-                        f"{min(left, eng.capacity)}, failed {failed}, ETA {eta_text(times, left, eng.capacity)}",
-                        file=stream,
-                        flush=True,
-                    )
-                write_outputs(out, [rows[i] for i in sorted(rows)], list(factors), meta, plots=False)
-        except BaseException:
-            if owned:
-                kill_running()
-            raise
+        for fut in eng.as_completed(list(by_future)):
+            m = by_future[fut]
+            info = _result(fut, runs_dir, m, out)
+            rows[m.index] = row = collect(m, out, metric, info)
+            if math.isfinite(row["member_time_s"]):
+                times.append(row["member_time_s"])
+            if progress:
+                left, capacity = len(members) - len(rows), eng.capacity  # a Dask scheduler's answer: once a line
+                failed = sum(r["status"] != "ok" for r in rows.values())
+                print(
+                    f"[{len(rows)}/{len(members)}] {_progress_line(row)} | done {len(rows)}, running "
+                    f"{min(left, capacity)}, failed {failed}, ETA {eta_text(times, left, capacity)}",
+                    file=stream,
+                    flush=True,
+                )
+            write_outputs(out, [rows[i] for i in sorted(rows)], list(factors), meta, plots=False)
     ordered = [rows[i] for i in sorted(rows)]
     mark_pareto(ordered)
     meta["finished"] = _dt.datetime.now().astimezone().isoformat(timespec="seconds")
@@ -602,13 +595,13 @@ def run_study(
 
 
 def _list_factors(runs: list[dict]) -> dict[str, list]:
-    """A list of runs as factors (the union of their keys, each member's values in order) for typed_factors;
-    every run must give the same keys."""
+    """A list of runs as factors (their keys, each member's values in order) for typed_factors; every run must
+    set the same keys."""
     if not isinstance(runs, (list, tuple)) or not runs or not all(isinstance(r, dict) for r in runs):
         raise InputError("runs: give a non-empty list of dicts of parameters, one per member")
     keys = list(runs[0])
     for i, r in enumerate(runs):
-        if list(r) != keys and set(r) != set(keys):
+        if set(r) != set(keys):
             raise InputError(f"runs[{i}] sets {sorted(r)}, runs[0] {sorted(keys)}: every run sets the same parameters")
     return {k: [r[k] for r in runs] for k in keys}
 
