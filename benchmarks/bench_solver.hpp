@@ -163,9 +163,9 @@ inline int run_solver_benchmark(const std::string& backend, int argc, char** arg
     for (long long n : sizes)
         for (const char* precision : {"float", "double"})
             for (Kernel kernel : {Kernel::wendland, Kernel::cubic})
-                for (int cps : {1, 2})
+                for (int cps : {1, 2, 3})
                 {
-                    if (cps == 1 && kernel == Kernel::cubic)
+                    if (cps != 2 && kernel == Kernel::cubic)
                         continue;
                     const double dx = std::cbrt(0.6 * 0.15 * 0.3 / double(n));
                     DamBreak3D scene = dam_break_3d(dx);
@@ -173,6 +173,7 @@ inline int run_solver_benchmark(const std::string& backend, int argc, char** arg
                     c.precision = precision;
                     c.kernel = kernel;
                     c.cells_per_support = cps;
+                    c.clip_rows = !has_flag(argc, argv, "--no-clip"); // the whole block of cells (the same pairs)
                     std::unique_ptr<Solver> solver;
                     try
                     {

@@ -8,8 +8,8 @@ one row to benchmarks/results/performance.csv.
 
 Counted, not modelled: a real pair is a fluid particle and another fluid particle within the kernel's support
 (2h) at t0, the sums the derivative pass makes (walls enter through the Lennard-Jones push within r0 only);
-candidates are the particles in the cells the pass visits around each fluid particle ((2 c + 1)^3 cells of side
-2h / c, c = cells_per_support). A force pass is one derivative evaluation of every particle (RK3: 3 per step).
+candidates are the particles in the cells the pass visits around each fluid particle (the rows of the (2 c + 1)^3
+cells of side 2h / c, c = cells_per_support, that come within 2h of it). A force pass is one derivative evaluation of every particle (RK3: 3 per step).
 The bound (bound_pairs_per_s) is given only for a card whose model is written here, with its inputs."""
 
 from __future__ import annotations
@@ -63,10 +63,12 @@ def card(backend: str) -> str:
     return f"{model}, {os.environ.get('OMP_NUM_THREADS', os.cpu_count())} threads"
 
 
-def pair_counts(pos: np.ndarray, fluid: np.ndarray, support: float, cells_per_support: int, lo, hi) -> tuple:
+def pair_counts(
+    pos: np.ndarray, fluid: np.ndarray, support: float, cells_per_support: int, lo, hi, clip: bool = True
+) -> tuple:
     """(fluid neighbours within the support per fluid particle, candidates per fluid particle) at these
     positions: the first from the grid's own pair search (over more than MAX_COUNTED fluid particles, on the middle
-    MAX_COUNTED / 2 of them by x), the second from the cell counts."""
+    MAX_COUNTED / 2 of them by x), the second from the cell counts (candidate_count)."""
     fp = pos[fluid]
     if len(fp) <= MAX_COUNTED:
         pairs = _core.neighbour_pairs(fp, list(lo), list(hi), support, [False] * 3)
@@ -81,25 +83,39 @@ def pair_counts(pos: np.ndarray, fluid: np.ndarray, support: float, cells_per_su
         inner = (x[outer] >= a) & (x[outer] <= b)
         pairs = _core.neighbour_pairs(fp[outer], list(lo), list(hi), support, [False] * 3)
         neighbours = np.count_nonzero(inner[pairs["first"]]) / max(1, np.count_nonzero(inner))
-    side = support / cells_per_support
-    cell = np.floor((pos - np.asarray(lo)) / side).astype(np.int64)
-    n = cell.max(axis=0) + 1 + 2 * cells_per_support
-    cell += cells_per_support
+    return neighbours, candidate_count(pos, fluid, support, cells_per_support, lo, clip)
+
+
+def candidate_count(pos: np.ndarray, fluid: np.ndarray, support: float, c: int, lo, clip: bool = True) -> float:
+    """Candidates per fluid particle as the pass visits them (grid.hpp's for_each_neighbour, closed domain,
+    nothing moved since the binning): the rows of the (2c+1)^3 block of cells of side support / c, with clip the
+    rows whose box lies beyond the support skipped and the others cut to the cells within it."""
+    side = support / c
+    u = (pos - np.asarray(lo)) / side
+    cell = np.floor(u).astype(np.int64)
+    t = u[fluid] - cell[fluid]  # where each fluid particle lies in its cell, in cells
+    n = cell.max(axis=0) + 1 + 2 * c
+    cell += c
     flat = (cell[:, 0] * n[1] + cell[:, 1]) * n[2] + cell[:, 2]
-    counts = np.bincount(flat, minlength=int(np.prod(n)))
-    grid = counts.reshape(n)
-    c = cells_per_support
-    # the sum of the (2c+1)^3 block around every cell (a box filter along each axis)
-    block = grid.astype(np.int64)
-    for axis in range(3):
-        csum = np.cumsum(np.pad(block, [(c + 1, c) if a == axis else (0, 0) for a in range(3)]), axis=axis)
-        hi_slice = [slice(None)] * 3
-        lo_slice = [slice(None)] * 3
-        hi_slice[axis] = slice(2 * c + 1, None)
-        lo_slice[axis] = slice(0, -(2 * c + 1))
-        block = csum[tuple(hi_slice)] - csum[tuple(lo_slice)]
-    candidates = block.reshape(-1)[flat[fluid]].mean() - 1
-    return neighbours, float(candidates)
+    grid = np.bincount(flat, minlength=int(np.prod(n))).reshape(n)
+    rows = np.concatenate([np.zeros((1, n[1], n[2]), np.int64), np.cumsum(grid, axis=0)])  # along x, per row
+    q = cell[fluid]
+
+    def gap(t_axis, k):  # in cells, from a point at t_axis in its cell to the cell k away
+        return np.maximum(0.0, np.maximum(k - t_axis, t_axis - (k + 1)))
+
+    total = np.zeros(len(q), np.int64)
+    for dz in range(-c, c + 1):
+        for dy in range(-c, c + 1):
+            k0, k1 = np.full(len(q), -c), np.full(len(q), c)
+            if clip:
+                rest = (support / side) ** 2 - gap(t[:, 1], dy) ** 2 - gap(t[:, 2], dz) ** 2
+                half = np.sqrt(np.maximum(rest, 0.0))
+                k0 = np.maximum(-c, np.floor(t[:, 0] - half)).astype(np.int64)
+                k1 = np.minimum(c, np.floor(t[:, 0] + half)).astype(np.int64)
+            got = rows[q[:, 0] + k1 + 1, q[:, 1] + dy, q[:, 2] + dz] - rows[q[:, 0] + k0, q[:, 1] + dy, q[:, 2] + dz]
+            total += np.where(rest > 0, got, 0) if clip else got
+    return float(total.mean() - 1)
 
 
 def main() -> int:
@@ -119,8 +135,10 @@ def main() -> int:
     solver = make_solver(scene, args.backend, args.precision)
     solver.advance(t0)
     pos, kind = solver.field("pos", 3), solver.field("kind", 3)
-    cps = int(scene.params.get("cells_per_support", 2))
-    neighbours, candidates = pair_counts(pos, kind == 0, 2 * scene.h, cps, scene.lo, scene.hi)
+    config = scene.solver_config(args.backend, args.precision)
+    neighbours, candidates = pair_counts(
+        pos, kind == 0, 2 * scene.h, config["cells_per_support"], scene.lo, scene.hi, config["clip_rows"]
+    )
     s0, start = solver.steps, time.perf_counter()
     solver.advance(t1)
     wall = time.perf_counter() - start

@@ -20,7 +20,8 @@ void bind_grid(py::module_& m)
         [](py::array_t<double, py::array::c_style | py::array::forcecast> pos, std::vector<double> lo,
            std::vector<double> hi, double radius, std::vector<bool> periodic, const std::string& backend,
            bool deterministic, bool radix, int cells_per_support,
-           std::optional<py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>> ids) {
+           std::optional<py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>> ids,
+           std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>> moved, bool clip_rows) {
             require(pos.ndim() == 2 && (pos.shape(1) == 2 || pos.shape(1) == 3),
                     "positions must have shape (n, 2) or (n, 3)");
             const int dim = static_cast<int>(pos.shape(1));
@@ -46,6 +47,13 @@ void bind_grid(py::module_& m)
                 require(ids->ndim() == 1 && ids->shape(0) == pos.shape(0), "ids: one per position");
                 in.ids = ids->data();
             }
+            if (moved)
+            {
+                require(moved->ndim() == 2 && moved->shape(0) == pos.shape(0) && moved->shape(1) == dim,
+                        "moved: one position per row of pos");
+                in.moved = moved->data();
+            }
+            in.clip_rows = clip_rows;
             NeighbourQueryResult r;
             {
                 py::gil_scoped_release release;
@@ -77,10 +85,12 @@ void bind_grid(py::module_& m)
         },
         py::arg("pos"), py::arg("lo"), py::arg("hi"), py::arg("radius"), py::arg("periodic"),
         py::arg("backend") = "omp", py::arg("deterministic") = false, py::arg("radix") = false,
-        py::arg("cells_per_support") = 1, py::arg("ids") = py::none(),
+        py::arg("cells_per_support") = 1, py::arg("ids") = py::none(), py::arg("moved") = py::none(),
+        py::arg("clip_rows") = true,
         "All id pairs (i, j), i != j, closer than radius, found through the cell grid. Particle ids are the "
-        "row numbers of pos, or `ids` (one per row, unique). Returns a dict with first, second, order (ids in cell "
-        "order), cell_start, inside, "
-        "outside, nan.");
+        "row numbers of pos, or `ids` (one per row, unique). With `moved` (positions after the binning, one per "
+        "row) the pairs are searched at those positions through the grid of pos, as a step's later stages are; "
+        "clip_rows=False visits the whole block of cells instead of the rows within reach. Returns a dict with "
+        "first, second, order (ids in cell order), cell_start, inside, outside, nan.");
 }
 } // namespace sphcore::bindings

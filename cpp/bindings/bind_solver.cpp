@@ -251,7 +251,10 @@ std::vector<ConfigField> make_config_fields()
          }},
         scalar_field("deterministic", &SolverConfig::deterministic,
                      "order each cell by id (bitwise-reproducible runs)"),
-        scalar_field("cells_per_support", &SolverConfig::cells_per_support, "grid cells of side 2h (1) or h (2)"),
+        scalar_field("cells_per_support", &SolverConfig::cells_per_support,
+                     "grid cells of side 2h (1), h (2) or 2h/3 (3)"),
+        scalar_field("clip_rows", &SolverConfig::clip_rows,
+                     "skip the rows of cells beyond the support (the same neighbours; false for timings)"),
         scalar_field("density_band", &SolverConfig::density_band, "a density outside rho0 (1 +- band) is a divergence"),
     };
     for (const EffectParameterInfo& info : effect_parameters()) // effects.json's parameters of the choices

@@ -49,14 +49,14 @@ template <class Backend, class Real, int Dim> class Diagnostics
                                          ParticleSumsOf<Real, Dim>{p, mass, c.params.eos, c.params.gravity});
         // Walls matter within r0 (the potential) and about dx (a particle through a wall): one ring of cells, of
         // side >= h, is enough, a fifth of the cells of the full support in 3D.
-        GridView<Real, Dim> grid = c.grid.view(c.store);
+        GridView<Real, Dim> grid = m_pipeline.grid_view();
         Real side = Real(1) / grid.geometry.inv_cell[0];
         for (int d = 1; d < Dim; ++d)
             side = std::min(side, Real(1) / grid.geometry.inv_cell[d]);
         if (Real(c.config.lj_r0) <= side)
         {
+            grid = grid.with_support(side);
             grid.reach = 1;
-            grid.support2 = std::min(grid.support2, side * side);
         }
         // A particle through a wall of spacing s has a wall particle within s/2 across in 2D, s/sqrt(2) in 3D,
         // and the wall particles within 1.5 s across centre on it within 0.2 s (WallSumsOf::enclosed).
@@ -132,7 +132,7 @@ template <class Backend, class Real, int Dim> class Diagnostics
             return out;
         Core& c = m_core;
         const ParticleView<Real, Dim> p = c.store.view();
-        const GridView<Real, Dim> grid = c.grid.view(c.store);
+        const GridView<Real, Dim> grid = m_pipeline.grid_view();
         const Index n_probes = static_cast<Index>(m_probes.size());
         if (n_probes > 0)
         {

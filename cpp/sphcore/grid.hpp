@@ -2,9 +2,9 @@
 // Copyright (c) 2026 the sphcore developers
 #pragma once
 /// \file grid.hpp
-/// \brief The Cartesian cell grid and its trivially copyable view, which visits the particles of the 3^d
-/// cells around a point. Cells are numbered x fastest, so the three cells of a row are contiguous in
-/// memory and one row is visited as a single index range.
+/// \brief The Cartesian cell grid and its trivially copyable view, which visits the particles of the cells
+/// around a point that the support can reach. Cells are numbered x fastest, so the cells of a row are contiguous
+/// in memory and one row is visited as a single index range.
 
 #include "config.hpp"
 #include "error.hpp"
@@ -152,13 +152,18 @@ template <class Real, int Dim> struct GridView
     const Vec<Real, Dim>* pos;
     Real support2; ///< squared neighbour radius
     int reach;     ///< cells visited on each side: the support spans this many cells
+    /// Rows of cells (and cells at a row's ends) whose box lies this far or farther from the query are skipped:
+    /// the support plus the farthest any particle moved since the binning (and a rounding margin), so no
+    /// particle within the support is ever skipped. Infinite: every row of the block is visited.
+    Real clip;
 
     /// Calls f(j, r_ij, r2) for every particle j with |r_ij|^2 < support2, where r_ij = x - pos[j] is the
     /// minimum-image displacement. Includes the query particle itself (r2 = 0) when x is its position.
-    /// Visits the (2 reach + 1)^d cells around x: reach = 1 for cells of side >= the support, 2 for cells of
-    /// half the support (fewer distance checks per neighbour found: 422 instead of 729 per particle in 3D).
-    /// The neighbours come in the same order whatever the loop's inner shape (visit_range), so every sum over
-    /// them is the same to the bit.
+    /// Visits the cells of the (2 reach + 1)^d block around x that come nearer to x than `clip`: per row of
+    /// cells along x, the row is skipped when its box is beyond the clip radius, else its cells are cut to those
+    /// within it (in 3D at reach 2: 2.6 candidates per neighbour instead of 3.7). The neighbours come in the same
+    /// order whatever the clip and the loop's inner shape (visit_range), so every sum over them is the same to
+    /// the bit.
     template <class F> SPHCORE_INLINE void for_each_neighbour(const Vec<Real, Dim>& x, F&& f) const
     {
         const GridGeometry<Real, Dim>& g = geometry;
@@ -166,17 +171,22 @@ template <class Real, int Dim> struct GridView
         for (int d = 0; d < Dim; ++d)
             periodic = periodic || g.periodic[d];
         int centre[Dim];
+        Real t[Dim]; // where x lies in its centre cell, in cells (outside [0, 1) where clamped to a border cell)
         for (int d = 0; d < Dim; ++d)
         {
             // Points that moved slightly out of a non-periodic grid since binning look in the border cells.
             int c = g.coordinate(x[d], d);
             centre[d] = c < 0 ? 0 : (c >= g.ncell[d] ? g.ncell[d] - 1 : c);
+            const Real u = (x[d] - g.lo[d]) * g.inv_cell[d];
+            t[d] = g.periodic[d] ? u - floor(u) : u - Real(centre[d]);
         }
+        const Real clip2 = clip * clip;
         const int R = reach;
         const int z_span = Dim == 3 ? R : 0;
         for (int dz = -z_span; dz <= z_span; ++dz)
         {
             Index plane = 0;
+            Real gz2 = Real(0);
             if (Dim == 3)
             {
                 int cz = centre[Dim - 1] + dz;
@@ -185,6 +195,8 @@ template <class Real, int Dim> struct GridView
                 else if (cz < 0 || cz >= g.ncell[Dim - 1])
                     continue;
                 plane = static_cast<Index>(cz) * g.ncell[1];
+                const Real gz = gap(t[Dim - 1], dz) * g.cell[Dim - 1];
+                gz2 = gz * gz;
             }
             for (int dy = -R; dy <= R; ++dy)
             {
@@ -193,18 +205,28 @@ template <class Real, int Dim> struct GridView
                     cy = (cy + g.ncell[1]) % g.ncell[1];
                 else if (cy < 0 || cy >= g.ncell[1])
                     continue;
+                const Real gy = gap(t[1], dy) * g.cell[1];
+                const Real rest = clip2 - gz2 - gy * gy;
+                if (rest <= Real(0))
+                    continue; // the whole row is beyond the clip radius
+                // the row's cells within the clip radius along x (NaN or infinite: the whole row)
+                const Real half = sqrt(rest) * g.inv_cell[0];
+                const Real first = floor(t[0] - half), last = floor(t[0] + half);
+                const int k0 = first > Real(-R) ? static_cast<int>(first) : -R;
+                const int k1 = last < Real(R) ? static_cast<int>(last) : R;
                 const Index row_base = (plane + cy) * g.ncell[0];
-                const int x0 = centre[0] - R, x1 = centre[0] + R;
+                const int x0 = centre[0] + k0, x1 = centre[0] + k1;
                 if (!g.periodic[0] || (x0 >= 0 && x1 < g.ncell[0]))
                 {
                     // One contiguous range for the whole row.
                     const int a = x0 < 0 ? 0 : x0;
                     const int b = x1 >= g.ncell[0] ? g.ncell[0] - 1 : x1;
-                    visit_range(cell_start[row_base + a], cell_start[row_base + b + 1], x, periodic, f);
+                    if (a <= b)
+                        visit_range(cell_start[row_base + a], cell_start[row_base + b + 1], x, periodic, f);
                 }
                 else
                 {
-                    for (int dx = -R; dx <= R; ++dx)
+                    for (int dx = k0; dx <= k1; ++dx)
                     {
                         const int cx = (centre[0] + dx + g.ncell[0]) % g.ncell[0];
                         visit_range(cell_start[row_base + cx], cell_start[row_base + cx + 1], x, periodic, f);
@@ -212,6 +234,19 @@ template <class Real, int Dim> struct GridView
                 }
             }
         }
+    }
+
+    /// The same view for a smaller neighbour radius (the clip shrinks by as much).
+    SPHCORE_INLINE GridView with_support(Real radius) const
+    {
+        GridView v = *this;
+        const Real old = sqrt(support2);
+        if (radius < old)
+        {
+            v.support2 = radius * radius;
+            v.clip = clip - (old - radius);
+        }
+        return v;
     }
 
     /// Candidates tested per chunk of a row before the body runs on the chunk's hits (a row of cells holds about
@@ -224,6 +259,14 @@ template <class Real, int Dim> struct GridView
 #endif
 
   private:
+    /// How far (in cells) the cell `k` cells from the centre cell lies from a point at t in the centre cell.
+    static SPHCORE_INLINE Real gap(Real t, int k)
+    {
+        const Real below = Real(k) - t, above = t - Real(k + 1);
+        const Real g = below > above ? below : above;
+        return g > Real(0) ? g : Real(0);
+    }
+
     /// The candidates [begin, end) in two phases per chunk: first the distance test alone, branch-free, writing
     /// the hits' slots (on a GPU every lane busy, on a CPU no mispredicted branch), then the body on the hits
     /// alone (a warp runs it as often as its lane with most hits, not once per candidate of any lane). The

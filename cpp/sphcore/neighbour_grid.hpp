@@ -15,7 +15,9 @@
 #include "outlets.hpp"
 #include "particle_store.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace sphcore {
 enum class BinningMethod
@@ -43,7 +45,7 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
         : m_geometry(geometry), m_support(support), m_reach(reach)
     {
         require(support > 0 && std::isfinite(static_cast<double>(support)), "the neighbour radius must be positive");
-        require(reach == 1 || reach == 2, "cells per support must be 1 or 2");
+        require(reach >= 1 && reach <= 3, "cells per support must be 1, 2 or 3");
         for (int d = 0; d < Dim; ++d)
             require(geometry.cell[d] * reach >= support * Real(1 - 1e-6),
                     "the cell side is smaller than the neighbour radius over cells per support: build the grid with "
@@ -146,11 +148,31 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
         return stats;
     }
 
-    /// The view for neighbour queries over the current store positions.
-    GridView<Real, Dim> view(const ParticleStore<Backend, Real, Dim>& store) const
+    /// The view for neighbour queries over the current store positions, `moved` the farthest any particle went
+    /// since the binning: the rows of cells beyond the support plus that are skipped (GridView::clip). No rows
+    /// are skipped when a particle moved a cell or more (the binning no longer says where particles are) or a
+    /// periodic axis has fewer than 2 reach + 3 cells (a particle's nearest image may be in another cell).
+    GridView<Real, Dim> view(const ParticleStore<Backend, Real, Dim>& store, double moved) const
     {
-        return {m_geometry, m_cell_start.data(), const_cast<ParticleStore<Backend, Real, Dim>&>(store).view().pos,
-                m_support * m_support, m_reach};
+        const Geometry& g = m_geometry;
+        double extent = 0, smallest_cell = 1e300;
+        bool clipped = moved >= 0;
+        for (int d = 0; d < Dim; ++d)
+        {
+            extent = std::max(extent, std::fabs(double(g.lo[d])) + double(g.length[d]));
+            smallest_cell = std::min(smallest_cell, double(g.cell[d]));
+            clipped = clipped && !(g.periodic[d] && g.ncell[d] < 2 * m_reach + 3);
+        }
+        clipped = clipped && moved < smallest_cell;
+        // the cells of the binning and the distances of the query are rounded in Real: a margin of their error
+        const double margin = 16 * double(std::numeric_limits<Real>::epsilon()) * (extent + double(m_support));
+        const Real clip = clipped ? Real(double(m_support) + moved + margin) : std::numeric_limits<Real>::infinity();
+        return {m_geometry,
+                m_cell_start.data(),
+                const_cast<ParticleStore<Backend, Real, Dim>&>(store).view().pos,
+                m_support * m_support,
+                m_reach,
+                clip};
     }
 
     /// The permutation of the last sort(): slot j takes what was in slot permutation()[j].

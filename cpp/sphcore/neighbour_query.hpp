@@ -8,6 +8,8 @@
 
 #include "neighbour_grid.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -35,6 +37,11 @@ struct NeighbourQueryInput
     /// The particles' ids (n, unique), or null for the row numbers. Ids that do not follow the rows let a test
     /// see whether deterministic mode really orders each cell by id (with row-order ids a stable sort does too).
     const std::uint64_t* ids = nullptr;
+    /// Positions after the binning (n x dim, rows as pos), or null: the pairs are then searched at these
+    /// positions through the grid binned at pos, as a step's later stages are (the clip allows for the farthest
+    /// move, GridView::clip); with clip_rows false the whole block of cells is visited.
+    const double* moved = nullptr;
+    bool clip_rows = true;
 };
 
 template <class Backend, int Dim> NeighbourQueryResult neighbour_query(const NeighbourQueryInput& in)
@@ -60,7 +67,28 @@ template <class Backend, int Dim> NeighbourQueryResult neighbour_query(const Nei
     require(result.stats.nan == 0,
             std::to_string(result.stats.nan) + " particle(s) have a NaN or infinite position: fix the input positions");
     const Index inside = result.stats.inside;
-    const GridView<Real, Dim> view = grid.view(store);
+    double moved = 0; // nothing moved since the binning
+    if (in.moved != nullptr)
+    {
+        require(in.ids == nullptr, "moved positions go with the row ids: leave ids out");
+        std::vector<Vec<Real, Dim>> now(static_cast<std::size_t>(in.n));
+        std::vector<std::uint64_t> row(static_cast<std::size_t>(in.n));
+        store.pos().copy_to_host(now.data(), now.size());
+        store.id().copy_to_host(row.data(), row.size());
+        for (std::size_t k = 0; k < now.size(); ++k)
+        {
+            double moved2 = 0;
+            for (int d = 0; d < Dim; ++d)
+            {
+                const double step = in.moved[row[k] * Dim + d] - in.pos[row[k] * Dim + d];
+                now[k][d] += step; // from the binned (wrapped) position
+                moved2 += step * step;
+            }
+            moved = std::max(moved, std::sqrt(moved2));
+        }
+        store.pos().copy_from_host(now.data(), now.size());
+    }
+    const GridView<Real, Dim> view = grid.view(store, in.clip_rows ? moved : -1.0);
     const ParticleView<Real, Dim> p = store.view();
 
     Buffer<Index, Backend> count(static_cast<std::size_t>(inside) + 1);

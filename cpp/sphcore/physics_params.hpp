@@ -93,7 +93,8 @@ struct SolverConfig : EffectParameters // the effect choices' parameters (effect
     double outlet_point[max_outlets][3] = {}, outlet_normal[max_outlets][3] = {}; ///< a point and outward normal
 
     bool deterministic = false; ///< order each cell by id (parity and restart tests)
-    int cells_per_support = 2;  ///< grid cells of side 2h (1) or h (2, fewer distance checks)
+    int cells_per_support = 2;  ///< grid cells of side 2h (1), h (2, fewer distance checks) or 2h/3 (3)
+    bool clip_rows = true;      ///< skip the rows of cells beyond the support (the same neighbours; off: timings)
     double density_band = 0.5;  ///< a fluid density outside rho0 (1 +- band) stops the run as diverged
 
     EffectKey effects() const { return {kernel, viscosity, wall, diffusion}; }

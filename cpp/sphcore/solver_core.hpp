@@ -80,12 +80,14 @@ template <class Backend, class Real, int Dim> struct SolverCore
     bool profiling = false;
     Divergence divergence;
     bool binned = false;             ///< the grid describes the store (a step or a query built it)
+    bool stage_start_binned = false; ///< pos0 holds the positions of the last binning (from a step's start on)
     std::uint64_t store_version = 0; ///< changes with the store's order or content (what the exchange caches)
 
     /// The store changed (particles added, removed, reordered): the grid no longer describes it.
     void store_changed()
     {
         binned = false;
+        stage_start_binned = false;
         ++store_version;
     }
 

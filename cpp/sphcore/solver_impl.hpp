@@ -209,6 +209,8 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
     {
         const auto entry = enter();
         m_fields.set(name, in);
+        if (name == "pos" || name == "id") // the grid (and a deterministic order) no longer describe the store
+            m_core.store_changed();
     }
     int dimension() const override { return Dim; }
 

@@ -52,6 +52,13 @@ template <class Real, int Dim> struct CopyStageStart
     }
 };
 
+/// The squared distance a particle moved since its stage start (the max of it sizes the grid's clip).
+template <class Real, int Dim> struct DisplacementOf
+{
+    ParticleView<Real, Dim> p;
+    SPHCORE_INLINE Real operator()(Index i) const { return norm2(p.pos[i] - p.pos0[i]); }
+};
+
 /// The velocity a zone imposes at x: an inlet's buffer zone (inflow_buffers.hpp) or a level outlet's zone
 /// (outlets.hpp); false where neither holds x.
 template <class Real, int Dim>

@@ -59,6 +59,21 @@ template <class Backend, class Real, int Dim> class StepPipeline
         return true;
     }
 
+    /// The grid's view for a query now. The rows of cells beyond the support plus the farthest any particle
+    /// moved since the binning are skipped (GridView::clip): that distance is measured (the stage-start positions
+    /// are the binning's from a step's start on; after a binning outside a step nothing has moved).
+    GridView<Real, Dim> grid_view()
+    {
+        Core& c = m_core;
+        double moved = c.config.clip_rows ? 0.0 : -1.0; // negative: visit every row
+        if (c.config.clip_rows && c.stage_start_binned)
+        {
+            const ParticleView<Real, Dim> p = c.store.view();
+            moved = std::sqrt(double(reduce(Backend{}, p.n, Real(0), MaxOp<Real>{}, DisplacementOf<Real, Dim>{p})));
+        }
+        return c.grid.view(c.store, moved);
+    }
+
     bool begin_step()
     {
         const auto range = profile_range(Backend{}, "begin_step: bin, wall band, u0");
@@ -71,10 +86,11 @@ template <class Backend, class Real, int Dim> class StepPipeline
         {
             const double width = c.config.wall_band_over_dx * c.config.dx;
             parallel_for(Backend{}, p.n,
-                         WallBandMarker<Real, Dim>{p, c.grid.view(c.store), c.wall_band.data(), Real(width * width)});
+                         WallBandMarker<Real, Dim>{p, grid_view(), c.wall_band.data(), Real(width * width)});
             c.mark(c.phase.binning, t0);
         }
         parallel_for(Backend{}, p.n, CopyStageStart<Real, Dim>{p});
+        c.stage_start_binned = true;
         c.mark(c.phase.integrate, t0);
         if (c.level_zones.count > 0)
         {
@@ -165,8 +181,7 @@ template <class Backend, class Real, int Dim> class StepPipeline
                                     Real(Dim - cfg.shift_surface_band),
                                     Real(cfg.shift_max_over_dx * cfg.dx),
                                     Real(gap * gap)};
-        c.shift(
-            ShiftInput<Real, Dim>{c.store.view(), c.grid.view(c.store), prm, c.buffers, c.level_zones, Real(cfg.h)});
+        c.shift(ShiftInput<Real, Dim>{c.store.view(), grid_view(), prm, c.buffers, c.level_zones, Real(cfg.h)});
         c.mark(c.phase.shifting, t0);
     }
 
@@ -270,7 +285,7 @@ template <class Backend, class Real, int Dim> class StepPipeline
         }
         if (c.uses_wall_band)
             out.wall_band = c.wall_band.data();
-        c.pass(c.store.view(), c.grid.view(c.store), c.params, out);
+        c.pass(c.store.view(), grid_view(), c.params, out);
         if (c.alpha >= 0)
             c.store.take_next(c.alpha);
         ++c.force_passes;

@@ -826,10 +826,18 @@ class SolverConfig:
     @property
     def cells_per_support(self) -> typing.Any:
         """
-        grid cells of side 2h (1) or h (2)
+        grid cells of side 2h (1), h (2) or 2h/3 (3)
         """
     @cells_per_support.setter
     def cells_per_support(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def clip_rows(self) -> typing.Any:
+        """
+        skip the rows of cells beyond the support (the same neighbours; false for timings)
+        """
+    @clip_rows.setter
+    def clip_rows(self, arg1: typing.Any) -> None:
         ...
     @property
     def delta(self) -> typing.Any:
@@ -1219,9 +1227,9 @@ def memory_plan(config: typing.Any, capacity: typing.SupportsInt | typing.Suppor
     """
     The buffers the solver of `config` (a SolverConfig, or a dict of its fields) holds for `capacity` particles (`walls` of them wall particles), as it allocates them: a list of dicts (part, what, bytes). Nothing is allocated.
     """
-def neighbour_pairs(pos: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], lo: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], hi: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], radius: typing.SupportsFloat | typing.SupportsIndex, periodic: collections.abc.Sequence[bool], backend: str = 'omp', deterministic: bool = False, radix: bool = False, cells_per_support: typing.SupportsInt | typing.SupportsIndex = 1, ids: typing.Annotated[numpy.typing.ArrayLike, numpy.uint64] | None = None) -> dict:
+def neighbour_pairs(pos: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], lo: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], hi: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], radius: typing.SupportsFloat | typing.SupportsIndex, periodic: collections.abc.Sequence[bool], backend: str = 'omp', deterministic: bool = False, radix: bool = False, cells_per_support: typing.SupportsInt | typing.SupportsIndex = 1, ids: typing.Annotated[numpy.typing.ArrayLike, numpy.uint64] | None = None, moved: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, clip_rows: bool = True) -> dict:
     """
-    All id pairs (i, j), i != j, closer than radius, found through the cell grid. Particle ids are the row numbers of pos, or `ids` (one per row, unique). Returns a dict with first, second, order (ids in cell order), cell_start, inside, outside, nan.
+    All id pairs (i, j), i != j, closer than radius, found through the cell grid. Particle ids are the row numbers of pos, or `ids` (one per row, unique). With `moved` (positions after the binning, one per row) the pairs are searched at those positions through the grid of pos, as a step's later stages are; clip_rows=False visits the whole block of cells instead of the rows within reach. Returns a dict with first, second, order (ids in cell order), cell_start, inside, outside, nan.
     """
 def step_solvers(solvers: collections.abc.Sequence[Solver], hooks: StepHooks) -> tuple[bool, float, str]:
     """

@@ -76,7 +76,7 @@ void one_pass(const LatticeCase& c, std::vector<V2>& acc, std::vector<Real>& drh
     std::vector<Real> alpha0(n, alpha_in_value);
     ain.copy_from_host(alpha0.data(), n);
     Derivatives<Real, D> out{a.data(), d.data(), ain.data(), aout.data()};
-    run_derivative_pass<B, Real, D, E>(store.view(), grid.view(store), prm, out);
+    run_derivative_pass<B, Real, D, E>(store.view(), grid.view(store, 0.0), prm, out);
     std::vector<ParticleId> ids(n);
     store.id().copy_to_host(ids.data(), n);
     std::vector<V2> ha(n);

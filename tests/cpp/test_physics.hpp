@@ -101,7 +101,7 @@ template <class B, int Dim, class Effects> void momentum_conserved()
     grid.bin(store);
     Buffer<Vec<Real, Dim>, B> acc(n);
     Buffer<Real, B> drho(n);
-    run_derivative_pass<B, Real, Dim, Effects>(store.view(), grid.view(store), prm, {acc.data(), drho.data()});
+    run_derivative_pass<B, Real, Dim, Effects>(store.view(), grid.view(store, 0.0), prm, {acc.data(), drho.data()});
     std::vector<Vec<Real, Dim>> a(n);
     acc.copy_to_host(a.data(), n);
     double total[3] = {0, 0, 0}, scale = 0;

@@ -76,7 +76,7 @@ def expected_cells(length: float, radius: float, periodic: bool) -> int:
     return max(1, int(np.ceil(length / radius * (1 - 1e-12))))
 
 
-def query(pos, lo, hi, radius, periodic, backend, det, radix, ids=None):
+def query(pos, lo, hi, radius, periodic, backend, det, radix, ids=None, cells=1):
     pos = np.asarray(pos, dtype=float).reshape(-1, len(lo))
     return _core.neighbour_pairs(
         pos,
@@ -87,6 +87,7 @@ def query(pos, lo, hi, radius, periodic, backend, det, radix, ids=None):
         backend,
         det,
         radix,
+        cells_per_support=cells,
         ids=ids,
     )
 
@@ -97,10 +98,10 @@ def against_the_rows(n: int) -> np.ndarray:
     return (3 * (n - np.arange(n))).astype(np.uint64)
 
 
-def check_against_brute_force(pos, lo, hi, radius, periodic, backend, det, radix):
+def check_against_brute_force(pos, lo, hi, radius, periodic, backend, det, radix, cells=1):
     pos = np.asarray(pos, dtype=float).reshape(-1, len(lo))
     n = len(pos)
-    r = query(pos, lo, hi, radius, periodic, backend, det, radix)
+    r = query(pos, lo, hi, radius, periodic, backend, det, radix, cells=cells)
     expect = brute_force_pairs(pos, lo, hi, radius, periodic)
     got = grid_pairs(r)
     missing, extra = expect - got, got - expect
@@ -113,7 +114,7 @@ def check_against_brute_force(pos, lo, hi, radius, periodic, backend, det, radix
     # order is a permutation of the ids; cell_start has total_cells + 2 non-decreasing entries
     order = r["order"].astype(np.int64)
     assert sorted(order.tolist()) == list(range(n))
-    cells = int(np.prod([expected_cells(hi[d] - lo[d], radius, periodic[d]) for d in range(len(lo))]))
+    cells = int(np.prod([expected_cells(hi[d] - lo[d], radius / cells, periodic[d]) for d in range(len(lo))]))
     cs = r["cell_start"]
     assert len(cs) == cells + 2
     assert cs[0] == 0 and np.all(np.diff(cs) >= 0)
@@ -179,6 +180,50 @@ def test_lattice_on_cell_faces(backend, dim, periodic, spacing, radius, det, rad
         assert len(expect) == 0 and len(r["first"]) == 0
     else:
         assert len(expect) > 0
+
+
+@pytest.mark.parametrize("cells", [2, 3])
+@pytest.mark.parametrize("periodic", [False, True], ids=["walls", "periodic"])
+@pytest.mark.parametrize("dim", [2, 3])
+def test_rows_clipped_to_the_sphere_miss_nothing(backend, dim, periodic, cells):
+    """Cells of a half or a third of the radius: the search skips the rows of cells beyond the radius and cuts
+    the others to it (GridView::clip) and still finds every pair, of random points (some outside a periodic
+    domain) and of lattice points on cell faces with pairs exactly at the radius."""
+    rng = np.random.default_rng(20 * dim + cells + periodic)
+    lo, hi = [-0.3] * dim, [0.7] * dim
+    spread = 0.2 if periodic else 0.0
+    pos = rng.uniform(-0.3 - spread, 0.7 + spread, size=(500, dim))
+    _, expect = check_against_brute_force(pos, lo, hi, 0.23, [periodic] * dim, backend, False, False, cells)
+    assert len(expect) > 1000
+    axis = 0.1 * np.arange(10 if periodic else 11)
+    lattice = np.stack(np.meshgrid(*[axis] * dim, indexing="ij"), axis=-1).reshape(-1, dim)
+    for radius in (0.2, 0.3):  # cells of 0.1 (0.0667, 0.15, 0.1): lattice points on cell faces, ties at 0.2, 0.3
+        _, expect = check_against_brute_force(
+            lattice, [0.0] * dim, [1.0] * dim, radius, [periodic] * dim, backend, False, False, cells
+        )
+        assert len(expect) > 0
+
+
+@pytest.mark.parametrize("cells", [1, 2, 3])
+@pytest.mark.parametrize("periodic", [False, True], ids=["walls", "periodic"])
+@pytest.mark.parametrize("dim", [2, 3])
+def test_rows_clipped_after_the_particles_moved_give_the_same_pairs(backend, dim, periodic, cells):
+    """After the binning every particle moves, up to a third of a cell (as within a step): the search with the
+    rows clipped (the clip grown by the farthest move) finds the same pairs, in the same order, as the whole
+    block of cells."""
+    rng = np.random.default_rng(40 * dim + cells + periodic)
+    lo, hi, radius = [-0.3] * dim, [0.7] * dim, 0.23
+    pos = rng.uniform(-0.3, 0.7, size=(800, dim))
+    moved = pos + rng.uniform(-1, 1, size=pos.shape) * (radius / cells) / (3 * np.sqrt(dim))
+    found = [
+        _core.neighbour_pairs(
+            pos, lo, hi, radius, [periodic] * dim, backend, cells_per_support=cells, moved=moved, clip_rows=clip
+        )
+        for clip in (True, False)
+    ]
+    assert len(found[0]["first"]) > 2000
+    for key in ("first", "second", "order"):
+        np.testing.assert_array_equal(found[0][key], found[1][key])
 
 
 @pytest.mark.parametrize("det,radix", VARIANTS)

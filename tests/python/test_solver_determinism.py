@@ -87,3 +87,28 @@ def test_deterministic_mode_independent_of_thread_count():
         digests.append(p.stdout.strip())
     assert digests[0] == digests[1], f"1 thread: {digests[0]}, 2 threads: {digests[1]}"
     assert len(digests[0].split()[0]) == 64
+
+
+@pytest.mark.parametrize(
+    "case,over,dim",
+    [
+        ("dam-break-2d", {"dx": DX, "shifting": "fickian", "cells_per_support": 3}, 2),
+        ("friction-channel-2d", {}, 2),  # periodic along the flow
+    ],
+    ids=["dam-break-2d-shifting", "friction-channel-2d-periodic"],
+)
+def test_rows_clipped_to_the_support_keep_every_bit(case, over, dim):
+    """The grid skips the rows of cells beyond the support plus the farthest any particle moved since the
+    binning (GridView::clip): the runs equal those that visit the whole block of cells, to the bit, through the
+    stages and the particle shifting that move particles away from the binning's cells."""
+    states = []
+    for clip in (True, False):
+        scene = load_scene(case, dict(over, clip_rows=clip, deterministic=True, output_interval=0.0))
+        solver = make_solver(scene, "omp", "double")
+        assert solver.advance(1e9, 30) == 30 and solver.divergence() is None
+        ids = solver.field("id", dim)
+        order = np.argsort(ids)
+        states.append({name: solver.field(name, dim)[order] for name in ("pos", "vel", "rho")})
+        assert np.abs(states[-1]["vel"]).max() > 0
+    for name in ("pos", "vel", "rho"):
+        assert states[0][name].tobytes() == states[1][name].tobytes(), f"{name} differs with the rows clipped"

@@ -210,6 +210,14 @@ COMMON = {
     "deterministic": Parameter(
         _SOLVER.deterministic, "order particles in each cell by id (bitwise-reproducible GPU runs)"
     ),
+    "cells_per_support": Parameter(
+        _SOLVER.cells_per_support,
+        "grid cells per kernel support 2h: 1, 2 or 3 (the same neighbours; a speed setting, benchmarks/RESULTS.md)",
+        choices=(1, 2, 3),
+    ),
+    "clip_rows": Parameter(
+        _SOLVER.clip_rows, "skip the rows of grid cells beyond the support (the same neighbours; false for timings)"
+    ),
 }
 
 #: (acoustic, force) coefficients of the time step: the default is C++'s; the paper's is METHOD.md eq. 9

@@ -533,6 +533,8 @@ class Scene:
             "dt_force_coef": force,
             "dt_fixed": p["dt_fixed"],
             "deterministic": bool(p["deterministic"]),
+            "cells_per_support": int(p["cells_per_support"]),
+            "clip_rows": bool(p["clip_rows"]),
         }
         for key in (*EFFECT_PARAMETERS, *SHIFT_PARAMETERS, "wall_band", "wall_band_over_dx"):  # c_rough: the wall
             if key in p and key != "c_rough":  # model decides
