@@ -33,7 +33,12 @@
 #   the ensembles' members per hour on one GPU, spheric-2 at 1.3e7 particles (the block below says more);
 #   nagdiag: the same module, Nagore at 466 m^3/s to its wall-penetration stop, the particles near it saved;
 #   nagbox: the same, Nagore with the inlet's buffer boxed in, 466 m^3/s to 40 s and 378 m^3/s to 150 s;
-#   nagvisc: the same, 378 m^3/s with half the sound speed and two artificial viscosities, to 45 s.
+#   nagvisc: the same, 378 m^3/s with half the sound speed and two artificial viscosities, to 45 s;
+#   clip: the same, issue 23's rows of cells clipped to the support: the grid and parity tests on CUDA, passes of
+#   one state with the clip on and off and 1, 2 or 3 cells per support in turns (benchmarks/pass_ab.py), then
+#   spheric-2's throughput over t = 0.2 ... 0.4 s (benchmarks/performance.py);
+#   nagempty: the same module, Nagore at 378 m^3/s with the conduit empty at the start, then full, snapshots every
+#   10 s probed afterwards for the pressures along the conduit (examples/nagore/conduit_gauges.json).
 set -uo pipefail
 OUT=${OUT:-$PWD/device-out}
 MODE=${1:-full}
@@ -70,7 +75,8 @@ TARGET=()
 [ "$MODE" = validate ] && SETS=("-DSPHCORE_EFFECT_SETS=wendland:artificial:lj;wendland:artificial:lj:delta") \
   && TARGET=(_core)
 t0=$(date +%s)
-if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MODE" = nagbox ] || [ "$MODE" = nagvisc ]; then
+if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MODE" = nagbox ] || [ "$MODE" = nagvisc ] \
+  || [ "$MODE" = clip ] || [ "$MODE" = nagempty ]; then
   # No build on the machine: the module comes prebuilt for its Python 3.12 (built here with nvcc, the two sets
   # wendland:artificial:lj[:delta], carried in .devbuild/cuda312/), with the wheels of .whl/ (meshio, Dask).
   # owed: the Nagore spillway at 0.5 m for the four discharges side by side (issue 28), then the ensembles'
@@ -133,6 +139,42 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
       set -- $run
       echo "== nagore $1 at 0.5 m alone to t = $2 s"
       nagore box-$1 $(( $(left) - 15 )) discharge=$1 t_end=$2 output_interval=10 checkpoint_wall_interval=30
+      snap
+    done
+    echo "== done $(( $(date +%s) - t0 )) s"; exit 0
+  fi
+  if [ "$MODE" = nagempty ]; then
+    for run in "empty 260 150" "full 150 150"; do
+      set -- $run
+      [ "$(left)" -gt 120 ] || break
+      echo "== nagore 378 at 0.5 m, conduit $1 at the start, for $2 s of wall time (t_end $3 s)"
+      nagore $1 $(( $2 < $(left) - 90 ? $2 : $(left) - 90 )) discharge=378 conduit=$1 t_end=$3 output_interval=10 \
+        checkpoint_wall_interval=60
+      timeout $(( $(left) - 5 < 80 ? $(left) - 5 : 80 )) python3 -m sphcore probe "/tmp/nagore-$1" --gauges examples/nagore/conduit_gauges.json \
+        --out "$OUT/nagore-$1/probe" > "$OUT/nagore-$1/probe.log" 2>&1; tail -1 "$OUT/nagore-$1/probe.log"
+      snap
+    done
+    echo "== done $(( $(date +%s) - t0 )) s"; exit 0
+  fi
+  if [ "$MODE" = clip ]; then
+    echo "== the grid's and the parity tests on CUDA"
+    python3 -m pytest tests/python/test_grid.py tests/python/test_parity.py -q -p no:cacheprovider 2>&1 \
+      | tail -4 | tee "$OUT/tests.log"
+    DSPH=(--set h_over_dx=2 --set density_treatment=delta --set c_s=46)
+    for sets in dsph minimal; do
+      extra=(); [ $sets = dsph ] && extra=("${DSPH[@]}")
+      echo "== passes in turns, spheric-2 at dx 0.0085 m (1.7e6 particles), t = 0.1 s, $sets"
+      timeout $(( $(left) - 60 )) python3 benchmarks/pass_ab.py --backend cuda --dx 0.0085 --at 0.1 --passes 40 \
+        "${extra[@]}" --variant clip_rows=true --variant clip_rows=false --variant cells_per_support=3 \
+        --variant cells_per_support=3,clip_rows=false --variant cells_per_support=1 2>&1 | tee "$OUT/pass_ab_$sets.log"
+      snap
+    done
+    for cps in 2 3; do
+      [ "$(left)" -gt 120 ] || break
+      echo "== spheric-2 at DualSPHysics' settings, dx 0.0085 m, window 0.2-0.4 s, cells_per_support $cps"
+      timeout $(( $(left) - 5 )) python3 benchmarks/performance.py --backend cuda --csv "$OUT/performance.csv" \
+        --dx 0.0085 "${DSPH[@]}" --set cells_per_support=$cps 2>&1 | tee "$OUT/spheric2_dsph_$cps.log" \
+        | grep -E "n_fluid|particle_steps|force_passes|pairs_per_s|candidates|bytes_per_p|fraction|sim_s|Error"
       snap
     done
     echo "== done $(( $(date +%s) - t0 )) s"; exit 0

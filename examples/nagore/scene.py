@@ -76,6 +76,12 @@ SPEC = dict(
     preset=sphcore.Parameter(
         "paper", "paper: 0.5 m particles; coarse: 1.25 m (2 CPU cores)", choices=("paper", "coarse")
     ),
+    conduit=sphcore.Parameter(
+        "full",
+        "water in the conduit at the start: full (the gallery, the bucket and the tail, as the paper) or empty "
+        "(only the tail beyond the lip, to its held level)",
+        choices=("full", "empty"),
+    ),
 )
 
 
@@ -117,7 +123,8 @@ def build(overrides: dict):
         r = np.hypot(x[:, 0], x[:, 1])
         reservoir = (x[:, 2] > z_floor) & (x[:, 2] < z_res) & (r > r_face + 0.5 * dx) & (x[:, 0] > x_in + dx)
         conduit = (x[:, 2] < z_floor - 1.0) & (x[:, 0] > d["bend_radius_m"]) & (x[:, 0] < x_out)
-        conduit &= (x[:, 0] < x_lip) | (x[:, 2] < z_tail)  # the tail up to the held level
+        tail = x[:, 2] < z_tail  # the tail up to the held level
+        conduit &= (x[:, 0] > x_lip) & tail if p["conduit"] == "empty" else (x[:, 0] < x_lip) | tail
         keep = reservoir | conduit
         near, _ = sphcore.geometry.nearest_point(x[keep], walls, 0.45 * dx)  # lattice sites on a wall: not filled
         keep[np.flatnonzero(keep)[np.isfinite(near)]] = False

@@ -168,3 +168,19 @@ def test_the_coarse_preset_for_ten_seconds(tmp_path):
     print(f"nagore coarse 10 s: in {rec['particles_in']}, out {rec['particles_out']}, shaft Q {q_shaft:.1f} m^3/s "
           f"over 5-10 s, reservoir {level:.2f} m a.s.l., density {rec['density_min']:.0f}-{rec['density_max']:.0f}")  # fmt: skip
     assert q_shaft > 0  # water goes over the crest and down the shaft
+
+
+def test_the_empty_conduit_start_fills_only_the_tail():
+    """conduit=empty: no water in the shaft, the bend, the gallery or the bucket at the start (up to the lip),
+    the tail beyond the lip filled to its held level, the reservoir as in the full start."""
+    from sphcore import load_scene
+
+    scene = load_scene(str(ROOT / "examples" / "nagore" / "scene.py"), {"preset": "coarse", "conduit": "empty"})
+    d = scene.data["nagore"]["dims"]
+    x, z = scene.fluid[:, 0], scene.fluid[:, 2]
+    z_floor = d["guessed"]["reservoir_floor_m"] - d["datum_m"]
+    below = z < z_floor - 1.0
+    assert not np.any(below & (x < d["lip_x_m"]))  # the conduit up to the lip is dry
+    tail = below & (x > d["lip_x_m"])
+    assert np.count_nonzero(tail) > 20 and z[tail].max() < scene.params["tailwater_m"] - d["datum_m"]
+    assert np.count_nonzero(z > z_floor) > 1000  # the reservoir
