@@ -37,8 +37,10 @@
 #   clip: the same, issue 23's rows of cells clipped to the support: the grid and parity tests on CUDA, passes of
 #   one state with the clip on and off and 1, 2 or 3 cells per support in turns (benchmarks/pass_ab.py), then
 #   spheric-2's throughput over t = 0.2 ... 0.4 s (benchmarks/performance.py);
-#   nagempty: the same module, Nagore at 378 m^3/s with the conduit empty at the start, then full, snapshots every
-#   10 s probed afterwards for the pressures along the conduit (examples/nagore/conduit_gauges.json).
+#   nagempty: the same module, Nagore at 378 m^3/s with the conduit empty at the start, snapshots every 10 s probed
+#   afterwards for the pressures along the conduit (examples/nagore/conduit_gauges.json), the gallery's friction
+#   calibrated in 3D (friction-channel-3d, 9 m wide) with a 133 s confirmation, then Nagore with the conduit full;
+#   combo: clip's passes, Nagore with the conduit empty, the gallery's friction, then clip's throughput (one call).
 set -uo pipefail
 OUT=${OUT:-$PWD/device-out}
 MODE=${1:-full}
@@ -76,7 +78,7 @@ TARGET=()
   && TARGET=(_core)
 t0=$(date +%s)
 if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MODE" = nagbox ] || [ "$MODE" = nagvisc ] \
-  || [ "$MODE" = clip ] || [ "$MODE" = nagempty ]; then
+  || [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ]; then
   # No build on the machine: the module comes prebuilt for its Python 3.12 (built here with nvcc, the two sets
   # wendland:artificial:lj[:delta], carried in .devbuild/cuda312/), with the wheels of .whl/ (meshio, Dask).
   # owed: the Nagore spillway at 0.5 m for the four discharges side by side (issue 28), then the ensembles'
@@ -143,32 +145,47 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
     done
     echo "== done $(( $(date +%s) - t0 )) s"; exit 0
   fi
-  if [ "$MODE" = nagempty ]; then
-    for run in "empty 260 150" "full 150 150"; do
-      set -- $run
-      [ "$(left)" -gt 120 ] || break
-      echo "== nagore 378 at 0.5 m, conduit $1 at the start, for $2 s of wall time (t_end $3 s)"
-      nagore $1 $(( $2 < $(left) - 90 ? $2 : $(left) - 90 )) discharge=378 conduit=$1 t_end=$3 output_interval=10 \
-        checkpoint_wall_interval=60
-      timeout $(( $(left) - 5 < 80 ? $(left) - 5 : 80 )) python3 -m sphcore probe "/tmp/nagore-$1" --gauges examples/nagore/conduit_gauges.json \
-        --out "$OUT/nagore-$1/probe" > "$OUT/nagore-$1/probe.log" 2>&1; tail -1 "$OUT/nagore-$1/probe.log"
-      snap
-    done
-    echo "== done $(( $(date +%s) - t0 )) s"; exit 0
-  fi
-  if [ "$MODE" = clip ]; then
+  # Nagore at 378 m^3/s with the conduit CONDUIT at the start for WALL s, its snapshots probed along the conduit
+  nagore_probed() {
+    local conduit=$1 wall=$2
+    [ "$(left)" -gt 120 ] || return 0
+    echo "== nagore 378 at 0.5 m, conduit $conduit at the start, for $wall s of wall time"
+    nagore $conduit $(( wall < $(left) - 90 ? wall : $(left) - 90 )) discharge=378 conduit=$conduit t_end=150 \
+      output_interval=10 checkpoint_wall_interval=60
+    timeout $(( $(left) - 5 < 80 ? $(left) - 5 : 80 )) python3 -m sphcore probe "/tmp/nagore-$conduit" \
+      --gauges examples/nagore/conduit_gauges.json --out "$OUT/nagore-$conduit/probe" \
+      > "$OUT/nagore-$conduit/probe.log" 2>&1
+    tail -1 "$OUT/nagore-$conduit/probe.log"; snap
+  }
+  gallery_friction() {
+    [ "$(left)" -gt 100 ] || return 0
+    echo "== the Nagore gallery's friction in 3D (issue 26): n = 0.016, 42 m^2/s over 9 m, S0 = 1 %, dx = 0.5 m"
+    timeout $(( $(left) - 10 )) python3 -m sphcore calibrate-friction --n 0.016 --q 42 --slope 0.01 --width 9 \
+      --set dx=0.5 --set wall_dx_over_dx=0.2 --set max_froude=3 --set length_over_dx=64 --backend cuda --jobs 4 \
+      --confirm 133 --out /tmp/cal-gallery3d > "$OUT/cal_gallery3d.log" 2>&1; tail -3 "$OUT/cal_gallery3d.log"
+    mkdir -p "$OUT/cal-gallery3d"; cp /tmp/cal-gallery3d/*.json /tmp/cal-gallery3d/*.csv "$OUT/cal-gallery3d/" 2>/dev/null
+    snap
+  }
+  DSPH=(--set h_over_dx=2 --set density_treatment=delta --set c_s=46)
+  # issue 23's row clip: the grid and parity tests on CUDA, then passes of one state in turns
+  clip_passes() {
     echo "== the grid's and the parity tests on CUDA"
     python3 -m pytest tests/python/test_grid.py tests/python/test_parity.py -q -p no:cacheprovider 2>&1 \
       | tail -4 | tee "$OUT/tests.log"
-    DSPH=(--set h_over_dx=2 --set density_treatment=delta --set c_s=46)
+    local sets extra more
     for sets in dsph minimal; do
-      extra=(); [ $sets = dsph ] && extra=("${DSPH[@]}")
+      extra=(); more=()
+      [ $sets = dsph ] && extra=("${DSPH[@]}")
+      [ $sets = minimal ] && more=(--variant cells_per_support=1)
       echo "== passes in turns, spheric-2 at dx 0.0085 m (1.7e6 particles), t = 0.1 s, $sets"
       timeout $(( $(left) - 60 )) python3 benchmarks/pass_ab.py --backend cuda --dx 0.0085 --at 0.1 --passes 40 \
-        "${extra[@]}" --variant clip_rows=true --variant clip_rows=false --variant cells_per_support=3 \
-        --variant cells_per_support=3,clip_rows=false --variant cells_per_support=1 2>&1 | tee "$OUT/pass_ab_$sets.log"
+        "${extra[@]}" --variant clip_rows=true --variant clip_rows=false --variant cells_per_support=3 "${more[@]}" \
+        2>&1 | tee "$OUT/pass_ab_$sets.log"
       snap
     done
+  }
+  clip_throughput() {
+    local cps
     for cps in 2 3; do
       [ "$(left)" -gt 120 ] || break
       echo "== spheric-2 at DualSPHysics' settings, dx 0.0085 m, window 0.2-0.4 s, cells_per_support $cps"
@@ -177,6 +194,11 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
         | grep -E "n_fluid|particle_steps|force_passes|pairs_per_s|candidates|bytes_per_p|fraction|sim_s|Error"
       snap
     done
+  }
+  if [ "$MODE" = clip ]; then clip_passes; clip_throughput; fi
+  if [ "$MODE" = nagempty ]; then nagore_probed empty 250; gallery_friction; nagore_probed full 150; fi
+  if [ "$MODE" = combo ]; then clip_passes; nagore_probed empty 200; gallery_friction; clip_throughput; fi
+  if [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ]; then
     echo "== done $(( $(date +%s) - t0 )) s"; exit 0
   fi
   if [ "$MODE" = owed2 ]; then

@@ -34,6 +34,34 @@ def test_manning_normal_depth_finite_width_and_wide():
         manning_normal_depth(-1.0, 0.02, 0.001)
 
 
+def test_the_3d_channel_has_side_walls_and_the_finite_width_depth(tmp_path):
+    """friction-channel-3d: Manning's depth and velocity for the finite width, the bed and two side walls with
+    their normals into the fluid, the channel gauges per unit bed area; its first member's objective (C_rough = 0)
+    is positive (the frictionless walls do not hold Manning's flow back) and the search's first guess uses the
+    hydraulic radius."""
+    over = {"width": 1.0, "unit_discharge": 0.5, "dx": 0.1, "length_over_dx": 8, "t_end": 0.3}
+    over["accel_window_start"] = 0.1
+    scene = load_scene("friction-channel-3d", over)
+    depth, b = scene.data["depth_m"], scene.data["width_m"]
+    assert b == 1.0 and scene.data["normal_depth_m"] == pytest.approx(manning_normal_depth(0.5, 0.02, 0.001, 1.0))
+    assert scene.data["manning_velocity_m_s"] == pytest.approx(manning_velocity(depth, 0.02, 0.001, 1.0))
+    assert scene.fluid[:, 1].min() == pytest.approx(0.05) and scene.fluid[:, 1].max() == pytest.approx(b - 0.05)
+    n = scene.wall_normals
+    for y, normal in ((0.0, [0.0, 1.0, 0.0]), (b, [0.0, -1.0, 0.0])):
+        side = (abs(scene.walls[:, 1] - y) < 1e-9) & (scene.walls[:, 2] > 0)
+        assert side.sum() > 0 and (n[side] == normal).all() and scene.walls[side, 2].max() >= 1.5 * depth - 0.1
+    assert (n[scene.walls[:, 2] == 0] == [0.0, 0.0, 1.0]).all()
+    record = run_scene(scene, tmp_path / "run", progress=False, snapshots=False, checkpoints=False)
+    assert record["status"] == "ok" and record["validation"]["accel_over_gS0"] > 0
+    from sphcore.apps.calibrate import first_guess
+
+    cond = {"dx": 0.1, "depth_m": depth, "width_m": b, "manning_velocity_m_s": 0.5, "lj_r0_over_dx": 0.5}
+    wide = dict(cond, width_m=None)
+    assert first_guess(dict(cond, slope=0.001)) == pytest.approx(
+        first_guess(dict(wide, slope=0.001)) * b / (b + 2 * depth)
+    )
+
+
 def test_the_calibration_converges_and_a_scene_uses_it(tmp_path):
     out = tmp_path / "cal"
     result = calibrate_friction(0.02, 1.58, 0.001, out=out, max_members=8)

@@ -2,8 +2,9 @@
 """The wall friction C_rough calibrated against Manning: `sphcore calibrate-friction` (issue 26,
 docs/friction.md).
 
-The objective: the mean acceleration along the bed, over g S0, of the periodic channel `friction-channel-2d`
-started at Manning's uniform flow for the target n (its depth and velocity; cases/friction_channel.py), fitted
+The objective: the mean acceleration along the bed, over g S0, of the periodic channel `friction-channel-2d` (a
+wide channel) or, given a width b, `friction-channel-3d` (a rectangular channel with side walls, Manning's law for
+the finite width) started at Manning's uniform flow for the target n (its depth and velocity; cases/friction_channel.py), fitted
 after the start-up. It is 0 where the wall's drag at Manning's flow balances gravity's pull, positive for too
 little friction, negative for too much. Why this one and not the steady depth: a channel reaches uniform flow
 from rest in about V / (g S0) of simulated time (160 s at S0 = 0.1 %), the acceleration is read in about a
@@ -14,8 +15,8 @@ channel grows roll waves).
 
 The search, in log C_rough, every member a run of the study runner (apps/study.py: its own process, several at
 once with jobs > 1): C_rough = 0 first (if even the frictionless wall is too rough, no C_rough reaches the target
-n and the search stops saying so), then the force balance's first guess rho g y S0 = (the first row's drag),
-C_0 = g y S0 r0 / (dx V^2), then steps of x4 until the objective changes sign, then regula falsi (Illinois) in
+n and the search stops saying so), then the force balance's first guess rho g R S0 = (the first row's drag per
+wetted area), C_0 = g R S0 r0 / (dx V^2) (R the hydraulic radius: y in the wide channel), then steps of x4 until the objective changes sign, then regula falsi (Illinois) in
 log C_rough until |objective| <= tol or the members run out. A member that fails (diverges, a monitor stops it,
 no acceleration can be fitted) is reported, and the search stops with what it has. The depth error the
 objective implies: the drag of the first row grows as V^2 = q^2 / y^2, so at fixed q a residual f moves the
@@ -51,6 +52,12 @@ from .metrics import Metric
 from .study import check_gpus, run_study
 
 CASE = "friction-channel-2d"
+CASE_3D = "friction-channel-3d"
+
+
+def channel_case(width: float | None) -> str:
+    """The calibration channel: the wide 2D one, or the 3D one with side walls b = width apart."""
+    return CASE if width is None else CASE_3D
 
 
 def _objective_metric() -> Metric:
@@ -58,7 +65,7 @@ def _objective_metric() -> Metric:
         value = _objective(run_dir)
         return None if value is None else abs(value)
 
-    return Metric("friction-acceleration", metric, "|mean acceleration along the bed| over g S0", (CASE,))
+    return Metric("friction-acceleration", metric, "|mean acceleration along the bed| over g S0", (CASE, CASE_3D))
 
 
 def _objective(run_dir: Path) -> float | None:
@@ -81,10 +88,11 @@ def implied_depth_error(objective: float) -> float:
 
 
 def first_guess(conditions: dict) -> float:
-    """The force balance rho g y S0 = (the first row's drag per bed length, rho dx C V^2 / r0): C = g y S0 r0 /
-    (dx V^2), at Manning's depth and velocity."""
+    """The force balance rho g R S0 = (the first row's drag per wetted area, rho dx C V^2 / r0): C = g R S0 r0 /
+    (dx V^2), at Manning's depth and velocity (R = y in the wide channel, b y / (b + 2 y) with side walls)."""
     dx = conditions["dx"]
-    y = conditions["depth_m"]
+    y, b = conditions["depth_m"], conditions.get("width_m")
+    y = y if b is None else b * y / (b + 2 * y)
     V = conditions["manning_velocity_m_s"]
     r0 = conditions["lj_r0_over_dx"] * dx
     return G * y * math.sin(math.atan(conditions["slope"])) * r0 / (dx * V * V)
@@ -104,7 +112,7 @@ class _Search:
         self.rounds += 1
         folder = self.out / "rounds" / f"{tag}{self.rounds:02d}"
         rows = run_study(
-            CASE,
+            channel_case(self.overrides.get("width")),
             {"c_rough": [float(v) for v in values]},
             mode="grid",
             metric=_objective_metric(),
@@ -164,8 +172,10 @@ def calibrate_friction(
     scheduler: str | None = None,
     workers_per_gpu: int = 1,
     gpus: list[str] | None = None,
+    width: float | None = None,
 ) -> dict:
-    """Calibrates C_rough for Manning's n at unit discharge q and slope S0 (module docstring); `overrides`: the
+    """Calibrates C_rough for Manning's n at unit discharge q and slope S0 (module docstring), in the wide 2D
+    channel or, with `width` (m), in the 3D one with side walls (q = Q / width); `overrides`: the
     channel's other parameters (dx, h_over_dx, wall_dx_over_dx, viscosity, t_end, ...). Returns calibration.json's
     content. verify_discharge: also run the calibrated C_rough at this q and report its objective (no re-tuning).
     confirm_time > 0: also run the calibrated channel for this long and report its mean velocity over the last
@@ -173,7 +183,7 @@ def calibrate_friction(
     (sphcore.apps.engines; one engine for all the rounds); gpus: the GPUs its CUDA members may use. Raises InputError for bad input, before running."""
     stream = stream or sys.stdout
     overrides = dict(overrides or {})
-    for key in ("c_rough", "manning_n", "unit_discharge", "slope"):
+    for key in ("c_rough", "manning_n", "unit_discharge", "slope", "width"):
         if key in overrides:
             raise InputError(f"calibrate-friction sets {key} itself: give it as its own option, not as --set")
     if not (0 < tol < 1):
@@ -185,14 +195,18 @@ def calibrate_friction(
     gpus = check_gpus(gpus) if backend == "cuda" else []
     engine, at_once, threads = plan_engine(engine, scheduler, jobs, gpus, workers_per_gpu, backend == "cuda", jobs)
     target = dict(overrides, manning_n=manning_n, unit_discharge=unit_discharge, slope=slope)
-    scene = load_scene(CASE, dict(target, c_rough=0.0))  # checks every parameter and the flow (Froude)
+    if width is not None:
+        target["width"] = width
+    case = channel_case(width)
+    scene = load_scene(case, dict(target, c_rough=0.0))  # checks every parameter and the flow (Froude)
     p = scene.params
     conditions = {
-        "case": CASE,
+        "case": case,
         "manning_n": manning_n,
         "unit_discharge": unit_discharge,
         "slope": slope,
-        "normal_depth_m": manning_normal_depth(unit_discharge, manning_n, slope),
+        "width_m": scene.data.get("width_m"),
+        "normal_depth_m": manning_normal_depth(unit_discharge, manning_n, slope, scene.data.get("width_m")),
         "depth_m": scene.data["depth_m"],
         "manning_velocity_m_s": scene.data["manning_velocity_m_s"],
         "froude": scene.data["froude"],
@@ -209,7 +223,7 @@ def calibrate_friction(
         "window_s": [p["accel_window_start"], p["t_end"]],
     }
     if verify_discharge is not None:
-        load_scene(CASE, dict(target, unit_discharge=verify_discharge, c_rough=0.0))  # a bad q fails now
+        load_scene(case, dict(target, unit_discharge=verify_discharge, c_rough=0.0))  # a bad q fails now
     if out is None:
         out = Path("calibrations") / f"friction-{_dt.datetime.now().strftime('%Y%m%d-%H%M%S')}"
     out = Path(out)
@@ -362,7 +376,7 @@ def _confirm(search: _Search, c_rough: float, t_end: float, conditions: dict) ->
         out["velocity_error"] = v.get("velocity_error")
         if v.get("u_mean_m_s"):
             q = conditions["depth_m"] * v["u_mean_m_s"]  # the periodic channel's depth is its volume's
-            y_n = manning_normal_depth(q, conditions["manning_n"], conditions["slope"])
+            y_n = manning_normal_depth(q, conditions["manning_n"], conditions["slope"], conditions.get("width_m"))
             out["depth_error"] = conditions["depth_m"] / y_n - 1.0
     return out
 
@@ -410,7 +424,11 @@ def sweep_friction(
         raise InputError("--sweep-q needs at least two unit discharges, e.g. 0.5,1,2")
     stream = kw.get("stream") or sys.stdout
     for q in discharges:  # every q checked before anything runs
-        load_scene(CASE, dict(kw.get("overrides") or {}, manning_n=manning_n, unit_discharge=q, slope=slope))
+        extra = {} if kw.get("width") is None else {"width": kw["width"]}
+        load_scene(
+            channel_case(kw.get("width")),
+            dict(kw.get("overrides") or {}, manning_n=manning_n, unit_discharge=q, slope=slope, **extra),
+        )
     if out is None:
         out = Path("calibrations") / f"friction-sweep-{_dt.datetime.now().strftime('%Y%m%d-%H%M%S')}"
     out = Path(out)

@@ -120,6 +120,12 @@ def _parser() -> argparse.ArgumentParser:
     cal.add_argument("--q", type=float, dest="unit_discharge", help="unit discharge q (m^2/s)")
     cal.add_argument("--slope", type=float, required=True, help="bed slope S0")
     cal.add_argument(
+        "--width",
+        type=float,
+        metavar="B",
+        help="a rectangular channel B m wide with side walls (friction-channel-3d; q = Q / B); default: a wide 2D one",
+    )
+    cal.add_argument(
         "--set",
         action="append",
         metavar="KEY=VALUE",
@@ -465,6 +471,7 @@ def _cmd_calibrate(args) -> int:
         max_members=args.max_members,
         timeout=args.timeout,
         overwrite=args.overwrite,
+        width=args.width,
         **_engine_args(args),
     )
     if args.sweep_q:

@@ -31,6 +31,7 @@ CASES = {
     "couette-2d": (channel_2d, "couette"),
     "channel-inflow": (channel_inflow, "2d"),
     "friction-channel-2d": (friction_channel, "2d"),
+    "friction-channel-3d": (friction_channel, "3d"),
     "hydraulic-jump": (hydraulic_jump, "2d"),
     "chute": (chute, "2d"),
     "plunging-jet": (plunging_jet, "2d"),

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""friction-channel-2d: the channel that calibrates the wall friction C_rough against Manning (issue 26,
-docs/friction.md, `sphcore calibrate-friction`).
+"""friction-channel-2d and friction-channel-3d: the channels that calibrate the wall friction C_rough against
+Manning (issue 26, docs/friction.md, `sphcore calibrate-friction`).
 
 A wide open channel (2D: per metre of width, hydraulic radius R = y) on a slope S0, periodic along the flow, its
 floor a row of Lennard-Jones wall particles with the friction of METHOD.md eq. 6 (`c_rough`), 0.1 dx apart by
@@ -17,7 +17,13 @@ outlet's disturbance, and it costs only the few bed lengths the kernel needs. A 
 roll-wave unstable above a Froude number of about 1.5 under a Manning-type law: the case refuses F > 1.5 unless
 max_froude is raised in a channel at most 8 depths long (the paper's gallery flows at F = 2.4).
 
-Coordinates: x along the bed (periodic), z normal to it from the bed's wall particles (z = 0) up; gravity is
+friction-channel-3d is the rectangular channel of width b (`width`) the 2D one stands for: the same bed, and a
+side wall at y = 0 and y = b (the same friction) from the bed to 1.5 times the depth, the wall particles
+wall_dx_over_dx dx apart along the flow and dx/2 across it (across, their corrugation does not hold the flow
+back, and a 3D wall 0.1 dx apart both ways would be 100 particles per dx^2); the depth and velocity are
+Manning's for the finite width (hydraulic radius R = b y / (b + 2 y)).
+
+Coordinates: x along the bed (periodic), y across it (3D), z normal to it from the bed's wall particles (z = 0) up; gravity is
 tilted by theta = atan(S0). Gauges: u_mean_m_s (mean fluid velocity along x), u_bed_m_s (the mean over the fluid
 within 1.5 dx of the bed), depth_m (the fluid volume over the bed length). The run's "validation" gives the
 mean acceleration along x over t >= accel_window_start (least squares of u_mean), over g S0: the calibration's
@@ -92,6 +98,8 @@ def parameters(variant: str) -> dict[str, Parameter]:
         "largest Froude number of the flow (above 1.5 only in a channel at most 8 depths long: roll waves)",
         in_range(0.01, 10.0),
     )
+    if variant == "3d":
+        p["width"] = Parameter(4.0, "channel width b between the side walls (m; a whole number of dx)", positive)
     p["t_end"] = Parameter(1.5, "simulated time (s)", positive)
     p["accel_window_start"] = Parameter(
         0.3, "start of the window the mean acceleration is fitted over (s; after the start-up)", in_range(0.0, 1e6)
@@ -103,22 +111,33 @@ def parameters(variant: str) -> dict[str, Parameter]:
 def build(params: dict, variant: str) -> Scene:
     dx = params["dx"]
     n, q, S0 = params["manning_n"], params["unit_discharge"], params["slope"]
-    y_n = manning_normal_depth(q, n, S0)
+    name = f"friction-channel-{variant}"
+    dim = 3 if variant == "3d" else 2
+    width = None
+    if dim == 3:
+        ny = int(round(params["width"] / dx))
+        if ny < 4 or abs(ny * dx - params["width"]) > 1e-6 * params["width"]:
+            raise InputError(
+                f"{name}: the width {params['width']:g} m must be a whole number of at least 4 dx (dx = {dx:g} m): "
+                f"give width={max(4, ny) * dx:g} or a dx that divides it"
+            )
+        width = ny * dx
+    y_n = manning_normal_depth(q, n, S0, width)
     rows = int(round(y_n / dx))
     if rows < 4:
         raise InputError(
-            f"friction-channel-2d: the normal depth {y_n:.4g} m is only {y_n / dx:.2f} dx deep: give dx <= "
+            f"{name}: the normal depth {y_n:.4g} m is only {y_n / dx:.2f} dx deep: give dx <= "
             f"{y_n / 4:.3g} m (at least 4 rows of particles) or a larger unit_discharge"
         )
     depth = rows * dx
-    speed = manning_velocity(depth, n, S0)
+    speed = manning_velocity(depth, n, S0, width)
     froude = speed / math.sqrt(G * depth)
     nx = int(params["length_over_dx"])
     length = nx * dx
     short = length <= SHORT_LENGTH_OVER_DEPTH * depth
     if froude > params["max_froude"] or (froude > MAX_FROUDE and not short):
         raise InputError(
-            f"friction-channel-2d: Manning's flow is at Froude {froude:.2f} (V = {speed:.3g} m/s, y = {depth:.3g} m), "
+            f"{name}: Manning's flow is at Froude {froude:.2f} (V = {speed:.3g} m/s, y = {depth:.3g} m), "
             f"where a wide periodic channel grows roll waves: keep F <= {MAX_FROUDE} (a milder slope, a larger "
             f"manning_n or a larger unit_discharge), or raise max_froude in a channel at most "
             f"{SHORT_LENGTH_OVER_DEPTH:g} depths long (length_over_dx <= {SHORT_LENGTH_OVER_DEPTH * depth / dx:.0f}), "
@@ -126,41 +145,69 @@ def build(params: dict, variant: str) -> Scene:
         )
     theta = math.atan(S0)
     g_bed, g_normal = G * math.sin(theta), G * math.cos(theta)
-    x = (np.arange(nx) + 0.5) * dx
-    z = (np.arange(rows) + 0.5) * dx
-    X, Z = np.meshgrid(x, z, indexing="ij")
-    fluid = np.column_stack([X.ravel(), Z.ravel()])
-    spacing = length / max(1, round(length / (params["wall_dx_over_dx"] * dx)))
-    walls = np.column_stack([np.arange(0.0, length - 1e-12, spacing), np.zeros(int(round(length / spacing)))])
+    centres = [(np.arange(nx) + 0.5) * dx]
+    if dim == 3:
+        centres.append((np.arange(ny) + 0.5) * dx)
+    centres.append((np.arange(rows) + 0.5) * dx)
+    fluid = np.stack(np.meshgrid(*centres, indexing="ij"), axis=-1).reshape(-1, dim)
+    wall_dx = params["wall_dx_over_dx"] * dx
+
+    def along(extent: float, closed: bool) -> np.ndarray:  # wall particles about wall_dx apart over [0, extent]
+        k = max(1, round(extent / wall_dx))
+        return np.arange(k + (1 if closed else 0)) * (extent / k)
+
+    xs = along(length, closed=False)  # periodic: the last one would sit on the first
+    if dim == 2:
+        walls = np.column_stack([xs, np.zeros(len(xs))])
+        normals = np.tile([0.0, 1.0], (len(walls), 1))
+    else:  # the bed across the width (its edges on the side walls' lines), then each side wall above it
+        wall_dx = max(wall_dx, 0.5 * dx)  # across the flow dx/2: there the corrugation does not hold the flow back
+        ys, zs = along(width, closed=True), along(1.5 * depth, closed=True)[1:]
+        bed = np.stack(np.meshgrid(xs, ys, [0.0], indexing="ij"), axis=-1).reshape(-1, 3)
+        sides = [np.stack(np.meshgrid(xs, [y], zs, indexing="ij"), axis=-1).reshape(-1, 3) for y in (0.0, width)]
+        walls = np.concatenate([bed, *sides])
+        normals = np.concatenate(
+            [np.tile([0.0, 0.0, 1.0], (len(bed), 1)), np.tile([0.0, 1.0, 0.0], (len(sides[0]), 1)),
+             np.tile([0.0, -1.0, 0.0], (len(sides[1]), 1))]
+        )  # fmt: skip
     surface = depth  # the first row dx/2 above the wall particles, where the Lennard-Jones push is zero
+    lo = [0.0, -3 * dx] if dim == 2 else [0.0, -3 * dx, -3 * dx]
+    hi = [length, 3 * depth + 4 * dx] if dim == 2 else [length, width + 3 * dx, 3 * depth + 4 * dx]
+    gravity = [g_bed, -g_normal] if dim == 2 else [g_bed, 0.0, -g_normal]
     scene = Scene(
-        case="friction-channel-2d",
-        dim=2,
+        case=name,
+        dim=dim,
         params=params,
-        lo=np.array([0.0, -3 * dx]),
-        hi=np.array([length, 3 * depth + 4 * dx]),
+        lo=np.array(lo),
+        hi=np.array(hi),
         fluid=fluid,
         walls=walls,
-        gravity=np.array([g_bed, -g_normal]),
+        gravity=np.array(gravity),
         depth_max=depth,
         speed_expected=speed,
         periodic=(True, False, False),
-        coordinates="x along the bed (periodic), z normal to it from the bed",
+        coordinates="x along the bed (periodic), z normal to it from the bed"
+        + (", y across it between the side walls" if dim == 3 else ""),
     )
-    scene.fluid_vel = np.tile([speed, 0.0], (len(fluid), 1))
-    scene.fluid_rho = geometry.hydrostatic_density(fluid[:, 1], surface, params["rho0"], scene.sound_speed, g_normal)
+    scene.wall_normals = normals
+    scene.fluid_vel = np.zeros_like(fluid)
+    scene.fluid_vel[:, 0] = speed
+    scene.fluid_rho = geometry.hydrostatic_density(fluid[:, -1], surface, params["rho0"], scene.sound_speed, g_normal)
     scene.data.update(
         {"normal_depth_m": y_n, "depth_m": depth, "manning_velocity_m_s": speed, "froude": froude, "length_m": length}
     )
-    cell = dx * dx  # the volume per metre of width of one particle
+    if width is not None:
+        scene.data["width_m"] = width
+    cell = dx**dim  # the volume of one particle (per metre of width in 2D)
+    bed_area = length * (width if width is not None else 1.0)
 
     def channel_gauges(state) -> dict:
         pos, vel = state["fluid_pos"], state["fluid_vel"]
-        bed = pos[:, 1] < 1.5 * dx
+        bed = pos[:, -1] < 1.5 * dx
         return {
             "u_mean_m_s": float(vel[:, 0].mean()),
             "u_bed_m_s": float(vel[bed, 0].mean()) if bed.any() else float("nan"),
-            "depth_m": float(len(pos) * cell / length),
+            "depth_m": float(len(pos) * cell / bed_area),
         }
 
     scene.gauges.append(HostGauge(channel_gauges, fields=("pos", "vel")))
