@@ -161,9 +161,9 @@ template <class Real, int Dim> struct GridView
     /// minimum-image displacement. Includes the query particle itself (r2 = 0) when x is its position.
     /// Visits the cells of the (2 reach + 1)^d block around x that come nearer to x than `clip`: per row of
     /// cells along x, the row is skipped when its box is beyond the clip radius, else its cells are cut to those
-    /// within it (in 3D at reach 2: 2.6 candidates per neighbour instead of 3.7). The neighbours come in the same
-    /// order whatever the clip and the loop's inner shape (visit_range), so every sum over them is the same to
-    /// the bit.
+    /// within it (spheric-2 at reach 2: 291 candidates per fluid particle instead of 451). The neighbours come in the
+    /// same order whatever the clip and the loop's inner shape (visit_range), so every sum over them is the same to the
+    /// bit.
     template <class F> SPHCORE_INLINE void for_each_neighbour(const Vec<Real, Dim>& x, F&& f) const
     {
         const GridGeometry<Real, Dim>& g = geometry;
