@@ -40,7 +40,8 @@
 #   nagempty: the same module, Nagore at 378 m^3/s with the conduit empty at the start, snapshots every 10 s probed
 #   afterwards for the pressures along the conduit (examples/nagore/conduit_gauges.json), the gallery's friction
 #   calibrated in 3D (friction-channel-3d, 9 m wide) with a 133 s confirmation, then Nagore with the conduit full;
-#   combo: clip's passes, Nagore with the conduit empty, the gallery's friction, then clip's throughput (one call).
+#   combo: clip's passes, Nagore with the conduit empty, the CPU's 3D gallery friction run for 133 s, then clip's
+#   throughput while time is left (one call).
 set -uo pipefail
 OUT=${OUT:-$PWD/device-out}
 MODE=${1:-full}
@@ -157,6 +158,17 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
       > "$OUT/nagore-$conduit/probe.log" 2>&1
     tail -1 "$OUT/nagore-$conduit/probe.log"; snap
   }
+  # the 3D gallery's C_rough calibrated on the CPU (docs/friction.md) run for 133 s: its steady velocity
+  gallery_confirm() {
+    [ "$(left)" -gt 30 ] || return 0
+    echo "== the Nagore gallery in 3D at C_rough = 1.38803e-3 for 133 s (the CPU's calibration confirmed)"
+    timeout $(( $(left) - 5 )) python3 -m sphcore run friction-channel-3d --backend cuda --precision double \
+      --set manning_n=0.016 --set unit_discharge=42 --set slope=0.01 --set width=9 --set dx=0.5 \
+      --set wall_dx_over_dx=0.2 --set max_froude=3 --set length_over_dx=64 --set c_rough=0.00138803 \
+      --set t_end=133 --set accel_window_start=88.7 --set output_interval=0 --quiet --out /tmp/gallery3d \
+      > "$OUT/gallery3d.log" 2>&1; tail -2 "$OUT/gallery3d.log"
+    mkdir -p "$OUT/gallery3d"; cp /tmp/gallery3d/run.json /tmp/gallery3d/gauges.csv "$OUT/gallery3d/" 2>/dev/null; snap
+  }
   gallery_friction() {
     [ "$(left)" -gt 100 ] || return 0
     echo "== the Nagore gallery's friction in 3D (issue 26): n = 0.016, 42 m^2/s over 9 m, S0 = 1 %, dx = 0.5 m"
@@ -197,7 +209,7 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
   }
   if [ "$MODE" = clip ]; then clip_passes; clip_throughput; fi
   if [ "$MODE" = nagempty ]; then nagore_probed empty 250; gallery_friction; nagore_probed full 150; fi
-  if [ "$MODE" = combo ]; then clip_passes; nagore_probed empty 200; gallery_friction; clip_throughput; fi
+  if [ "$MODE" = combo ]; then clip_passes; nagore_probed empty 170; gallery_confirm; clip_throughput; fi
   if [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ]; then
     echo "== done $(( $(date +%s) - t0 )) s"; exit 0
   fi
