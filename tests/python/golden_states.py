@@ -35,6 +35,7 @@ CASES: dict[str, dict] = {
     "channel-inflow": {"dx": 0.01},
     "spheric-2": {"dx": 0.1},
     "friction-channel-2d": {"c_rough": 0.001},
+    "friction-channel-3d": {"c_rough": 0.001, "width": 1.0, "unit_discharge": 0.5, "length_over_dx": 8},
     "hydraulic-jump": {},
     "chute": {},
     "plunging-jet": {},
