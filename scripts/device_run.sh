@@ -181,11 +181,15 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
   DSPH=(--set h_over_dx=2 --set density_treatment=delta --set c_s=46)
   # issue 23's row clip: the grid and parity tests on CUDA, then passes of one state in turns
   clip_passes() {
-    echo "== the grid's and the parity tests on CUDA"
-    python3 -m pytest tests/python/test_grid.py tests/python/test_parity.py -q -p no:cacheprovider 2>&1 \
-      | tail -4 | tee "$OUT/tests.log"
     local sets extra more
-    for sets in dsph minimal; do
+    for sets in dsph tests minimal; do
+      if [ $sets = tests ]; then
+        echo "== the grid's and the parity tests on CUDA"
+        timeout $(( $(left) - 10 )) python3 -m pytest tests/python/test_grid.py tests/python/test_parity.py -q \
+          -p no:cacheprovider 2>&1 | tail -4 | tee "$OUT/tests.log"
+        snap; continue
+      fi
+      [ "$(left)" -gt 60 ] || break
       extra=(); more=()
       [ $sets = dsph ] && extra=("${DSPH[@]}")
       [ $sets = minimal ] && more=(--variant cells_per_support=1)
