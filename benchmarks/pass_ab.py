@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import time
 
 import numpy as np
 from performance import candidate_count, card, pair_counts
@@ -45,19 +44,20 @@ def main() -> int:
         config = scene.solver_config(args.backend, args.precision)
         pos, kind = solver.field("pos", 3), solver.field("kind", 3)
         fluid, support, cells = kind == 0, 2 * scene.h, config["cells_per_support"]
-        if runs and scene.h == runs[0][1]:  # the same state to rounding: its neighbours, counted once
-            neighbours = runs[0][3]
+        if runs and scene.h == runs[0]["h"]:  # the same state to rounding: its neighbours, counted once
+            neighbours = runs[0]["neighbours"]
             candidates = candidate_count(pos, fluid, support, cells, scene.lo, config["clip_rows"])
         else:
             neighbours, candidates = pair_counts(pos, fluid, support, cells, scene.lo, scene.hi, config["clip_rows"])
-        runs.append((variant, scene.h, solver, neighbours, candidates, int(np.count_nonzero(fluid)), []))
+        runs.append(
+            {"variant": variant, "h": scene.h, "solver": solver, "neighbours": neighbours, "candidates": candidates,
+             "fluid": int(np.count_nonzero(fluid)), "times": []}
+        )  # fmt: skip
     for _ in range(args.passes):
-        for _, _, solver, _, _, _, times in runs:
-            before = solver.phase_times()["derivatives"]
-            start = time.perf_counter()
-            solver.derivative_pass()
-            wall = time.perf_counter() - start
-            times.append(min(wall, solver.phase_times()["derivatives"] - before) if before >= 0 else wall)
+        for run in runs:
+            before = run["solver"].phase_times()["derivatives"]
+            run["solver"].derivative_pass()
+            run["times"].append(run["solver"].phase_times()["derivatives"] - before)
     print(
         f"{args.case}, dx = {args.dx:g} m, t = {args.at:g} s, {args.precision}, {args.backend} on {card(args.backend)}"
     )
@@ -67,11 +67,11 @@ def main() -> int:
         "| candidates / fluid |"
     )
     print("|---|---|---|---|---|---|---|")
-    for variant, _, _, neighbours, candidates, n_fluid, times in runs:
-        med = statistics.median(times)
+    for run in runs:
+        med, n_fluid = statistics.median(run["times"]), run["fluid"]
         print(
-            f"| {variant} | {n_fluid} | {1e3 * med:.3f}; {1e3 * min(times):.3f} | {n_fluid / med:.3g} "
-            f"| {n_fluid * neighbours / med:.3g} | {neighbours:.1f} | {candidates:.1f} |"
+            f"| {run['variant']} | {n_fluid} | {1e3 * med:.3f}; {1e3 * min(run['times']):.3f} | {n_fluid / med:.3g} "
+            f"| {n_fluid * run['neighbours'] / med:.3g} | {run['neighbours']:.1f} | {run['candidates']:.1f} |"
         )
     return 0
 

@@ -9,7 +9,8 @@ one row to benchmarks/results/performance.csv.
 Counted, not modelled: a real pair is a fluid particle and another fluid particle within the kernel's support
 (2h) at t0, the sums the derivative pass makes (walls enter through the Lennard-Jones push within r0 only);
 candidates are the particles in the cells the pass visits around each fluid particle (the rows of the (2 c + 1)^3
-cells of side 2h / c, c = cells_per_support, that come within 2h of it). A force pass is one derivative evaluation of every particle (RK3: 3 per step).
+cells of side 2h / c, c = cells_per_support, that come within 2h of it). A force pass is one derivative evaluation
+of every particle (RK3: 3 per step).
 The bound (bound_pairs_per_s) is given only for a card whose model is written here, with its inputs."""
 
 from __future__ import annotations
@@ -107,14 +108,15 @@ def candidate_count(pos: np.ndarray, fluid: np.ndarray, support: float, c: int, 
     total = np.zeros(len(q), np.int64)
     for dz in range(-c, c + 1):
         for dy in range(-c, c + 1):
-            k0, k1 = np.full(len(q), -c), np.full(len(q), c)
+            k0, k1, within = np.full(len(q), -c), np.full(len(q), c), np.ones(len(q), bool)
             if clip:
                 rest = (support / side) ** 2 - gap(t[:, 1], dy) ** 2 - gap(t[:, 2], dz) ** 2
+                within = rest > 0
                 half = np.sqrt(np.maximum(rest, 0.0))
                 k0 = np.maximum(-c, np.floor(t[:, 0] - half)).astype(np.int64)
                 k1 = np.minimum(c, np.floor(t[:, 0] + half)).astype(np.int64)
             got = rows[q[:, 0] + k1 + 1, q[:, 1] + dy, q[:, 2] + dz] - rows[q[:, 0] + k0, q[:, 1] + dy, q[:, 2] + dz]
-            total += np.where(rest > 0, got, 0) if clip else got
+            total += np.where(within, got, 0)
     return float(total.mean() - 1)
 
 

@@ -151,18 +151,18 @@ def build(params: dict, variant: str) -> Scene:
     centres.append((np.arange(rows) + 0.5) * dx)
     fluid = np.stack(np.meshgrid(*centres, indexing="ij"), axis=-1).reshape(-1, dim)
     wall_dx = params["wall_dx_over_dx"] * dx
+    across_dx = max(wall_dx, 0.5 * dx)  # across the flow dx/2: there the corrugation does not hold the flow back
 
-    def along(extent: float, closed: bool) -> np.ndarray:  # wall particles about wall_dx apart over [0, extent]
-        k = max(1, round(extent / wall_dx))
+    def along(extent: float, spacing: float, closed: bool) -> np.ndarray:  # about `spacing` apart over [0, extent]
+        k = max(1, round(extent / spacing))
         return np.arange(k + (1 if closed else 0)) * (extent / k)
 
-    xs = along(length, closed=False)  # periodic: the last one would sit on the first
+    xs = along(length, wall_dx, closed=False)  # periodic: the last one would sit on the first
     if dim == 2:
         walls = np.column_stack([xs, np.zeros(len(xs))])
         normals = np.tile([0.0, 1.0], (len(walls), 1))
     else:  # the bed across the width (its edges on the side walls' lines), then each side wall above it
-        wall_dx = max(wall_dx, 0.5 * dx)  # across the flow dx/2: there the corrugation does not hold the flow back
-        ys, zs = along(width, closed=True), along(1.5 * depth, closed=True)[1:]
+        ys, zs = along(width, across_dx, closed=True), along(1.5 * depth, across_dx, closed=True)[1:]
         bed = np.stack(np.meshgrid(xs, ys, [0.0], indexing="ij"), axis=-1).reshape(-1, 3)
         sides = [np.stack(np.meshgrid(xs, [y], zs, indexing="ij"), axis=-1).reshape(-1, 3) for y in (0.0, width)]
         walls = np.concatenate([bed, *sides])
