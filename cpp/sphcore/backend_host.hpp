@@ -185,9 +185,12 @@ inline std::size_t reduce_scratch_bytes(Host, std::size_t)
     return 0;
 }
 
-/// Profile ranges (NVTX on CUDA) cost nothing on the host.
+/// Profile ranges (NVTX on CUDA) cost nothing on the host. The empty destructor makes a range held in a local
+/// variable count as used, as the CUDA backend's ProfileRange is (no unused-variable warning).
 struct NoProfileRange
-{};
+{
+    ~NoProfileRange() {}
+};
 inline NoProfileRange profile_range(Host, const char*)
 {
     return {};

@@ -161,9 +161,9 @@ template <class Real, int Dim> struct GridView
     /// minimum-image displacement. Includes the query particle itself (r2 = 0) when x is its position.
     /// Visits the cells of the (2 reach + 1)^d block around x that come nearer to x than `clip`: per row of
     /// cells along x, the row is skipped when its box is beyond the clip radius, else its cells are cut to those
-    /// within it (spheric-2 at reach 2: 291 candidates per fluid particle instead of 451). The neighbours come in the
-    /// same order whatever the clip and the loop's inner shape (visit_range), so every sum over them is the same to the
-    /// bit.
+    /// within it, found by comparing squared gaps (spheric-2 at reach 2: 291 candidates per fluid particle instead
+    /// of 451). The neighbours come in the same order whatever the clip and the loop's inner shape (visit_range), so
+    /// every sum over them is the same to the bit.
     template <class F> SPHCORE_INLINE void for_each_neighbour(const Vec<Real, Dim>& x, F&& f) const
     {
         const GridGeometry<Real, Dim>& g = geometry;
@@ -209,11 +209,13 @@ template <class Real, int Dim> struct GridView
                 const Real rest = clip2 - gz2 - gy * gy;
                 if (rest <= Real(0))
                     continue; // the whole row is beyond the clip radius
-                // the row's cells within the clip radius along x (NaN or infinite: the whole row)
-                const Real half = sqrt(rest) * g.inv_cell[0];
-                const Real first = floor(t[0] - half), last = floor(t[0] + half);
-                const int k0 = first > Real(-R) ? static_cast<int>(first) : -R;
-                const int k1 = last < Real(R) ? static_cast<int>(last) : R;
+                // the row's cells nearer than the clip radius (infinite: the whole row), found by comparing their
+                // squared gaps along x with what is left of the clip radius squared: no square root or floor
+                int k0 = -R, k1 = R;
+                while (k0 < 0 && !(square(gap(t[0], k0) * g.cell[0]) < rest))
+                    ++k0;
+                while (k1 > 0 && !(square(gap(t[0], k1) * g.cell[0]) < rest))
+                    --k1;
                 const Index row_base = (plane + cy) * g.ncell[0];
                 const int x0 = centre[0] + k0, x1 = centre[0] + k1;
                 if (!g.periodic[0] || (x0 >= 0 && x1 < g.ncell[0]))
@@ -259,6 +261,8 @@ template <class Real, int Dim> struct GridView
 #endif
 
   private:
+    static SPHCORE_INLINE Real square(Real x) { return x * x; }
+
     /// How far (in cells) the cell `k` cells from the centre cell lies from a point at t in the centre cell.
     static SPHCORE_INLINE Real gap(Real t, int k)
     {
