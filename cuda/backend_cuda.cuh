@@ -153,6 +153,12 @@ template <class F> void parallel_for(Cuda, Index n, const F& f)
     SPHCORE_CUDA_CHECK_LAUNCH("parallel_for");
 }
 
+/// The GPU's blocks already go to the multiprocessors as they come free.
+template <class F> void parallel_for_uneven(Cuda, Index n, const F& f)
+{
+    parallel_for(Cuda{}, n, f);
+}
+
 template <class T, class Op, class F> T reduce(Cuda, Index n, T identity, Op op, const F& f)
 {
     if (n <= 0)

@@ -40,8 +40,9 @@
 #   nagempty: the same module, Nagore at 378 m^3/s with the conduit empty at the start, snapshots every 10 s probed
 #   afterwards for the pressures along the conduit (examples/nagore/conduit_gauges.json), the gallery's friction
 #   calibrated in 3D (friction-channel-3d, 9 m wide) with a 133 s confirmation, then Nagore with the conduit full;
-#   combo: clip's passes, Nagore with the conduit empty, the CPU's 3D gallery friction run for 133 s, then clip's
-#   throughput while time is left (one call).
+#   combo: clip's passes, the CPU pass on 16 and 4 host threads (static split against chunks to free threads),
+#   Nagore with the conduit empty, the CPU's 3D gallery friction run for 133 s, then clip's throughput while time
+#   is left (one call).
 set -uo pipefail
 OUT=${OUT:-$PWD/device-out}
 MODE=${1:-full}
@@ -211,9 +212,27 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
       snap
     done
   }
+  # the CPU pass on the machine's host cores: the static split of cc8f720 (its module carried in
+  # .devbuild/static312/) against chunks handed to free threads (this tree), spheric-2 at dx = 0.02 m, in turns
+  cpu_threads() {
+    local threads pkg
+    [ "$(left)" -gt 150 ] || return 0
+    rm -rf /tmp/static_pkg && mkdir -p /tmp/static_pkg && cp -r python/sphcore /tmp/static_pkg/ \
+      && rm -f /tmp/static_pkg/sphcore/_core*.so && cp .devbuild/static312/_core*.so /tmp/static_pkg/sphcore/ || return 0
+    for threads in 16 16 4; do
+      for pkg in /tmp/static_pkg "$PWD/python"; do
+        [ "$(left)" -gt 60 ] || break
+        echo "== the CPU pass, $threads threads, $pkg"
+        OMP_NUM_THREADS=$threads PYTHONPATH=$pkg:/tmp/site timeout $(( $(left) - 30 )) python3 benchmarks/pass_ab.py \
+          --dx 0.02 --at 0.02 --passes 20 --variant clip_rows=true 2>&1 | tail -1 | sed "s|^|$threads $pkg |" \
+          | tee -a "$OUT/cpu_threads.log"
+      done
+    done
+    snap
+  }
   if [ "$MODE" = clip ]; then clip_passes; clip_throughput; fi
   if [ "$MODE" = nagempty ]; then nagore_probed empty 250; gallery_friction; nagore_probed full 150; fi
-  if [ "$MODE" = combo ]; then clip_passes; nagore_probed empty 170; gallery_confirm; clip_throughput; fi
+  if [ "$MODE" = combo ]; then clip_passes; cpu_threads; nagore_probed empty 170; gallery_confirm; clip_throughput; fi
   if [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ]; then
     echo "== done $(( $(date +%s) - t0 )) s"; exit 0
   fi

@@ -54,6 +54,16 @@ template <class F> void parallel_for(Host, Index n, const F& f)
         f(i);
 }
 
+/// Calls f(i) for i in [0, n) where f's cost varies along i, as in the pair loop (a wall returns at once, a fluid
+/// particle sums its neighbours; in cell order the fluid is not spread evenly over the index range): chunks of
+/// 256 go to the threads as they come free. Each f(i) is computed alone, so the results are parallel_for's.
+template <class F> void parallel_for_uneven(Host, Index n, const F& f)
+{
+#pragma omp parallel for schedule(dynamic, 256)
+    for (Index i = 0; i < n; ++i)
+        f(i);
+}
+
 /// Combines f(i) for i in [0, n) with op, starting from identity. Deterministic for any thread count.
 template <class T, class Op, class F> T reduce(Host, Index n, T identity, Op op, const F& f)
 {

@@ -125,7 +125,7 @@ template <class Backend, class Real, int Dim, class Effects>
 void run_derivative_pass(const ParticleView<Real, Dim>& p, const GridView<Real, Dim>& grid,
                          const PhysicsParams<Real, Dim>& prm, const Derivatives<Real, Dim>& out)
 {
-    parallel_for(Backend{}, p.n, DerivativePass<Real, Dim, Effects>::make(p, grid, prm, out));
+    parallel_for_uneven(Backend{}, p.n, DerivativePass<Real, Dim, Effects>::make(p, grid, prm, out));
 }
 
 /// Type of a compiled pass, as the effect-set registry holds it.

@@ -202,8 +202,8 @@ template <class Backend, class Real, int Dim, class Kernel> void run_shift_step(
 {
     ParticleView<Real, Dim> p = in.p;
     const Kernel kernel = Kernel::make(in.h);
-    parallel_for(Backend{}, p.n, SurfaceMarker<Real, Dim, Kernel>{p, in.grid, kernel, in.prm, p.vel0});
-    parallel_for(
+    parallel_for_uneven(Backend{}, p.n, SurfaceMarker<Real, Dim, Kernel>{p, in.grid, kernel, in.prm, p.vel0});
+    parallel_for_uneven(
         Backend{}, p.n,
         ShiftStep<Real, Dim, Kernel>{p, in.grid, kernel, in.prm, in.buffers, in.zones, p.vel0, p.pos0, p.rho0});
     parallel_for(Backend{}, p.n, TakeShift<Real, Dim>{p});
