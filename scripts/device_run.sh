@@ -40,6 +40,8 @@
 #   nagempty: the same module, Nagore at 378 m^3/s with the conduit empty at the start, snapshots every 10 s probed
 #   afterwards for the pressures along the conduit (examples/nagore/conduit_gauges.json), the gallery's friction
 #   calibrated in 3D (friction-channel-3d, 9 m wide) with a 133 s confirmation, then Nagore with the conduit full;
+#   nagwall: the same module, Nagore at 378 m^3/s with the conduit empty and walls every 0.2 dx (its default dx/2
+#   drowned the conduit at 0.5 m, docs/spillway.md), probed, then the 3D gallery's 133 s confirmation;
 #   combo: clip's passes, the CPU pass on 16 and 4 host threads (static split against chunks to free threads),
 #   Nagore with the conduit empty, the CPU's 3D gallery friction run for 133 s, then clip's throughput while time
 #   is left (one call).
@@ -80,7 +82,7 @@ TARGET=()
   && TARGET=(_core)
 t0=$(date +%s)
 if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MODE" = nagbox ] || [ "$MODE" = nagvisc ] \
-  || [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ]; then
+  || [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ] || [ "$MODE" = nagwall ]; then
   # No build on the machine: the module comes prebuilt for its Python 3.12 (built here with nvcc, the two sets
   # wendland:artificial:lj[:delta], carried in .devbuild/cuda312/), with the wheels of .whl/ (meshio, Dask).
   # owed: the Nagore spillway at 0.5 m for the four discharges side by side (issue 28), then the ensembles'
@@ -148,16 +150,18 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
     echo "== done $(( $(date +%s) - t0 )) s"; exit 0
   fi
   # Nagore at 378 m^3/s with the conduit CONDUIT at the start for WALL s, its snapshots probed along the conduit
+  # (and KEY=VALUE settings after WALL: nagore_probed CONDUIT WALL [KEY=VALUE ...])
   nagore_probed() {
-    local conduit=$1 wall=$2
+    local conduit=$1 wall=$2 name=$1; shift 2
+    [ $# -gt 0 ] && name=$conduit-${1//[^a-z0-9.]/}
     [ "$(left)" -gt 120 ] || return 0
-    echo "== nagore 378 at 0.5 m, conduit $conduit at the start, for $wall s of wall time"
-    nagore $conduit $(( wall < $(left) - 90 ? wall : $(left) - 90 )) discharge=378 conduit=$conduit t_end=150 \
-      output_interval=10 checkpoint_wall_interval=60
-    timeout $(( $(left) - 5 < 80 ? $(left) - 5 : 80 )) python3 -m sphcore probe "/tmp/nagore-$conduit" \
-      --gauges examples/nagore/conduit_gauges.json --out "$OUT/nagore-$conduit/probe" \
-      > "$OUT/nagore-$conduit/probe.log" 2>&1
-    tail -1 "$OUT/nagore-$conduit/probe.log"; snap
+    echo "== nagore 378 at 0.5 m, conduit $conduit at the start, $*, for $wall s of wall time"
+    nagore $name $(( wall < $(left) - 90 ? wall : $(left) - 90 )) discharge=378 conduit=$conduit t_end=150 \
+      output_interval=10 checkpoint_wall_interval=60 "$@"
+    timeout $(( $(left) - 5 < 80 ? $(left) - 5 : 80 )) python3 -m sphcore probe "/tmp/nagore-$name" \
+      --gauges examples/nagore/conduit_gauges.json --out "$OUT/nagore-$name/probe" \
+      > "$OUT/nagore-$name/probe.log" 2>&1
+    tail -1 "$OUT/nagore-$name/probe.log"; snap
   }
   # the 3D gallery's C_rough calibrated on the CPU (docs/friction.md) run for 133 s: its steady velocity
   gallery_confirm() {
@@ -233,7 +237,8 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
   if [ "$MODE" = clip ]; then clip_passes; clip_throughput; fi
   if [ "$MODE" = nagempty ]; then nagore_probed empty 250; gallery_friction; nagore_probed full 150; fi
   if [ "$MODE" = combo ]; then clip_passes; cpu_threads; nagore_probed empty 170; gallery_confirm; clip_throughput; fi
-  if [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ]; then
+  if [ "$MODE" = nagwall ]; then nagore_probed empty 330 wall_dx_over_dx=0.2; gallery_confirm; fi
+  if [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ] || [ "$MODE" = nagwall ]; then
     echo "== done $(( $(date +%s) - t0 )) s"; exit 0
   fi
   if [ "$MODE" = owed2 ]; then

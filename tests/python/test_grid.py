@@ -98,13 +98,21 @@ def against_the_rows(n: int) -> np.ndarray:
     return (3 * (n - np.arange(n))).astype(np.uint64)
 
 
-def check_against_brute_force(pos, lo, hi, radius, periodic, backend, det, radix, cells=1):
+def check_against_brute_force(pos, lo, hi, radius, periodic, backend, det, radix, cells=1, ties_either_way=False):
+    """ties_either_way: pairs whose distance is the radius to rounding may be found or not (the GPU contracts
+    the squared distance's multiply-adds, so a tie of three nonzero components rounds either side of it; such
+    a pair adds W(2h) = 0 to every sum)."""
     pos = np.asarray(pos, dtype=float).reshape(-1, len(lo))
     n = len(pos)
     r = query(pos, lo, hi, radius, periodic, backend, det, radix, cells=cells)
     expect = brute_force_pairs(pos, lo, hi, radius, periodic)
     got = grid_pairs(r)
     missing, extra = expect - got, got - expect
+    if ties_either_way:
+        ties = brute_force_pairs(pos, lo, hi, radius * (1 + 1e-9), periodic) - brute_force_pairs(
+            pos, lo, hi, radius * (1 - 1e-9), periodic
+        )
+        missing, extra = missing - ties, extra - ties
     assert not missing and not extra, (
         f"{len(missing)} pairs missing (e.g. {sorted(missing)[:3]}), "
         f"{len(extra)} extra (e.g. {sorted(extra)[:3]}) of {len(expect)}"
@@ -199,8 +207,9 @@ def test_rows_clipped_to_the_sphere_miss_nothing(backend, dim, periodic, cells):
     lattice = np.stack(np.meshgrid(*[axis] * dim, indexing="ij"), axis=-1).reshape(-1, dim)
     for radius in (0.2, 0.3):  # cells of 0.1 (0.0667, 0.15, 0.1): lattice points on cell faces, ties at 0.2, 0.3
         _, expect = check_against_brute_force(
-            lattice, [0.0] * dim, [1.0] * dim, radius, [periodic] * dim, backend, False, False, cells
-        )
+            lattice, [0.0] * dim, [1.0] * dim, radius, [periodic] * dim, backend, False, False, cells,
+            ties_either_way=backend == "cuda",
+        )  # fmt: skip
         assert len(expect) > 0
 
 
@@ -210,14 +219,14 @@ def test_rows_clipped_to_the_sphere_miss_nothing(backend, dim, periodic, cells):
 def test_rows_clipped_after_the_particles_moved_give_the_same_pairs(backend, dim, periodic, cells):
     """After the binning every particle moves, up to a third of a cell (as within a step): the search with the
     rows clipped (the clip grown by the farthest move) finds the same pairs, in the same order, as the whole
-    block of cells."""
+    block of cells (deterministic binning: the GPU's plain binning orders a cell's particles as they come)."""
     rng = np.random.default_rng(40 * dim + cells + periodic)
     lo, hi, radius = [-0.3] * dim, [0.7] * dim, 0.23
     pos = rng.uniform(-0.3, 0.7, size=(800, dim))
     moved = pos + rng.uniform(-1, 1, size=pos.shape) * (radius / cells) / (3 * np.sqrt(dim))
     found = [
         _core.neighbour_pairs(
-            pos, lo, hi, radius, [periodic] * dim, backend, cells_per_support=cells, moved=moved, clip_rows=clip
+            pos, lo, hi, radius, [periodic] * dim, backend, True, cells_per_support=cells, moved=moved, clip_rows=clip
         )
         for clip in (True, False)
     ]
