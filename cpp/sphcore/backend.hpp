@@ -3,7 +3,7 @@
 #pragma once
 /// \file backend.hpp
 /// \brief Backend tag types. Algorithms take a tag as their first argument and call the backend
-/// primitives (parallel_for, reduce, exclusive_scan, counting_sort, radix_sort_pairs, copies) by
+/// primitives (parallel_for, parallel_for_uneven, reduce, exclusive_scan, counting_sort, radix_sort_pairs, copies) by
 /// argument-dependent lookup, so physics code never writes a per-backend loop or an #ifdef.
 ///
 /// The OpenMP primitives live in backend_host.hpp; the CUDA ones in cuda/backend_cuda.cuh, which only
