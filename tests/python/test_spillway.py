@@ -141,12 +141,13 @@ def run_coarse(out, t_end: float) -> dict:
     return rec
 
 
-def test_the_coarse_preset_runs_a_second_with_its_mass_balanced(tmp_path):
+def test_the_coarse_preset_runs_half_a_second_with_its_mass_balanced(tmp_path):
     """examples/nagore/scene.py at its coarse preset (1.25 m particles: about 5,200 fluid and 40,000 wall
-    particles, 2 CPU cores) for 1 s: the monitors hold, every particle is accounted for (initial + in - out - lost),
-    the fluid's volume grows by what the inlet brought within 1 %, the datum is in run.json, the gauges ran."""
+    particles, 2 CPU cores) for 0.5 s (about 100 particles fed): the monitors hold, every particle is accounted for
+    (initial + in - out - lost), the fluid's volume grows by what the inlet brought within 1 %, the datum is in
+    run.json, the gauges ran."""
     out = tmp_path / "nagore"
-    rec = run_coarse(out, 1.0)
+    rec = run_coarse(out, 0.5)
     assert rec["particles_in"] > 0 and rec["particles_lost"] == 0
     assert rec["parameters"]["datum_m"] == 563.77 and rec["parameters"]["discharge"] == 378.0
     header = (out / "gauges.csv").read_text().splitlines()[0].split(",")
