@@ -184,26 +184,27 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
     snap
   }
   DSPH=(--set h_over_dx=2 --set density_treatment=delta --set c_s=46)
-  # issue 23's row clip: the grid and parity tests on CUDA, then passes of one state in turns
+  # issue 23's row clip: passes of one state in turns (SETS: dsph, DualSPHysics' settings, or minimal), the clip
+  # on and off and 3 cells per support (and 1 with the minimal set); false when too little time is left
+  passes_in_turns() {
+    local sets=$1 extra=() more=()
+    [ "$(left)" -gt 60 ] || return 1
+    [ $sets = dsph ] && extra=("${DSPH[@]}")
+    [ $sets = minimal ] && more=(--variant cells_per_support=1)
+    echo "== passes in turns, spheric-2 at dx 0.0085 m (1.7e6 particles), t = 0.1 s, $sets"
+    timeout $(( $(left) - 60 )) python3 benchmarks/pass_ab.py --backend cuda --dx 0.0085 --at 0.1 --passes 40 \
+      "${extra[@]}" --variant clip_rows=true --variant clip_rows=false --variant cells_per_support=3 "${more[@]}" \
+      2>&1 | tee "$OUT/pass_ab_$sets.log"
+    snap
+  }
+  # the passes at DualSPHysics' settings, the grid and parity tests on CUDA, then the passes of the minimal set
   clip_passes() {
-    local sets extra more
-    for sets in dsph tests minimal; do
-      if [ $sets = tests ]; then
-        echo "== the grid's and the parity tests on CUDA"
-        timeout $(( $(left) - 10 )) python3 -m pytest tests/python/test_grid.py tests/python/test_parity.py -q \
-          -p no:cacheprovider 2>&1 | tail -4 | tee "$OUT/tests.log"
-        snap; continue
-      fi
-      [ "$(left)" -gt 60 ] || break
-      extra=(); more=()
-      [ $sets = dsph ] && extra=("${DSPH[@]}")
-      [ $sets = minimal ] && more=(--variant cells_per_support=1)
-      echo "== passes in turns, spheric-2 at dx 0.0085 m (1.7e6 particles), t = 0.1 s, $sets"
-      timeout $(( $(left) - 60 )) python3 benchmarks/pass_ab.py --backend cuda --dx 0.0085 --at 0.1 --passes 40 \
-        "${extra[@]}" --variant clip_rows=true --variant clip_rows=false --variant cells_per_support=3 "${more[@]}" \
-        2>&1 | tee "$OUT/pass_ab_$sets.log"
-      snap
-    done
+    passes_in_turns dsph || return 0
+    echo "== the grid's and the parity tests on CUDA"
+    timeout $(( $(left) - 10 )) python3 -m pytest tests/python/test_grid.py tests/python/test_parity.py -q \
+      -p no:cacheprovider 2>&1 | tail -4 | tee "$OUT/tests.log"
+    snap
+    passes_in_turns minimal
   }
   clip_throughput() {
     local cps
