@@ -18,7 +18,7 @@ import argparse
 import statistics
 
 import numpy as np
-from performance import candidate_count, card, pair_counts
+from performance import candidate_count, card, pair_counts, wall_radius
 
 from sphcore import load_scene, make_solver, parse_overrides
 
@@ -46,9 +46,11 @@ def main() -> int:
         fluid, support, cells = kind == 0, 2 * scene.h, config["cells_per_support"]
         if runs and scene.h == runs[0]["h"]:  # the same state to rounding: its neighbours, counted once
             neighbours = runs[0]["neighbours"]
-            candidates = candidate_count(pos, fluid, support, cells, scene.lo, config["clip_rows"])
+            candidates = candidate_count(pos, fluid, support, cells, scene.lo, config["clip_rows"], wall_radius(config))
         else:
-            neighbours, candidates = pair_counts(pos, fluid, support, cells, scene.lo, scene.hi, config["clip_rows"])
+            neighbours, candidates = pair_counts(
+                pos, fluid, support, cells, scene.lo, scene.hi, config["clip_rows"], wall_radius(config)
+            )
         runs.append(
             {"variant": variant, "h": scene.h, "solver": solver, "neighbours": neighbours, "candidates": candidates,
              "fluid": int(np.count_nonzero(fluid)), "times": []}

@@ -64,8 +64,21 @@ def card(backend: str) -> str:
     return f"{model}, {os.environ.get('OMP_NUM_THREADS', os.cpu_count())} threads"
 
 
+def wall_radius(config: dict) -> float | None:
+    """How far the pass searches the walls (derivative_pass.hpp): the Lennard-Jones r0, or the support (None)
+    where the laminar viscosity sums over them."""
+    return None if config["viscosity"] == "laminar" else config["lj_r0"]
+
+
 def pair_counts(
-    pos: np.ndarray, fluid: np.ndarray, support: float, cells_per_support: int, lo, hi, clip: bool = True
+    pos: np.ndarray,
+    fluid: np.ndarray,
+    support: float,
+    cells_per_support: int,
+    lo,
+    hi,
+    clip: bool = True,
+    walls: float | None = None,
 ) -> tuple:
     """(fluid neighbours within the support per fluid particle, candidates per fluid particle) at these
     positions: the first from the grid's own pair search (over more than MAX_COUNTED fluid particles, on the middle
@@ -84,40 +97,54 @@ def pair_counts(
         inner = (x[outer] >= a) & (x[outer] <= b)
         pairs = _core.neighbour_pairs(fp[outer], list(lo), list(hi), support, [False] * 3)
         neighbours = np.count_nonzero(inner[pairs["first"]]) / max(1, np.count_nonzero(inner))
-    return neighbours, candidate_count(pos, fluid, support, cells_per_support, lo, clip)
+    return neighbours, candidate_count(pos, fluid, support, cells_per_support, lo, clip, walls)
 
 
-def candidate_count(pos: np.ndarray, fluid: np.ndarray, support: float, c: int, lo, clip: bool = True) -> float:
-    """Candidates per fluid particle as the pass visits them (grid.hpp's for_each_neighbour, closed domain,
-    nothing moved since the binning): the rows of the (2c+1)^3 block of cells of side support / c, with clip the
-    rows whose box lies beyond the support skipped and the others cut to the cells within it."""
+def candidate_count(
+    pos: np.ndarray, fluid: np.ndarray, support: float, c: int, lo, clip: bool = True, wall_radius: float | None = None
+) -> float:
+    """Candidates per fluid particle as the pass visits them (grid.hpp's for_each_fluid_neighbour and
+    for_each_wall_neighbour, closed domain, nothing moved since the binning): the fluid's rows of the (2c+1)^3 block
+    of cells of side support / c, with clip the rows whose box lies beyond the support skipped and the others cut to
+    the cells within it; then the walls' rows within wall_radius (the pass: the Lennard-Jones r0; None: the
+    support, as a term that sums over walls searches them)."""
     side = support / c
+    walls = _block_candidates(pos, ~fluid, pos[fluid], wall_radius or support, side, c, lo, clip)
+    return float((_block_candidates(pos, fluid, pos[fluid], support, side, c, lo, clip) - 1 + walls).mean())
+
+
+def _block_candidates(pos, members, queries, radius: float, side: float, c: int, lo, clip: bool) -> np.ndarray:
+    """Per query point, the particles of one block (pos[members]) in the rows of cells the grid visits."""
     u = (pos - np.asarray(lo)) / side
     cell = np.floor(u).astype(np.int64)
-    t = u[fluid] - cell[fluid]  # where each fluid particle lies in its cell, in cells
     n = cell.max(axis=0) + 1 + 2 * c
     cell += c
-    flat = (cell[:, 0] * n[1] + cell[:, 1]) * n[2] + cell[:, 2]
+    mine = cell[members]
+    flat = (mine[:, 0] * n[1] + mine[:, 1]) * n[2] + mine[:, 2]
     grid = np.bincount(flat, minlength=int(np.prod(n))).reshape(n)
     rows = np.concatenate([np.zeros((1, n[1], n[2]), np.int64), np.cumsum(grid, axis=0)])  # along x, per row
-    q = cell[fluid]
+    uq = (queries - np.asarray(lo)) / side
+    q = np.floor(uq).astype(np.int64)
+    t = uq - q  # where each query lies in its cell, in cells
+    q += c
+    reach = min(c, int(np.ceil(radius / side))) if clip else c
 
     def gap(t_axis, k):  # in cells, from a point at t_axis in its cell to the cell k away
         return np.maximum(0.0, np.maximum(k - t_axis, t_axis - (k + 1)))
 
     total = np.zeros(len(q), np.int64)
-    for dz in range(-c, c + 1):
-        for dy in range(-c, c + 1):
-            k0, k1, within = np.full(len(q), -c), np.full(len(q), c), np.ones(len(q), bool)
+    for dz in range(-reach, reach + 1):
+        for dy in range(-reach, reach + 1):
+            k0, k1, within = np.full(len(q), -reach), np.full(len(q), reach), np.ones(len(q), bool)
             if clip:
-                rest = (support / side) ** 2 - gap(t[:, 1], dy) ** 2 - gap(t[:, 2], dz) ** 2
+                rest = (radius / side) ** 2 - gap(t[:, 1], dy) ** 2 - gap(t[:, 2], dz) ** 2
                 within = rest > 0
                 half = np.sqrt(np.maximum(rest, 0.0))
-                k0 = np.maximum(-c, np.floor(t[:, 0] - half)).astype(np.int64)
-                k1 = np.minimum(c, np.floor(t[:, 0] + half)).astype(np.int64)
+                k0 = np.maximum(-reach, np.floor(t[:, 0] - half)).astype(np.int64)
+                k1 = np.minimum(reach, np.floor(t[:, 0] + half)).astype(np.int64)
             got = rows[q[:, 0] + k1 + 1, q[:, 1] + dy, q[:, 2] + dz] - rows[q[:, 0] + k0, q[:, 1] + dy, q[:, 2] + dz]
             total += np.where(within, got, 0)
-    return float(total.mean() - 1)
+    return total
 
 
 def main() -> int:
@@ -139,7 +166,14 @@ def main() -> int:
     pos, kind = solver.field("pos", 3), solver.field("kind", 3)
     config = scene.solver_config(args.backend, args.precision)
     neighbours, candidates = pair_counts(
-        pos, kind == 0, 2 * scene.h, config["cells_per_support"], scene.lo, scene.hi, config["clip_rows"]
+        pos,
+        kind == 0,
+        2 * scene.h,
+        config["cells_per_support"],
+        scene.lo,
+        scene.hi,
+        config["clip_rows"],
+        wall_radius(config),
     )
     s0, start = solver.steps, time.perf_counter()
     solver.advance(t1)

@@ -21,7 +21,9 @@ void bind_grid(py::module_& m)
            std::vector<double> hi, double radius, std::vector<bool> periodic, const std::string& backend,
            bool deterministic, bool radix, int cells_per_support,
            std::optional<py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>> ids,
-           std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>> moved, bool clip_rows) {
+           std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>> moved, bool clip_rows,
+           std::optional<py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>> walls,
+           double wall_radius) {
             require(pos.ndim() == 2 && (pos.shape(1) == 2 || pos.shape(1) == 3),
                     "positions must have shape (n, 2) or (n, 3)");
             const int dim = static_cast<int>(pos.shape(1));
@@ -54,6 +56,13 @@ void bind_grid(py::module_& m)
                 in.moved = moved->data();
             }
             in.clip_rows = clip_rows;
+            if (walls)
+            {
+                require(walls->ndim() == 1 && walls->shape(0) == pos.shape(0), "walls: one flag per position");
+                in.walls = walls->data();
+            }
+            require(wall_radius >= 0, "wall_radius must be >= 0 (0: the radius)");
+            in.wall_radius = wall_radius;
             NeighbourQueryResult r;
             {
                 py::gil_scoped_release release;
@@ -86,11 +95,14 @@ void bind_grid(py::module_& m)
         py::arg("pos"), py::arg("lo"), py::arg("hi"), py::arg("radius"), py::arg("periodic"),
         py::arg("backend") = "omp", py::arg("deterministic") = false, py::arg("radix") = false,
         py::arg("cells_per_support") = 1, py::arg("ids") = py::none(), py::arg("moved") = py::none(),
-        py::arg("clip_rows") = true,
+        py::arg("clip_rows") = true, py::arg("walls") = py::none(), py::arg("wall_radius") = 0.0,
         "All id pairs (i, j), i != j, closer than radius, found through the cell grid. Particle ids are the "
         "row numbers of pos, or `ids` (one per row, unique). With `moved` (positions after the binning, one per "
         "row) the pairs are searched at those positions through the grid of pos, as a step's later stages are; "
-        "clip_rows=False visits the whole block of cells instead of the rows within reach. Returns a dict with "
-        "first, second, order (ids in cell order), cell_start, inside, outside, nan.");
+        "clip_rows=False visits the whole block of cells instead of the rows within reach. `walls` (one flag per "
+        "row) makes those particles walls: binned after the fluid in a block of cells of their own and searched "
+        "within wall_radius (0: radius), as the derivative pass searches walls within r0. Returns a dict with "
+        "first, second, order (ids in binned order: the fluid, then the walls, each in cell order), cell_start "
+        "(2 total_cells + 2 entries: the fluid's cells, the walls', the outside bin), inside, outside, nan.");
 }
 } // namespace sphcore::bindings

@@ -3,11 +3,12 @@
 #pragma once
 /// \file derivative_pass.hpp
 /// \brief The fused neighbour search + derivative evaluation (METHOD.md eqs. 1-3, 6). For each fluid
-/// particle it visits the neighbouring cells once and accumulates dv/dt and drho/dt together; no pair list is
-/// stored. The core terms are always there: continuity, the pressure force with Monaghan's artificial viscosity
-/// (unless the viscosity is laminar), the Lennard-Jones push of wall particles (which are not in the SPH sums)
-/// and gravity. The terms of the effect set's choices (physics/pair_terms.hpp: laminar viscosity, the vorticity
-/// viscosity's alpha, wall friction, delta-SPH) are called at fixed points of the same loop.
+/// particle it visits the neighbouring cells of the fluid, then those of the walls within their force's reach,
+/// and accumulates dv/dt and drho/dt together; no pair list is stored. The core terms are always there: continuity, the
+/// pressure force with Monaghan's artificial viscosity (unless the viscosity is laminar), the Lennard-Jones push of
+/// wall particles (which are not in the SPH sums) and gravity. The terms of the effect set's choices
+/// (physics/pair_terms.hpp: laminar viscosity, the vorticity viscosity's alpha, wall friction, delta-SPH) are called at
+/// fixed points of the same loop.
 
 #include "effects.hpp"
 #include "grid.hpp"
@@ -70,48 +71,56 @@ template <class Real, int Dim, class Effects> struct DerivativePass
         auto wall_state = wall_term.begin(A);
         auto diffusion_state = diffusion_term.begin(A);
 
-        grid.for_each_neighbour(A.x, [&](Index b, const Vec<Real, Dim>& r_ab, Real r2) {
-            if (b == a)
-                return;
-            const bool fluid_b = p.kind[b] != Kind::Wall; // fluid or a halo copy of another domain's fluid
-            if (fluid_b || walls_in_sph_sums)
+        // An SPH pair: every fluid (or halo) neighbour, and the walls too where a term sums over them.
+        auto sph_pair = [&](Index b, const Vec<Real, Dim>& r_ab, Real r2, bool fluid_b) {
+            const Real r = sqrt(r2);
+            const Vec<Real, Dim> grad = r_ab * kernel.grad_factor(r);
+            // Walls enter only the terms that sum over them, with the reference density.
+            const SphPair<Real, Dim> P{b, fluid_b, r_ab, r2, r, grad, A.v - p.vel[b], fluid_b ? p.rho[b] : rho0};
+            viscosity_term.before_momentum(viscosity_state, sums, P, A);
+            wall_term.before_momentum(wall_state, sums, P, A);
+            diffusion_term.before_momentum(diffusion_state, sums, P, A);
+            if (fluid_b)
             {
-                const Real r = sqrt(r2);
-                const Vec<Real, Dim> grad = r_ab * kernel.grad_factor(r);
-                // Walls enter only the terms that sum over them, with the reference density.
-                const SphPair<Real, Dim> P{b, fluid_b, r_ab, r2, r, grad, A.v - p.vel[b], fluid_b ? p.rho[b] : rho0};
-                viscosity_term.before_momentum(viscosity_state, sums, P, A);
-                wall_term.before_momentum(wall_state, sums, P, A);
-                diffusion_term.before_momentum(diffusion_state, sums, P, A);
-                if (fluid_b)
+                sums.drho += m * dot(P.v_ab, grad);
+                const Real pb_term = prm.eos.pressure(P.rho_b) / (P.rho_b * P.rho_b);
+                Real pi = Real(0);
+                if constexpr (Visc::artificial)
                 {
-                    sums.drho += m * dot(P.v_ab, grad);
-                    const Real pb_term = prm.eos.pressure(P.rho_b) / (P.rho_b * P.rho_b);
-                    Real pi = Real(0);
-                    if constexpr (Visc::artificial)
-                    {
-                        ArtificialViscosity<Real> visc = prm.viscosity;
-                        visc.alpha = viscosity_term.pair_alpha(viscosity_state, b, visc.alpha);
-                        pi = visc.pi_ab(dot(P.v_ab, r_ab), r2,
-                                        Real(0.5) * (A.sound_speed + prm.eos.sound_speed(P.rho_b)),
-                                        Real(0.5) * (rho_a + P.rho_b));
-                    }
-                    sums.acc -= grad * (m * (A.pressure_term + pb_term + pi));
-                    diffusion_term.after_momentum(diffusion_state, sums, P, A);
-                    viscosity_term.after_momentum(viscosity_state, sums, P, A);
-                    wall_term.after_momentum(wall_state, sums, P, A);
+                    ArtificialViscosity<Real> visc = prm.viscosity;
+                    visc.alpha = viscosity_term.pair_alpha(viscosity_state, b, visc.alpha);
+                    pi = visc.pi_ab(dot(P.v_ab, r_ab), r2, Real(0.5) * (A.sound_speed + prm.eos.sound_speed(P.rho_b)),
+                                    Real(0.5) * (rho_a + P.rho_b));
                 }
+                sums.acc -= grad * (m * (A.pressure_term + pb_term + pi));
+                diffusion_term.after_momentum(diffusion_state, sums, P, A);
+                viscosity_term.after_momentum(viscosity_state, sums, P, A);
+                wall_term.after_momentum(wall_state, sums, P, A);
             }
-            if (!fluid_b)
-            {
-                const Real f = prm.wall.factor(r2);
-                sums.acc += r_ab * f;
-                const WallPair<Real, Dim> W{b, r_ab, r2, f};
-                wall_term.wall_pair(wall_state, sums, W, A);
-                viscosity_term.wall_pair(viscosity_state, sums, W, A);
-                diffusion_term.wall_pair(diffusion_state, sums, W, A);
-            }
+        };
+        // The wall push (and what a term adds per wall particle): zero beyond r0.
+        auto wall_pair = [&](Index b, const Vec<Real, Dim>& r_ab, Real r2) {
+            const Real f = prm.wall.factor(r2);
+            sums.acc += r_ab * f;
+            const WallPair<Real, Dim> W{b, r_ab, r2, f};
+            wall_term.wall_pair(wall_state, sums, W, A);
+            viscosity_term.wall_pair(viscosity_state, sums, W, A);
+            diffusion_term.wall_pair(diffusion_state, sums, W, A);
+        };
+        // The fluid first (no kind to load: the grid keeps the walls in a block of their own), then the walls,
+        // searched only within r0 unless a term sums over them (a wall thread, or a wall candidate in the fluid's
+        // 2h sweep, costs nothing).
+        grid.for_each_fluid_neighbour(A.x, [&](Index b, const Vec<Real, Dim>& r_ab, Real r2) {
+            if (b != a)
+                sph_pair(b, r_ab, r2, true);
         });
+        if constexpr (walls_in_sph_sums)
+            grid.for_each_wall_neighbour(A.x, [&](Index b, const Vec<Real, Dim>& r_ab, Real r2) {
+                sph_pair(b, r_ab, r2, false);
+                wall_pair(b, r_ab, r2);
+            });
+        else
+            grid.with_support(prm.wall.r0).for_each_wall_neighbour(A.x, wall_pair);
         wall_term.finish(wall_state, sums, A);
         diffusion_term.finish(diffusion_state, sums, A);
         viscosity_term.finish(viscosity_state, sums, A);

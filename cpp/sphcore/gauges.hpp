@@ -113,9 +113,8 @@ void sample_probes(const ParticleView<Real, Dim>& p, const GridView<Real, Dim>& 
             double s0 = 0, sp = 0, sv[Dim];
             for (int d = 0; d < Dim; ++d)
                 sv[d] = 0;
-            grid.for_each_neighbour(probes[k], [&](Index b, const Vec<Real, Dim>&, Real r2) {
-                if (p.kind[b] == Kind::Wall)
-                    return; // fluid and halo copies: a domain reads a probe in its slab as the undivided run does
+            // fluid and halo copies: a domain reads a probe in its slab as the undivided run does
+            grid.for_each_fluid_neighbour(probes[k], [&](Index b, const Vec<Real, Dim>&, Real r2) {
                 const double vw = double(mass / p.rho[b]) * double(w.W(sqrt(r2)));
                 s0 += vw;
                 sp += vw * double(eos.pressure(p.rho[b]));
@@ -160,7 +159,7 @@ Vec<double, Dim> sample_patch(const ParticleView<Real, Dim>& p, const GridView<R
                 if (p.pos[b][d] < lo[d] || p.pos[b][d] > hi[d])
                     return f;
             // r = x_b - x_a: the push on fluid a is mass factor (x_a - x_b), so its reaction on b is mass factor r.
-            grid.for_each_neighbour(p.pos[b], [&](Index a, const Vec<Real, Dim>& r, Real r2) {
+            grid.for_each_fluid_neighbour(p.pos[b], [&](Index a, const Vec<Real, Dim>& r, Real r2) {
                 if (p.kind[a] != Kind::Fluid)
                     return; // a domain's own fluid only: the patch's force is the sum over domains
                 const double factor = double(mass) * double(lj.factor(r2));

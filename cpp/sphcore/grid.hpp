@@ -25,6 +25,12 @@ template <class Real, int Dim> struct GridGeometry
     bool periodic[Dim];      ///< periodic axes
     Index total_cells;       ///< product of ncell
 
+    /// Binning keys: a fluid particle's (or a halo copy's) is its cell, a wall particle's total_cells + its
+    /// cell, and every particle outside the grid gets the last, 2 total_cells. The store then holds the fluid in
+    /// cell order, the walls in cell order after it, and what is outside at the back; the cell starts are two
+    /// blocks of total_cells (fluid, walls) and the outside bin's start and end.
+    SPHCORE_INLINE Index key_count() const { return 2 * total_cells + 1; }
+
     /// Cell coordinate of x along axis d, or -1 / ncell when outside a non-periodic axis.
     /// A point exactly on the upper face of a non-periodic domain belongs to the last cell.
     SPHCORE_INLINE int coordinate(Real x, int d) const
@@ -143,12 +149,16 @@ GridGeometry<Real, Dim> make_grid_geometry(const double* lo, const double* hi, d
     return g;
 }
 
-/// A read-only view of a binned particle set: the geometry, the start of each cell's particles, and the
-/// positions in cell order. Visit the neighbours of a point with for_each_neighbour.
+/// A read-only view of a binned particle set: the geometry, the start of each cell's particles (the fluid's
+/// block of cells, then the walls', GridGeometry::key_count), and the positions in cell order. Visit the
+/// neighbours of a point with for_each_neighbour (fluid, then walls), for_each_fluid_neighbour (fluid and halo
+/// copies) or for_each_wall_neighbour.
 template <class Real, int Dim> struct GridView
 {
     GridGeometry<Real, Dim> geometry;
-    const Index* cell_start; ///< total_cells + 2 entries: cell c holds [cell_start[c], cell_start[c+1])
+    /// 2 total_cells + 2 entries: the fluid of cell c is [cell_start[c], cell_start[c+1]), its walls
+    /// [cell_start[total_cells + c], cell_start[total_cells + c + 1])
+    const Index* cell_start;
     const Vec<Real, Dim>* pos;
     Real support2; ///< squared neighbour radius
     int reach;     ///< cells visited on each side: the support spans this many cells
@@ -158,84 +168,27 @@ template <class Real, int Dim> struct GridView
     Real clip;
 
     /// Calls f(j, r_ij, r2) for every particle j with |r_ij|^2 < support2, where r_ij = x - pos[j] is the
-    /// minimum-image displacement. Includes the query particle itself (r2 = 0) when x is its position.
-    /// Visits the cells of the (2 reach + 1)^d block around x that come nearer to x than `clip`: per row of
-    /// cells along x, the row is skipped when its box is beyond the clip radius, else its cells are cut to those
-    /// within it, found by comparing squared gaps (spheric-2 at reach 2: 291 candidates per fluid particle instead
-    /// of 451). The neighbours come in the same order whatever the clip and the loop's inner shape (visit_range), so
-    /// every sum over them is the same to the bit.
+    /// minimum-image displacement: the fluid (and halo copies) first, then the walls. Includes the query particle
+    /// itself (r2 = 0) when x is its position. Visits the cells of the (2 reach + 1)^d block around x that come
+    /// nearer to x than `clip`: per row of cells along x, the row is skipped when its box is beyond the clip
+    /// radius, else its cells are cut to those within it, found by comparing squared gaps (spheric-2 at reach 2:
+    /// 291 candidates per fluid particle instead of 451). The neighbours of each block come in the same order
+    /// whatever the clip and the loop's inner shape (visit_range), so every sum over them is the same to the bit.
     template <class F> SPHCORE_INLINE void for_each_neighbour(const Vec<Real, Dim>& x, F&& f) const
     {
-        const GridGeometry<Real, Dim>& g = geometry;
-        bool periodic = false;
-        for (int d = 0; d < Dim; ++d)
-            periodic = periodic || g.periodic[d];
-        int centre[Dim];
-        Real t[Dim]; // where x lies in its centre cell, in cells (outside [0, 1) where clamped to a border cell)
-        for (int d = 0; d < Dim; ++d)
-        {
-            // Points that moved slightly out of a non-periodic grid since binning look in the border cells.
-            int c = g.coordinate(x[d], d);
-            centre[d] = c < 0 ? 0 : (c >= g.ncell[d] ? g.ncell[d] - 1 : c);
-            const Real u = (x[d] - g.lo[d]) * g.inv_cell[d];
-            t[d] = g.periodic[d] ? u - floor(u) : u - Real(centre[d]);
-        }
-        const Real clip2 = clip * clip;
-        const int R = reach;
-        const int z_span = Dim == 3 ? R : 0;
-        for (int dz = -z_span; dz <= z_span; ++dz)
-        {
-            Index plane = 0;
-            Real gz2 = Real(0);
-            if (Dim == 3)
-            {
-                int cz = centre[Dim - 1] + dz;
-                if (g.periodic[Dim - 1])
-                    cz = (cz + g.ncell[Dim - 1]) % g.ncell[Dim - 1];
-                else if (cz < 0 || cz >= g.ncell[Dim - 1])
-                    continue;
-                plane = static_cast<Index>(cz) * g.ncell[1];
-                const Real gz = gap(t[Dim - 1], dz) * g.cell[Dim - 1];
-                gz2 = gz * gz;
-            }
-            for (int dy = -R; dy <= R; ++dy)
-            {
-                int cy = centre[1] + dy;
-                if (g.periodic[1])
-                    cy = (cy + g.ncell[1]) % g.ncell[1];
-                else if (cy < 0 || cy >= g.ncell[1])
-                    continue;
-                const Real gy = gap(t[1], dy) * g.cell[1];
-                const Real rest = clip2 - gz2 - gy * gy;
-                if (rest <= Real(0))
-                    continue; // the whole row is beyond the clip radius
-                // the row's cells nearer than the clip radius (infinite: the whole row), found by comparing their
-                // squared gaps along x with what is left of the clip radius squared: no square root or floor
-                int k0 = -R, k1 = R;
-                while (k0 < 0 && !(square(gap(t[0], k0) * g.cell[0]) < rest))
-                    ++k0;
-                while (k1 > 0 && !(square(gap(t[0], k1) * g.cell[0]) < rest))
-                    --k1;
-                const Index row_base = (plane + cy) * g.ncell[0];
-                const int x0 = centre[0] + k0, x1 = centre[0] + k1;
-                if (!g.periodic[0] || (x0 >= 0 && x1 < g.ncell[0]))
-                {
-                    // One contiguous range for the whole row.
-                    const int a = x0 < 0 ? 0 : x0;
-                    const int b = x1 >= g.ncell[0] ? g.ncell[0] - 1 : x1;
-                    if (a <= b)
-                        visit_range(cell_start[row_base + a], cell_start[row_base + b + 1], x, periodic, f);
-                }
-                else
-                {
-                    for (int dx = k0; dx <= k1; ++dx)
-                    {
-                        const int cx = (centre[0] + dx + g.ncell[0]) % g.ncell[0];
-                        visit_range(cell_start[row_base + cx], cell_start[row_base + cx + 1], x, periodic, f);
-                    }
-                }
-            }
-        }
+        const Query q = query(x);
+        visit_block(q, cell_start, f);
+        visit_block(q, cell_start + geometry.total_cells, f);
+    }
+    /// The same over the fluid and the halo copies of other domains' fluid alone.
+    template <class F> SPHCORE_INLINE void for_each_fluid_neighbour(const Vec<Real, Dim>& x, F&& f) const
+    {
+        visit_block(query(x), cell_start, f);
+    }
+    /// The same over the wall particles alone (with_support narrows it to a wall force's reach).
+    template <class F> SPHCORE_INLINE void for_each_wall_neighbour(const Vec<Real, Dim>& x, F&& f) const
+    {
+        visit_block(query(x), cell_start + geometry.total_cells, f);
     }
 
     /// The same view for a smaller neighbour radius (the clip shrinks by as much).
@@ -262,6 +215,100 @@ template <class Real, int Dim> struct GridView
 
   private:
     static SPHCORE_INLINE Real square(Real x) { return x * x; }
+
+    /// Where a query point lies: its centre cell, where it lies in that cell (in cells; outside [0, 1) where
+    /// clamped to a border cell), and the cells on each side per axis that can come within the clip radius.
+    struct Query
+    {
+        Vec<Real, Dim> x;
+        int centre[Dim];
+        Real t[Dim];
+        int reach[Dim];
+        bool periodic;
+    };
+
+    SPHCORE_INLINE Query query(const Vec<Real, Dim>& x) const
+    {
+        const GridGeometry<Real, Dim>& g = geometry;
+        Query q;
+        q.x = x;
+        q.periodic = false;
+        for (int d = 0; d < Dim; ++d)
+        {
+            q.periodic = q.periodic || g.periodic[d];
+            // Points that moved slightly out of a non-periodic grid since binning look in the border cells.
+            const int c = g.coordinate(x[d], d);
+            q.centre[d] = c < 0 ? 0 : (c >= g.ncell[d] ? g.ncell[d] - 1 : c);
+            const Real u = (x[d] - g.lo[d]) * g.inv_cell[d];
+            q.t[d] = g.periodic[d] ? u - floor(u) : u - Real(q.centre[d]);
+            // A cell k cells away lies at least |k| - 1 cells from the point, so beyond ceil(clip / cell) cells no
+            // cell comes within the clip (a narrow view, as the walls' within r0, visits 3 rows per axis, not 5).
+            const Real cells = clip * g.inv_cell[d];
+            q.reach[d] = cells < Real(reach) ? static_cast<int>(ceil(cells)) : reach;
+        }
+        return q;
+    }
+
+    /// The cells of one block (the fluid's or the walls' cell starts) around the query.
+    template <class F> SPHCORE_INLINE void visit_block(const Query& q, const Index* start, F& f) const
+    {
+        const GridGeometry<Real, Dim>& g = geometry;
+        const Real clip2 = clip * clip;
+        const int z_span = Dim == 3 ? q.reach[Dim - 1] : 0;
+        for (int dz = -z_span; dz <= z_span; ++dz)
+        {
+            Index plane = 0;
+            Real gz2 = Real(0);
+            if (Dim == 3)
+            {
+                int cz = q.centre[Dim - 1] + dz;
+                if (g.periodic[Dim - 1])
+                    cz = (cz + g.ncell[Dim - 1]) % g.ncell[Dim - 1];
+                else if (cz < 0 || cz >= g.ncell[Dim - 1])
+                    continue;
+                plane = static_cast<Index>(cz) * g.ncell[1];
+                const Real gz = gap(q.t[Dim - 1], dz) * g.cell[Dim - 1];
+                gz2 = gz * gz;
+            }
+            for (int dy = -q.reach[1]; dy <= q.reach[1]; ++dy)
+            {
+                int cy = q.centre[1] + dy;
+                if (g.periodic[1])
+                    cy = (cy + g.ncell[1]) % g.ncell[1];
+                else if (cy < 0 || cy >= g.ncell[1])
+                    continue;
+                const Real gy = gap(q.t[1], dy) * g.cell[1];
+                const Real rest = clip2 - gz2 - gy * gy;
+                if (rest <= Real(0))
+                    continue; // the whole row is beyond the clip radius
+                // the row's cells nearer than the clip radius (infinite: the whole row), found by comparing their
+                // squared gaps along x with what is left of the clip radius squared: no square root or floor
+                int k0 = -q.reach[0], k1 = q.reach[0];
+                while (k0 < 0 && !(square(gap(q.t[0], k0) * g.cell[0]) < rest))
+                    ++k0;
+                while (k1 > 0 && !(square(gap(q.t[0], k1) * g.cell[0]) < rest))
+                    --k1;
+                const Index row_base = (plane + cy) * g.ncell[0];
+                const int x0 = q.centre[0] + k0, x1 = q.centre[0] + k1;
+                if (!g.periodic[0] || (x0 >= 0 && x1 < g.ncell[0]))
+                {
+                    // One contiguous range for the whole row.
+                    const int a = x0 < 0 ? 0 : x0;
+                    const int b = x1 >= g.ncell[0] ? g.ncell[0] - 1 : x1;
+                    if (a <= b)
+                        visit_range(start[row_base + a], start[row_base + b + 1], q.x, q.periodic, f);
+                }
+                else
+                {
+                    for (int dx = k0; dx <= k1; ++dx)
+                    {
+                        const int cx = (q.centre[0] + dx + g.ncell[0]) % g.ncell[0];
+                        visit_range(start[row_base + cx], start[row_base + cx + 1], q.x, q.periodic, f);
+                    }
+                }
+            }
+        }
+    }
 
     /// How far (in cells) the cell `k` cells from the centre cell lies from a point at t in the centre cell.
     static SPHCORE_INLINE Real gap(Real t, int k)

@@ -86,8 +86,8 @@ template <class Real, int Dim> struct WallSumsOf
     {
         VecT sum = VecT::zero();
         double weight = 0;
-        grid.for_each_neighbour(p.pos[a], [&](Index b, const VecT& r_ab, Real) {
-            if (p.kind[b] != Kind::Wall || p.id[b] < base || p.id[b] - base >= count)
+        grid.for_each_wall_neighbour(p.pos[a], [&](Index b, const VecT& r_ab, Real) {
+            if (p.id[b] < base || p.id[b] - base >= count)
                 return;
             if (double(dot(normals[p.id[b] - base], n)) < 0.9)
                 return;
@@ -109,9 +109,7 @@ template <class Real, int Dim> struct WallSumsOf
         double phi = 0, nearest2 = 1e300;
         Index nearest = -1;
         VecT r_nearest = VecT::zero();
-        grid.for_each_neighbour(p.pos[a], [&](Index b, const VecT& r_ab, Real r2) {
-            if (p.kind[b] != Kind::Wall)
-                return;
+        grid.for_each_wall_neighbour(p.pos[a], [&](Index b, const VecT& r_ab, Real r2) {
             phi += lj.potential(double(r2));
             if (double(r2) < nearest2)
             {

@@ -4,8 +4,9 @@
 /// \file neighbour_grid.hpp
 /// \brief Binning of a particle store into the cell grid, written once for every backend.
 ///
-/// bin(): wrap periodic positions, compute each particle's cell (particles outside the grid get the extra bin
-/// total_cells, so they end up after all others), counting sort (per-thread histograms on the host, atomics on
+/// bin(): wrap periodic positions, key each particle by its cell (walls in a block of keys after the fluid's,
+/// particles outside the grid in the last key, so they end up after all others: GridGeometry::key_count),
+/// counting sort (per-thread histograms on the host, atomics on
 /// the GPU), optionally order each cell by id (deterministic mode), then reorder every field of the store.
 /// Alternatively the radix-sort path (kept to measure the method's claim that counting is faster).
 
@@ -29,7 +30,7 @@ enum class BinningMethod
 /// What a binning found.
 struct BinningStats
 {
-    Index inside = 0;  ///< particles inside the grid, now at the front of the store in cell order
+    Index inside = 0;  ///< particles inside the grid, now at the front of the store: the fluid, then the walls
     Index outside = 0; ///< particles outside the grid (or NaN), now at the back of the store
     Index nan = 0;     ///< particles whose position is NaN or infinite (counted among outside)
     Index out = 0;     ///< fluid particles beyond an outlet plane (counted among outside)
@@ -50,7 +51,7 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
             require(geometry.cell[d] * reach >= support * Real(1 - 1e-6),
                     "the cell side is smaller than the neighbour radius over cells per support: build the grid with "
                     "a cell size >= 2h / cells_per_support");
-        m_cell_start.resize(static_cast<std::size_t>(geometry.total_cells) + 2);
+        m_cell_start.resize(static_cast<std::size_t>(geometry.key_count()) + 1);
     }
 
     const Geometry& geometry() const { return m_geometry; }
@@ -84,7 +85,7 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
         // The keys and ranks are dead once perm is known: they live in the store's stage-start positions.
         Index* key = store.stage_start_scratch(2 * static_cast<std::size_t>(n));
         Index* rank = key + n;
-        const Index nkeys = g.total_cells + 1; // the last bin collects particles outside the grid
+        const Index nkeys = g.key_count(); // fluid cells, wall cells, and the last bin for what is outside
 
         // One loop (one parallel region or launch): wrap, key, and count what is not finite and what is beyond
         // an outlet.
@@ -101,8 +102,10 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
                     p.pos[i] = x;
                 }
                 // halo copies beyond an outlet go too (their owner drops the original), but only fluid is counted out
-                const bool beyond = outlets.count > 0 && p.kind[i] != Kind::Wall && outlets.beyond(x);
-                key[i] = beyond ? g.total_cells : g.cell_of(x);
+                const bool wall = p.kind[i] == Kind::Wall;
+                const bool beyond = outlets.count > 0 && !wall && outlets.beyond(x);
+                const Index cell = beyond ? g.total_cells : g.cell_of(x);
+                key[i] = cell == g.total_cells ? 2 * g.total_cells : (wall ? g.total_cells + cell : cell);
                 c[0] = finite ? 0 : 1;
                 c[1] = finite && beyond && p.kind[i] == Kind::Fluid ? 1 : 0;
                 return c;
@@ -142,7 +145,7 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
             order_cells_by_id(store, nkeys);
 
         Index last[2] = {0, 0};
-        copy_cell_start_entries(g.total_cells, last);
+        copy_cell_start_entries(2 * g.total_cells, last);
         stats.inside = last[0];
         stats.outside = n - stats.inside;
         return stats;
@@ -178,7 +181,8 @@ template <class Backend, class Real, int Dim> class NeighbourGrid
     /// The permutation of the last sort(): slot j takes what was in slot permutation()[j].
     const Index* permutation() const { return m_perm.data(); }
 
-    /// Start index of every cell (total_cells + 2 entries), on the backend.
+    /// Start index of every key (GridGeometry::key_count() + 1 entries: the fluid's cells, the walls', outside),
+    /// on the backend.
     const Buffer<Index, Backend>& cell_start() const { return m_cell_start; }
 
   private:

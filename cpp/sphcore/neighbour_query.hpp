@@ -19,7 +19,7 @@ struct NeighbourQueryResult
     std::vector<std::uint64_t> first, second; ///< id pairs (i, j), i != j, |x_i - x_j| < radius
     BinningStats stats;
     std::vector<std::uint64_t> order;     ///< ids in binned (cell) order
-    std::vector<std::int32_t> cell_start; ///< total_cells + 2 entries
+    std::vector<std::int32_t> cell_start; ///< 2 total_cells + 2 entries (GridGeometry::key_count)
 };
 
 /// Everything the query needs, in doubles; positions n x dim.
@@ -42,6 +42,11 @@ struct NeighbourQueryInput
     /// move, GridView::clip); with clip_rows false the whole block of cells is visited.
     const double* moved = nullptr;
     bool clip_rows = true;
+    /// Per row, nonzero for a wall particle (binned in the walls' block of cells after the fluid's), or null for
+    /// none. The walls are searched within wall_radius (0: radius), as the derivative pass searches them within
+    /// the wall force's reach; the fluid within radius.
+    const std::uint8_t* walls = nullptr;
+    double wall_radius = 0;
 };
 
 template <class Backend, int Dim> NeighbourQueryResult neighbour_query(const NeighbourQueryInput& in)
@@ -55,6 +60,9 @@ template <class Backend, int Dim> NeighbourQueryResult neighbour_query(const Nei
     ParticleStore<Backend, Real, Dim> store(in.n);
     std::vector<Vec<Real, Dim>> x(static_cast<std::size_t>(in.n));
     std::vector<Kind> kind(static_cast<std::size_t>(in.n), Kind::Fluid);
+    if (in.walls != nullptr)
+        for (Index i = 0; i < in.n; ++i)
+            kind[i] = in.walls[i] ? Kind::Wall : Kind::Fluid;
     for (Index i = 0; i < in.n; ++i)
         for (int d = 0; d < Dim; ++d)
             x[i][d] = in.pos[i * Dim + d];
@@ -89,6 +97,7 @@ template <class Backend, int Dim> NeighbourQueryResult neighbour_query(const Nei
         store.pos().copy_from_host(now.data(), now.size());
     }
     const GridView<Real, Dim> view = grid.view(store, in.clip_rows ? moved : -1.0);
+    const GridView<Real, Dim> walls = in.wall_radius > 0 ? view.with_support(Real(in.wall_radius)) : view;
     const ParticleView<Real, Dim> p = store.view();
 
     Buffer<Index, Backend> count(static_cast<std::size_t>(inside) + 1);
@@ -96,7 +105,9 @@ template <class Backend, int Dim> NeighbourQueryResult neighbour_query(const Nei
     parallel_for(
         Backend{}, inside, SPHCORE_LAMBDA(Index i) {
             Index k = 0;
-            view.for_each_neighbour(p.pos[i], [&](Index j, const Vec<Real, Dim>&, Real) { k += (j != i) ? 1 : 0; });
+            auto count_one = [&](Index j, const Vec<Real, Dim>&, Real) { k += (j != i) ? 1 : 0; };
+            view.for_each_fluid_neighbour(p.pos[i], count_one);
+            walls.for_each_wall_neighbour(p.pos[i], count_one);
             c[i] = k;
         });
     const Index total = exclusive_scan(Backend{}, c, c, inside);
@@ -106,14 +117,16 @@ template <class Backend, int Dim> NeighbourQueryResult neighbour_query(const Nei
     parallel_for(
         Backend{}, inside, SPHCORE_LAMBDA(Index i) {
             Index k = c[i];
-            view.for_each_neighbour(p.pos[i], [&](Index j, const Vec<Real, Dim>&, Real) {
+            auto write_one = [&](Index j, const Vec<Real, Dim>&, Real) {
                 if (j != i)
                 {
                     f[k] = p.id[i];
                     s[k] = p.id[j];
                     ++k;
                 }
-            });
+            };
+            view.for_each_fluid_neighbour(p.pos[i], write_one);
+            walls.for_each_wall_neighbour(p.pos[i], write_one);
         });
     result.first.resize(static_cast<std::size_t>(total));
     result.second.resize(static_cast<std::size_t>(total));

@@ -47,7 +47,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         const auto n = static_cast<std::size_t>(std::max<Index>(capacity, 16));
         const auto geometry =
             make_grid_geometry<Real, Dim>(c.lo, c.hi, 2 * c.h / c.cells_per_support, c.periodic, c.cells_per_support);
-        const auto cells = static_cast<std::size_t>(geometry.total_cells);
+        const auto keys = static_cast<std::size_t>(geometry.key_count());
         const std::size_t grid_scratch = n; // NeighbourGrid::ensure_scratch: exact the first time
         std::vector<MemoryItem> items = {
             {"store", "state: pos, vel, rho", n * (2 * sizeof(VecT) + sizeof(Real))},
@@ -55,7 +55,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
              n * (2 * sizeof(VecT) + sizeof(Real))},
             {"store", "id, kind", n * (sizeof(ParticleId) + sizeof(Kind))},
             {"grid", "permutation", sizeof(Index) * grid_scratch},
-            {"grid", "cell starts", sizeof(Index) * (cells + 2)},
+            {"grid", "cell starts (fluid, walls)", sizeof(Index) * (keys + 1)},
             {"solver", "derivatives: dv/dt, drho/dt", n * (sizeof(VecT) + sizeof(Real))},
         };
         if (traits.vorticity_alpha)
@@ -65,7 +65,7 @@ template <class Backend, class Real, int Dim> class SolverImpl final : public So
         if (walls > 0)
             items.push_back({"monitors", "wall normals", static_cast<std::size_t>(walls) * sizeof(VecT)});
         // the host's histograms live in the free stage-start velocities when they fit
-        const std::size_t sort = sort_scratch_bytes(Backend{}, n, static_cast<Index>(cells) + 1, n * sizeof(VecT));
+        const std::size_t sort = sort_scratch_bytes(Backend{}, n, static_cast<Index>(keys), n * sizeof(VecT));
         if (sort > 0)
             items.push_back({"scratch", "binning (histograms or CUB)", sort});
         const std::size_t reduce = reduce_scratch_bytes(Backend{}, std::max(sizeof(ParticleSums), sizeof(WallSums)));

@@ -119,17 +119,18 @@ def check_against_brute_force(pos, lo, hi, radius, periodic, backend, det, radix
     )
     # symmetric
     assert all((j, i) in got for i, j in got)
-    # order is a permutation of the ids; cell_start has total_cells + 2 non-decreasing entries
+    # order is a permutation of the ids; cell_start has 2 total_cells + 2 non-decreasing entries (the fluid's
+    # cells, the walls' (empty here), the outside bin)
     order = r["order"].astype(np.int64)
     assert sorted(order.tolist()) == list(range(n))
     cells = int(np.prod([expected_cells(hi[d] - lo[d], radius / cells, periodic[d]) for d in range(len(lo))]))
     cs = r["cell_start"]
-    assert len(cs) == cells + 2
+    assert len(cs) == 2 * cells + 2
     assert cs[0] == 0 and np.all(np.diff(cs) >= 0)
     assert r["inside"] + r["outside"] == n and r["nan"] == 0
-    assert cs[cells] == r["inside"]
+    assert cs[cells] == cs[2 * cells] == r["inside"]
     if det:
-        for c in range(cells + 1):
+        for c in range(2 * cells + 1):
             slice_ = order[cs[c] : cs[c + 1]]
             assert np.all(np.diff(slice_) > 0), f"cell {c} not ordered by id in deterministic mode"
     return r, expect
@@ -245,7 +246,7 @@ def test_all_points_in_one_cell(backend, dim, det, radix):
     assert len(expect) == 200 * 199  # everybody sees everybody
     # a grid of a single cell (radius larger than the domain)
     r, expect = check_against_brute_force(pos, lo, hi, 5.0, [False] * dim, backend, det, radix)
-    assert len(r["cell_start"]) == 1 + 2
+    assert len(r["cell_start"]) == 2 * 1 + 2
 
 
 @pytest.mark.parametrize("det,radix", VARIANTS)
@@ -346,6 +347,40 @@ def test_deterministic_order_repeats(backend, radix):
     # the pairs are still the brute-force ones, named by id
     rows = brute_force_pairs(pos, [0, 0, 0], [1, 1, 1], 0.05, [False] * 3)
     assert grid_pairs(a) == {(int(ids[i]), int(ids[j])) for i, j in rows}
+
+
+@pytest.mark.parametrize("det,radix", VARIANTS)
+@pytest.mark.parametrize("dim,periodic", [(2, False), (3, False), (3, True)])
+@pytest.mark.parametrize("cells", [1, 2, 3])
+def test_walls_in_their_own_block(backend, dim, periodic, cells, det, radix):
+    """Walls are binned after the fluid, in a block of cells of their own, and searched within their own radius
+    (the pass's r0): every particle's fluid neighbours within the radius and its walls within the wall radius,
+    nothing else, and the binned order is the fluid, then the walls, then what is outside."""
+    rng = np.random.default_rng(11 + dim + cells)
+    n = 1500
+    pos = rng.uniform(-0.05, 1.05, size=(n, dim))
+    walls = (rng.uniform(size=n) < 0.4).astype(np.uint8)
+    lo, hi, radius, wall_radius = [0.0] * dim, [1.0] * dim, 0.12, 0.035
+    per = [periodic] * dim
+    r = _core.neighbour_pairs(pos, lo, hi, radius, per, backend, det, radix, cells_per_support=cells,
+                              walls=walls, wall_radius=wall_radius)  # fmt: skip
+    fluid_pairs = brute_force_pairs(pos, lo, hi, radius, per)
+    wall_pairs = brute_force_pairs(pos, lo, hi, wall_radius, per)
+    expect = {(i, j) for i, j in fluid_pairs if not walls[j]} | {(i, j) for i, j in wall_pairs if walls[j]}
+    ties = brute_force_pairs(pos, lo, hi, radius * (1 + 1e-9), per) - brute_force_pairs(
+        pos, lo, hi, radius * (1 - 1e-9), per
+    )
+    got = grid_pairs(r)
+    assert not (expect - got - ties) and not (got - expect - ties)
+    assert len(expect) > 2 * n and any(walls[j] for _, j in expect)
+    order, cs = r["order"].astype(np.int64), r["cell_start"]
+    total = (len(cs) - 2) // 2
+    inside = r["inside"]
+    assert cs[2 * total] == inside and inside + r["outside"] == n
+    assert not walls[order[: cs[total]]].any() and walls[order[cs[total] : inside]].all()
+    if det:
+        for c in range(2 * total + 1):
+            assert np.all(np.diff(order[cs[c] : cs[c + 1]]) > 0)
 
 
 def test_counting_and_radix_agree_in_deterministic_mode(backend):

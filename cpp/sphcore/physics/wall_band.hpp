@@ -25,9 +25,8 @@ template <class Real, int Dim> struct WallBandMarker
     {
         bool wall = false;
         if (p.kind[i] != Kind::Wall) // fluid and halo copies alike, so a domain marks its halos as their owner does
-            grid.for_each_neighbour(p.pos[i], [&](Index j, const Vec<Real, Dim>&, Real r2) {
-                wall = wall || (p.kind[j] == Kind::Wall && r2 < radius2);
-            });
+            grid.for_each_wall_neighbour(p.pos[i],
+                                         [&](Index, const Vec<Real, Dim>&, Real r2) { wall = wall || r2 < radius2; });
         band[i] = wall ? 1 : 0;
     }
 };
