@@ -92,7 +92,10 @@ template <class Real, int Dim> struct SectionSumsOf
 /// it), the section's bed and (3D) width, and the gate law U = clamp(u + K (level - eta), 0, u_max) with
 /// K = gain sqrt(g / (eta - bed)): u, the mean velocity through the section, is what the zone must carry at
 /// steady flow, so the level settles where it is imposed; above it U grows and the water drains, below it U falls
-/// to zero and the water is held back.
+/// to zero and the water is held back. u_max = max(u, 0) + 2 sqrt(g (eta - bed)): the correction is bounded by
+/// twice the long-wave speed, but never so that the gate carries less than what arrives (a supercritical jet
+/// leaving a flip bucket at 15 m/s into a tailwater 2.9 m deep, where 2 sqrt(g d) is 10.6 m/s: the gate would
+/// hold it back and the water would back up into the conduit).
 struct LevelControl
 {
     /// The defaults of a level outlet for kernel half-width h and spacing dx: the zone, 2h + dx, gives the fluid
@@ -124,7 +127,7 @@ struct LevelControl
         const double u = sums[0] > 0 ? sums[1] / sums[0] : 0.0;
         const double depth = std::max(target - bed, dx);
         const double k = gain * std::sqrt(g / depth);
-        velocity = std::min(std::max(u + k * (level - target), 0.0), 2.0 * std::sqrt(g * depth));
+        velocity = std::min(std::max(u + k * (level - target), 0.0), std::max(u, 0.0) + 2.0 * std::sqrt(g * depth));
         return velocity;
     }
 };

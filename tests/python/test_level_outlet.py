@@ -114,3 +114,27 @@ def test_a_3d_channel_keeps_its_level(tmp_path):
     g = gauge_rows(tmp_path)
     level = g["outlet_tailgate_level_m"][g["t_s"] >= 0.3]
     assert abs(level.mean() - 0.05) < 0.5 * dx
+
+
+def test_a_supercritical_stream_passes_the_gate(tmp_path):
+    """Issue 28: a stream at U = 1.5 m/s, 2 cm deep (F = 3.4) reaching a tailgate held at its own depth. The gate
+    must carry what arrives, 1.5 m/s, above twice the long-wave speed 2 sqrt(g d) = 0.89 m/s that capped it before
+    (the water piled up at the gate until particles were lost): the level at the gate within dx/2 of 2 cm, the
+    discharge through the section the inlet's, nothing lost."""
+    scene, record = run(
+        tmp_path,
+        dx=0.004,
+        inflow_depth=0.02,
+        initial_depth=0.02,
+        inflow_velocity=1.5,
+        tailwater_level=0.02,
+        t_end=1.0,
+        steady_from=0.5,
+    )
+    v = record["validation"]
+    assert abs(v["level_gate_error_over_dx"]) < 0.5, v
+    assert abs(v["Q_error"]) < 0.03, v
+    g = gauge_rows(tmp_path)
+    gate = g["outlet_tailgate_gate_m_s"][g["t_s"] >= 0.5]
+    assert gate.mean() > 1.5 * 2.0 * np.sqrt(9.81 * 0.02)  # what arrives, well above the old cap of 0.89 m/s
+    assert 1.2 < gate.mean() < 1.8

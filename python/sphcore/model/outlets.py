@@ -12,7 +12,8 @@ vertical coordinate) keeps the water surface at its section at that level (a tai
 the zone of length `zone` (default 2h + dx) beyond the plane carries its fluid along the normal at a gate
 velocity U set at every step, and the plane at the zone's end removes it (counted as particles_out). U is the
 mean velocity through the section plus gain sqrt(g / depth) x (measured level - imposed level), at least 0 (the
-water is held back) and at most 2 sqrt(g depth); the level is measured from the fluid in a slab of width
+water is held back) and at most the mean velocity plus 2 sqrt(g depth) (so a supercritical flow arriving faster
+than 2 sqrt(g depth) still leaves); the level is measured from the fluid in a slab of width
 `slab` (default 4h, at least 4 dx) upstream of the plane: its volume over the slab's plan area above the bed
 (cpp/sphcore/outlets.hpp). `bed` (the section's bed elevation) and, in 3D, `width` (the section's width) default
 to the initial fluid's in the slab.
