@@ -42,6 +42,10 @@
 #   calibrated in 3D (friction-channel-3d, 9 m wide) with a 133 s confirmation, then Nagore with the conduit full;
 #   nagwall: the same module, Nagore at 378 m^3/s with the conduit empty and walls every 0.2 dx (its default dx/2
 #   drowned the conduit at 0.5 m, docs/spillway.md), probed, then the 3D gallery's 133 s confirmation;
+#   walls: the same module, issue 23's walls in their own block: the grid and parity tests on CUDA, passes of one
+#   state of this tree and of d06adb8 (.devbuild/base/, its module in .devbuild/base312/) alternately, at
+#   DualSPHysics' settings and with the minimal set, then spheric-2's throughput while time is left;
+#   gate: the same module, Nagore at 378 m^3/s with the conduit empty and issue 28's gate cap, probed;
 #   combo: clip's passes, the CPU pass on 16 and 4 host threads (static split against chunks to free threads),
 #   Nagore with the conduit empty, the CPU's 3D gallery friction run for 133 s, then clip's throughput while time
 #   is left (one call).
@@ -82,7 +86,8 @@ TARGET=()
   && TARGET=(_core)
 t0=$(date +%s)
 if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MODE" = nagbox ] || [ "$MODE" = nagvisc ] \
-  || [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ] || [ "$MODE" = nagwall ]; then
+  || [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ] || [ "$MODE" = nagwall ] \
+  || [ "$MODE" = walls ] || [ "$MODE" = gate ]; then
   # No build on the machine: the module comes prebuilt for its Python 3.12 (built here with nvcc, the two sets
   # wendland:artificial:lj[:delta], carried in .devbuild/cuda312/), with the wheels of .whl/ (meshio, Dask).
   # owed: the Nagore spillway at 0.5 m for the four discharges side by side (issue 28), then the ensembles'
@@ -235,11 +240,40 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
     done
     snap
   }
+  # issue 23's walls in their own block of the grid: passes of one state (spheric-2, dx 0.0085 m, t = 0.05 s) of
+  # this tree and of the tree before it (d06adb8: its python/ and benchmarks/ with its module, carried in
+  # .devbuild/base/), one process each, alternately: walls_ab SETS TURNS (SETS dsph or minimal)
+  walls_ab() {
+    local sets=$1 turns=$2 extra=() turn tree
+    [ $sets = dsph ] && extra=("${DSPH[@]}")
+    for turn in $(seq "$turns"); do
+      for tree in "$PWD/.devbuild/base" "$PWD"; do
+        [ "$(left)" -gt 75 ] || return 0
+        echo "== passes, spheric-2 at dx 0.0085 m, t = 0.05 s, $sets, $tree (turn $turn)"
+        PYTHONPATH=$tree/python:/tmp/site timeout $(( $(left) - 30 )) python3 "$tree/benchmarks/pass_ab.py" \
+          --backend cuda --dx 0.0085 --at 0.05 --passes 40 "${extra[@]}" --variant clip_rows=true 2>&1 \
+          | tail -1 | sed "s|^|$sets $turn ${tree##*/} |" | tee -a "$OUT/walls_ab.log"
+      done
+    done
+    snap
+  }
+  if [ "$MODE" = walls ]; then
+    rm -f .devbuild/base/python/sphcore/_core*.so && cp .devbuild/base312/_core*.so .devbuild/base/python/sphcore/
+    echo "== the grid's and the parity tests on CUDA"
+    timeout $(( $(left) - 10 )) python3 -m pytest tests/python/test_grid.py tests/python/test_parity.py -q \
+      -p no:cacheprovider 2>&1 | tail -4 | tee "$OUT/tests.log"
+    snap
+    walls_ab dsph 2; walls_ab minimal 1; clip_throughput
+  fi
+  # issue 28's gate cap (outlets.hpp: what arrives plus twice the long-wave speed): Nagore at 378 m^3/s with the
+  # conduit empty and the default walls (dx/2), probed
+  if [ "$MODE" = gate ]; then nagore_probed empty 420; fi
   if [ "$MODE" = clip ]; then clip_passes; clip_throughput; fi
   if [ "$MODE" = nagempty ]; then nagore_probed empty 250; gallery_friction; nagore_probed full 150; fi
   if [ "$MODE" = combo ]; then clip_passes; cpu_threads; nagore_probed empty 170; gallery_confirm; clip_throughput; fi
   if [ "$MODE" = nagwall ]; then nagore_probed empty 330 wall_dx_over_dx=0.2; gallery_confirm; fi
-  if [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ] || [ "$MODE" = nagwall ]; then
+  if [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ] || [ "$MODE" = nagwall ] \
+    || [ "$MODE" = walls ] || [ "$MODE" = gate ]; then
     echo "== done $(( $(date +%s) - t0 )) s"; exit 0
   fi
   if [ "$MODE" = owed2 ]; then
