@@ -45,7 +45,8 @@
 #   walls: the same module, issue 23's walls in their own block: the grid and parity tests on CUDA, passes of one
 #   state of this tree and of d06adb8 (.devbuild/base/, its module in .devbuild/base312/) alternately, at
 #   DualSPHysics' settings and with the minimal set, then spheric-2's throughput while time is left;
-#   gate: the same module, Nagore at 378 m^3/s with the conduit empty and issue 28's gate cap, probed;
+#   gate: the same module, Nagore at 378 m^3/s with the conduit empty and issue 28's gate cap, probed; gatewall: the
+#   same with walls every 0.2 dx;
 #   combo: clip's passes, the CPU pass on 16 and 4 host threads (static split against chunks to free threads),
 #   Nagore with the conduit empty, the CPU's 3D gallery friction run for 133 s, then clip's throughput while time
 #   is left (one call).
@@ -87,7 +88,7 @@ TARGET=()
 t0=$(date +%s)
 if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MODE" = nagbox ] || [ "$MODE" = nagvisc ] \
   || [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ] || [ "$MODE" = nagwall ] \
-  || [ "$MODE" = walls ] || [ "$MODE" = gate ]; then
+  || [ "$MODE" = walls ] || [ "$MODE" = gate ] || [ "$MODE" = gatewall ]; then
   # No build on the machine: the module comes prebuilt for its Python 3.12 (built here with nvcc, the two sets
   # wendland:artificial:lj[:delta], carried in .devbuild/cuda312/), with the wheels of .whl/ (meshio, Dask).
   # owed: the Nagore spillway at 0.5 m for the four discharges side by side (issue 28), then the ensembles'
@@ -268,12 +269,14 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
   # issue 28's gate cap (outlets.hpp: what arrives plus twice the long-wave speed): Nagore at 378 m^3/s with the
   # conduit empty and the default walls (dx/2), probed
   if [ "$MODE" = gate ]; then nagore_probed empty 420; fi
+  # ... and with walls every 0.2 dx
+  if [ "$MODE" = gatewall ]; then nagore_probed empty 480 wall_dx_over_dx=0.2; fi
   if [ "$MODE" = clip ]; then clip_passes; clip_throughput; fi
   if [ "$MODE" = nagempty ]; then nagore_probed empty 250; gallery_friction; nagore_probed full 150; fi
   if [ "$MODE" = combo ]; then clip_passes; cpu_threads; nagore_probed empty 170; gallery_confirm; clip_throughput; fi
   if [ "$MODE" = nagwall ]; then nagore_probed empty 330 wall_dx_over_dx=0.2; gallery_confirm; fi
   if [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ] || [ "$MODE" = nagwall ] \
-    || [ "$MODE" = walls ] || [ "$MODE" = gate ]; then
+    || [ "$MODE" = walls ] || [ "$MODE" = gate ] || [ "$MODE" = gatewall ]; then
     echo "== done $(( $(date +%s) - t0 )) s"; exit 0
   fi
   if [ "$MODE" = owed2 ]; then
