@@ -46,7 +46,9 @@
 #   state of this tree and of d06adb8 (.devbuild/base/, its module in .devbuild/base312/) alternately, at
 #   DualSPHysics' settings and with the minimal set, then spheric-2's throughput while time is left;
 #   gate: the same module, Nagore at 378 m^3/s with the conduit empty and issue 28's gate cap, probed; gatewall: the
-#   same with walls every 0.2 dx;
+#   same with walls every 0.2 dx; nagset: the same with the settings of NAGORE_SETS for NAGORE_WALL s;
+#   capacity: the same module, Nagore at 466, 244 and 335 m^3/s (conduit empty, walls every 0.2 dx) to t = 80 s
+#   each, probed, then 378 m^3/s with the conduit full while time is left;
 #   combo: clip's passes, the CPU pass on 16 and 4 host threads (static split against chunks to free threads),
 #   Nagore with the conduit empty, the CPU's 3D gallery friction run for 133 s, then clip's throughput while time
 #   is left (one call).
@@ -88,7 +90,7 @@ TARGET=()
 t0=$(date +%s)
 if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MODE" = nagbox ] || [ "$MODE" = nagvisc ] \
   || [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ] || [ "$MODE" = nagwall ] \
-  || [ "$MODE" = walls ] || [ "$MODE" = gate ] || [ "$MODE" = gatewall ]; then
+  || [ "$MODE" = walls ] || [ "$MODE" = gate ] || [ "$MODE" = gatewall ] || [ "$MODE" = nagset ] || [ "$MODE" = capacity ]; then
   # No build on the machine: the module comes prebuilt for its Python 3.12 (built here with nvcc, the two sets
   # wendland:artificial:lj[:delta], carried in .devbuild/cuda312/), with the wheels of .whl/ (meshio, Dask).
   # owed: the Nagore spillway at 0.5 m for the four discharges side by side (issue 28), then the ensembles'
@@ -271,12 +273,29 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
   if [ "$MODE" = gate ]; then nagore_probed empty 420; fi
   # ... and with walls every 0.2 dx
   if [ "$MODE" = gatewall ]; then nagore_probed empty 480 wall_dx_over_dx=0.2; fi
+  # ... with the settings of NAGORE_SETS (KEY=VALUE ...) for NAGORE_WALL s
+  # shellcheck disable=SC2086
+  if [ "$MODE" = nagset ]; then nagore_probed empty "${NAGORE_WALL:-200}" $NAGORE_SETS; fi
+  # issue 28's capacity curve: the other three discharges as the 378 m^3/s run that settled (conduit empty at the
+  # start, walls every 0.2 dx, the new gate cap) to t = 80 s each, probed, then 378 m^3/s with the conduit full
+  if [ "$MODE" = capacity ]; then
+    for q in 466 244 335; do
+      [ "$(left)" -gt 110 ] || break
+      echo "== nagore $q at 0.5 m, conduit empty, walls every 0.2 dx, to t = 80 s"
+      nagore cap-$q $(( $(left) - 20 < 170 ? $(left) - 20 : 170 )) discharge=$q conduit=empty wall_dx_over_dx=0.2 \
+        t_end=80 output_interval=10 checkpoint_wall_interval=60
+      timeout 40 python3 -m sphcore probe "/tmp/nagore-cap-$q" --gauges examples/nagore/conduit_gauges.json \
+        --out "$OUT/nagore-cap-$q/probe" > "$OUT/nagore-cap-$q/probe.log" 2>&1; tail -1 "$OUT/nagore-cap-$q/probe.log"
+      snap
+    done
+    nagore_probed full $(( $(left) - 60 )) wall_dx_over_dx=0.2 t_end=80
+  fi
   if [ "$MODE" = clip ]; then clip_passes; clip_throughput; fi
   if [ "$MODE" = nagempty ]; then nagore_probed empty 250; gallery_friction; nagore_probed full 150; fi
   if [ "$MODE" = combo ]; then clip_passes; cpu_threads; nagore_probed empty 170; gallery_confirm; clip_throughput; fi
   if [ "$MODE" = nagwall ]; then nagore_probed empty 330 wall_dx_over_dx=0.2; gallery_confirm; fi
   if [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ] || [ "$MODE" = nagwall ] \
-    || [ "$MODE" = walls ] || [ "$MODE" = gate ] || [ "$MODE" = gatewall ]; then
+    || [ "$MODE" = walls ] || [ "$MODE" = gate ] || [ "$MODE" = gatewall ] || [ "$MODE" = nagset ] || [ "$MODE" = capacity ]; then
     echo "== done $(( $(date +%s) - t0 )) s"; exit 0
   fi
   if [ "$MODE" = owed2 ]; then

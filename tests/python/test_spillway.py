@@ -185,3 +185,38 @@ def test_the_empty_conduit_start_fills_only_the_tail():
     tail = below & (x > d["lip_x_m"])
     assert np.count_nonzero(tail) > 20 and z[tail].max() < scene.params["tailwater_m"] - d["datum_m"]
     assert np.count_nonzero(z > z_floor) > 1000  # the reservoir
+
+
+def test_the_capacity_curve_of_finished_runs(tmp_path):
+    """examples/nagore/capacity.py on two synthetic runs: one whose discharges come within 2 % of the inflow from
+    30 s on (settled at the end of its first 20 s window within the band, 50 s) and one that never does; the level
+    over the last 20 s, the head over the crest and USBR's level for the same discharge; capacity.csv and the plot."""
+    import csv
+    import json
+
+    spec = importlib.util.spec_from_file_location("nagore_capacity", ROOT / "examples" / "nagore" / "capacity.py")
+    cap = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(cap)
+    t = np.arange(0.0, 80.01, 0.5)
+    datum = 563.77
+    for name, q, rise in (("settled", 378.0, 30.0), ("rising", 466.0, 1e9)):
+        run = tmp_path / name
+        run.mkdir()
+        ramp = np.where(t < rise, 0.5 * q * t / rise, q * (1 + 0.01 * np.sin(t)))  # within 1 % from `rise` on
+        level = 27.5 + (0.0 if rise < 100 else 0.02 * t)  # local z; the second still rising
+        cols = {"t_s": t, "level_reservoir_m": level + 0 * t, "q_shaft_m3s": ramp, "q_gallery_m3s": ramp,
+                "outlet_tailwater_level_m": 9.0 + 0 * t}  # fmt: skip
+        np.savetxt(run / "gauges.csv", np.column_stack(list(cols.values())), delimiter=",", header=",".join(cols),
+                   comments="")  # fmt: skip
+        (run / "run.json").write_text(json.dumps({"parameters": {"discharge": q, "datum_m": datum}}))
+    assert cap.main([str(tmp_path / "settled"), str(tmp_path / "rising"), "--out", str(tmp_path / "out")]) == 0
+    with open(tmp_path / "out" / "capacity.csv") as f:
+        first, second = list(csv.DictReader(f))
+    assert first["status"] == "settled" and float(first["settled_at_s"]) == pytest.approx(50.0, abs=0.51)
+    assert float(first["level_m_asl"]) == pytest.approx(27.5 + datum, abs=1e-3)
+    assert float(first["head_m"]) == pytest.approx(27.5 + datum - 588.0, abs=1e-3)
+    assert float(first["usbr_level_m_asl"]) == pytest.approx(590.75, abs=0.01)  # scene.py's usbr_head at 378
+    assert second["status"] == "not settled" and second["settled_at_s"] == ""
+    assert float(second["level_m_asl"]) == pytest.approx(27.5 + 0.02 * 70.0 + datum, abs=0.01)  # the last 20 s
+    assert (tmp_path / "out" / "capacity.png").stat().st_size > 10_000
+    assert cap.main([str(tmp_path / "missing"), "--out", str(tmp_path / "out")]) == 2  # a clear error, no traceback
