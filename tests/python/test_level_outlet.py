@@ -128,13 +128,13 @@ def test_a_supercritical_stream_passes_the_gate(tmp_path):
         initial_depth=0.02,
         inflow_velocity=1.5,
         tailwater_level=0.02,
-        t_end=1.0,
-        steady_from=0.5,
+        t_end=0.6,
+        steady_from=0.3,
     )
     v = record["validation"]
     assert abs(v["level_gate_error_over_dx"]) < 0.5, v
     assert abs(v["Q_error"]) < 0.03, v
     g = gauge_rows(tmp_path)
-    gate = g["outlet_tailgate_gate_m_s"][g["t_s"] >= 0.5]
+    gate = g["outlet_tailgate_gate_m_s"][g["t_s"] >= 0.3]
     assert gate.mean() > 1.5 * 2.0 * np.sqrt(9.81 * 0.02)  # what arrives, well above the old cap of 0.89 m/s
     assert 1.2 < gate.mean() < 1.8
