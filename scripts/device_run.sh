@@ -161,7 +161,7 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
   # (and KEY=VALUE settings after WALL: nagore_probed CONDUIT WALL [KEY=VALUE ...])
   nagore_probed() {
     local conduit=$1 wall=$2 name=$1; shift 2
-    [ $# -gt 0 ] && name=$conduit-${1//[^a-z0-9.]/}
+    [ $# -gt 0 ] && name=$conduit-$(printf '%s' "$*" | tr ' =' '_-' | tr -cd 'a-z0-9._-')  # every setting in the name
     [ "$(left)" -gt 120 ] || return 0
     echo "== nagore 378 at 0.5 m, conduit $conduit at the start, $*, for $wall s of wall time"
     nagore $name $(( wall < $(left) - 90 ? wall : $(left) - 90 )) discharge=378 conduit=$conduit t_end=150 \
