@@ -17,13 +17,12 @@ is `baseline` or one or more KEY=VALUE separated by commas, applied on top of --
 from __future__ import annotations
 
 import argparse
-import csv
 import datetime
 import statistics
 import time
 from pathlib import Path
 
-from performance import card, commit
+from performance import append_rows, card, commit
 
 from sphcore import InputError, load_scene, make_solver, parse_overrides
 
@@ -112,13 +111,7 @@ def main(argv: list[str] | None = None) -> int:
             f"| {r['ms_per_step']:g} | {r['wall_s_per_sim_s']:g} | {r['ratio']:.3f} |"
         )
     if args.csv:
-        new = not args.csv.exists()
-        args.csv.parent.mkdir(parents=True, exist_ok=True)
-        with open(args.csv, "a", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=COLUMNS)
-            if new:
-                w.writeheader()
-            w.writerows(rows)
+        append_rows(args.csv, COLUMNS, rows)
     return 0
 
 

@@ -20,11 +20,12 @@ does for a user. A member's folder is runs/<member>/ of each configuration's stu
 from __future__ import annotations
 
 import argparse
-import csv
 import datetime
 import hashlib
 import time
 from pathlib import Path
+
+from performance import append_rows
 
 from sphcore import parse_overrides
 from sphcore.apps import study
@@ -115,13 +116,7 @@ def main() -> int:
         }
         rows.append(row)
         print(", ".join(f"{c} {row[c]}" for c in COLUMNS), flush=True)
-    args.csv.parent.mkdir(parents=True, exist_ok=True)
-    new = not args.csv.exists()
-    with open(args.csv, "a", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=COLUMNS)
-        if new:
-            w.writeheader()
-        w.writerows(rows)
+    append_rows(args.csv, COLUMNS, rows)
     return 0
 
 

@@ -44,6 +44,17 @@ MAX_COUNTED = 2_000_000
 BOUNDS = {"NVIDIA H100 80GB HBM3": (3.35e13, 90), "NVIDIA H200": (3.35e13, 90)}
 
 
+def append_rows(path: Path, columns: list[str], rows: list[dict]) -> None:
+    """Appends rows to the CSV at path (its folders made), with the header of these columns when it is new."""
+    new = not path.is_file()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "a", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=columns)
+        if new:
+            w.writeheader()
+        w.writerows(rows)
+
+
 def commit() -> str:
     out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True)
     return out.stdout.strip() or "unknown"
@@ -199,13 +210,7 @@ def main() -> int:
         "fraction_of_bound": f"{pairs_per_s / bound_pairs:.3f}" if bound_pairs else "",
         "sim_s_per_wall_s": f"{(float(solver.time) - t0) / wall:.4g}",
     }  # fmt: skip
-    new = not args.csv.is_file()
-    args.csv.parent.mkdir(parents=True, exist_ok=True)
-    with open(args.csv, "a", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=COLUMNS)
-        if new:
-            w.writeheader()
-        w.writerow(row)
+    append_rows(args.csv, COLUMNS, [row])
     width = max(len(k) for k in row)
     for k, v in row.items():
         print(f"{k:<{width}}  {v}")
