@@ -49,6 +49,9 @@
 #   same with walls every 0.2 dx; nagset: the same with the settings of NAGORE_SETS for NAGORE_WALL s;
 #   capacity: the same module, Nagore at 466, 244 and 335 m^3/s (conduit empty, walls every 0.2 dx) to t = 80 s
 #   each, probed, then 378 m^3/s with the conduit full while time is left;
+#   owed3: the same module, spheric-2's minimal set at dx 0.0085 m, the GPU's effect prices that need no other set
+#   (issue 29), spheric-2 at DualSPHysics' settings at 4.4e6 and 1.3e7 particles (issue 23);
+#   bucket: the same module, Nagore at 378 m^3/s with 0.25 m particles, walls every 0.2 dx (issue 28's bucket);
 #   combo: clip's passes, the CPU pass on 16 and 4 host threads (static split against chunks to free threads),
 #   Nagore with the conduit empty, the CPU's 3D gallery friction run for 133 s, then clip's throughput while time
 #   is left (one call).
@@ -90,7 +93,7 @@ TARGET=()
 t0=$(date +%s)
 if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MODE" = nagbox ] || [ "$MODE" = nagvisc ] \
   || [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ] || [ "$MODE" = nagwall ] \
-  || [ "$MODE" = walls ] || [ "$MODE" = gate ] || [ "$MODE" = gatewall ] || [ "$MODE" = nagset ] || [ "$MODE" = capacity ]; then
+  || [ "$MODE" = walls ] || [ "$MODE" = gate ] || [ "$MODE" = gatewall ] || [ "$MODE" = nagset ] || [ "$MODE" = capacity ] || [ "$MODE" = owed3 ] || [ "$MODE" = bucket ]; then
   # No build on the machine: the module comes prebuilt for its Python 3.12 (built here with nvcc, the two sets
   # wendland:artificial:lj[:delta], carried in .devbuild/cuda312/), with the wheels of .whl/ (meshio, Dask).
   # owed: the Nagore spillway at 0.5 m for the four discharges side by side (issue 28), then the ensembles'
@@ -290,12 +293,42 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
     done
     nagore_probed full $(( $(left) - 60 )) wall_dx_over_dx=0.2 t_end=80
   fi
+  # owed3 (the runs the session of 2026-12-22 left, with the two sets of the prebuilt module): spheric-2's minimal
+  # set at dx 0.0085 m, the effect prices that need no other set (issue 29) at 8e4 and 1.1e6 fluid particles, then
+  # spheric-2 at DualSPHysics' settings at about 4.4e6 and 1.3e7 particles (issue 23) while time is left
+  if [ "$MODE" = owed3 ]; then
+    echo "== spheric-2, the minimal set, dx 0.0085 m, window 0.2-0.4 s"
+    timeout $(( $(left) - 5 )) python3 benchmarks/performance.py --backend cuda --csv "$OUT/performance.csv" \
+      --dx 0.0085 2>&1 | tee "$OUT/spheric2_minimal.log" | grep -E "n_fluid|particle_steps|force_passes|pairs_per_s|bytes_per_p|fraction|sim_s|Error"
+    snap
+    for dx in 0.02 0.0085; do
+      [ "$(left)" -gt 120 ] || break
+      echo "== effect prices on the GPU, spheric-2 dx $dx m, float"
+      ( cd benchmarks && timeout $(( $(left) - 10 )) python3 effect_prices.py --backend cuda --precision float \
+        --case spheric-2 --set dx=$dx --at 0.05 --advance 0.01 --rounds 5 --variant baseline \
+        --variant density_treatment=delta --variant density_treatment=global --variant shifting=fickian \
+        --csv "$OUT/effect_prices.csv" ) 2>&1 | tail -8 | tee -a "$OUT/effect_prices.log"
+      snap
+    done
+    for run in "0.0053 0.05 0.1" "0.004 0.005 0.02"; do
+      set -- $run
+      [ "$(left)" -gt 200 ] || break
+      echo "== spheric-2 at DualSPHysics' settings, dx $1 m, window $2-$3 s"
+      timeout $(( $(left) - 5 )) python3 benchmarks/performance.py --backend cuda --csv "$OUT/performance.csv" \
+        --dx "$1" --window "$2" "$3" "${DSPH[@]}" 2>&1 | tee "$OUT/spheric2_dsph_$1.log" \
+        | grep -E "n_fluid|n_wall|particle_steps|force_passes|pairs_per_s|bytes_per|fraction|sim_s|Error"
+      snap
+    done
+  fi
+  # bucket: Nagore at 378 m^3/s with 0.25 m particles (walls every 0.2 dx, the conduit empty) for the call's time:
+  # whether the flip bucket still chokes at twice the resolution (issue 28, docs/spillway.md)
+  if [ "$MODE" = bucket ]; then nagore_probed empty $(( $(left) - 100 )) dx=0.25 wall_dx_over_dx=0.2; fi
   if [ "$MODE" = clip ]; then clip_passes; clip_throughput; fi
   if [ "$MODE" = nagempty ]; then nagore_probed empty 250; gallery_friction; nagore_probed full 150; fi
   if [ "$MODE" = combo ]; then clip_passes; cpu_threads; nagore_probed empty 170; gallery_confirm; clip_throughput; fi
   if [ "$MODE" = nagwall ]; then nagore_probed empty 330 wall_dx_over_dx=0.2; gallery_confirm; fi
   if [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ] || [ "$MODE" = nagwall ] \
-    || [ "$MODE" = walls ] || [ "$MODE" = gate ] || [ "$MODE" = gatewall ] || [ "$MODE" = nagset ] || [ "$MODE" = capacity ]; then
+    || [ "$MODE" = walls ] || [ "$MODE" = gate ] || [ "$MODE" = gatewall ] || [ "$MODE" = nagset ] || [ "$MODE" = capacity ] || [ "$MODE" = owed3 ] || [ "$MODE" = bucket ]; then
     echo "== done $(( $(date +%s) - t0 )) s"; exit 0
   fi
   if [ "$MODE" = owed2 ]; then
