@@ -89,7 +89,7 @@ def pair_counts(
     lo,
     hi,
     clip: bool = True,
-    walls: float | None = None,
+    wall_radius: float | None = None,
 ) -> tuple:
     """(fluid neighbours within the support per fluid particle, candidates per fluid particle) at these
     positions: the first from the grid's own pair search (over more than MAX_COUNTED fluid particles, on the middle
@@ -108,7 +108,7 @@ def pair_counts(
         inner = (x[outer] >= a) & (x[outer] <= b)
         pairs = _core.neighbour_pairs(fp[outer], list(lo), list(hi), support, [False] * 3)
         neighbours = np.count_nonzero(inner[pairs["first"]]) / max(1, np.count_nonzero(inner))
-    return neighbours, candidate_count(pos, fluid, support, cells_per_support, lo, clip, walls)
+    return neighbours, candidate_count(pos, fluid, support, cells_per_support, lo, clip, wall_radius)
 
 
 def candidate_count(

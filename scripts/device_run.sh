@@ -91,9 +91,9 @@ TARGET=()
 [ "$MODE" = validate ] && SETS=("-DSPHCORE_EFFECT_SETS=wendland:artificial:lj;wendland:artificial:lj:delta") \
   && TARGET=(_core)
 t0=$(date +%s)
-if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MODE" = nagbox ] || [ "$MODE" = nagvisc ] \
-  || [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ] || [ "$MODE" = nagwall ] \
-  || [ "$MODE" = walls ] || [ "$MODE" = gate ] || [ "$MODE" = gatewall ] || [ "$MODE" = nagset ] || [ "$MODE" = capacity ] || [ "$MODE" = owed3 ] || [ "$MODE" = bucket ]; then
+# the modes that run a module prebuilt here (the block below); all but owed and owed2 end in it
+PREBUILT_MODES="owed owed2 nagdiag nagbox nagvisc clip nagempty combo nagwall walls gate gatewall nagset capacity owed3 bucket"
+if [[ " $PREBUILT_MODES " == *" $MODE "* ]]; then
   # No build on the machine: the module comes prebuilt for its Python 3.12 (built here with nvcc, the two sets
   # wendland:artificial:lj[:delta], carried in .devbuild/cuda312/), with the wheels of .whl/ (meshio, Dask).
   # owed: the Nagore spillway at 0.5 m for the four discharges side by side (issue 28), then the ensembles'
@@ -327,8 +327,7 @@ if [ "$MODE" = owed ] || [ "$MODE" = owed2 ] || [ "$MODE" = nagdiag ] || [ "$MOD
   if [ "$MODE" = nagempty ]; then nagore_probed empty 250; gallery_friction; nagore_probed full 150; fi
   if [ "$MODE" = combo ]; then clip_passes; cpu_threads; nagore_probed empty 170; gallery_confirm; clip_throughput; fi
   if [ "$MODE" = nagwall ]; then nagore_probed empty 330 wall_dx_over_dx=0.2; gallery_confirm; fi
-  if [ "$MODE" = clip ] || [ "$MODE" = nagempty ] || [ "$MODE" = combo ] || [ "$MODE" = nagwall ] \
-    || [ "$MODE" = walls ] || [ "$MODE" = gate ] || [ "$MODE" = gatewall ] || [ "$MODE" = nagset ] || [ "$MODE" = capacity ] || [ "$MODE" = owed3 ] || [ "$MODE" = bucket ]; then
+  if [ "$MODE" != owed ] && [ "$MODE" != owed2 ]; then  # nagdiag, nagbox and nagvisc ended above
     echo "== done $(( $(date +%s) - t0 )) s"; exit 0
   fi
   if [ "$MODE" = owed2 ]; then

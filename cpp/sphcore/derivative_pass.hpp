@@ -108,8 +108,7 @@ template <class Real, int Dim, class Effects> struct DerivativePass
             diffusion_term.wall_pair(diffusion_state, sums, W, A);
         };
         // The fluid first (no kind to load: the grid keeps the walls in a block of their own), then the walls,
-        // searched only within r0 unless a term sums over them (a wall thread, or a wall candidate in the fluid's
-        // 2h sweep, costs nothing).
+        // searched only within r0 unless a term sums over them (no wall candidate enters the fluid's 2h sweep).
         grid.for_each_fluid_neighbour(A.x, [&](Index b, const Vec<Real, Dim>& r_ab, Real r2) {
             if (b != a)
                 sph_pair(b, r_ab, r2, true);

@@ -59,13 +59,13 @@ template <class Backend, int Dim> NeighbourQueryResult neighbour_query(const Nei
     grid.set_method(in.radix ? BinningMethod::RadixSort : BinningMethod::CountingSort);
     ParticleStore<Backend, Real, Dim> store(in.n);
     std::vector<Vec<Real, Dim>> x(static_cast<std::size_t>(in.n));
-    std::vector<Kind> kind(static_cast<std::size_t>(in.n), Kind::Fluid);
-    if (in.walls != nullptr)
-        for (Index i = 0; i < in.n; ++i)
-            kind[i] = in.walls[i] ? Kind::Wall : Kind::Fluid;
+    std::vector<Kind> kind(static_cast<std::size_t>(in.n));
     for (Index i = 0; i < in.n; ++i)
+    {
         for (int d = 0; d < Dim; ++d)
             x[i][d] = in.pos[i * Dim + d];
+        kind[i] = in.walls != nullptr && in.walls[i] ? Kind::Wall : Kind::Fluid;
+    }
     store.append(in.n, x.data(), nullptr, nullptr, kind.data());
     if (in.ids != nullptr)
         store.id().copy_from_host(in.ids, static_cast<std::size_t>(in.n));
