@@ -367,11 +367,8 @@ def test_walls_in_their_own_block(backend, dim, periodic, cells, det, radix):
     fluid_pairs = brute_force_pairs(pos, lo, hi, radius, per)
     wall_pairs = brute_force_pairs(pos, lo, hi, wall_radius, per)
     expect = {(i, j) for i, j in fluid_pairs if not walls[j]} | {(i, j) for i, j in wall_pairs if walls[j]}
-    ties = brute_force_pairs(pos, lo, hi, radius * (1 + 1e-9), per) - brute_force_pairs(
-        pos, lo, hi, radius * (1 - 1e-9), per
-    )
-    got = grid_pairs(r)
-    assert not (expect - got - ties) and not (got - expect - ties)
+    got = grid_pairs(r)  # random positions: no pair lies at a radius to rounding, so no tie to allow for
+    assert not (expect - got) and not (got - expect)
     assert len(expect) > 2 * n and any(walls[j] for _, j in expect)
     order, cs = r["order"].astype(np.int64), r["cell_start"]
     total = (len(cs) - 2) // 2
