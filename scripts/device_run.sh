@@ -52,6 +52,10 @@
 #   owed3: the same module, spheric-2's minimal set at dx 0.0085 m, the GPU's effect prices that need no other set
 #   (issue 29), spheric-2 at DualSPHysics' settings at 4.4e6 and 1.3e7 particles (issue 23);
 #   bucket: the same module, Nagore at 378 m^3/s with 0.25 m particles, walls every 0.2 dx (issue 28's bucket);
+#   openbucket: the same module (with wendland:artificial:lj_friction), Nagore with the open bucket and the
+#   gallery's friction (the scene's defaults since 2026-12-22) at 378, 244, 335 and 466 m^3/s, the conduit empty at
+#   the start, to t = 80 s each (issue 28's capacity curve); openfull: 378 m^3/s so with the conduit full (the
+#   paper's start) to t = 80 s, then at 0.25 m particles for the rest of the call;
 #   combo: clip's passes, the CPU pass on 16 and 4 host threads (static split against chunks to free threads),
 #   Nagore with the conduit empty, the CPU's 3D gallery friction run for 133 s, then clip's throughput while time
 #   is left (one call).
@@ -92,7 +96,7 @@ TARGET=()
   && TARGET=(_core)
 t0=$(date +%s)
 # the modes that run a module prebuilt here (the block below); all but owed and owed2 end in it
-PREBUILT_MODES="owed owed2 nagdiag nagbox nagvisc clip nagempty combo nagwall walls gate gatewall nagset capacity owed3 bucket"
+PREBUILT_MODES="owed owed2 nagdiag nagbox nagvisc clip nagempty combo nagwall walls gate gatewall nagset capacity owed3 bucket openbucket openfull"
 if [[ " $PREBUILT_MODES " == *" $MODE "* ]]; then
   # No build on the machine: the module comes prebuilt for its Python 3.12 (built here with nvcc, the two sets
   # wendland:artificial:lj[:delta], carried in .devbuild/cuda312/), with the wheels of .whl/ (meshio, Dask).
@@ -323,6 +327,28 @@ if [[ " $PREBUILT_MODES " == *" $MODE "* ]]; then
   # bucket: Nagore at 378 m^3/s with 0.25 m particles (walls every 0.2 dx, the conduit empty) for the call's time:
   # whether the flip bucket still chokes at twice the resolution (issue 28, docs/spillway.md)
   if [ "$MODE" = bucket ]; then nagore_probed empty $(( $(left) - 100 )) dx=0.25 wall_dx_over_dx=0.2; fi
+  # issue 28 with the open bucket and the gallery's friction (scene.py's defaults): the four discharges, then the
+  # paper's full start and the finer particles
+  nagore_open() {  # nagore_open NAME WALL KEY=VALUE ...: a run with its gauges probed along the conduit
+    local name=$1 wall=$2; shift 2
+    [ "$(left)" -gt 90 ] || return 0
+    echo "== nagore open bucket, friction: $name ($*), for at most $wall s of wall time"
+    nagore "$name" $(( wall < $(left) - 40 ? wall : $(left) - 40 )) "$@"
+    timeout $(( $(left) - 5 < 30 ? $(left) - 5 : 30 )) python3 -m sphcore probe "/tmp/nagore-$name" \
+      --gauges examples/nagore/conduit_gauges.json --out "$OUT/nagore-$name/probe" \
+      > "$OUT/nagore-$name/probe.log" 2>&1
+    tail -1 "$OUT/nagore-$name/probe.log"; snap
+  }
+  if [ "$MODE" = openbucket ]; then
+    for q in 378 244 335 466; do
+      nagore_open open-$q 125 discharge=$q conduit=empty t_end=80 output_interval=10 checkpoint_wall_interval=60
+    done
+  fi
+  if [ "$MODE" = openfull ]; then
+    nagore_open open-full-378 110 discharge=378 conduit=full t_end=80 output_interval=10 checkpoint_wall_interval=60
+    nagore_open open-378-dx0.25 $(( $(left) - 45 )) discharge=378 conduit=empty dx=0.25 t_end=150 output_interval=10 \
+      checkpoint_wall_interval=60
+  fi
   if [ "$MODE" = clip ]; then clip_passes; clip_throughput; fi
   if [ "$MODE" = nagempty ]; then nagore_probed empty 250; gallery_friction; nagore_probed full 150; fi
   if [ "$MODE" = combo ]; then clip_passes; cpu_threads; nagore_probed empty 170; gallery_confirm; clip_throughput; fi

@@ -22,9 +22,13 @@ What the paper gives and what is kept (METHOD.md):
 
 Guessed (METHOD.md does not say; each a parameter of `build`): the transition's length, 6 m on the same 1 % slope
 (so that the ellipse's floor at 563.83 m meets the gallery's at 563.77 m); the chamfers, 1.0 m; the bucket, a
-circular arc of radius 20 m tangent to the gallery's floor, rising to the lip (a lip angle of 47 deg), the conduit's
-roof following the floor (the real bucket is open), and beyond the lip a reach of the lip's section 16 m long with
-its floor at the lip's level (the downstream reservoir, where the level is held), closed at its end; the reservoir,
+circular arc of radius 20 m tangent to the gallery's floor, rising to the lip (a lip angle of 47 deg); the bucket
+open above its flow, as the real one is: its sections vertical, their roof rising from the gallery's roof at the
+bucket's start to `tail_roof` (10 m) over the lip, and beyond the lip a reach 9 m wide and 30 m long with its floor at
+the lip's level under that roof (the downstream reservoir, where the level is held, the jet's landing within it),
+closed at its end (until 2026-12-22 the conduit's roof followed the bucket's floor and the lip's tilted section was
+carried downstream: a roof 3.9 m over the lip, below the 5.6 m critical depth of 42 m^2/s, which choked the
+gallery in every GPU run, docs/spillway.md); the reservoir,
 a cylinder of radius 18 m around the shaft with its floor at 580 m (P = 8 m below the crest, P / Ho = 2.3) and a lid
 at 595 m; the tower, a solid sector from the shaft's wall to the crest's upstream face, up to 593 m (above every
 studied reservoir level).
@@ -168,13 +172,14 @@ def build(
     reservoir_floor_m: float = 580.0,
     lid_m: float = 595.0,
     tower_top_m: float = 593.0,
-    tail_length: float = 16.0,
+    tail_length: float = 30.0,
+    tail_roof: float = 10.0,
     spacing: float = 1.0,
 ) -> Spillway:
     """The spillway's domain as a watertight mesh; `n_around`: points around every section (the cut's two angles
-    are added), `spacing`: about the triangles' length along the conduit (m). Beyond the lip the lip's section is
-    carried `tail_length` downstream (a reach with its floor at the lip's level, where the downstream level is
-    held), and closed there."""
+    are added), `spacing`: about the triangles' length along the conduit (m). The bucket's sections are vertical, its
+    roof rising from the gallery's to `tail_roof` over the lip; beyond the lip a reach `tail_length` long with its
+    floor at the lip's level and its roof `tail_roof` over it (where the downstream level is held), closed there."""
     zt = SHAFT_TANGENT_M - DATUM_M
     zb = SHAFT_BOTTOM_M - DATUM_M
     z_floor = reservoir_floor_m - DATUM_M
@@ -282,27 +287,38 @@ def build(
     n_bk = max(3, int(math.ceil(bucket_radius * (lip - start) / spacing)) + 1)
     cx = x_end - bucket_radius * math.sin(start)
     cz = end_floor + bucket_radius * math.cos(start)
+    # vertical sections (the floor rises to 47 deg, so no two cross), the roof rising linearly in x from the
+    # gallery's at the bucket's start to tail_roof over the lip: the bucket is open above its flow
+    x_lip = cx + bucket_radius * math.sin(lip)
+    z_lip = LIP_M - DATUM_M
+    roof0, roof1 = end_floor + GALLERY_HEIGHT, z_lip + tail_roof
     for a in np.linspace(start, lip, n_bk)[1:]:
-        floor_pt = np.array([cx + bucket_radius * math.sin(a), cz - bucket_radius * math.cos(a)])
-        tang = np.array([math.cos(a), math.sin(a)])
-        normal_up = np.array([-math.sin(a), math.cos(a)])
-        c = floor_pt + normal_up * GALLERY_HEIGHT / 2
-        path.append((c[0], 0.0, c[1]))
-        tangent.append((tang[0], 0.0, tang[1]))
-        size.append(("gallery", 1.0))
+        x, z = cx + bucket_radius * math.sin(a), cz - bucket_radius * math.cos(a)
+        roof = roof0 + (roof1 - roof0) * (x - x_end) / (x_lip - x_end)
+        path.append((x, 0.0, 0.5 * (z + roof)))
+        tangent.append((1.0, 0.0, 0.0))
+        size.append(("open", roof - z))
+    # the tail: the lip's level and the open roof carried downstream, the domain's end
+    n_tail = max(2, int(math.ceil(tail_length / spacing)) + 1)
+    for x in np.linspace(x_lip, x_lip + tail_length, n_tail)[1:]:
+        path.append((x, 0.0, 0.5 * (z_lip + roof1)))
+        tangent.append((1.0, 0.0, 0.0))
+        size.append(("open", roof1 - z_lip))
 
-    half_w, half_h = GALLERY_WIDTH / 2, GALLERY_HEIGHT / 2
-    rect = np.array(
-        [
-            [-half_h, -half_w],
-            [-half_h, half_w],
-            [half_h - chamfer, half_w],
-            [half_h, half_w - chamfer],
-            [half_h, -half_w + chamfer],
-            [half_h - chamfer, -half_w],
-        ]
-    )  # (u up, v across): counter-clockwise in (u, v)
-    r_rect = _star_radius_polygon(rect, angles)
+    def rect(height: float) -> np.ndarray:  # (u up, v across): counter-clockwise in (u, v)
+        half_w, half_h = GALLERY_WIDTH / 2, height / 2
+        return np.array(
+            [
+                [-half_h, -half_w],
+                [-half_h, half_w],
+                [half_h - chamfer, half_w],
+                [half_h, half_w - chamfer],
+                [half_h, -half_w + chamfer],
+                [half_h - chamfer, -half_w],
+            ]
+        )
+
+    r_rect = _star_radius_polygon(rect(GALLERY_HEIGHT), angles)
     r_ellipse = _ellipse_radius(ELLIPSE_HEIGHT / 2, ELLIPSE_WIDTH / 2, angles)
     y_hat = np.array([0.0, 1.0, 0.0])
     loft = []
@@ -317,16 +333,13 @@ def build(
             r = _ellipse_radius(a_u, b_v, angles)
         elif kind == "transition":
             r = (1 - s) * r_ellipse + s * r_rect
+        elif kind == "open":
+            r = _star_radius_polygon(rect(s), angles)
         else:
             r = r_rect
         ring = np.asarray(c) + r[:, None] * (np.cos(angles)[:, None] * e_u + np.sin(angles)[:, None] * y_hat)
         loft.append(ring)
-    # the tail: the lip's section carried downstream (floor level with the lip), the domain's end
-    n_tail = max(2, int(math.ceil(tail_length / spacing)) + 1)
-    lip_ring = loft[-1]
-    for d in np.linspace(0.0, tail_length, n_tail)[1:]:
-        loft.append(lip_ring + np.array([d, 0.0, 0.0]))
-    end_centre = np.asarray(path[-1]) + np.array([tail_length, 0.0, 0.0])
+    end_centre = np.asarray(path[-1])
     # the shaft's first ring is the revolved part's first profile point at every angle: share it (the revolved
     # rings at the cut are doubled: each loft angle maps to its first revolved ring)
     n_a = len(angles)
@@ -377,12 +390,15 @@ def build(
         "gallery_x_m": [x_gallery, x_end],
         "lip_m": LIP_M,
         "lip_angle_deg": math.degrees(lip),
-        "lip_x_m": float(cx + bucket_radius * math.sin(lip)),
-        "tail_m": [float(cx + bucket_radius * math.sin(lip)), float(cx + bucket_radius * math.sin(lip)) + tail_length],
+        "lip_x_m": float(x_lip),
+        "tail_m": [float(x_lip), float(x_lip) + tail_length],
+        "tail_roof_m": LIP_M + tail_roof,
         "guessed": {
             "transition_length_m": transition_length,
             "chamfer_m": chamfer,
             "bucket_radius_m": bucket_radius,
+            "tail_length_m": tail_length,
+            "tail_roof_over_lip_m": tail_roof,
             "reservoir_radius_m": reservoir_radius,
             "reservoir_floor_m": reservoir_floor_m,
             "lid_m": lid_m,

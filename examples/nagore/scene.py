@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """The Nagore morning-glory spillway as a scene (issue 28; docs/spillway.md): the domain's mesh of geometry.py as
-walls (every dx/2), the reservoir started at the level USBR's straight-crest relation gives for the discharge and
+walls (every 0.2 dx, the spacing the gallery's friction was calibrated with), with the gallery's calibrated wall
+friction on every wall (C_rough = 1.38803e-3: the 3D calibration of docs/friction.md, n = 0.016 at 378 m^3/s, dx =
+0.5 m; `--set c_rough=0` for frictionless walls, or `--set friction_calibration=FILE` for another), the reservoir started at the level USBR's straight-crest relation gives for the discharge and
 the gallery full, as the paper started; an inlet on the reservoir's upstream side feeding the discharge; the
 downstream reach beyond the bucket's lip held at a level (the bucket half-submerged); the sound speed ten times
 the free fall's speed over the domain's height (23.4 m/s; crest to gallery, 21.8 m/s), not the reservoir's depth. Local coordinates (geometry.py): a level in m a.s.l. is z + datum_m, which
@@ -25,6 +27,9 @@ import numpy as np
 import sphcore
 
 HERE = Path(__file__).resolve().parent
+#: the Nagore gallery's C_rough, calibrated in 3D for n = 0.016 at 42 m^2/s over 9 m, S0 = 1 %, dx = 0.5 m, walls
+#: 0.1 m apart along the flow (docs/friction.md; confirmed over 133 s: +2.9 % in velocity against Manning's)
+GALLERY_C_ROUGH = 1.38803e-3
 
 
 def _geometry():
@@ -89,15 +94,17 @@ def build(overrides: dict):
     o = dict(overrides)
     if o.get("preset") == "coarse":
         o.setdefault("dx", 1.25)
+        o.setdefault("wall_dx_over_dx", 0.5)  # 2 CPU cores: 3.4e4 wall particles, not 1.8e5
     sp = G.build()
     d = sp.dims
     lo = sp.points.min(axis=0) - 1.0
     hi = sp.points.max(axis=0) + 1.0
     # the sound speed: automatic, 10 x the free fall's speed over the domain's height (sqrt(2 g 27.9 m) = 23.4 m/s;
     # crest to gallery floor alone, 24.2 m, would give 21.8 m/s): 234 m/s, not from the reservoir's depth
+    friction = {} if o.get("friction_calibration") else {"c_rough": GALLERY_C_ROUGH}
     b = sphcore.SceneBuilder(
         3, 0.5, lo, hi, case="nagore", t_end=600.0, c_s=0.0, hydrostatic=False, overrides=o, spec=SPEC,
-        output_interval=5.0, gauge_interval=0.5,
+        output_interval=5.0, gauge_interval=0.5, wall_dx_over_dx=0.2, **friction,
     )  # fmt: skip
     p = b.params
     dx, datum = b.dx, p["datum_m"]
@@ -117,14 +124,17 @@ def build(overrides: dict):
     r_face = float(sp.crest[-1, 0])
     x_in = -(r_res - 3.0)  # the inlet's plane, 3 m inside the reservoir's upstream wall
     zone = 2 * b.params["h_over_dx"] * dx + dx
-    x_out = x_end - 4.5 - zone - dx  # the level outlet's plane: its zone ends before the tilted end section
+    x_out = x_end - zone - 2 * dx  # the level outlet's plane: its zone ends before the tail's end wall
+
+    x_g0, x_g1 = d["gallery_x_m"]
 
     def fill(x):
         r = np.hypot(x[:, 0], x[:, 1])
         reservoir = (x[:, 2] > z_floor) & (x[:, 2] < z_res) & (r > r_face + 0.5 * dx) & (x[:, 0] > x_in + dx)
         conduit = (x[:, 2] < z_floor - 1.0) & (x[:, 0] > d["bend_radius_m"]) & (x[:, 0] < x_out)
         tail = x[:, 2] < z_tail  # the tail up to the held level
-        conduit &= (x[:, 0] > x_lip) & tail if p["conduit"] == "empty" else (x[:, 0] < x_lip) | tail
+        # full: the conduit to the gallery's end, the open bucket and the tail to the held level
+        conduit &= (x[:, 0] > x_lip) & tail if p["conduit"] == "empty" else (x[:, 0] < x_g1) | tail
         keep = reservoir | conduit
         near, _ = sphcore.geometry.nearest_point(x[keep], walls, 0.45 * dx)  # lattice sites on a wall: not filled
         keep[np.flatnonzero(keep)[np.isfinite(near)]] = False
@@ -153,7 +163,6 @@ def build(overrides: dict):
             b.wall_plane((x_mid_box, y, 0.5 * (z_floor + z_top)), (0.0, side * face, 0.0), (z_top - z_floor, length))
     b.outlet((x_out, 0.0, z_tail), (1.0, 0.0, 0.0), name="tailwater", level=z_tail, bed=z_lip, width=G.GALLERY_WIDTH)
     b.level_gauge("reservoir", (0.0, 13.0), bottom=z_floor, top=float(hi[2]) - dx)
-    x_g0, x_g1 = d["gallery_x_m"]
     b.level_line("gallery", (x_g0 + 1.0, 0.0), (x_g1 - 1.0, 0.0), 35, bottom=float(lo[2]) + 0.1, top=z_floor - 1.0)
     z_shaft = G.SHAFT_TANGENT_M - datum - 4.0
     ring = [(3.7 * math.cos(a), 3.7 * math.sin(a), z_shaft) for a in np.linspace(0, 2 * math.pi, 16, endpoint=False)]

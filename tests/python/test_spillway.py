@@ -105,7 +105,7 @@ def test_the_gallery_section_slope_and_the_lip(geometry, spillway):
     tail = P[(P[:, 0] > x_lip + 1.0) & (np.abs(P[:, 1]) < 1.0)]
     assert tail[:, 2].min() + geometry.DATUM_M == pytest.approx(569.50, abs=0.05)
     bucket = P[(P[:, 0] > x1) & (P[:, 0] < x_lip - 0.5) & (np.abs(P[:, 1]) < 1.0)]
-    assert bucket[:, 2].min() < 0.0 and x_tail - x_lip == pytest.approx(16.0)
+    assert bucket[:, 2].min() < 0.0 and x_tail - x_lip == pytest.approx(30.0)
 
 
 def test_the_mesh_round_trips_through_meshio(spillway, tmp_path):
