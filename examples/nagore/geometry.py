@@ -24,11 +24,12 @@ Guessed (METHOD.md does not say; each a parameter of `build`): the transition's 
 (so that the ellipse's floor at 563.83 m meets the gallery's at 563.77 m); the chamfers, 1.0 m; the bucket, a
 circular arc of radius 20 m tangent to the gallery's floor, rising to the lip (a lip angle of 47 deg); the bucket
 open above its flow, as the real one is: its sections vertical, their roof rising from the gallery's roof at the
-bucket's start to `tail_roof` (10 m) over the lip, and beyond the lip a reach 9 m wide and 30 m long with its floor at
-the lip's level under that roof (the downstream reservoir, where the level is held, the jet's landing within it),
-closed at its end (until 2026-12-22 the conduit's roof followed the bucket's floor and the lip's tilted section was
-carried downstream: a roof 3.9 m over the lip, below the 5.6 m critical depth of 42 m^2/s, which choked the
-gallery in every GPU run, docs/spillway.md); the reservoir,
+bucket's start to `tail_roof` (10 m) over the lip; beyond the lip the bucket's downstream face drops over 1 m to a
+pool 9 m wide and 40 m long with its floor at the gallery's end level (563.09 m), under that roof (the downstream
+reservoir, where the level is held, the jet's landing within it), closed at its end. Until 2026-12-22 the conduit's
+roof followed the bucket's floor and the lip's tilted section was carried downstream with its floor at the lip's
+level: a roof 3.9 m over the lip, below the 5.6 m critical depth of 42 m^2/s, and the level held over the lip, both
+of which drowned the gallery in every GPU run (docs/spillway.md); the reservoir,
 a cylinder of radius 18 m around the shaft with its floor at 580 m (P = 8 m below the crest, P / Ho = 2.3) and a lid
 at 595 m; the tower, a solid sector from the shaft's wall to the crest's upstream face, up to 593 m (above every
 studied reservoir level).
@@ -172,14 +173,16 @@ def build(
     reservoir_floor_m: float = 580.0,
     lid_m: float = 595.0,
     tower_top_m: float = 593.0,
-    tail_length: float = 30.0,
+    tail_length: float = 40.0,
     tail_roof: float = 10.0,
+    tail_drop: float = 1.0,
     spacing: float = 1.0,
 ) -> Spillway:
     """The spillway's domain as a watertight mesh; `n_around`: points around every section (the cut's two angles
     are added), `spacing`: about the triangles' length along the conduit (m). The bucket's sections are vertical, its
-    roof rising from the gallery's to `tail_roof` over the lip; beyond the lip a reach `tail_length` long with its
-    floor at the lip's level and its roof `tail_roof` over it (where the downstream level is held), closed there."""
+    roof rising from the gallery's to `tail_roof` over the lip; beyond the lip its face drops over `tail_drop` (m along
+    x) to a pool `tail_length` long with its floor at the gallery's end level and its roof `tail_roof` over the lip
+    (where the downstream level is held), closed there."""
     zt = SHAFT_TANGENT_M - DATUM_M
     zb = SHAFT_BOTTOM_M - DATUM_M
     z_floor = reservoir_floor_m - DATUM_M
@@ -298,12 +301,13 @@ def build(
         path.append((x, 0.0, 0.5 * (z + roof)))
         tangent.append((1.0, 0.0, 0.0))
         size.append(("open", roof - z))
-    # the tail: the lip's level and the open roof carried downstream, the domain's end
+    # the bucket's downstream face, down to the pool's floor (the gallery's end level) under the open roof, then the
+    # pool: the domain's end
     n_tail = max(2, int(math.ceil(tail_length / spacing)) + 1)
-    for x in np.linspace(x_lip, x_lip + tail_length, n_tail)[1:]:
-        path.append((x, 0.0, 0.5 * (z_lip + roof1)))
+    for x in np.concatenate([[x_lip + tail_drop], np.linspace(x_lip + tail_drop, x_lip + tail_length, n_tail)[1:]]):
+        path.append((x, 0.0, 0.5 * (end_floor + roof1)))
         tangent.append((1.0, 0.0, 0.0))
-        size.append(("open", roof1 - z_lip))
+        size.append(("open", roof1 - end_floor))
 
     def rect(height: float) -> np.ndarray:  # (u up, v across): counter-clockwise in (u, v)
         half_w, half_h = GALLERY_WIDTH / 2, height / 2
@@ -393,12 +397,14 @@ def build(
         "lip_x_m": float(x_lip),
         "tail_m": [float(x_lip), float(x_lip) + tail_length],
         "tail_roof_m": LIP_M + tail_roof,
+        "pool_floor_m": end_floor + DATUM_M,
         "guessed": {
             "transition_length_m": transition_length,
             "chamfer_m": chamfer,
             "bucket_radius_m": bucket_radius,
             "tail_length_m": tail_length,
             "tail_roof_over_lip_m": tail_roof,
+            "tail_drop_m": tail_drop,
             "reservoir_radius_m": reservoir_radius,
             "reservoir_floor_m": reservoir_floor_m,
             "lid_m": lid_m,

@@ -4,7 +4,7 @@ walls (every 0.2 dx, the spacing the gallery's friction was calibrated with), wi
 friction on every wall (C_rough = 1.38803e-3: the 3D calibration of docs/friction.md, n = 0.016 at 378 m^3/s, dx =
 0.5 m; `--set c_rough=0` for frictionless walls, or `--set friction_calibration=FILE` for another), the reservoir started at the level USBR's straight-crest relation gives for the discharge and
 the gallery full, as the paper started; an inlet on the reservoir's upstream side feeding the discharge; the
-downstream reach beyond the bucket's lip held at a level (the bucket half-submerged); the sound speed ten times
+pool beyond the bucket's lip held at a level (the bucket half-submerged, 566.30 m); the sound speed ten times
 the free fall's speed over the domain's height (23.4 m/s; crest to gallery, 21.8 m/s), not the reservoir's depth. Local coordinates (geometry.py): a level in m a.s.l. is z + datum_m, which
 run.json keeps among the parameters.
 
@@ -73,7 +73,9 @@ SPEC = dict(
         0.0, "starting reservoir level (m a.s.l.; 0: USBR's straight-crest level for the discharge)"
     ),
     tailwater_m=sphcore.Parameter(
-        572.375, "downstream level held beyond the lip (m a.s.l.; 572.375: half the section above the lip's floor)"
+        566.30,
+        "downstream level held in the pool beyond the lip (m a.s.l.; 566.30: the bucket half-submerged, halfway up "
+        "its rise from the gallery's end, 563.09 m, to the lip, 569.50 m)",
     ),
     datum_m=sphcore.Parameter(
         G.DATUM_M, "level of the local z = 0 (m a.s.l.; fixed)", sphcore.in_range(563.77, 563.77)
@@ -113,7 +115,6 @@ def build(overrides: dict):
     crest_height = d["crest_m"] - d["guessed"]["reservoir_floor_m"]
     level = p["reservoir_level_m"] or d["crest_m"] + usbr_head(p["discharge"], d["crest_length_m"], crest_height)
     z_res, z_tail = level - datum, p["tailwater_m"] - datum
-    z_lip = d["lip_m"] - datum
     x_lip, x_end = d["tail_m"]
     if not (z_floor + 2 * dx < z_res < d["guessed"]["tower_top_m"] - datum):
         raise sphcore.InputError(
@@ -161,7 +162,8 @@ def build(overrides: dict):
         for side in (-1.0, 1.0):
             y = side * (half + (0.5 + 0.25 * face) * dx)
             b.wall_plane((x_mid_box, y, 0.5 * (z_floor + z_top)), (0.0, side * face, 0.0), (z_top - z_floor, length))
-    b.outlet((x_out, 0.0, z_tail), (1.0, 0.0, 0.0), name="tailwater", level=z_tail, bed=z_lip, width=G.GALLERY_WIDTH)
+    z_pool = d["pool_floor_m"] - datum
+    b.outlet((x_out, 0.0, z_tail), (1.0, 0.0, 0.0), name="tailwater", level=z_tail, bed=z_pool, width=G.GALLERY_WIDTH)
     b.level_gauge("reservoir", (0.0, 13.0), bottom=z_floor, top=float(hi[2]) - dx)
     b.level_line("gallery", (x_g0 + 1.0, 0.0), (x_g1 - 1.0, 0.0), 35, bottom=float(lo[2]) + 0.1, top=z_floor - 1.0)
     z_shaft = G.SHAFT_TANGENT_M - datum - 4.0

@@ -100,12 +100,18 @@ def test_the_gallery_section_slope_and_the_lip(geometry, spillway):
     assert (za - zb) / (xb - xa) == pytest.approx(0.01, rel=0.01)
     # the gallery's floor at its entrance is the datum (563.77 m): z = 0 there
     assert floors[0][1] + 0.01 * (floors[0][0] - x0) == pytest.approx(0.0, abs=0.01)
-    # the lip: the bucket's floor rises to it, and the tail beyond it keeps its level to the domain's end
+    # the lip: the bucket's floor rises to it (its highest floor point), open above (the roof 10 m over the lip);
+    # beyond it the pool's floor lies at the gallery's end level to the domain's end
     x_lip, x_tail = spillway.dims["tail_m"]
-    tail = P[(P[:, 0] > x_lip + 1.0) & (np.abs(P[:, 1]) < 1.0)]
-    assert tail[:, 2].min() + geometry.DATUM_M == pytest.approx(569.50, abs=0.05)
-    bucket = P[(P[:, 0] > x1) & (P[:, 0] < x_lip - 0.5) & (np.abs(P[:, 1]) < 1.0)]
-    assert bucket[:, 2].min() < 0.0 and x_tail - x_lip == pytest.approx(30.0)
+    z_lip = 569.50 - geometry.DATUM_M
+    floor = P[(P[:, 0] > x1) & (P[:, 0] <= x_lip + 1e-6) & (np.abs(P[:, 1]) < 1.0) & (P[:, 2] < z_lip + 0.5)]
+    assert floor[:, 2].max() + geometry.DATUM_M == pytest.approx(569.50, abs=0.05)
+    assert floor[:, 2].min() < 0.0
+    over_lip = P[(np.abs(P[:, 0] - x_lip) < 0.01) & (np.abs(P[:, 1]) < 1.0)]
+    assert over_lip[:, 2].max() - z_lip == pytest.approx(10.0, abs=0.05)
+    pool = P[(P[:, 0] > x_lip + 1.5) & (np.abs(P[:, 1]) < 1.0)]
+    assert pool[:, 2].min() + geometry.DATUM_M == pytest.approx(563.77 - 0.01 * 68.15, abs=0.05)
+    assert x_tail - x_lip == pytest.approx(40.0)
 
 
 def test_the_mesh_round_trips_through_meshio(spillway, tmp_path):
