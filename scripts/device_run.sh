@@ -56,6 +56,12 @@
 #   gallery's friction (the scene's defaults since 2026-12-22) at 378, 244, 335 and 466 m^3/s, the conduit empty at
 #   the start, to t = 80 s each (issue 28's capacity curve); openfull: 378 m^3/s so with the conduit full (the
 #   paper's start) to t = 80 s, then at 0.25 m particles for the rest of the call;
+#   passab: the same module (the tree's: a chunk's hits as the bits of a word, positions and densities packed), the
+#   grid and parity tests on CUDA, the pass's loads (cuobjdump), passes of one state with the module of the tree
+#   before them (.devbuild/base312) and this tree's in turns, spheric-2's step at
+#   DualSPHysics' settings, with Nagore at 378 m^3/s (the pool beyond the lip) between them;
+#   pool: the same module, Nagore with the pool beyond the lip held at 566.30 m at 244, 466 and 335 m^3/s (the conduit
+#   empty at the start), then 378 m^3/s with the conduit full, to t = 80 s each;
 #   combo: clip's passes, the CPU pass on 16 and 4 host threads (static split against chunks to free threads),
 #   Nagore with the conduit empty, the CPU's 3D gallery friction run for 133 s, then clip's throughput while time
 #   is left (one call).
@@ -96,7 +102,7 @@ TARGET=()
   && TARGET=(_core)
 t0=$(date +%s)
 # the modes that run a module prebuilt here (the block below); all but owed and owed2 end in it
-PREBUILT_MODES="owed owed2 nagdiag nagbox nagvisc clip nagempty combo nagwall walls gate gatewall nagset capacity owed3 bucket openbucket openfull"
+PREBUILT_MODES="owed owed2 nagdiag nagbox nagvisc clip nagempty combo nagwall walls gate gatewall nagset capacity owed3 bucket openbucket openfull passab pool"
 if [[ " $PREBUILT_MODES " == *" $MODE "* ]]; then
   # No build on the machine: the module comes prebuilt for its Python 3.12 (built here with nvcc, the two sets
   # wendland:artificial:lj[:delta], carried in .devbuild/cuda312/), with the wheels of .whl/ (meshio, Dask).
@@ -339,6 +345,54 @@ if [[ " $PREBUILT_MODES " == *" $MODE "* ]]; then
       > "$OUT/nagore-$name/probe.log" 2>&1
     tail -1 "$OUT/nagore-$name/probe.log"; snap
   }
+  # passes of one state (spheric-2, dx 0.0085 m, t = 0.05 s) with this tree's Python package and other modules
+  # (.devbuild/NAME/), one process each, in turns: modules_ab SETS TURNS NAME ... (SETS dsph or minimal)
+  modules_ab() {
+    local sets=$1 turns=$2 extra=() turn name; shift 2
+    [ $sets = dsph ] && extra=("${DSPH[@]}")
+    for turn in $(seq "$turns"); do
+      for name in "$@"; do
+        [ "$(left)" -gt 75 ] || return 0
+        if [ ! -d "/tmp/pkg-$name" ]; then
+          mkdir -p "/tmp/pkg-$name" && cp -r python/sphcore "/tmp/pkg-$name/" && rm -f "/tmp/pkg-$name"/sphcore/_core*.so \
+            && cp ".devbuild/$name"/_core*.so "/tmp/pkg-$name/sphcore/" || continue
+        fi
+        echo "== passes, spheric-2 at dx 0.0085 m, t = 0.05 s, $sets, $name (turn $turn)"
+        PYTHONPATH=/tmp/pkg-$name:/tmp/site timeout $(( $(left) - 30 )) python3 benchmarks/pass_ab.py --backend cuda \
+          --dx 0.0085 --at 0.05 --passes 40 "${extra[@]}" --variant clip_rows=true 2>&1 | tail -1 \
+          | sed "s|^|$sets $turn $name |" | tee -a "$OUT/modules_ab.log"
+      done
+    done
+    snap
+  }
+  if [ "$MODE" = passab ]; then
+    echo "== the grid's and the parity tests on CUDA"
+    timeout $(( $(left) - 10 < 150 ? $(left) - 10 : 150 )) python3 -m pytest tests/python/test_grid.py \
+      tests/python/test_parity.py tests/python/test_memory.py -q -p no:cacheprovider 2>&1 | tail -4 | tee "$OUT/tests.log"
+    snap
+    command -v cuobjdump > /dev/null && cuobjdump -sass .devbuild/cuda312/_core*.so 2>/dev/null \
+      | awk '/Function :/{f = /DerivativePass/} f && /LDG/{sub(/^.*LDG/, "LDG"); sub(/ .*/, ""); print}' | sort | uniq -c \
+      | tee "$OUT/pass_loads.txt"
+    modules_ab minimal 1 base312 cuda312
+    modules_ab dsph 1 base312 cuda312
+    nagore_open open2-378 110 discharge=378 conduit=empty t_end=80 output_interval=10 checkpoint_wall_interval=60
+    if [ "$(left)" -gt 130 ]; then
+      echo "== spheric-2 at DualSPHysics' settings, dx 0.0085 m, window 0.2-0.4 s"
+      timeout $(( $(left) - 5 )) python3 benchmarks/performance.py --backend cuda --csv "$OUT/performance.csv" \
+        --dx 0.0085 "${DSPH[@]}" 2>&1 | tee "$OUT/spheric2_dsph.log" \
+        | grep -E "n_fluid|particle_steps|force_passes|pairs_per_s|candidates|bytes_per|fraction|sim_s|Error"
+      snap
+    fi
+  fi
+  # issue 28 with the pool beyond the lip held at 566.30 m (scene.py's defaults since 2026-12-22): the other three
+  # discharges, then the paper's full start
+  if [ "$MODE" = pool ]; then
+    for q in 244 466 335; do
+      nagore_open open2-$q 105 discharge=$q conduit=empty t_end=80 output_interval=10 checkpoint_wall_interval=60
+    done
+    nagore_open open2-full-378 $(( $(left) - 45 )) discharge=378 conduit=full t_end=80 output_interval=10 \
+      checkpoint_wall_interval=60
+  fi
   if [ "$MODE" = openbucket ]; then
     for q in 378 244 335 466; do
       nagore_open open-$q 125 discharge=$q conduit=empty t_end=80 output_interval=10 checkpoint_wall_interval=60
