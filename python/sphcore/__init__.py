@@ -54,6 +54,7 @@ from .model.outlets import Outlet  # noqa: E402
 from .model.parameters import COMMON as COMMON_PARAMETERS  # noqa: E402
 from .model.parameters import Parameter, in_range, parse_overrides  # noqa: E402
 from .model.scene import Scene  # noqa: E402
+from .model.steady import SteadyStop  # noqa: E402
 from .run.runner import resume_run, run_scene  # noqa: E402
 from .support.plots import pyplot, save_png  # noqa: E402
 
@@ -101,6 +102,7 @@ __all__ = [
     "Inlet",
     "Outlet",
     "parse_hydrograph",
+    "SteadyStop",
     # what a scene's gauges and reports use (a Python gauge reads the particle arrays, a report draws figures)
     "surge_front",
     "column_height",

@@ -19,6 +19,7 @@ from .gauges import check_gauges
 from .geometry import estimate_wall_normals, nearest_point
 from .outlets import check_outlets
 from .parameters import COMMON, DT_PRESETS, EFFECT_AXES, EFFECT_PARAMETERS, friction_calibration
+from .steady import SteadyStop
 
 #: Effects a scene may name, by axis. kernel, viscosity, wall and the delta density treatment choose the compiled
 #: effect set (the pair loop); the global and hydrostatic density filters are steps of every set.
@@ -84,6 +85,9 @@ class Scene:
     validation: Callable[[dict], dict] | None = None
     probes: dict = field(default_factory=dict)  # named points a case reports on: name -> {"pos": ..., ...}
     data: dict = field(default_factory=dict)  # a case's own values, by name, for its gauges, validation, reports
+    # sphcore.SteadyStop: the run ends (status ok) once these gauge columns' window means are within a tolerance
+    # of a target, before t_end (run.json's "steady" says when)
+    steady: SteadyStop | None = None
 
     def __setattr__(self, name: str, value) -> None:
         # a declared Scene: a misspelt or undeclared attribute is an error, not a field nobody reads
@@ -288,6 +292,11 @@ class Scene:
                 f"scene {self.case} has no fluid particles: the fluid regions are empty or smaller than "
                 f"dx = {self.dx} m; give the scene a fluid region at least dx across, or a smaller dx "
                 f"(or an inlet that fills it)"
+            )
+        if self.steady is not None and not isinstance(self.steady, SteadyStop):
+            raise InputError(
+                f"scene {self.case}: steady must be a sphcore.SteadyStop(columns, target, tolerance, window_s), "
+                f"not {type(self.steady).__name__}"
             )
         if np.any(self.hi <= self.lo):
             raise InputError(f"scene {self.case}: the domain box has no extent (lo {self.lo}, hi {self.hi})")

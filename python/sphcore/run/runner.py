@@ -34,6 +34,17 @@ from .snapshots import SnapshotWriter
 FIRST_CHECKPOINT_WALL_S = 60.0
 
 
+def _finite_or_none(value):
+    """value with every NaN or infinite float (nested in dicts, lists and tuples) replaced by None."""
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_none(v) for v in value]
+    if isinstance(value, (float, np.floating)) and not math.isfinite(float(value)):
+        return None
+    return value
+
+
 def git_commit() -> str | None:
     here = Path(__file__).resolve().parent
     try:
@@ -226,6 +237,7 @@ class _Run:
         self.rows: list[dict] = []
         self.monitors = RunMonitors(scene)
         self.end_sample = False  # the last row was taken at t_end, off the gauge schedule
+        self.settled_at = None  # when the scene's steady stop held (Scene.steady), if it did
         self.resumes: list[dict] = []
         self.wall_before = 0.0
         self.inflow = Inflow(scene, solver)
@@ -393,6 +405,8 @@ class _Run:
                 self.end_sample = solver.time < self.next_gauge
                 while self.next_gauge <= solver.time:
                     self.next_gauge += gauge_dt
+                if self.steady_now():
+                    break  # steady (Scene.steady): the run ends here, as at t_end
             checkpoint_due = solver.time >= self.next_checkpoint
             if self.writer and solver.time >= self.next_output:
                 state = state or self.state()
@@ -421,6 +435,34 @@ class _Run:
             self.checkpoint(self.state(), wall_start)
         return self.finish(wall_start, diagnosis)
 
+    def steady_now(self) -> bool:
+        """Whether the scene's steady stop (Scene.steady) holds over the window ending at this sample; records when."""
+        steady = self.scene.steady
+        if steady is None or not self.rows:
+            return False
+        missing = [c for c in steady.columns if c not in self.rows[-1]]
+        if missing:
+            raise InputError(
+                f"steady stop: the scene's gauges have no column {', '.join(map(repr, missing))}; the columns are "
+                f"{', '.join(c for c in self.rows[-1] if c not in ('t_s', 'step'))}"
+            )
+        t = np.array([r["t_s"] for r in self.rows])
+        series = [np.array([r[c] for r in self.rows]) for c in steady.columns]
+        if steady.within(t, series, float(t[-1])):
+            self.settled_at = float(t[-1])
+            return True
+        return False
+
+    def steady_record(self) -> dict:
+        st = self.scene.steady
+        return {
+            "columns": list(st.columns),
+            "target": st.target,
+            "tolerance": st.tolerance,
+            "window_s": st.window_s,
+            "settled_at_s": self.settled_at,  # None: it did not hold before the run ended
+        }
+
     # ---- output -----------------------------------------------------------------------------------------
     def record(self, status: str, wall: float, final: dict) -> dict:
         scene, solver = self.scene, self.solver
@@ -440,6 +482,7 @@ class _Run:
                 if "friction_calibration" in scene.data
                 else {}
             ),
+            **({"steady": self.steady_record()} if scene.steady is not None else {}),
             "n_fluid": int(len(scene.fluid)),
             "n_wall": int(len(scene.walls)),
             "sound_speed_m_s": scene.sound_speed,
@@ -546,7 +589,8 @@ class _Run:
             for report in scene.reports:
                 plots += report(scene, out, gauges)
             if scene.validation is not None:
-                record["validation"] = scene.validation(gauges)
+                # what a short run (one a steady stop ended early) leaves undefined is null, not NaN
+                record["validation"] = _finite_or_none(scene.validation(gauges))
         record["plots"] = plots
         if self.root:
             write_json(out / "run.json", record)
