@@ -3,7 +3,10 @@
 discharges settled (the first 20 s window whose mean discharges down the shaft and along the gallery are both
 within 2 % of the inflow), the reservoir's level over the run's last 20 s, the head over the crest, and USBR's
 straight-crest relation beside it (scene.py's usbr_head and usbr_coefficient: the level it gives for the same
-discharge, and the discharge it gives at the same head). Writes capacity.csv and capacity.png.
+discharge, and the discharge it gives at the same head), and whether the gallery ran free or full over that window.
+Writes capacity.csv, capacity.png (the curve), stabilisation.png (the discharges down the shaft and along the
+gallery and the reservoir's level against time, as the paper's Fig. 10) and gallery.png (the depth along the
+gallery's axis over the last window).
 
     python3 examples/nagore/capacity.py runs/nagore-244 runs/nagore-335 runs/nagore-378 --out runs/capacity
 
@@ -21,8 +24,6 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-WINDOW_S = 20.0
-TOLERANCE = 0.02
 #: the paper's design discharge and its reservoir level (m a.s.l.; ../shared/reference/METHOD.md, "The case study")
 PAPER_POINT = (378.0, 590.87)
 
@@ -38,18 +39,25 @@ def _scene():
 
 
 def settled_at(t: np.ndarray, q_shaft: np.ndarray, q_gallery: np.ndarray, q_in: float) -> float | None:
-    """The end of the first WINDOW_S window (starts every 0.5 s) whose mean shaft and gallery discharges are both
-    within TOLERANCE of q_in; None if there is none."""
-    for t0 in np.arange(t[0], t[-1] - WINDOW_S + 1e-9, 0.5):
-        w = (t >= t0) & (t < t0 + WINDOW_S)
-        if not w.any():
-            continue
-        if all(abs(q[w].mean() - q_in) <= TOLERANCE * q_in for q in (q_shaft, q_gallery)):
-            return float(t0 + WINDOW_S)
-    return None
+    """The end of the first window of scene.py's SETTLE_S (at a sample time) whose mean shaft and gallery discharges
+    are both within its SETTLE_TOLERANCE of q_in, by the test a run's steady stop makes (sphcore.SteadyStop); None
+    if there is none."""
+    sc = _scene()
+    stop = sc.sphcore.SteadyStop(("q_shaft_m3s", "q_gallery_m3s"), q_in, sc.SETTLE_TOLERANCE, sc.SETTLE_S)
+    return stop.settled_at(t, [q_shaft, q_gallery])
 
 
-def capacity_row(run_dir: Path, crest_m: float, crest_length: float, crest_height: float) -> dict:
+def gallery_depths(g: np.ndarray, last: np.ndarray, dims: dict) -> tuple[np.ndarray, np.ndarray]:
+    """The positions along the gallery's axis (m from its entrance) and the mean depth there over `last` (the level
+    line of scene.py: from 1 m after the entrance to 1 m before the end, over the 1 % floor)."""
+    x0, x1 = dims["gallery_x_m"]
+    cols = [c for c in g.dtype.names if c.startswith("level_gallery_")]
+    x = np.linspace(1.0, x1 - x0 - 1.0, len(cols))
+    level = np.array([np.nanmean(g[c][last]) if np.isfinite(g[c][last]).any() else np.nan for c in cols])
+    return x, level + dims["gallery_slope"] * x
+
+
+def capacity_row(run_dir: Path, crest_m: float, crest_length: float, crest_height: float, dims: dict) -> dict:
     """One run's point of the curve from its run.json and gauges.csv."""
     sc = _scene()
     record = json.loads((run_dir / "run.json").read_text())
@@ -57,16 +65,22 @@ def capacity_row(run_dir: Path, crest_m: float, crest_length: float, crest_heigh
     q_in, datum = float(params["discharge"]), float(params["datum_m"])
     g = np.genfromtxt(run_dir / "gauges.csv", delimiter=",", names=True)
     t = g["t_s"]
-    if t[-1] - t[0] < WINDOW_S:
-        raise ValueError(f"{run_dir}: {t[-1] - t[0]:.1f} s of gauges, fewer than the {WINDOW_S:g} s window")
+    if t[-1] - t[0] < sc.SETTLE_S:
+        raise ValueError(f"{run_dir}: {t[-1] - t[0]:.1f} s of gauges, fewer than the {sc.SETTLE_S:g} s window")
     when = settled_at(t, g["q_shaft_m3s"], g["q_gallery_m3s"], q_in)
-    last = t >= t[-1] - WINDOW_S
+    last = t >= t[-1] - sc.SETTLE_S
     level = float(g["level_reservoir_m"][last].mean()) + datum
     head = level - crest_m
     usbr_head = sc.usbr_head(q_in, crest_length, crest_height)
     usbr_q = sc.usbr_coefficient(head, crest_height) * crest_length * head**1.5
+    _, depth = gallery_depths(g, last, dims)
+    if len(depth) < 3 or not np.isfinite(depth).any():
+        raise ValueError(f"{run_dir}: gauges.csv has no level_gallery_<k>_m columns (scene.py's level line)")
+    mid = np.nanmean(depth[len(depth) // 3 : 2 * len(depth) // 3])
+    full = np.nanmean(depth[2 * len(depth) // 3 :]) > 0.9 * dims["gallery_m"][1]  # its last third near the roof
     return {
         "discharge_m3s": q_in,
+        "start": params.get("conduit", "full"),
         "status": "settled" if when is not None else "not settled",
         "settled_at_s": "" if when is None else round(when, 1),
         "t_end_s": round(float(t[-1]), 1),
@@ -80,6 +94,9 @@ def capacity_row(run_dir: Path, crest_m: float, crest_length: float, crest_heigh
         "shaft_m3s": round(float(g["q_shaft_m3s"][last].mean()), 1),
         "gallery_m3s": round(float(g["q_gallery_m3s"][last].mean()), 1),
         "tail_m_asl": round(float(g["outlet_tailwater_level_m"][last].mean()) + datum, 3),
+        "gallery_depth_mid_m": round(float(mid), 2),
+        "gallery": "full" if full else "free",
+        "wall_time_s": round(float(record.get("wall_time_s", float("nan"))), 1),
         "run": run_dir.name,
     }
 
@@ -94,7 +111,10 @@ def main(argv: list[str] | None = None) -> int:
     crest_m, length = d["crest_m"], d["crest_length_m"]
     height = crest_m - d["guessed"]["reservoir_floor_m"]
     try:
-        rows = sorted((capacity_row(r, crest_m, length, height) for r in args.runs), key=lambda r: r["discharge_m3s"])
+        rows = sorted(
+            (capacity_row(r, crest_m, length, height, d) for r in args.runs),
+            key=lambda r: (r["discharge_m3s"], r["start"]),
+        )
     except (OSError, ValueError, KeyError) as e:
         print(f"capacity: error: {e}", file=sys.stderr)
         return 2
@@ -120,10 +140,12 @@ def main(argv: list[str] | None = None) -> int:
     ax.plot([sc.usbr_coefficient(h, height) * length * h**1.5 for h in heads], heads, "k-",
             label=f"USBR straight crest, L = {length:.2f} m, P = {height:.1f} m")  # fmt: skip
     for status, marker in (("settled", "o"), ("not settled", "^")):
-        pts = [r for r in rows if r["status"] == status]
-        if pts:
-            ax.plot([r["discharge_m3s"] for r in pts], [r["head_m"] for r in pts], marker, ls="none",
-                    label=f"sphcore, {status}" + (" (a lower bound)" if status != "settled" else ""))  # fmt: skip
+        for gallery, fill in (("free", "tab:blue"), ("full", "none")):
+            pts = [r for r in rows if r["status"] == status and r["gallery"] == gallery]
+            if pts:
+                ax.plot([r["discharge_m3s"] for r in pts], [r["head_m"] for r in pts], marker, ls="none",
+                        color="tab:blue", mfc=fill, label=f"sphcore, {status}, the gallery {gallery}"
+                        + (" (a lower bound)" if status != "settled" else ""))  # fmt: skip
     ax.plot([PAPER_POINT[0]], [PAPER_POINT[1] - crest_m], "s", mfc="none", color="tab:green",
             label="the paper: 378 m$^3$/s at 590.87 m")  # fmt: skip
     ax.set_xlim(0, 1.5 * max(r["discharge_m3s"] for r in rows))
@@ -133,8 +155,58 @@ def main(argv: list[str] | None = None) -> int:
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(args.out / "capacity.png", dpi=120)
-    print(f"wrote {args.out / 'capacity.csv'} and {args.out / 'capacity.png'}")
+    plt.close(fig)
+    _records(args.runs, rows, d, args.out, plt)
+    print(f"wrote {args.out / 'capacity.csv'}, capacity.png, stabilisation.png and gallery.png in {args.out}")
     return 0
+
+
+def _records(runs: list[Path], rows: list[dict], dims: dict, out: Path, plt) -> None:
+    """stabilisation.png (1 s means against time) and gallery.png (the depth along the axis) of the runs."""
+    by_name = {r["run"]: r for r in rows}
+    window = _scene().SETTLE_S
+    fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    fig2, ax2 = plt.subplots(figsize=(7, 3.6))
+    for run_dir in sorted(runs, key=lambda r: (by_name[r.name]["discharge_m3s"], by_name[r.name]["start"])):
+        row = by_name[run_dir.name]
+        g = np.genfromtxt(run_dir / "gauges.csv", delimiter=",", names=True)
+        t = g["t_s"]
+        bins = np.floor(t).astype(int)
+        sec = np.unique(bins)
+
+        def mean(col):
+            return np.array([g[col][bins == b].mean() for b in sec])
+
+        (line,) = axes[0].plot(
+            sec + 0.5, mean("q_shaft_m3s"), lw=1, label=f"{row['discharge_m3s']:g} m$^3$/s, {row['start']}: shaft"
+        )
+        axes[0].plot(sec + 0.5, mean("q_gallery_m3s"), lw=1, ls="--", color=line.get_color(), label="gallery")
+        axes[0].axhline(row["discharge_m3s"], color=line.get_color(), lw=0.5, ls=":")
+        axes[1].plot(sec + 0.5, mean("level_reservoir_m") + dims["datum_m"], lw=1, color=line.get_color())
+        axes[1].axhline(row["usbr_level_m_asl"], color=line.get_color(), lw=0.5, ls=":")
+        last = t >= t[-1] - window
+        x, depth = gallery_depths(g, last, dims)
+        ax2.plot(x, depth, "-o", ms=2, lw=1, color=line.get_color(),
+                 label=f"{row['discharge_m3s']:g} m$^3$/s, {row['start']} at the start: {row['gallery']} "
+                 f"over {t[-1] - window:.0f}-{t[-1]:.0f} s")  # fmt: skip
+    axes[0].set_ylabel("discharge (m$^3$/s; 1 s means)")
+    axes[0].legend(fontsize=6, ncol=2)
+    axes[1].set_ylabel("reservoir level (m a.s.l.)\n(dotted: USBR straight crest)")
+    axes[1].set_xlabel("t (s)")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "stabilisation.png", dpi=120)
+    ax2.axhline(dims["gallery_m"][1], color="k", lw=0.8, label="the gallery's roof (5.75 m)")
+    ax2.set_xlabel("distance along the gallery (m)")
+    ax2.set_ylabel("depth on the axis (m; mean)")
+    ax2.set_ylim(0, 6.5)
+    ax2.grid(alpha=0.3)
+    ax2.legend(fontsize=7)
+    fig2.tight_layout()
+    fig2.savefig(out / "gallery.png", dpi=120)
+    plt.close(fig)
+    plt.close(fig2)
 
 
 if __name__ == "__main__":

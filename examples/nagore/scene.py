@@ -30,6 +30,9 @@ HERE = Path(__file__).resolve().parent
 #: the Nagore gallery's C_rough, calibrated in 3D for n = 0.016 at 42 m^2/s over 9 m, S0 = 1 %, dx = 0.5 m, walls
 #: 0.1 m apart along the flow (docs/friction.md; confirmed over 133 s: +2.9 % in velocity against Manning's)
 GALLERY_C_ROUGH = 1.38803e-3
+#: a run is settled once the mean discharges down the shaft and along the gallery are within this of the inflow
+#: over SETTLE_S of simulated time (issue 28); capacity.py finds when by the same test
+SETTLE_TOLERANCE, SETTLE_S = 0.02, 20.0
 
 
 def _geometry():
@@ -82,6 +85,11 @@ SPEC = dict(
     ),
     preset=sphcore.Parameter(
         "paper", "paper: 0.5 m particles; coarse: 1.25 m (2 CPU cores)", choices=("paper", "coarse")
+    ),
+    settle_stop=sphcore.Parameter(
+        True,
+        "end the run (before t_end) once the mean discharges down the shaft and along the gallery stay within 2 % "
+        "of the inflow over 20 s (run.json's steady.settled_at_s says when)",
     ),
     conduit=sphcore.Parameter(
         "full",
@@ -175,6 +183,8 @@ def build(overrides: dict):
     section = [(x_mid, -w, floor + 0.05), (x_mid, w, floor + 0.05), (x_mid, w, floor + h), (x_mid, -w, floor + h)]
     b.discharge_gauge("gallery", section, (1.0, 0.0, 0.0))
     scene = b.build()
+    if p["settle_stop"]:
+        scene.steady = sphcore.SteadyStop(("q_shaft_m3s", "q_gallery_m3s"), p["discharge"], SETTLE_TOLERANCE, SETTLE_S)
     height_of = scene.fluid[:, 2]
     surface = np.where(
         height_of > z_floor, z_res, z_tail

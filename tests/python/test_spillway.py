@@ -195,8 +195,10 @@ def test_the_empty_conduit_start_fills_only_the_tail():
 
 def test_the_capacity_curve_of_finished_runs(tmp_path):
     """examples/nagore/capacity.py on two synthetic runs: one whose discharges come within 2 % of the inflow from
-    30 s on (settled at the end of its first 20 s window within the band, 50 s) and one that never does; the level
-    over the last 20 s, the head over the crest and USBR's level for the same discharge; capacity.csv and the plot."""
+    30 s on (settled at the end of its first 20 s window whose means are within the band, 49 s) and one that never
+    does; the level
+    over the last 20 s, the head over the crest and USBR's level for the same discharge, the gallery free (2.2 m deep)
+    in one and full in the other; capacity.csv and the three plots."""
     import csv
     import json
 
@@ -212,17 +214,24 @@ def test_the_capacity_curve_of_finished_runs(tmp_path):
         level = 27.5 + (0.0 if rise < 100 else 0.02 * t)  # local z; the second still rising
         cols = {"t_s": t, "level_reservoir_m": level + 0 * t, "q_shaft_m3s": ramp, "q_gallery_m3s": ramp,
                 "outlet_tailwater_level_m": 9.0 + 0 * t}  # fmt: skip
+        depth = 2.2 if rise < 100 else 5.8
+        for k, x in enumerate(np.linspace(1.0, 67.15, 35)):  # scene.py's level line over the 1 % floor
+            cols[f"level_gallery_{k}_m"] = depth - 0.01 * x + 0 * t
         np.savetxt(run / "gauges.csv", np.column_stack(list(cols.values())), delimiter=",", header=",".join(cols),
                    comments="")  # fmt: skip
         (run / "run.json").write_text(json.dumps({"parameters": {"discharge": q, "datum_m": datum}}))
     assert cap.main([str(tmp_path / "settled"), str(tmp_path / "rising"), "--out", str(tmp_path / "out")]) == 0
     with open(tmp_path / "out" / "capacity.csv") as f:
         first, second = list(csv.DictReader(f))
-    assert first["status"] == "settled" and float(first["settled_at_s"]) == pytest.approx(50.0, abs=0.51)
+    # the window (29, 49] holds one ramp sample (29.5 s, 0.49 q) among 40: its mean 1.3 % low, within the 2 %
+    assert first["status"] == "settled" and float(first["settled_at_s"]) == pytest.approx(49.0, abs=1e-9)
     assert float(first["level_m_asl"]) == pytest.approx(27.5 + datum, abs=1e-3)
     assert float(first["head_m"]) == pytest.approx(27.5 + datum - 588.0, abs=1e-3)
     assert float(first["usbr_level_m_asl"]) == pytest.approx(590.75, abs=0.01)  # scene.py's usbr_head at 378
     assert second["status"] == "not settled" and second["settled_at_s"] == ""
     assert float(second["level_m_asl"]) == pytest.approx(27.5 + 0.02 * 70.0 + datum, abs=0.01)  # the last 20 s
-    assert (tmp_path / "out" / "capacity.png").stat().st_size > 10_000
+    assert first["gallery"] == "free" and float(first["gallery_depth_mid_m"]) == pytest.approx(2.2, abs=1e-6)
+    assert second["gallery"] == "full"
+    for png in ("capacity.png", "stabilisation.png", "gallery.png"):
+        assert (tmp_path / "out" / png).stat().st_size > 10_000
     assert cap.main([str(tmp_path / "missing"), "--out", str(tmp_path / "out")]) == 2  # a clear error, no traceback
