@@ -223,7 +223,7 @@ template <class Real, int Dim> struct GridView
         Vec<Real, Dim> x;
         int centre[Dim];
         Real t[Dim];
-        int reach[Dim];
+        int from[Dim], to[Dim]; ///< the cells visited per axis, from..to around the centre cell
         bool periodic;
     };
 
@@ -241,10 +241,25 @@ template <class Real, int Dim> struct GridView
             q.centre[d] = c < 0 ? 0 : (c >= g.ncell[d] ? g.ncell[d] - 1 : c);
             const Real u = (x[d] - g.lo[d]) * g.inv_cell[d];
             q.t[d] = g.periodic[d] ? u - floor(u) : u - Real(q.centre[d]);
-            // A cell k cells away lies at least |k| - 1 cells from the point, so beyond ceil(clip / cell) cells no
-            // cell comes within the clip (a narrow view, as the walls' within r0, visits 3 rows per axis, not 5).
+            // The cells whose slab along d comes within the clip of the point: from floor(t - clip / cell) to
+            // floor(t + clip / cell) (5 per axis at 2 cells per support, 6 where the point is within what the
+            // particles moved of its cell's face; a narrow view, as the walls' within r0, visits 2-3). The clip is
+            // the support plus what particles moved since the binning (less than a cell), so a neighbour's binned
+            // cell can lie one cell beyond the support's `reach`, never two: reach + 1 at most, and all of those
+            // where the clip is infinite (until 2026-12-22 the query stopped at reach and missed such neighbours
+            // at the support's edge). A periodic axis too short for that is visited once around, every cell once.
             const Real cells = clip * g.inv_cell[d];
-            q.reach[d] = cells < Real(reach) ? static_cast<int>(ceil(cells)) : reach;
+            int from = -(reach + 1), to = reach + 1;
+            if (cells < Real(reach + 1))
+            {
+                const int lo_cell = static_cast<int>(floor(q.t[d] - cells)),
+                          hi_cell = static_cast<int>(floor(q.t[d] + cells));
+                from = lo_cell > from ? lo_cell : from;
+                to = hi_cell < to ? hi_cell : to;
+            }
+            const bool around = g.periodic[d] && to - from + 1 > g.ncell[d];
+            q.from[d] = around ? -(g.ncell[d] / 2) : from;
+            q.to[d] = around ? g.ncell[d] - 1 - g.ncell[d] / 2 : to;
         }
         return q;
     }
@@ -254,8 +269,8 @@ template <class Real, int Dim> struct GridView
     {
         const GridGeometry<Real, Dim>& g = geometry;
         const Real clip2 = clip * clip;
-        const int z_span = Dim == 3 ? q.reach[Dim - 1] : 0;
-        for (int dz = -z_span; dz <= z_span; ++dz)
+        const int z_from = Dim == 3 ? q.from[Dim - 1] : 0, z_to = Dim == 3 ? q.to[Dim - 1] : 0;
+        for (int dz = z_from; dz <= z_to; ++dz)
         {
             Index plane = 0;
             Real gz2 = Real(0);
@@ -270,7 +285,7 @@ template <class Real, int Dim> struct GridView
                 const Real gz = gap(q.t[Dim - 1], dz) * g.cell[Dim - 1];
                 gz2 = gz * gz;
             }
-            for (int dy = -q.reach[1]; dy <= q.reach[1]; ++dy)
+            for (int dy = q.from[1]; dy <= q.to[1]; ++dy)
             {
                 int cy = q.centre[1] + dy;
                 if (g.periodic[1])
@@ -283,7 +298,7 @@ template <class Real, int Dim> struct GridView
                     continue; // the whole row is beyond the clip radius
                 // the row's cells nearer than the clip radius (infinite: the whole row), found by comparing their
                 // squared gaps along x with what is left of the clip radius squared: no square root or floor
-                int k0 = -q.reach[0], k1 = q.reach[0];
+                int k0 = q.from[0], k1 = q.to[0];
                 while (k0 < 0 && !(square(gap(q.t[0], k0) * g.cell[0]) < rest))
                     ++k0;
                 while (k1 > 0 && !(square(gap(q.t[0], k1) * g.cell[0]) < rest))

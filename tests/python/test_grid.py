@@ -236,6 +236,36 @@ def test_rows_clipped_after_the_particles_moved_give_the_same_pairs(backend, dim
         np.testing.assert_array_equal(found[0][key], found[1][key])
 
 
+@pytest.mark.parametrize("cells", [1, 2, 3])
+@pytest.mark.parametrize("periodic", [False, True], ids=["walls", "periodic"])
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("clip", [True, False], ids=["clipped", "whole-block"])
+def test_pairs_after_the_particles_moved_are_all_within_the_radius(backend, dim, periodic, cells, clip):
+    """After the binning every particle moves, up to a third of a cell: the search through the stale binning finds
+    every pair of the moved positions within the radius (brute force), even where a neighbour's binned cell lies
+    one cell beyond the support's reach (cells exactly support / cells wide: no slack). Until 2026-12-22 the query
+    visited `reach` cells around its own and missed such pairs (at the support's edge, within the move)."""
+    rng = np.random.default_rng(70 * dim + cells + periodic)
+    lo, hi, radius = [0.0] * dim, [1.0] * dim, 0.25  # 4 x cells cells of exactly radius / cells
+    pos = rng.uniform(0.0, 1.0, size=(900, dim))
+    moved = pos + rng.uniform(-1, 1, size=pos.shape) * (radius / cells) / (3 * np.sqrt(dim))
+    if periodic:
+        moved %= 1.0
+    else:
+        moved = np.clip(moved, 0.0, 1.0)
+    r = _core.neighbour_pairs(
+        pos, lo, hi, radius, [periodic] * dim, backend, True, cells_per_support=cells, moved=moved, clip_rows=clip
+    )
+    d = moved[:, None, :] - moved[None, :, :]
+    if periodic:
+        d -= np.round(d)
+    r2 = (d**2).sum(axis=-1)
+    i, j = np.nonzero((r2 < radius**2) & ~np.eye(len(pos), dtype=bool))
+    expect = set(zip(i.tolist(), j.tolist()))
+    got = set(zip(np.asarray(r["first"]).tolist(), np.asarray(r["second"]).tolist()))
+    assert len(expect) > 10_000 and got == expect, (len(expect - got), len(got - expect))
+
+
 @pytest.mark.parametrize("det,radix", VARIANTS)
 @pytest.mark.parametrize("dim", [2, 3])
 def test_all_points_in_one_cell(backend, dim, det, radix):

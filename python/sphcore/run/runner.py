@@ -96,7 +96,9 @@ class Progress:
 
 
 def fluid_volume(scene: Scene, state: dict) -> float:
-    return float(np.sum(scene.fluid_mass / state["fluid_rho"]))
+    """The fluid's volume, sum of m / rho, correctly rounded (math.fsum): the same whatever order the state holds
+    the particles in (one process, or the ranks' gathered state)."""
+    return math.fsum((scene.fluid_mass / np.asarray(state["fluid_rho"], dtype=float)).tolist())
 
 
 def run_scene(
