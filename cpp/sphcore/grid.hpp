@@ -169,9 +169,10 @@ template <class Real, int Dim> struct GridView
 
     /// Calls f(j, r_ij, r2) for every particle j with |r_ij|^2 < support2, where r_ij = x - pos[j] is the
     /// minimum-image displacement: the fluid (and halo copies) first, then the walls. Includes the query particle
-    /// itself (r2 = 0) when x is its position. Visits the cells of the (2 reach + 1)^d block around x that come
-    /// nearer to x than `clip`: per row of cells along x, the row is skipped when its box is beyond the clip
-    /// radius, else its cells are cut to those within it, found by comparing squared gaps (spheric-2 at reach 2:
+    /// itself (r2 = 0) when x is its position. Visits the cells around x (up to reach + 1 on a side: a neighbour
+    /// may have moved a cell's fraction since the binning) that come nearer to x than `clip`: per axis the cells
+    /// whose slab is within it (query), and per row of cells along x, the row is skipped when its box is beyond the
+    /// clip radius, else its cells are cut to those within it, found by comparing squared gaps (spheric-2 at reach 2:
     /// 291 candidates per fluid particle instead of 451). The neighbours of each block come in the same order
     /// whatever the clip and the loop's inner shape (visit_range), so every sum over them is the same to the bit.
     template <class F> SPHCORE_INLINE void for_each_neighbour(const Vec<Real, Dim>& x, F&& f) const
