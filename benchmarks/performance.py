@@ -20,13 +20,13 @@ import csv
 import datetime
 import os
 import platform
-import subprocess
 import time
 from pathlib import Path
 
 import numpy as np
 
 from sphcore import _core, load_scene, make_solver, parse_overrides
+from sphcore.run.runner import git_commit
 
 ROOT = Path(__file__).resolve().parents[1]
 CSV = ROOT / "benchmarks" / "results" / "performance.csv"
@@ -56,8 +56,10 @@ def append_rows(path: Path, columns: list[str], rows: list[dict]) -> None:
 
 
 def commit() -> str:
-    out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True)
-    return out.stdout.strip() or "unknown"
+    """The tree's commit, short (sphcore's git_commit: SPHCORE_GIT_COMMIT where the tree travelled without its
+    history)."""
+    full = git_commit()
+    return full[:7] if full and len(full) == 40 else (full or "unknown")
 
 
 def card(backend: str) -> str:

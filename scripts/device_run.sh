@@ -66,6 +66,10 @@
 #   Nagore with the conduit empty, the CPU's 3D gallery friction run for 133 s, then clip's throughput while time
 #   is left (one call).
 set -uo pipefail
+# The tree travels without its history: before a call, `echo "$(git rev-parse HEAD)$(git diff --quiet HEAD || echo
+# -dirty)" > .devbuild/commit` here; run.json, the study and performance.csv then name that commit, not the device's
+# stale one (sphcore's git_commit reads SPHCORE_GIT_COMMIT).
+[ -z "${SPHCORE_GIT_COMMIT:-}" ] && [ -f .devbuild/commit ] && export SPHCORE_GIT_COMMIT=$(cat .devbuild/commit)
 OUT=${OUT:-$PWD/device-out}
 MODE=${1:-full}
 # At most 8 files come back from the machine: session mode writes everything to a folder of its own and packs it
@@ -80,7 +84,7 @@ JOBS=$(nproc)
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-$JOBS}
 {
   echo "== machine"; nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader; nproc
-  echo "== commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"; date -u
+  echo "== commit ${SPHCORE_GIT_COMMIT:-$(git rev-parse --short HEAD 2>/dev/null || echo unknown)}"; date -u
 } | tee "$OUT/machine.txt"
 
 PYBIND=$(python3 -c "import pybind11; print(pybind11.get_cmake_dir())")

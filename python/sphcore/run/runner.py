@@ -46,6 +46,11 @@ def _finite_or_none(value):
 
 
 def git_commit() -> str | None:
+    """The source tree's commit: SPHCORE_GIT_COMMIT when set (a tree copied without its history, as to the GPU
+    machine: scripts/device_run.sh sets it from .devbuild/commit), else `git rev-parse HEAD`, else None."""
+    given = os.environ.get("SPHCORE_GIT_COMMIT", "").strip()
+    if given:
+        return given
     here = Path(__file__).resolve().parent
     try:
         out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=5)
