@@ -82,6 +82,7 @@ def main(argv: list[str] | None = None) -> int:
             run["steps"].append(run["solver"].steps - steps0)
     first = None
     rows = []
+    today, sha, gpu = datetime.date.today().isoformat(), commit(), card(args.backend)  # once, not per row
     for run in runs:
         wall_per_sim = statistics.median(run["walls"]) / args.advance
         first = first or wall_per_sim
@@ -89,7 +90,7 @@ def main(argv: list[str] | None = None) -> int:
         steps = sum(run["steps"])
         rows.append(
             {
-                "date": datetime.date.today().isoformat(), "commit": commit(), "card": card(args.backend),
+                "date": today, "commit": sha, "card": gpu,
                 "backend": args.backend, "precision": args.precision, "case": args.case,
                 "settings": " ".join(args.set), "variant": run["variant"], "effect_set": run["solver"].kernel_name,
                 "density_filter": run["config"]["density_filter"], "shifting": run["config"]["shifting"],
@@ -99,9 +100,7 @@ def main(argv: list[str] | None = None) -> int:
                 "wall_s_per_sim_s": round(wall_per_sim, 2), "ratio": round(wall_per_sim / first, 3),
             }
         )  # fmt: skip
-    print(
-        f"{args.case} ({' '.join(args.set) or 'its defaults'}), {args.precision}, {args.backend} on {card(args.backend)}"
-    )
+    print(f"{args.case} ({' '.join(args.set) or 'its defaults'}), {args.precision}, {args.backend} on {gpu}")
     print(f"from t = {args.at:g} s, {args.rounds} rounds of {args.advance:g} s per variant, in turns")
     print("| variant | effect set | filter | shifting | steps per sim s | ms per step | wall s per sim s | ratio |")
     print("|---|---|---|---|---|---|---|---|")

@@ -54,8 +54,7 @@
 #   bucket: the same module, Nagore at 378 m^3/s with 0.25 m particles, walls every 0.2 dx (issue 28's bucket);
 #   openbucket: the same module (with wendland:artificial:lj_friction), Nagore with the open bucket and the
 #   gallery's friction (the scene's defaults since 2026-12-22) at 378, 244, 335 and 466 m^3/s, the conduit empty at
-#   the start, to t = 80 s each (issue 28's capacity curve); openfull: 378 m^3/s so with the conduit full (the
-#   paper's start) to t = 80 s, then at 0.25 m particles for the rest of the call;
+#   the start, to t = 80 s each (issue 28's capacity curve);
 #   passab: the same module (the tree's: a chunk's hits as the bits of a word, positions and densities packed), the
 #   grid and parity tests on CUDA, the pass's loads (cuobjdump), passes of one state with the module of the tree
 #   before them (.devbuild/base312) and this tree's in turns, spheric-2's step at
@@ -106,7 +105,7 @@ TARGET=()
   && TARGET=(_core)
 t0=$(date +%s)
 # the modes that run a module prebuilt here (the block below); all but owed and owed2 end in it
-PREBUILT_MODES="owed owed2 nagdiag nagbox nagvisc clip nagempty combo nagwall walls gate gatewall nagset capacity owed3 bucket openbucket openfull passab pool"
+PREBUILT_MODES="owed owed2 nagdiag nagbox nagvisc clip nagempty combo nagwall walls gate gatewall nagset capacity owed3 bucket openbucket passab pool"
 if [[ " $PREBUILT_MODES " == *" $MODE "* ]]; then
   # No build on the machine: the module comes prebuilt for its Python 3.12 (built here with nvcc, the two sets
   # wendland:artificial:lj[:delta], carried in .devbuild/cuda312/), with the wheels of .whl/ (meshio, Dask).
@@ -260,22 +259,29 @@ if [[ " $PREBUILT_MODES " == *" $MODE "* ]]; then
     done
     snap
   }
-  # issue 23's walls in their own block of the grid: passes of one state (spheric-2, dx 0.0085 m, t = 0.05 s) of
-  # this tree and of the tree before it (d06adb8: its python/ and benchmarks/ with its module, carried in
-  # .devbuild/base/), one process each, alternately: walls_ab SETS TURNS (SETS dsph or minimal)
-  walls_ab() {
-    local sets=$1 turns=$2 extra=() turn tree
+  # passes of one state (spheric-2, dx 0.0085 m, t = 0.05 s), one process per entry, in turns, appended to $OUT/LOG:
+  # passes_in_turns_of SETS TURNS LOG LABEL:PYTHONPATH:BENCHMARKS ... (SETS dsph or minimal; BENCHMARKS the folder
+  # of the pass_ab.py to run)
+  passes_in_turns_of() {
+    local sets=$1 turns=$2 log=$3 extra=() turn entry label path bench; shift 3
     [ $sets = dsph ] && extra=("${DSPH[@]}")
     for turn in $(seq "$turns"); do
-      for tree in "$PWD/.devbuild/base" "$PWD"; do
+      for entry in "$@"; do
+        IFS=: read -r label path bench <<< "$entry"
         [ "$(left)" -gt 75 ] || return 0
-        echo "== passes, spheric-2 at dx 0.0085 m, t = 0.05 s, $sets, $tree (turn $turn)"
-        PYTHONPATH=$tree/python:/tmp/site timeout $(( $(left) - 30 )) python3 "$tree/benchmarks/pass_ab.py" \
-          --backend cuda --dx 0.0085 --at 0.05 --passes 40 "${extra[@]}" --variant clip_rows=true 2>&1 \
-          | tail -1 | sed "s|^|$sets $turn ${tree##*/} |" | tee -a "$OUT/walls_ab.log"
+        echo "== passes, spheric-2 at dx 0.0085 m, t = 0.05 s, $sets, $label (turn $turn)"
+        PYTHONPATH=$path:/tmp/site timeout $(( $(left) - 30 )) python3 "$bench/pass_ab.py" --backend cuda --dx 0.0085 \
+          --at 0.05 --passes 40 "${extra[@]}" --variant clip_rows=true 2>&1 | tail -1 \
+          | sed "s|^|$sets $turn $label |" | tee -a "$OUT/$log"
       done
     done
     snap
+  }
+  # issue 23's walls in their own block of the grid: this tree against the tree before it (d06adb8: its python/ and
+  # benchmarks/ with its module, carried in .devbuild/base/): walls_ab SETS TURNS
+  walls_ab() {
+    passes_in_turns_of "$1" "$2" walls_ab.log "base:$PWD/.devbuild/base/python:$PWD/.devbuild/base/benchmarks" \
+      "${PWD##*/}:$PWD/python:$PWD/benchmarks"
   }
   if [ "$MODE" = walls ]; then
     rm -f .devbuild/base/python/sphcore/_core*.so && cp .devbuild/base312/_core*.so .devbuild/base/python/sphcore/
@@ -349,25 +355,17 @@ if [[ " $PREBUILT_MODES " == *" $MODE "* ]]; then
       > "$OUT/nagore-$name/probe.log" 2>&1
     tail -1 "$OUT/nagore-$name/probe.log"; snap
   }
-  # passes of one state (spheric-2, dx 0.0085 m, t = 0.05 s) with this tree's Python package and other modules
-  # (.devbuild/NAME/), one process each, in turns: modules_ab SETS TURNS NAME ... (SETS dsph or minimal)
+  # this tree's Python package with other modules (.devbuild/NAME/) in turns: modules_ab SETS TURNS NAME ...
   modules_ab() {
-    local sets=$1 turns=$2 extra=() turn name; shift 2
-    [ $sets = dsph ] && extra=("${DSPH[@]}")
-    for turn in $(seq "$turns"); do
-      for name in "$@"; do
-        [ "$(left)" -gt 75 ] || return 0
-        if [ ! -d "/tmp/pkg-$name" ]; then
-          mkdir -p "/tmp/pkg-$name" && cp -r python/sphcore "/tmp/pkg-$name/" && rm -f "/tmp/pkg-$name"/sphcore/_core*.so \
-            && cp ".devbuild/$name"/_core*.so "/tmp/pkg-$name/sphcore/" || continue
-        fi
-        echo "== passes, spheric-2 at dx 0.0085 m, t = 0.05 s, $sets, $name (turn $turn)"
-        PYTHONPATH=/tmp/pkg-$name:/tmp/site timeout $(( $(left) - 30 )) python3 benchmarks/pass_ab.py --backend cuda \
-          --dx 0.0085 --at 0.05 --passes 40 "${extra[@]}" --variant clip_rows=true 2>&1 | tail -1 \
-          | sed "s|^|$sets $turn $name |" | tee -a "$OUT/modules_ab.log"
-      done
+    local sets=$1 turns=$2 name entries=(); shift 2
+    for name in "$@"; do
+      if [ ! -d "/tmp/pkg-$name" ]; then
+        mkdir -p "/tmp/pkg-$name" && cp -r python/sphcore "/tmp/pkg-$name/" && rm -f "/tmp/pkg-$name"/sphcore/_core*.so \
+          && cp ".devbuild/$name"/_core*.so "/tmp/pkg-$name/sphcore/" || continue
+      fi
+      entries+=("$name:/tmp/pkg-$name:$PWD/benchmarks")
     done
-    snap
+    passes_in_turns_of "$sets" "$turns" modules_ab.log "${entries[@]}"
   }
   if [ "$MODE" = passab ]; then
     echo "== the grid's and the parity tests on CUDA"
@@ -401,11 +399,6 @@ if [[ " $PREBUILT_MODES " == *" $MODE "* ]]; then
     for q in 378 244 335 466; do
       nagore_open open-$q 125 discharge=$q conduit=empty t_end=80 output_interval=10 checkpoint_wall_interval=60
     done
-  fi
-  if [ "$MODE" = openfull ]; then
-    nagore_open open-full-378 110 discharge=378 conduit=full t_end=80 output_interval=10 checkpoint_wall_interval=60
-    nagore_open open-378-dx0.25 $(( $(left) - 45 )) discharge=378 conduit=empty dx=0.25 t_end=150 output_interval=10 \
-      checkpoint_wall_interval=60
   fi
   if [ "$MODE" = clip ]; then clip_passes; clip_throughput; fi
   if [ "$MODE" = nagempty ]; then nagore_probed empty 250; gallery_friction; nagore_probed full 150; fi

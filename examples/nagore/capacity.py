@@ -40,11 +40,9 @@ def _scene():
 
 def settled_at(t: np.ndarray, q_shaft: np.ndarray, q_gallery: np.ndarray, q_in: float) -> float | None:
     """The end of the first window of scene.py's SETTLE_S (at a sample time) whose mean shaft and gallery discharges
-    are both within its SETTLE_TOLERANCE of q_in, by the test a run's steady stop makes (sphcore.SteadyStop); None
-    if there is none."""
-    sc = _scene()
-    stop = sc.sphcore.SteadyStop(("q_shaft_m3s", "q_gallery_m3s"), q_in, sc.SETTLE_TOLERANCE, sc.SETTLE_S)
-    return stop.settled_at(t, [q_shaft, q_gallery])
+    are both within its SETTLE_TOLERANCE of q_in, by the test a run's steady stop makes (scene.py's settle_stop);
+    None if there is none."""
+    return _scene().settle_stop(q_in).settled_at(t, [q_shaft, q_gallery])
 
 
 def gallery_depths(g: np.ndarray, last: np.ndarray, dims: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -57,13 +55,15 @@ def gallery_depths(g: np.ndarray, last: np.ndarray, dims: dict) -> tuple[np.ndar
     return x, level + dims["gallery_slope"] * x
 
 
-def capacity_row(run_dir: Path, crest_m: float, crest_length: float, crest_height: float, dims: dict) -> dict:
-    """One run's point of the curve from its run.json and gauges.csv."""
+def capacity_row(
+    run_dir: Path, g: np.ndarray, crest_m: float, crest_length: float, crest_height: float, dims: dict
+) -> tuple[dict, tuple[np.ndarray, np.ndarray]]:
+    """One run's point of the curve from its run.json and its gauges (gauges.csv, read), and the depth along the
+    gallery's axis over its last window (gallery_depths)."""
     sc = _scene()
     record = json.loads((run_dir / "run.json").read_text())
     params = record["parameters"]
     q_in, datum = float(params["discharge"]), float(params["datum_m"])
-    g = np.genfromtxt(run_dir / "gauges.csv", delimiter=",", names=True)
     t = g["t_s"]
     if t[-1] - t[0] < sc.SETTLE_S:
         raise ValueError(f"{run_dir}: {t[-1] - t[0]:.1f} s of gauges, fewer than the {sc.SETTLE_S:g} s window")
@@ -73,7 +73,7 @@ def capacity_row(run_dir: Path, crest_m: float, crest_length: float, crest_heigh
     head = level - crest_m
     usbr_head = sc.usbr_head(q_in, crest_length, crest_height)
     usbr_q = sc.usbr_coefficient(head, crest_height) * crest_length * head**1.5
-    _, depth = gallery_depths(g, last, dims)
+    x, depth = gallery_depths(g, last, dims)
     if len(depth) < 3 or not np.isfinite(depth).any():
         raise ValueError(f"{run_dir}: gauges.csv has no level_gallery_<k>_m columns (scene.py's level line)")
     mid = np.nanmean(depth[len(depth) // 3 : 2 * len(depth) // 3])
@@ -98,7 +98,7 @@ def capacity_row(run_dir: Path, crest_m: float, crest_length: float, crest_heigh
         "gallery": "full" if full else "free",
         "wall_time_s": round(float(record.get("wall_time_s", float("nan"))), 1),
         "run": run_dir.name,
-    }
+    }, (x, depth)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -111,13 +111,16 @@ def main(argv: list[str] | None = None) -> int:
     crest_m, length = d["crest_m"], d["crest_length_m"]
     height = crest_m - d["guessed"]["reservoir_floor_m"]
     try:
-        rows = sorted(
-            (capacity_row(r, crest_m, length, height, d) for r in args.runs),
-            key=lambda r: (r["discharge_m3s"], r["start"]),
-        )
+        runs = []  # (row, its gauges, its gallery profile), by discharge and start
+        for r in args.runs:
+            g = np.genfromtxt(r / "gauges.csv", delimiter=",", names=True)
+            row, profile = capacity_row(r, g, crest_m, length, height, d)
+            runs.append((row, g, profile))
+        runs.sort(key=lambda run: (run[0]["discharge_m3s"], run[0]["start"]))
     except (OSError, ValueError, KeyError) as e:
         print(f"capacity: error: {e}", file=sys.stderr)
         return 2
+    rows = [run[0] for run in runs]
     args.out.mkdir(parents=True, exist_ok=True)
     with open(args.out / "capacity.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
@@ -156,20 +159,18 @@ def main(argv: list[str] | None = None) -> int:
     fig.tight_layout()
     fig.savefig(args.out / "capacity.png", dpi=120)
     plt.close(fig)
-    _records(args.runs, rows, d, args.out, plt)
+    _records(runs, d, args.out, plt)
     print(f"wrote {args.out / 'capacity.csv'}, capacity.png, stabilisation.png and gallery.png in {args.out}")
     return 0
 
 
-def _records(runs: list[Path], rows: list[dict], dims: dict, out: Path, plt) -> None:
-    """stabilisation.png (1 s means against time) and gallery.png (the depth along the axis) of the runs."""
-    by_name = {r["run"]: r for r in rows}
+def _records(runs: list[tuple], dims: dict, out: Path, plt) -> None:
+    """stabilisation.png (1 s means against time) and gallery.png (the depth along the axis) of the runs, each
+    (row, gauges, gallery profile) as main collects them."""
     window = _scene().SETTLE_S
     fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     fig2, ax2 = plt.subplots(figsize=(7, 3.6))
-    for run_dir in sorted(runs, key=lambda r: (by_name[r.name]["discharge_m3s"], by_name[r.name]["start"])):
-        row = by_name[run_dir.name]
-        g = np.genfromtxt(run_dir / "gauges.csv", delimiter=",", names=True)
+    for row, g, (x, depth) in runs:
         t = g["t_s"]
         bins = np.floor(t).astype(int)
         sec = np.unique(bins)
@@ -184,8 +185,6 @@ def _records(runs: list[Path], rows: list[dict], dims: dict, out: Path, plt) -> 
         axes[0].axhline(row["discharge_m3s"], color=line.get_color(), lw=0.5, ls=":")
         axes[1].plot(sec + 0.5, mean("level_reservoir_m") + dims["datum_m"], lw=1, color=line.get_color())
         axes[1].axhline(row["usbr_level_m_asl"], color=line.get_color(), lw=0.5, ls=":")
-        last = t >= t[-1] - window
-        x, depth = gallery_depths(g, last, dims)
         ax2.plot(x, depth, "-o", ms=2, lw=1, color=line.get_color(),
                  label=f"{row['discharge_m3s']:g} m$^3$/s, {row['start']} at the start: {row['gallery']} "
                  f"over {t[-1] - window:.0f}-{t[-1]:.0f} s")  # fmt: skip

@@ -304,7 +304,7 @@ def build(
     # the bucket's downstream face, down to the pool's floor (the gallery's end level) under the open roof, then the
     # pool: the domain's end
     n_tail = max(2, int(math.ceil(tail_length / spacing)) + 1)
-    for x in np.concatenate([[x_lip + tail_drop], np.linspace(x_lip + tail_drop, x_lip + tail_length, n_tail)[1:]]):
+    for x in np.linspace(x_lip + tail_drop, x_lip + tail_length, n_tail):
         path.append((x, 0.0, 0.5 * (end_floor + roof1)))
         tangent.append((1.0, 0.0, 0.0))
         size.append(("open", roof1 - end_floor))

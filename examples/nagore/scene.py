@@ -2,8 +2,9 @@
 """The Nagore morning-glory spillway as a scene (issue 28; docs/spillway.md): the domain's mesh of geometry.py as
 walls (every 0.2 dx, the spacing the gallery's friction was calibrated with), with the gallery's calibrated wall
 friction on every wall (C_rough = 1.38803e-3: the 3D calibration of docs/friction.md, n = 0.016 at 378 m^3/s, dx =
-0.5 m; `--set c_rough=0` for frictionless walls, or `--set friction_calibration=FILE` for another), the reservoir started at the level USBR's straight-crest relation gives for the discharge and
-the gallery full, as the paper started; an inlet on the reservoir's upstream side feeding the discharge; the
+0.5 m; `--set c_rough=0` for frictionless walls, or `--set friction_calibration=FILE` for another), the reservoir
+started at the level USBR's straight-crest relation gives for the discharge and the gallery full, as the paper
+started; an inlet on the reservoir's upstream side feeding the discharge; the
 pool beyond the bucket's lip held at a level (the bucket half-submerged, 566.30 m); the sound speed ten times
 the free fall's speed over the domain's height (23.4 m/s; crest to gallery, 21.8 m/s), not the reservoir's depth. Local coordinates (geometry.py): a level in m a.s.l. is z + datum_m, which
 run.json keeps among the parameters.
@@ -31,8 +32,14 @@ HERE = Path(__file__).resolve().parent
 #: 0.1 m apart along the flow (docs/friction.md; confirmed over 133 s: +2.9 % in velocity against Manning's)
 GALLERY_C_ROUGH = 1.38803e-3
 #: a run is settled once the mean discharges down the shaft and along the gallery are within this of the inflow
-#: over SETTLE_S of simulated time (issue 28); capacity.py finds when by the same test
+#: over SETTLE_S of simulated time (issue 28); capacity.py finds when by the same test (settle_stop)
 SETTLE_TOLERANCE, SETTLE_S = 0.02, 20.0
+
+
+def settle_stop(discharge: float) -> sphcore.SteadyStop:
+    """The test a run at this inflow is settled by: its shaft's and gallery's mean discharges within
+    SETTLE_TOLERANCE of it over SETTLE_S."""
+    return sphcore.SteadyStop(("q_shaft_m3s", "q_gallery_m3s"), discharge, SETTLE_TOLERANCE, SETTLE_S)
 
 
 def _geometry():
@@ -184,7 +191,7 @@ def build(overrides: dict):
     b.discharge_gauge("gallery", section, (1.0, 0.0, 0.0))
     scene = b.build()
     if p["settle_stop"]:
-        scene.steady = sphcore.SteadyStop(("q_shaft_m3s", "q_gallery_m3s"), p["discharge"], SETTLE_TOLERANCE, SETTLE_S)
+        scene.steady = settle_stop(p["discharge"])
     height_of = scene.fluid[:, 2]
     surface = np.where(
         height_of > z_floor, z_res, z_tail

@@ -38,6 +38,8 @@ def _finite_or_none(value):
     """value with every NaN or infinite float (nested in dicts, lists and tuples) replaced by None."""
     if isinstance(value, dict):
         return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, np.ndarray):
+        return _finite_or_none(value.tolist())
     if isinstance(value, (list, tuple)):
         return [_finite_or_none(v) for v in value]
     if isinstance(value, (float, np.floating)) and not math.isfinite(float(value)):
@@ -453,10 +455,17 @@ class _Run:
                 f"steady stop: the scene's gauges have no column {', '.join(map(repr, missing))}; the columns are "
                 f"{', '.join(c for c in self.rows[-1] if c not in ('t_s', 'step'))}"
             )
-        t = np.array([r["t_s"] for r in self.rows])
-        series = [np.array([r[c] for r in self.rows]) for c in steady.columns]
-        if steady.within(t, series, float(t[-1])):
-            self.settled_at = float(t[-1])
+        # the window's rows and the one before it (which says whether the samples span the window), not every row
+        # of the run at every sample
+        t1 = float(self.rows[-1]["t_s"])
+        k = len(self.rows) - 1
+        while k > 0 and self.rows[k - 1]["t_s"] > t1 - steady.window_s + 1e-9:
+            k -= 1
+        rows = self.rows[max(k - 1, 0) :]
+        t = np.array([r["t_s"] for r in rows])
+        series = [np.array([r[c] for r in rows]) for c in steady.columns]
+        if steady.within(t, series, t1):
+            self.settled_at = t1
             return True
         return False
 
