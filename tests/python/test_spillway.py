@@ -148,7 +148,7 @@ def run_coarse(out, t_end: float) -> dict:
 
 
 def test_the_coarse_preset_runs_half_a_second_with_its_mass_balanced(tmp_path):
-    """examples/nagore/scene.py at its coarse preset (1.25 m particles: about 5,200 fluid and 40,000 wall
+    """examples/nagore/scene.py at its coarse preset (1.25 m particles: about 5,500 fluid and 50,000 wall
     particles, 2 CPU cores) for 0.5 s (about 100 particles fed): the monitors hold, every particle is accounted for
     (initial + in - out - lost), the fluid's volume grows by what the inlet brought within 1 %, the datum is in
     run.json, the gauges ran."""
