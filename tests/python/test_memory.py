@@ -13,6 +13,7 @@ import pytest
 from conftest import run_cli
 
 from sphcore import _core, load_scene, make_solver, run_scene
+from sphcore.model.scene import effect_set_name
 
 CASES = [
     ("dam-break-2d", {"dx": 0.05715 / 10}),
@@ -24,6 +25,15 @@ CASES = [
 IDS = ["dam-break-2d", "still-tank-3d", "vorticity", "delta", "hydrostatic-filter"]
 
 
+def skip_unless_compiled(overrides: dict) -> None:
+    """The plans name the set's buffers: a module built without the set these overrides need (a device build of
+    a few sets) cannot even load the scene."""
+    diffusion = "delta" if overrides.get("density_treatment") == "delta" else "none"
+    name = effect_set_name("wendland", overrides.get("viscosity", "artificial"), "lj", diffusion)
+    if name not in _core.build_info()["effect_sets"]:
+        pytest.skip(f"this build has no effect set {name}")
+
+
 def plan_total(scene, precision: str, capacity: int, backend: str = "omp") -> int:
     return sum(
         item["bytes"] for item in _core.memory_plan(scene.solver_config(backend, precision), capacity, len(scene.walls))
@@ -33,6 +43,7 @@ def plan_total(scene, precision: str, capacity: int, backend: str = "omp") -> in
 @pytest.mark.parametrize("precision", ["float", "double"])
 @pytest.mark.parametrize("case,overrides", CASES, ids=IDS)
 def test_plan_is_the_counted_peak(case, overrides, precision):
+    skip_unless_compiled(overrides)
     scene = load_scene(case, overrides)
     solver = make_solver(scene, "omp", precision)
     solver.advance(1e30, 3)
@@ -57,6 +68,8 @@ def test_effects_cost_what_they_add():
         return plan_total(load_scene("still-tank-2d", overrides), "double", n)
 
     plain = total({})
+    skip_unless_compiled({"viscosity": "vorticity"})
+    skip_unless_compiled({"density_treatment": "delta"})
     assert total({"viscosity": "vorticity"}) - plain == 2 * 8 * n  # two alpha copies of one double each
     assert total({"density_treatment": "delta"}) - plain == n  # the wall band: one byte per particle
     assert total({"density_treatment": "global"}) == plain  # the global filter keeps nothing per particle

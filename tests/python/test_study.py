@@ -216,7 +216,20 @@ def test_lobovsky_metrics_on_the_reference(tmp_path):
     assert metrics.METRICS["lobovsky-p2-band"](tmp_path) == 0.0
     assert metrics.METRICS["lobovsky-level"](tmp_path) < 0.02  # the experiment's own samples, re-interpolated
     cols["p_sensor2_Pa"] = cols["p_sensor2_Pa"] * 2
+    # the first impact on sensor 1 (above 5 % of rho g H): at t sqrt(g/H) = 2.4 exactly, then 10 % late
+    T_hit = 2.4
+    cols["p_sensor1_Pa"] = np.where(T >= T_hit - 1e-9, 0.3 * rgh, 0.0)
     lines = [",".join(cols)] + [",".join(f"{cols[k][j]:.12g}" for k in cols) for j in range(len(t))]
     (tmp_path / "gauges.csv").write_text("\n".join(lines) + "\n")
     assert metrics.METRICS["lobovsky-p2"](tmp_path) == pytest.approx(1.0, rel=1e-6)
     assert metrics.METRICS["lobovsky-p2-band"](tmp_path) > 0.5
+    # the sample at or after the hit: within one gauge interval (0.0025 s, 0.0143 in t sqrt(g/H)) of 2.4
+    assert metrics.METRICS["lobovsky-impact"](tmp_path) < 0.0143 / 2.4
+    cols["p_sensor1_Pa"] = np.where(T >= 1.1 * T_hit, 0.3 * rgh, 0.0)
+    lines = [",".join(cols)] + [",".join(f"{cols[k][j]:.12g}" for k in cols) for j in range(len(t))]
+    (tmp_path / "gauges.csv").write_text("\n".join(lines) + "\n")
+    assert metrics.METRICS["lobovsky-impact"](tmp_path) == pytest.approx(0.1, abs=0.0143 / 2.4)
+    cols["p_sensor1_Pa"] = np.zeros_like(T)
+    lines = [",".join(cols)] + [",".join(f"{cols[k][j]:.12g}" for k in cols) for j in range(len(t))]
+    (tmp_path / "gauges.csv").write_text("\n".join(lines) + "\n")
+    assert metrics.METRICS["lobovsky-impact"](tmp_path) is None  # never hit: the study reports metric_failed

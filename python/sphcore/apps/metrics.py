@@ -19,7 +19,9 @@ case at the end of the run) or gauges.csv and the reference data of sphcore/data
   Fig. 16 (the series TNL-SPH compares with), pooled over the four probes at the experiment's times within the run;
 - lobovsky-p2, lobovsky-p2-band (dam-break-3d): the sensor-2 pressure over t sqrt(g/H) in [2, 7.15] (the
   impact and after; both are zero before): relative RMS error against the median of the repetitions (Fig. 31),
-  and the fraction of samples outside their 2.5-97.5 % band.
+  and the fraction of samples outside their 2.5-97.5 % band;
+- lobovsky-impact (dam-break-3d): the first impact's time on sensor 1 (its pressure above 5 % of rho0 g H)
+  against the experiment's t sqrt(g/H) = 2.4, relative error (cases/dam_break_3d.py first_impact).
 
 "Relative RMS error" of a series y against a reference r: sqrt(sum (y - r)^2 / sum r^2) over the compared points.
 Users' own metrics: any function `f(run_dir: pathlib.Path) -> float` (`--metric-file path.py:f`); an attribute
@@ -37,6 +39,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..cases.dam_break_3d import first_impact
 from ..model.errors import InputError
 from ..model.validation import reference
 
@@ -137,6 +140,13 @@ def lobovsky_sensor2(run_dir: Path, column: str = "p_sensor2_Pa") -> dict:
     }
 
 
+def lobovsky_impact(run_dir: Path) -> dict:
+    """The first impact on sensor 1 from the run's gauges (so older runs rescore too), as run.json's
+    validation.impact has it."""
+    g = gauges(run_dir)
+    return first_impact(g["t_s"], g["p_sensor1_Pa"], run_record(run_dir)["parameters"]["rho0"])
+
+
 # ---- the built-in metrics --------------------------------------------------------------------------------
 def _front(key: str):
     def metric(run_dir: Path):
@@ -201,6 +211,12 @@ METRICS: dict[str, Metric] = {
             lambda d: lobovsky_sensor2(d)["relative_rms"],
             "sensor-2 pressure, relative RMS error vs "
             "the median of the repetitions (Lobovsky et al. 2014 Fig. 31), t sqrt(g/H) in [2, 7.15]",
+            ("dam-break-3d",),
+        ),
+        Metric(
+            "lobovsky-impact",
+            lambda d: lobovsky_impact(d)["relative_error"],
+            "first impact on sensor 1 (above 5 % of rho0 g H), relative error of t sqrt(g/H) vs the experiment's 2.4",
             ("dam-break-3d",),
         ),
         Metric(

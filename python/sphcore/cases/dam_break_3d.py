@@ -113,27 +113,38 @@ def build(params: dict, variant: str = "lobovsky") -> Scene:
     return scene
 
 
+#: The first impact on sensor 1 in the experiment, t sqrt(g / H) (event 5's pressure rises there), and the
+#: pressure, over rho0 g H, above which a run's sensor 1 counts as hit
+EXPERIMENT_IMPACT_T = 2.4
+IMPACT_THRESHOLD = 0.05
+
+
 def first_impact_time(t: np.ndarray, p1: np.ndarray, threshold: float) -> float | None:
     """The first time sensor 1's pressure exceeds threshold (Pa), or None."""
     hit = np.nonzero(p1 > threshold)[0]
     return float(t[hit[0]]) if hit.size else None
 
 
+def first_impact(t: np.ndarray, p1: np.ndarray, rho0: float) -> dict:
+    """The first impact on sensor 1 against the experiment's: its time (s and t sqrt(g / H)) and the relative
+    error of the latter (None where the sensor was never hit). "Hit": above IMPACT_THRESHOLD rho0 g H. The
+    measured pressure jumps at once (event 5: from 0 to > 0.5 rho g H within one sample at t* = 2.445); the
+    kernel-interpolated gauge rises over a few dx of front travel."""
+    H = COLUMN[1]
+    t_hit = first_impact_time(np.asarray(t), np.asarray(p1), IMPACT_THRESHOLD * rho0 * G * H)
+    scaled = t_hit * math.sqrt(G / H) if t_hit is not None else None
+    return {
+        "t_s": t_hit,
+        "t_nondim": scaled,
+        "experiment_t_nondim": EXPERIMENT_IMPACT_T,
+        "relative_error": abs(scaled - EXPERIMENT_IMPACT_T) / EXPERIMENT_IMPACT_T if scaled is not None else None,
+    }
+
+
 def impact_validation(scene: Scene, g: dict) -> dict:
     H = COLUMN[1]
     t = np.asarray(g["t_s"])
-    # "Rises": above 5 % of rho g H. The measured pressure jumps at once (event 5: from 0 to > 0.5 rho g H
-    # within one sample at t* = 2.445); the kernel-interpolated probe rises over a few dx of front travel.
-    t_hit = first_impact_time(t, np.asarray(g["p_sensor1_Pa"]), 0.05 * scene.params["rho0"] * G * H)
-    scaled = t_hit * math.sqrt(G / H) if t_hit is not None else None
-    out = {
-        "impact": {
-            "t_s": t_hit,
-            "t_nondim": scaled,
-            "experiment_t_nondim": 2.4,
-            "relative_error": abs(scaled - 2.4) / 2.4 if scaled is not None else None,
-        }
-    }
+    out = {"impact": first_impact(t, g["p_sensor1_Pa"], scene.params["rho0"])}
     if "fx_wall_N" in g and len(t):
         fx = np.asarray(g["fx_wall_N"], dtype=float)
         k = int(np.nanargmax(fx))
