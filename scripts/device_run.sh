@@ -438,6 +438,9 @@ if [[ " $PREBUILT_MODES " == *" $MODE "* ]]; then
         oat5|oat4) gpu_study "$part" 1.3 --oat kernel=wendland,cubic h_over_dx=1.5,1.3,2.0 precision=float,double \
           density_treatment=none,delta,hydrostatic viscosity=artificial,vorticity shifting=none,fickian \
           dt_preset=default,paper --set dx=0.00${part#oat} ;;
+        # the members of oat5 a 10-minute call left (its baseline again beside them: the timings' noise)
+        oat5b) gpu_study "$part" 1.3 --oat density_treatment=none,delta,hydrostatic precision=float,double \
+          viscosity=artificial,vorticity shifting=none,fickian dt_preset=default,paper h_over_dx=1.5,2.0 --set dx=0.005 ;;
       esac
     done
   fi
