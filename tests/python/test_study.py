@@ -215,6 +215,10 @@ def test_lobovsky_metrics_on_the_reference(tmp_path):
     assert metrics.METRICS["lobovsky-p2"](tmp_path) < 1e-6
     assert metrics.METRICS["lobovsky-p2-band"](tmp_path) == 0.0
     assert metrics.METRICS["lobovsky-level"](tmp_path) < 0.02  # the experiment's own samples, re-interpolated
+    assert metrics.METRICS["lobovsky-level-early"](tmp_path) < 0.02
+    # H2's level doubled after the wave's return only: the early metric does not see it, the whole one does
+    late = T > metrics.LEVELS_BEFORE_RETURN
+    cols["level_H2_m"] = np.where(late, 2 * cols["level_H2_m"], cols["level_H2_m"])
     cols["p_sensor2_Pa"] = cols["p_sensor2_Pa"] * 2
     # the first impact on sensor 1 (above 5 % of rho g H): at t sqrt(g/H) = 2.4 exactly, then 10 % late
     T_hit = 2.4
@@ -222,6 +226,8 @@ def test_lobovsky_metrics_on_the_reference(tmp_path):
     lines = [",".join(cols)] + [",".join(f"{cols[k][j]:.12g}" for k in cols) for j in range(len(t))]
     (tmp_path / "gauges.csv").write_text("\n".join(lines) + "\n")
     assert metrics.METRICS["lobovsky-p2"](tmp_path) == pytest.approx(1.0, rel=1e-6)
+    assert metrics.METRICS["lobovsky-level-early"](tmp_path) < 0.02
+    assert metrics.METRICS["lobovsky-level"](tmp_path) > 0.1  # H2 doubled over T = 5.5 ... 7.4: 0.18
     assert metrics.METRICS["lobovsky-p2-band"](tmp_path) > 0.5
     # the sample at or after the hit: within one gauge interval (0.0025 s, 0.0143 in t sqrt(g/H)) of 2.4
     assert metrics.METRICS["lobovsky-impact"](tmp_path) < 0.0143 / 2.4

@@ -17,6 +17,8 @@ case at the end of the run) or gauges.csv and the reference data of sphcore/data
   at the last sample (validation.final_error);
 - lobovsky-level (dam-break-3d): relative RMS error of the water levels H1-H4 against Lobovsky et al. 2014
   Fig. 16 (the series TNL-SPH compares with), pooled over the four probes at the experiment's times within the run;
+  lobovsky-level-early the same up to t sqrt(g/H) = 5.5, before the wave the downstream wall reflects comes back
+  (the overturning jet and its air, which SPH without air does not have, dominate the levels after it);
 - lobovsky-p2, lobovsky-p2-band (dam-break-3d): the sensor-2 pressure over t sqrt(g/H) in [2, 7.15] (the
   impact and after; both are zero before): relative RMS error against the median of the repetitions (Fig. 31),
   and the fraction of samples outside their 2.5-97.5 % band;
@@ -91,14 +93,18 @@ def relative_rms(y: np.ndarray, ref: np.ndarray) -> float | None:
 LEVEL_COLUMNS = ("h1_nondim_etsin01", "h2_nondim_etsin02", "h3_nondim_etsin02", "h4_nondim_etsin02")
 LOBOVSKY_H = 0.3
 P2_WINDOW = (2.0, 7.15)  # t sqrt(g/H): from before the first impact (2.4) to the end of the percentile record
+#: t sqrt(g/H) before which no wave reflected from the downstream wall has come back to a level probe (the
+#: experiment's H4 rises from about 5.7; a run's overturning jet passes over H4 from about 5.6)
+LEVELS_BEFORE_RETURN = 5.5
 
 
-def lobovsky_levels(run_dir: Path) -> dict:
-    """Water levels H1-H4 against Fig. 16 at the experiment's times up to the run's last sample."""
+def lobovsky_levels(run_dir: Path, until: float = math.inf) -> dict:
+    """Water levels H1-H4 against Fig. 16 at the experiment's times up to the run's last sample (and up to
+    t sqrt(g/H) = until)."""
     g = gauges(run_dir)
     ref = reference("lobovsky2014_H300_water_levels_fig16.csv")
     T = g["t_s"] * math.sqrt(G / LOBOVSKY_H)
-    keep = ref["t_nondim"] <= T[-1]
+    keep = ref["t_nondim"] <= min(T[-1], until)
     sim, exp, per_probe = [], [], {}
     for i, col in enumerate(LEVEL_COLUMNS):
         y = np.interp(ref["t_nondim"][keep], T, g[f"level_H{i + 1}_m"] / LOBOVSKY_H)
@@ -204,6 +210,13 @@ METRICS: dict[str, Metric] = {
             "lobovsky-level",
             lambda d: lobovsky_levels(d)["relative_rms"],
             "water levels H1-H4, relative RMS error vs Lobovsky et al. 2014 Fig. 16",
+            ("dam-break-3d",),
+        ),
+        Metric(
+            "lobovsky-level-early",
+            lambda d: lobovsky_levels(d, LEVELS_BEFORE_RETURN)["relative_rms"],
+            "water levels H1-H4 up to t sqrt(g/H) = 5.5, before the wave reflected from the downstream wall "
+            "returns: relative RMS error vs Lobovsky et al. 2014 Fig. 16",
             ("dam-break-3d",),
         ),
         Metric(
