@@ -30,10 +30,15 @@ SCORES = {
     "impact_time": "lobovsky-impact",
 }
 FACTORS = ("dx", "kernel", "h_over_dx", "precision", "density_treatment", "viscosity", "shifting", "dt_preset")
-COLUMNS = (
-    ["study", "member", "status", *FACTORS, "t_end", *SCORES, "wall_time_s", "wall_s_per_sim_s", "steps"]
-    + ["n_particles", "particle_steps_per_s", "memory_peak_bytes", "backend", "card", "date", "commit"]
-)
+COLUMNS = ["study", "member", "status", *FACTORS, "t_end", *SCORES, "wall_time_s", "wall_s_per_sim_s", "steps"] + [
+    "n_particles",
+    "particle_steps_per_s",
+    "memory_peak_bytes",
+    "backend",
+    "card",
+    "date",
+    "commit",
+]
 
 
 def score(run_dir: Path, name: str) -> float | None:
@@ -135,7 +140,9 @@ def main(argv: list[str] | None = None) -> int:
         w = csv.DictWriter(f, fieldnames=COLUMNS, lineterminator="\n")
         w.writeheader()
         for r in rows:
-            w.writerow({k: ("" if r[k] is None else (f"{r[k]:.4g}" if isinstance(r[k], float) else r[k])) for k in COLUMNS})
+            w.writerow(
+                {k: ("" if r[k] is None else (f"{r[k]:.4g}" if isinstance(r[k], float) else r[k])) for k in COLUMNS}
+            )
     figure(rows, args.figure)
     for r in rows:
         print(

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """A study (docs/accuracy-cost.md): the 2D dam break at three resolutions, scored by the surge front's error
-against Lobovsky et al. 2014, with each member's wall time: what accuracy costs. Writes study.csv, study.md
+against Martin & Moyce 1952, with each member's wall time: what accuracy costs. Writes study.csv, study.md
 and study.png in the study folder. About 2 min on 2 cores.
 
     python examples/study_resolution.py [out_dir]
