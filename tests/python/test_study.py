@@ -239,3 +239,20 @@ def test_lobovsky_metrics_on_the_reference(tmp_path):
     lines = [",".join(cols)] + [",".join(f"{cols[k][j]:.12g}" for k in cols) for j in range(len(t))]
     (tmp_path / "gauges.csv").write_text("\n".join(lines) + "\n")
     assert metrics.METRICS["lobovsky-impact"](tmp_path) is None  # never hit: the study reports metric_failed
+
+
+def test_still_water_and_jump_metrics_read_the_validation(tmp_path):
+    """speed-p99 reads the still tank's largest 99th-percentile speed; belanger the jump's |y2/y1 over Bélanger's
+    - 1|, whichever side it errs on; a run without them fails its metric (the study reports metric_failed)."""
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "run.json").write_text(json.dumps({"validation": {"speed_p99_over_sqrt_gH": 0.0124}}))
+    assert metrics.METRICS["speed-p99"](run) == pytest.approx(0.0124)
+    (run / "run.json").write_text(json.dumps({"validation": {"belanger_error": -0.07}}))
+    assert metrics.METRICS["belanger"](run) == pytest.approx(0.07)
+    (run / "run.json").write_text(json.dumps({"validation": {"belanger_error": 0.03}}))
+    assert metrics.METRICS["belanger"](run) == pytest.approx(0.03)
+    assert metrics.DEFAULT_METRIC["hydraulic-jump"] == "belanger"
+    (run / "run.json").write_text(json.dumps({"validation": {"note": "the toe is too near the inlet"}}))
+    with pytest.raises(KeyError):
+        metrics.METRICS["belanger"](run)

@@ -12,6 +12,10 @@ case at the end of the run) or gauges.csv and the reference data of sphcore/data
 - hydrostatic, hydrostatic-wall (still-tank-2d, still-tank-3d, wedge-tank-2d): largest error of the
   time-averaged bulk (near-wall) probe pressures against rho0 g (H - z), over rho0 g H (validation.max_error_bulk,
   max_error_wall);
+- speed-p99 (the same tanks): the largest 99th percentile of the fluid's speeds over the run's second half, over
+  sqrt(g H) (validation.speed_p99_over_sqrt_gH: still water's spurious currents);
+- belanger (hydraulic-jump): |y2/y1 / Belanger(F1) - 1|, y1, y2 and F1 measured and time-averaged over the last
+  half of the run (validation.belanger_error, cases/hydraulic_jump.py);
 - profile, profile-final (poiseuille-2d, couette-2d): the profile error max_j |u_j - u_exact(z_j, t)| / u_ref
   against the Morris, Fox & Zhu 1997 series, the largest over the samples after t = 0 (validation.max_error) or
   at the last sample (validation.final_error);
@@ -198,6 +202,18 @@ METRICS: dict[str, Metric] = {
             "hydrostatic-wall", _key("max_error_wall"), "largest near-wall-probe pressure error, over rho0 g H", TANKS
         ),
         Metric(
+            "speed-p99",
+            _key("speed_p99_over_sqrt_gH"),
+            "the largest 99th percentile of the fluid's speeds over the run's second half, over sqrt(g H)",
+            TANKS,
+        ),
+        Metric(
+            "belanger",
+            lambda d: abs(validation(d)["belanger_error"]),
+            "|y2/y1 / Belanger(F1) - 1| at the measured y1, y2 and F1 (time-averaged over the last half)",
+            ("hydraulic-jump",),
+        ),
+        Metric(
             "profile",
             _key("max_error"),
             "largest profile error max|u - u_exact| / u_ref over time vs the Morris et al. 1997 series",
@@ -247,6 +263,7 @@ DEFAULT_METRIC = {
     **{c: "hydrostatic" for c in TANKS},
     **{c: "profile" for c in CHANNELS},
     "dam-break-3d": "lobovsky-p2",
+    "hydraulic-jump": "belanger",
 }
 
 
