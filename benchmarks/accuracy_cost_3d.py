@@ -15,11 +15,11 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import math
 from pathlib import Path
 
-from sphcore.apps import metrics
+from study_table import table
+
 from sphcore.support.plots import pyplot, save_png
 
 SCORES = {
@@ -30,47 +30,20 @@ SCORES = {
     "impact_time": "lobovsky-impact",
 }
 FACTORS = ("dx", "kernel", "h_over_dx", "precision", "density_treatment", "viscosity", "shifting", "dt_preset")
-COLUMNS = ["study", "member", "status", *FACTORS, "t_end", *SCORES, "wall_time_s", "wall_s_per_sim_s", "steps"] + [
-    "n_particles",
-    "particle_steps_per_s",
-    "memory_peak_bytes",
-    "backend",
-    "card",
-    "date",
-    "commit",
-]
 
 
-def score(run_dir: Path, name: str) -> float | None:
-    try:
-        value = metrics.METRICS[name](run_dir)
-    except (OSError, KeyError, ValueError, TypeError):
-        return None
-    return None if value is None or not math.isfinite(value) else float(value)
-
-
-def rows_of(study: Path) -> list[dict]:
-    meta = json.loads((study / "study.json").read_text())
-    card = "; ".join(meta["machine"].get("gpus") or []) or meta["machine"]["processor"]
-    out = []
-    with open(study / "study.csv", newline="") as f:
-        for r in csv.DictReader(f):
-            params = json.loads(r["parameters"])
-            row = {"study": study.name, "member": r["member"], "status": r["status"]}
-            row.update({k: params.get(k, "") for k in FACTORS})
-            row["precision"] = r["precision"]
-            row["t_end"] = params.get("t_end", "")
-            run = study / r["run_dir"]
-            ok = r["status"] == "ok"
-            row.update({k: (score(run, m) if ok else None) for k, m in SCORES.items()})
-            wall = float(r["wall_time_s"]) if ok else math.nan
-            row["wall_time_s"] = wall
-            row["wall_s_per_sim_s"] = wall / float(row["t_end"]) if ok else math.nan
-            for k in ("steps", "n_particles", "particle_steps_per_s", "memory_peak_bytes", "backend"):
-                row[k] = r[k]
-            row.update(card=card, date=meta["started"][:10], commit=meta["git_commit"][:7])
-            out.append(row)
-    return out
+def rows_of(studies: list[Path]) -> tuple[list[str], list[dict]]:
+    """study_table's rows with the factors and t_end as columns, each metric under its short name, and the wall
+    time per simulated second; numbers as floats (None where a member has none)."""
+    columns, rows = table(studies, list(SCORES.values()), None, (*FACTORS, "t_end"))
+    short = {m: k for k, m in SCORES.items()}
+    for r in rows:
+        for m, k in short.items():
+            r[k] = float(r.pop(m)) if r[m] else None
+        ok = r["status"] == "ok"
+        r["wall_time_s"] = float(r["wall_time_s"]) if ok else math.nan
+        r["wall_s_per_sim_s"] = r["wall_time_s"] / float(r["t_end"]) if ok else math.nan
+    return [short.get(c, c) for c in columns] + ["wall_s_per_sim_s"], rows
 
 
 def pareto(points: list[tuple[float, float]]) -> list[int]:
@@ -134,14 +107,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--csv", type=Path, default=Path("docs/data/accuracy-cost/dam-break-3d.csv"))
     ap.add_argument("--figure", type=Path, default=Path("docs/figures/accuracy_cost_dam_break_3d.png"))
     args = ap.parse_args(argv)
-    rows = [r for s in args.studies for r in rows_of(s)]
+    columns, rows = rows_of(args.studies)
     args.csv.parent.mkdir(parents=True, exist_ok=True)
     with open(args.csv, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=COLUMNS, lineterminator="\n")
+        w = csv.DictWriter(f, fieldnames=columns, lineterminator="\n", restval="")
         w.writeheader()
         for r in rows:
             w.writerow(
-                {k: ("" if r[k] is None else (f"{r[k]:.4g}" if isinstance(r[k], float) else r[k])) for k in COLUMNS}
+                {k: ("" if r[k] is None else (f"{r[k]:.4g}" if isinstance(r[k], float) else r[k])) for k in columns}
             )
     figure(rows, args.figure)
     for r in rows:

@@ -5,6 +5,7 @@ test_gauges.py check)."""
 
 from __future__ import annotations
 
+import csv
 import subprocess
 import sys
 from pathlib import Path
@@ -73,6 +74,22 @@ def test_the_front_plateau_example(tmp_path):
     assert "Martin & Moyce 1952, Fig. 3 against Table 2: 1.48 %" in p.stdout, p.stdout
     assert "Koshizuka & Oka 1996 against Table 2: 4.00 %" in p.stdout, p.stdout
     assert figure.stat().st_size > 10_000
+    # the same study as docs/data/accuracy-cost/ keeps it: benchmarks/study_table.py
+    table = tmp_path / "table.csv"
+    p = subprocess.run(
+        [sys.executable, str(EXAMPLES.parent / "benchmarks" / "study_table.py"), str(study), "--csv", str(table)]
+        + ["--metric", "front-unshifted", "--parameter", "t_end", "--card", "two cores"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert p.returncode == 0, p.stderr[-2000:]
+    with open(table, newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [r["dx"] for r in rows] == ["0.005715", "0.0028575"] and {r["card"] for r in rows} == {"two cores"}
+    assert all(r["study"] == "db2d" and r["t_end"] == "0.16" and "parameters" not in r for r in rows)
+    assert all(float(r["front-unshifted"]) > float(r["metric"]) > 0 for r in rows)  # the shift only helps
 
 
 def test_the_pareto_front_of_the_3d_sweep():
