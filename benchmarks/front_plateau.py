@@ -6,7 +6,7 @@ Oka's column of the same aspect ratio, n^2 = 2). Prints the table and writes the
 
     sphcore study dam-break-2d --grid dx=0.005715,0.0028575,0.00142875,0.000714375,0.0003571875 \\
         --set t_end=0.16 --out studies/db2d
-    python3 examples/front_plateau.py studies/db2d [--figure docs/figures/dam_break_2d_plateau.png]
+    python3 benchmarks/front_plateau.py studies/db2d [--figure docs/figures/dam_break_2d_plateau.png]
 
 The metric is the case's (model/validation.py front_error): the RMS relative error of Z = x / a at Table 2's
 points with T = t sqrt(2 g / a) <= 2.5, after the one time shift |dT| <= 0.25 that fits best, and without it.
@@ -18,13 +18,16 @@ import argparse
 import csv
 import json
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
-from front_vs_reference_run import front_vs_finest
 
 from sphcore.model.validation import front_error, reference
 from sphcore.support.plots import pyplot, save_png
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
+from front_vs_reference_run import front_vs_finest  # noqa: E402  (the user metric of examples/, self-convergence)
 
 G = 9.81
 EXPERIMENTS = {
