@@ -63,7 +63,13 @@
 #   empty at the start), then 378 m^3/s with the conduit full, to t = 80 s each;
 #   combo: clip's passes, the CPU pass on 16 and 4 host threads (static split against chunks to free threads),
 #   Nagore with the conduit empty, the CPU's 3D gallery friction run for 133 s, then clip's throughput while time
-#   is left (one call).
+#   is left (one call);
+#   flush: modules carried xz-compressed (.devbuild/xz/NAME.so.xz; MAIN_MODULE names the package's), the grid's,
+#   parity and memory tests on CUDA, passes of one state with each module in turns (issue 23's hit buffer: base312,
+#   head312 and its sizes cCAPfFLUSH), spheric-2's step at DualSPHysics' settings and with the minimal set;
+#   ladder: the same carry (a module with the sets the members need), issue 29's dam-break-3d studies on the GPU:
+#   LADDER_PARTS of ladder (dx 10-4 mm to 2 s), oat5 / oat4 (one factor at a time at 5 / 4 mm to 1.3 s) and oat5b
+#   (oat5's members a call left), each packed into $OUT/owed.tgz as study-NAME.tgz.
 set -uo pipefail
 # The tree travels without its history: before a call, `echo "$(git rev-parse HEAD)$(git diff --quiet HEAD || echo
 # -dirty)" > .devbuild/commit` here; run.json, the study and performance.csv then name that commit, not the device's
