@@ -18,7 +18,7 @@ import csv
 import math
 from pathlib import Path
 
-from study_table import table
+from study_table import pareto, table
 
 from sphcore.support.plots import pyplot, save_png
 
@@ -44,15 +44,6 @@ def rows_of(studies: list[Path]) -> tuple[list[str], list[dict]]:
         r["wall_time_s"] = float(r["wall_time_s"]) if ok else math.nan
         r["wall_s_per_sim_s"] = r["wall_time_s"] / float(r["t_end"]) if ok else math.nan
     return [short.get(c, c) for c in columns] + ["wall_s_per_sim_s"], rows
-
-
-def pareto(points: list[tuple[float, float]]) -> list[int]:
-    """Indices of the points no other point beats in both coordinates (smaller is better)."""
-    return [
-        i
-        for i, (x, y) in enumerate(points)
-        if not any((u <= x and v <= y) and (u < x or v < y) for j, (u, v) in enumerate(points) if j != i)
-    ]
 
 
 def figure(rows: list[dict], path: Path) -> None:

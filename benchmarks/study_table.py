@@ -7,6 +7,10 @@ and the commit, from study.json. Several studies of one case go into one file, e
         [--metric NAME ...] [--parameter KEY ...] [--card "what ran it"]
 
 --card names the machine when study.json's has no GPU (a CPU study: its processor is all it records).
+--figure PATH also draws each metric (the study's and the extra ones) against the wall time, log-log, with the
+Pareto front marked, and against the resolution with the observed order p (the least-squares slope of log error
+on log spacing): the spacing is --x KEY (default dx), or 1 / KEY with --x-inverse for a count of particles per
+length (the jump's inflow_depth_over_dx). The title names the cards, dates and commits.
 """
 
 from __future__ import annotations
@@ -17,7 +21,10 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
+
 from sphcore.apps import metrics
+from sphcore.support.plots import pyplot, save_png
 
 
 def table(
@@ -48,6 +55,66 @@ def table(
     return columns, rows
 
 
+def pareto(points: list[tuple[float, float]]) -> list[int]:
+    """Indices of the points no other point beats in both coordinates (smaller is better)."""
+    return [
+        i
+        for i, (x, y) in enumerate(points)
+        if not any((u <= x and v <= y) and (u < x or v < y) for j, (u, v) in enumerate(points) if j != i)
+    ]
+
+
+def observed_order(spacing: list[float], error: list[float]) -> float | None:
+    """The least-squares slope of log(error) on log(spacing): error ~ C spacing^p (None with fewer than 2)."""
+    ok = [(h, e) for h, e in zip(spacing, error) if h > 0 and e > 0]
+    if len(ok) < 2:
+        return None
+    h, e = np.log(np.array(ok)).T
+    return float(np.polyfit(h, e, 1)[0])
+
+
+def figure(rows: list[dict], names: list[str], path: Path, x: str, inverse: bool, title: str) -> list[str]:
+    """Each metric against the wall time (Pareto front marked) and against the spacing (observed order); returns
+    the orders' lines."""
+    plt = pyplot()
+    ok = [r for r in rows if r["status"] == "ok"]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.6), dpi=110)
+    lines = []
+    for k, name in enumerate(names):
+        col = "metric" if k == 0 else name
+        pts = [(float(r["wall_time_s"]), float(r[col]), r) for r in ok if r[col] not in ("", "nan")]
+        if not pts:
+            continue
+        front = set(pareto([(t, e) for t, e, _ in pts]))
+        colour = f"C{k}"
+        a.plot([t for t, _, _ in pts], [e for _, e, _ in pts], "o", color=colour, mfc="none", label=name)
+        a.plot([pts[i][0] for i in sorted(front)], [pts[i][1] for i in sorted(front)], "o", color=colour)
+        spacing = [1.0 / float(r[x]) if inverse else float(r[x]) for _, _, r in pts]
+        order = observed_order(spacing, [e for _, e, _ in pts])
+        label = f"{name}, p = {order:.2f}" if order is not None else name
+        pairs = sorted(zip(spacing, [e for _, e, _ in pts]))
+        b.plot(*zip(*pairs), "o-", color=colour, label=label)
+        lines.append(f"{name}: observed order {order:.2f}" if order is not None else f"{name}: no order")
+    times = sorted({float(r["wall_time_s"]) for r in ok})
+    spacings = sorted({1.0 / float(r[x]) if inverse else float(r[x]) for r in ok})
+    for ax, ticks in ((a, times), (b, spacings)):
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xticks(ticks, [f"{v:.3g}" for v in ticks])
+        ax.tick_params(axis="x", which="minor", labelbottom=False)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
+    a.set_xlabel("wall time of the solver loop (s)")
+    a.set_ylabel("error")
+    a.set_title("error against cost (filled: the Pareto front)")
+    b.set_xlabel(f"1 / {x}" if inverse else x)
+    b.set_title("error against the resolution, observed order p")
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    save_png(fig, path)
+    return lines
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("studies", nargs="+", type=Path)
@@ -55,17 +122,31 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--metric", action="append", default=[], help="an extra metric's column (repeatable)")
     ap.add_argument("--card", default=None, help="what ran a CPU study (study.json has only the processor)")
     ap.add_argument("--parameter", action="append", default=[], help="a member's parameter as a column (repeatable)")
+    ap.add_argument("--figure", type=Path, default=None, help="also draw error against cost and resolution")
+    ap.add_argument("--x", default="dx", help="the resolution's column for --figure (default dx)")
+    ap.add_argument("--x-inverse", action="store_true", help="--x counts particles per length: spacing = 1 / it")
     args = ap.parse_args(argv)
     unknown = [m for m in args.metric if m not in metrics.METRICS]
     if unknown:
         ap.error(f"unknown metric {unknown[0]}: sphcore study --list-metrics lists them")
-    columns, rows = table(args.studies, args.metric, args.card, tuple(args.parameter))
+    columns, rows = table(args.studies, args.metric, args.card, tuple(sorted({*args.parameter, args.x} - {"dx"})))
     args.csv.parent.mkdir(parents=True, exist_ok=True)
     with open(args.csv, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=columns, lineterminator="\n", restval="")
         w.writeheader()
         w.writerows(rows)
     print(f"{len(rows)} rows: {args.csv}")
+    if args.figure is not None:
+        ok = [r for r in rows if r["status"] == "ok"]
+        names = [ok[0]["metric_name"] if ok else "metric", *args.metric]
+        cards = sorted({r["card"] for r in ok})
+        title = (
+            f"{json.loads((args.studies[0] / 'study.json').read_text())['case']}: {'; '.join(cards)}; "
+            f"{', '.join(sorted({r['date'] for r in ok}))}, commits {', '.join(sorted({r['commit'] for r in ok}))}"
+        )
+        for line in figure(rows, names, args.figure, args.x, args.x_inverse, title):
+            print(line)
+        print(f"figure: {args.figure}")
     return 0
 
 

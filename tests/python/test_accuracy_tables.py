@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 
 
@@ -36,7 +38,8 @@ def test_the_front_plateau_table_and_figure(tmp_path):
     table = tmp_path / "table.csv"
     p = subprocess.run(
         [sys.executable, str(BENCHMARKS / "study_table.py"), str(study), "--csv", str(table)]
-        + ["--metric", "front-unshifted", "--parameter", "t_end", "--card", "two cores"],
+        + ["--metric", "front-unshifted", "--parameter", "t_end", "--card", "two cores"]
+        + ["--figure", str(tmp_path / "cost.png")],
         cwd=tmp_path,
         capture_output=True,
         text=True,
@@ -48,14 +51,18 @@ def test_the_front_plateau_table_and_figure(tmp_path):
     assert [r["dx"] for r in rows] == ["0.005715", "0.0028575"] and {r["card"] for r in rows} == {"two cores"}
     assert all(r["study"] == "db2d" and r["t_end"] == "0.16" and "parameters" not in r for r in rows)
     assert all(float(r["front-unshifted"]) > float(r["metric"]) > 0 for r in rows)  # the shift only helps
+    assert "front: observed order" in p.stdout and "front-unshifted: observed order" in p.stdout, p.stdout
+    assert (tmp_path / "cost.png").stat().st_size > 10_000
 
 
-def test_the_pareto_front_of_the_3d_sweep():
-    """benchmarks/accuracy_cost_3d.py's Pareto front: the members no other beats in both time and error."""
+def test_the_pareto_front_and_the_observed_order():
+    """study_table.py's Pareto front (the members no other beats in both time and error) and observed order."""
     sys.path.insert(0, str(BENCHMARKS))
     try:
-        from accuracy_cost_3d import pareto
+        from study_table import observed_order, pareto
     finally:
         sys.path.pop(0)
     assert pareto([(1.0, 3.0), (2.0, 2.0), (3.0, 2.5), (4.0, 1.0), (2.0, 2.0)]) == [0, 1, 3, 4]
     assert pareto([(1.0, 1.0), (2.0, 2.0)]) == [0]
+    assert observed_order([1.0, 0.5, 0.25], [4.0, 1.0, 0.25]) == pytest.approx(2.0)  # error ~ dx^2
+    assert observed_order([1.0], [1.0]) is None
