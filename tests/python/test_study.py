@@ -209,6 +209,8 @@ def test_lobovsky_metrics_on_the_reference(tmp_path):
     cols = {"t_s": t, "p_sensor2_Pa": np.interp(T, pct["t_nondim"], pct["p2_median_nondim"]) * rgh}
     for i, c in enumerate(metrics.LEVEL_COLUMNS):
         cols[f"level_H{i + 1}_m"] = np.interp(T, lv["t_nondim"], lv[c]) * 0.3
+        # the device's fill-fraction levels: NaN while dry (the metric reads it as 0)
+        cols[f"level_fill_H{i + 1}_m"] = np.where(cols[f"level_H{i + 1}_m"] > 0, cols[f"level_H{i + 1}_m"], np.nan)
     lines = [",".join(cols)] + [",".join(f"{cols[k][j]:.12g}" for k in cols) for j in range(len(t))]
     (tmp_path / "gauges.csv").write_text("\n".join(lines) + "\n")
     (tmp_path / "run.json").write_text(json.dumps({"status": "ok", "parameters": {"rho0": 1000.0}}))
@@ -216,6 +218,7 @@ def test_lobovsky_metrics_on_the_reference(tmp_path):
     assert metrics.METRICS["lobovsky-p2-band"](tmp_path) == 0.0
     assert metrics.METRICS["lobovsky-level"](tmp_path) < 0.02  # the experiment's own samples, re-interpolated
     assert metrics.METRICS["lobovsky-level-early"](tmp_path) < 0.02
+    assert metrics.METRICS["lobovsky-level-fill"](tmp_path) < 0.02
     # H2's level doubled after the wave's return only: the early metric does not see it, the whole one does
     late = T > metrics.LEVELS_BEFORE_RETURN
     cols["level_H2_m"] = np.where(late, 2 * cols["level_H2_m"], cols["level_H2_m"])
@@ -228,6 +231,7 @@ def test_lobovsky_metrics_on_the_reference(tmp_path):
     assert metrics.METRICS["lobovsky-p2"](tmp_path) == pytest.approx(1.0, rel=1e-6)
     assert metrics.METRICS["lobovsky-level-early"](tmp_path) < 0.02
     assert metrics.METRICS["lobovsky-level"](tmp_path) > 0.1  # H2 doubled over T = 5.5 ... 7.4: 0.18
+    assert metrics.METRICS["lobovsky-level-fill"](tmp_path) < 0.02  # its own columns were left alone
     assert metrics.METRICS["lobovsky-p2-band"](tmp_path) > 0.5
     # the sample at or after the hit: within one gauge interval (0.0025 s, 0.0143 in t sqrt(g/H)) of 2.4
     assert metrics.METRICS["lobovsky-impact"](tmp_path) < 0.0143 / 2.4

@@ -23,6 +23,8 @@ case at the end of the run) or gauges.csv and the reference data of sphcore/data
   Fig. 16 (the series TNL-SPH compares with), pooled over the four probes at the experiment's times within the run;
   lobovsky-level-early the same up to t sqrt(g/H) = 5.5, before the wave the downstream wall reflects comes back
   (the overturning jet and its air, which SPH without air does not have, dominate the levels after it);
+  lobovsky-level-fill the whole run's with the device's fill-fraction levels (level_fill_H1_m ...: the highest
+  height half full, so the top of an overturning jet, as the experiment's probes see it; NaN while dry, read as 0);
 - lobovsky-p2, lobovsky-p2-band (dam-break-3d): the sensor-2 pressure over t sqrt(g/H) in [2, 7.15] (the
   impact and after; both are zero before): relative RMS error against the median of the repetitions (Fig. 31),
   and the fraction of samples outside their 2.5-97.5 % band;
@@ -102,16 +104,17 @@ P2_WINDOW = (2.0, 7.15)  # t sqrt(g/H): from before the first impact (2.4) to th
 LEVELS_BEFORE_RETURN = 5.5
 
 
-def lobovsky_levels(run_dir: Path, until: float = math.inf) -> dict:
+def lobovsky_levels(run_dir: Path, until: float = math.inf, column: str = "level_H{}_m") -> dict:
     """Water levels H1-H4 against Fig. 16 at the experiment's times up to the run's last sample (and up to
-    t sqrt(g/H) = until)."""
+    t sqrt(g/H) = until); `column` the gauges' (level_fill_H{}_m: the device's fill-fraction levels, NaN while
+    dry, read as 0)."""
     g = gauges(run_dir)
     ref = reference("lobovsky2014_H300_water_levels_fig16.csv")
     T = g["t_s"] * math.sqrt(G / LOBOVSKY_H)
     keep = ref["t_nondim"] <= min(T[-1], until)
     sim, exp, per_probe = [], [], {}
     for i, col in enumerate(LEVEL_COLUMNS):
-        y = np.interp(ref["t_nondim"][keep], T, g[f"level_H{i + 1}_m"] / LOBOVSKY_H)
+        y = np.interp(ref["t_nondim"][keep], T, np.nan_to_num(g[column.format(i + 1)], nan=0.0) / LOBOVSKY_H)
         sim.append(y)
         exp.append(ref[col][keep])
         per_probe[f"H{i + 1}"] = relative_rms(y, ref[col][keep])
@@ -233,6 +236,13 @@ METRICS: dict[str, Metric] = {
             lambda d: lobovsky_levels(d, LEVELS_BEFORE_RETURN)["relative_rms"],
             "water levels H1-H4 up to t sqrt(g/H) = 5.5, before the wave reflected from the downstream wall "
             "returns: relative RMS error vs Lobovsky et al. 2014 Fig. 16",
+            ("dam-break-3d",),
+        ),
+        Metric(
+            "lobovsky-level-fill",
+            lambda d: lobovsky_levels(d, column="level_fill_H{}_m")["relative_rms"],
+            "water levels H1-H4 by the device's fill fraction (the highest height half full: an overturning jet's "
+            "top, as the probes see it): relative RMS error vs Lobovsky et al. 2014 Fig. 16",
             ("dam-break-3d",),
         ),
         Metric(

@@ -7,7 +7,9 @@ centreline y = 0.075 m, z = 3, 15, 30, 80 mm), wall pressure gauges (Shepard-int
 carried to the wall; docs/gauges.md): p_sensor1_Pa ... p_sensor4_Pa; beside them the point probes the sensors
 were before issue 25 (1.5 dx inside the fluid, not carried): p_probe1_Pa ... p_probe4_Pa; water levels at H1-H4 (x = 0.300, 0.865, 1.114, 1.3625 m): the highest fluid
 particle connected to the bulk within a vertical column of radius h, plus dx/2: level_H1_m ... level_H4_m; the
-water's force on the downstream wall, fx_wall_N ... (the validation reports its peak and when). `--set preset=long`
+water's force on the downstream wall, fx_wall_N ... (the validation reports its peak and when); beside the levels, the
+device's level gauges at the same points (level_fill_H1_m ...: the highest height where the fill fraction crosses
+1/2, NaN while dry; they see the top of an overturning jet, as the experiment's probes do, and cost no copy). `--set preset=long`
 runs to t sqrt(g / H) = 15, past the second impact.
 """
 
@@ -19,7 +21,7 @@ import numpy as np
 
 from ..engine.host_gauges import column_height
 from ..model import geometry
-from ..model.gauges import ForceGauge, HostGauge, PointGauge, WallPressureGauge
+from ..model.gauges import ForceGauge, HostGauge, LevelGauge, PointGauge, WallPressureGauge
 from ..model.parameters import COMMON, Parameter, intervals, positive
 from ..model.scene import Scene
 from ..model.validation import reference
@@ -90,6 +92,10 @@ def build(params: dict, variant: str = "lobovsky") -> Scene:
     scene.device_gauges = [
         WallPressureGauge(f"sensor{i + 1}", (L, W / 2, z), normal=(-1.0, 0.0, 0.0)) for i, z in enumerate(SENSOR_Z)
     ] + [PointGauge(f"probe{i + 1}", tuple(x), dry=0.0) for i, x in enumerate(probes)]
+    # the levels as the device measures them (fill fraction), beside the host's connected column below
+    scene.device_gauges += [
+        LevelGauge(f"fill_H{i + 1}", (x, W / 2), bottom=0.0, top=params["wall_height"]) for i, x in enumerate(LEVEL_X)
+    ]
     # the water's force on the downstream wall (its particles above the floor's row), for the impacts' peaks
     scene.device_gauges.append(
         ForceGauge(
