@@ -68,8 +68,9 @@
 #   parity and memory tests on CUDA, passes of one state with each module in turns (issue 23's hit buffer: base312,
 #   head312 and its sizes cCAPfFLUSH), spheric-2's step at DualSPHysics' settings and with the minimal set;
 #   ladder: the same carry (a module with the sets the members need), issue 29's dam-break-3d studies on the GPU:
-#   LADDER_PARTS of ladder (dx 10-4 mm to 2 s), oat5 / oat4 (one factor at a time at 5 / 4 mm to 1.3 s) and oat5b
-#   (oat5's members a call left), each packed into $OUT/owed.tgz as study-NAME.tgz.
+#   LADDER_PARTS of ladder (dx 10-4 mm to 2 s), oat5 / oat4 (one factor at a time at 5 / 4 mm to 1.3 s), oat5b
+#   (oat5's members a call left) and oat5c (the three no call has run), each packed into $OUT/owed.tgz as
+#   study-NAME.tgz.
 set -uo pipefail
 # The tree travels without its history: before a call, `echo "$(git rev-parse HEAD)$(git diff --quiet HEAD || echo
 # -dirty)" > .devbuild/commit` here; run.json, the study and performance.csv then name that commit, not the device's
@@ -447,6 +448,9 @@ if [[ " $PREBUILT_MODES " == *" $MODE "* ]]; then
         # the members of oat5 a 10-minute call left (its baseline again beside them: the timings' noise)
         oat5b) gpu_study "$part" 1.3 --oat density_treatment=none,delta,hydrostatic precision=float,double \
           viscosity=artificial,vorticity shifting=none,fickian dt_preset=default,paper h_over_dx=1.5,2.0 --set dx=0.005 ;;
+        # the three 5 mm members no call has run yet, with their own baseline
+        oat5c) gpu_study "$part" 1.3 --oat shifting=none,fickian dt_preset=default,paper h_over_dx=1.5,2.0 \
+          --set dx=0.005 ;;
       esac
     done
   fi
