@@ -14,12 +14,12 @@ A study whose plan varies dx alone is the ladder; the others are one factor at a
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 from pathlib import Path
 
-from study_table import pareto, table
+from study_table import scored, table, write_csv
 
+from sphcore.apps.study import mark_pareto
 from sphcore.support.plots import pyplot, save_png
 
 SCORES = {
@@ -70,13 +70,13 @@ def figure(rows: list[dict], path: Path) -> None:
     a.set_title("the default configuration, to t = 2 s")
     a.grid(alpha=0.3, which="both")
     a.legend(fontsize=8)
-    oat = [r for r in ok if r["study"] != "ladder" and r["p2"] is not None]
-    pts = [(r["wall_s_per_sim_s"], r["p2"]) for r in oat]
-    front = set(pareto(pts))
-    for i, r in enumerate(oat):
-        change = r["member"].split("_", 1)[1]
-        b.plot(*pts[i], "o", color="tab:red" if i in front else "tab:blue")
-        b.annotate(change, pts[i], fontsize=7, xytext=(4, 3), textcoords="offset points")
+    # the Pareto front by wall time per simulated second (the members' t_end differ between ladder and the rest)
+    oat = [{**r, "wall_time_s": r["wall_s_per_sim_s"]} for r in scored([r for r in ok if r["study"] != "ladder"], "p2")]
+    mark_pareto(oat)
+    for r in oat:
+        point = (r["wall_time_s"], r["metric"])
+        b.plot(*point, "o", color="tab:red" if r["pareto"] else "tab:blue")
+        b.annotate(r["member"].split("_", 1)[1], point, fontsize=7, xytext=(4, 3), textcoords="offset points")
     b.set_xlabel("wall s per simulated s")
     b.set_ylabel("sensor-2 pressure error (relative RMS)")
     b.set_title("one at a time around the default, dx = 5 mm, to t = 1.3 s (red: Pareto front)")
@@ -99,14 +99,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--figure", type=Path, default=Path("docs/figures/accuracy_cost_dam_break_3d.png"))
     args = ap.parse_args(argv)
     columns, rows = rows_of(args.studies)
-    args.csv.parent.mkdir(parents=True, exist_ok=True)
-    with open(args.csv, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=columns, lineterminator="\n", restval="")
-        w.writeheader()
-        for r in rows:
-            w.writerow(
-                {k: ("" if r[k] is None else (f"{r[k]:.4g}" if isinstance(r[k], float) else r[k])) for k in columns}
-            )
+    write_csv(args.csv, columns, rows, ".4g")
     figure(rows, args.figure)
     for r in rows:
         print(

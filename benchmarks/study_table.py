@@ -21,9 +21,8 @@ import json
 import math
 from pathlib import Path
 
-import numpy as np
-
 from sphcore.apps import metrics
+from sphcore.apps.study import mark_pareto, observed_orders
 from sphcore.support.plots import pyplot, save_png
 
 
@@ -55,44 +54,54 @@ def table(
     return columns, rows
 
 
-def pareto(points: list[tuple[float, float]]) -> list[int]:
-    """Indices of the points no other point beats in both coordinates (smaller is better)."""
-    return [
-        i
-        for i, (x, y) in enumerate(points)
-        if not any((u <= x and v <= y) and (u < x or v < y) for j, (u, v) in enumerate(points) if j != i)
-    ]
+def write_csv(path: Path, columns: list[str], rows: list[dict], number: str = ".6g") -> None:
+    """The rows as CSV, floats written with `number` and None as an empty cell."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=columns, lineterminator="\n", restval="")
+        w.writeheader()
+        for r in rows:
+            cells = {k: r.get(k) for k in columns}
+            w.writerow(
+                {k: "" if v is None else (format(v, number) if isinstance(v, float) else v) for k, v in cells.items()}
+            )
 
 
-def observed_order(spacing: list[float], error: list[float]) -> float | None:
-    """The least-squares slope of log(error) on log(spacing): error ~ C spacing^p (None with fewer than 2)."""
-    ok = [(h, e) for h, e in zip(spacing, error) if h > 0 and e > 0]
-    if len(ok) < 2:
-        return None
-    h, e = np.log(np.array(ok)).T
-    return float(np.polyfit(h, e, 1)[0])
+def scored(rows: list[dict], column: str, x: str | None = None, inverse: bool = False) -> list[dict]:
+    """The ok rows with a value in `column` as the study runner's rows (metric and wall_time_s as floats; dx the
+    spacing from `x`, 1 / it with `inverse`), for sphcore.apps.study's mark_pareto and observed_orders."""
+    out = []
+    for r in rows:
+        value = r[column]
+        if r["status"] != "ok" or value in ("", None, "nan"):
+            continue
+        row = {**r, "metric": float(value), "wall_time_s": float(r["wall_time_s"])}
+        if x is not None:
+            row["dx"] = 1.0 / float(r[x]) if inverse else float(r[x])
+        out.append(row)
+    return out
 
 
 def figure(rows: list[dict], names: list[str], path: Path, x: str, inverse: bool, title: str) -> list[str]:
-    """Each metric against the wall time (Pareto front marked) and against the spacing (observed order); returns
-    the orders' lines."""
+    """Each metric against the wall time (Pareto front marked) and against the spacing (observed order), by the
+    study runner's own mark_pareto and observed_orders; returns the orders' lines."""
     plt = pyplot()
     ok = [r for r in rows if r["status"] == "ok"]
     fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.6), dpi=110)
     lines = []
     for k, name in enumerate(names):
-        col = "metric" if k == 0 else name
-        pts = [(float(r["wall_time_s"]), float(r[col]), r) for r in ok if r[col] not in ("", "nan")]
+        pts = scored(ok, "metric" if k == 0 else name, x, inverse)
         if not pts:
             continue
-        front = set(pareto([(t, e) for t, e, _ in pts]))
+        mark_pareto(pts)
         colour = f"C{k}"
-        a.plot([t for t, _, _ in pts], [e for _, e, _ in pts], "o", color=colour, mfc="none", label=name)
-        a.plot([pts[i][0] for i in sorted(front)], [pts[i][1] for i in sorted(front)], "o", color=colour)
-        spacing = [1.0 / float(r[x]) if inverse else float(r[x]) for _, _, r in pts]
-        order = observed_order(spacing, [e for _, e, _ in pts])
+        a.plot([r["wall_time_s"] for r in pts], [r["metric"] for r in pts], "o", color=colour, mfc="none", label=name)
+        front = [r for r in pts if r["pareto"]]
+        a.plot([r["wall_time_s"] for r in front], [r["metric"] for r in front], "o", color=colour)
+        orders = observed_orders(pts, ["dx"])
+        order = orders[0]["order"] if orders else None
         label = f"{name}, p = {order:.2f}" if order is not None else name
-        pairs = sorted(zip(spacing, [e for _, e, _ in pts]))
+        pairs = sorted((r["dx"], r["metric"]) for r in pts)
         b.plot(*zip(*pairs), "o-", color=colour, label=label)
         lines.append(f"{name}: observed order {order:.2f}" if order is not None else f"{name}: no order")
     times = sorted({float(r["wall_time_s"]) for r in ok})
@@ -130,11 +139,7 @@ def main(argv: list[str] | None = None) -> int:
     if unknown:
         ap.error(f"unknown metric {unknown[0]}: sphcore study --list-metrics lists them")
     columns, rows = table(args.studies, args.metric, args.card, tuple(sorted({*args.parameter, args.x} - {"dx"})))
-    args.csv.parent.mkdir(parents=True, exist_ok=True)
-    with open(args.csv, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=columns, lineterminator="\n", restval="")
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(args.csv, columns, rows)
     print(f"{len(rows)} rows: {args.csv}")
     if args.figure is not None:
         ok = [r for r in rows if r["status"] == "ok"]

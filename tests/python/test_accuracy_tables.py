@@ -58,9 +58,32 @@ def test_the_front_plateau_table_and_figure(tmp_path, capsys, scripts):
 
 
 def test_the_pareto_front_and_the_observed_order(scripts):
-    """study_table.py's Pareto front (the members no other beats in both time and error) and observed order."""
-    pareto, observed_order = scripts[1].pareto, scripts[1].observed_order
-    assert pareto([(1.0, 3.0), (2.0, 2.0), (3.0, 2.5), (4.0, 1.0), (2.0, 2.0)]) == [0, 1, 3, 4]
-    assert pareto([(1.0, 1.0), (2.0, 2.0)]) == [0]
-    assert observed_order([1.0, 0.5, 0.25], [4.0, 1.0, 0.25]) == pytest.approx(2.0)  # error ~ dx^2
-    assert observed_order([1.0], [1.0]) is None
+    """study_table.py's rows for the study runner's Pareto front (the members no other beats in both time and error)
+    and observed order (the spacing from a count per length with --x-inverse)."""
+    from sphcore.apps.study import mark_pareto, observed_orders
+
+    scored = scripts[1].scored
+    points = [(1.0, 3.0), (2.0, 2.0), (3.0, 2.5), (4.0, 1.0), (2.0, 2.0)]
+    rows = scored(
+        [{"status": "ok", "member": str(i), "m": str(e), "wall_time_s": str(t)} for i, (t, e) in enumerate(points)], "m"
+    )
+    mark_pareto(rows)
+    assert [i for i, r in enumerate(rows) if r["pareto"]] == [0, 1, 3, 4]
+    rows = scored(
+        [{"status": "ok", "m": "1.0", "wall_time_s": "1"}, {"status": "ok", "m": "2.0", "wall_time_s": "2"}], "m"
+    )
+    mark_pareto(rows)
+    assert [r["pareto"] for r in rows] == [True, False]
+    per_length = [
+        {"status": "ok", "member": str(n), "m": str(e), "wall_time_s": "1", "n": str(n)}
+        for n, e in ((1, 4.0), (2, 1.0), (4, 0.25))
+    ]
+    orders = observed_orders(scored(per_length, "m", "n", inverse=True), ["dx"])
+    assert orders[0]["order"] == pytest.approx(2.0)  # error ~ (1 / n)^2
+    assert observed_orders(scored(per_length[:1], "m", "n", inverse=True), ["dx"]) == []
+    assert (
+        scored(
+            [{"status": "failed", "m": "", "wall_time_s": "nan"}, {"status": "ok", "m": "", "wall_time_s": "1"}], "m"
+        )
+        == []
+    )
