@@ -15,7 +15,6 @@ points with T = t sqrt(2 g / a) <= 2.5, after the one time shift |dT| <= 0.25 th
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import math
 import sys
@@ -27,7 +26,7 @@ from sphcore.model.validation import front_error, reference
 from sphcore.support.plots import pyplot, save_png
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
-from front_vs_reference_run import front_vs_finest  # noqa: E402  (the user metric of examples/, self-convergence)
+from front_vs_reference_run import _front, front_vs_finest  # noqa: E402  (examples/' self-convergence metric)
 
 G = 9.81
 EXPERIMENTS = {
@@ -36,14 +35,11 @@ EXPERIMENTS = {
 }
 
 
-def run_front(run_dir: Path) -> tuple[np.ndarray, np.ndarray]:
-    """The run's front as Z(T)."""
-    p = json.loads((run_dir / "run.json").read_text())["parameters"]
-    with open(run_dir / "gauges.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
-    t = np.array([float(r["t_s"]) for r in rows])
-    x = np.array([float(r["front_x_m"]) for r in rows])
-    return t * math.sqrt(p["column_aspect"] * G / p["column_width"]), x / p["column_width"]
+def run_front(run_dir: Path) -> tuple[np.ndarray, np.ndarray, float]:
+    """The run's front as Z(T) (examples/front_vs_reference_run.py reads it) and its column width a."""
+    t, x, p = _front(run_dir)
+    a = p["column_width"]
+    return t * math.sqrt(p["column_aspect"] * G / a), x / a, a
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -54,11 +50,10 @@ def main(argv: list[str] | None = None) -> int:
     meta = json.loads((args.study / "study.json").read_text())
     members = sorted((r for r in meta["rows"] if r["status"] == "ok"), key=lambda r: -float(r["dx"]))
     table = reference("mm1952_front_n2_2_a2.25in_table2.csv")
-    a = 0.05715
     rows = []
     for r in members:
         run = args.study / r["run_dir"]
-        T, Z = run_front(run)
+        T, Z, a = run_front(run)
         e = front_error(T, Z, table["T_nondim"], table["Z_nondim"])
         finest = front_vs_finest(run)
         rows.append((float(r["dx"]), T, Z, e, finest))
@@ -113,7 +108,7 @@ def main(argv: list[str] | None = None) -> int:
     right.grid(alpha=0.3, which="both")
     right.legend(fontsize=7)
     fig.suptitle(
-        f"dam-break-2d (Martin & Moyce, a = 0.05715 m), {meta['engine_description']}, {meta['started'][:10]}, "
+        f"dam-break-2d (Martin & Moyce, a = {a:g} m), {meta['engine_description']}, {meta['started'][:10]}, "
         f"commit {meta['git_commit'][:7]}",
         fontsize=9,
     )
