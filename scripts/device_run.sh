@@ -383,11 +383,25 @@ if [[ " $PREBUILT_MODES " == *" $MODE "* ]]; then
     done
     passes_in_turns_of "$sets" "$turns" modules_ab.log "${entries[@]}"
   }
-  if [ "$MODE" = passab ]; then
-    echo "== the grid's and the parity tests on CUDA"
+  # the grid's, the parity and the memory tests on CUDA (150 s at most) into $OUT/tests.log: cuda_tests TITLE
+  cuda_tests() {
+    echo "== $1"
     timeout $(( $(left) - 10 < 150 ? $(left) - 10 : 150 )) python3 -m pytest tests/python/test_grid.py \
       tests/python/test_parity.py tests/python/test_memory.py -q -p no:cacheprovider 2>&1 | tail -4 | tee "$OUT/tests.log"
     snap
+  }
+  # spheric-2's step at dx 0.0085 m over t = 0.2 ... 0.4 s, a row in $OUT/performance.csv: spheric2_step LOG TITLE
+  # [--set ...]
+  spheric2_step() {
+    local log=$1 title=$2; shift 2
+    echo "== $title"
+    timeout $(( $(left) - 5 )) python3 benchmarks/performance.py --backend cuda --csv "$OUT/performance.csv" \
+      --dx 0.0085 "$@" 2>&1 | tee "$OUT/$log" \
+      | grep -E "n_fluid|particle_steps|force_passes|pairs_per_s|candidates|bytes_per|fraction|sim_s|Error"
+    snap
+  }
+  if [ "$MODE" = passab ]; then
+    cuda_tests "the grid's and the parity tests on CUDA"
     command -v cuobjdump > /dev/null && cuobjdump -sass .devbuild/cuda312/_core*.so 2>/dev/null \
       | awk '/Function :/{f = /DerivativePass/} f && /LDG/{sub(/^.*LDG/, "LDG"); sub(/ .*/, ""); print}' | sort | uniq -c \
       | tee "$OUT/pass_loads.txt"
@@ -395,21 +409,14 @@ if [[ " $PREBUILT_MODES " == *" $MODE "* ]]; then
     modules_ab dsph 1 base312 cuda312
     nagore_open open2-378 110 discharge=378 conduit=empty t_end=80 output_interval=10 checkpoint_wall_interval=60
     if [ "$(left)" -gt 130 ]; then
-      echo "== spheric-2 at DualSPHysics' settings, dx 0.0085 m, window 0.2-0.4 s"
-      timeout $(( $(left) - 5 )) python3 benchmarks/performance.py --backend cuda --csv "$OUT/performance.csv" \
-        --dx 0.0085 "${DSPH[@]}" 2>&1 | tee "$OUT/spheric2_dsph.log" \
-        | grep -E "n_fluid|particle_steps|force_passes|pairs_per_s|candidates|bytes_per|fraction|sim_s|Error"
-      snap
+      spheric2_step spheric2_dsph.log "spheric-2 at DualSPHysics' settings, dx 0.0085 m, window 0.2-0.4 s" "${DSPH[@]}"
     fi
   fi
   # issue 23's hit buffer kept across rows (flushed on a warp's vote): the grid's, parity and memory tests on CUDA
   # with it (and the neighbour search's fix of a3b81a3, first on a GPU), then passes of one state with the module
   # before the fix (base312), at the fix (head312) and the buffer's sizes (cCAPfFLUSH) in turns, then spheric-2's step
   if [ "$MODE" = flush ]; then
-    echo "== the grid's, the parity and the memory tests on CUDA ($MAIN_MODULE)"
-    timeout $(( $(left) - 10 < 150 ? $(left) - 10 : 150 )) python3 -m pytest tests/python/test_grid.py \
-      tests/python/test_parity.py tests/python/test_memory.py -q -p no:cacheprovider 2>&1 | tail -4 | tee "$OUT/tests.log"
-    snap
+    cuda_tests "the grid's, the parity and the memory tests on CUDA ($MAIN_MODULE)"
     modules_ab minimal 1 base312 head312 c64f32 c32f16 c48f24 c64f48 c96f48
     modules_ab dsph 1 base312 head312 c64f32 c32f16 c48f24 c64f48 c96f48
     modules_ab dsph 1 head312 c64f32 ${FLUSH_BEST:-c96f48}
@@ -417,11 +424,8 @@ if [[ " $PREBUILT_MODES " == *" $MODE "* ]]; then
     for settings in dsph minimal; do
       [ "$(left)" -gt 100 ] || break
       extra=(); [ $settings = dsph ] && extra=("${DSPH[@]}")
-      echo "== spheric-2's step, $settings, dx 0.0085 m, window 0.2-0.4 s ($MAIN_MODULE)"
-      timeout $(( $(left) - 5 )) python3 benchmarks/performance.py --backend cuda --csv "$OUT/performance.csv" \
-        --dx 0.0085 "${extra[@]}" 2>&1 | tee "$OUT/spheric2_$settings.log" \
-        | grep -E "n_fluid|particle_steps|force_passes|pairs_per_s|candidates|bytes_per|fraction|sim_s|Error"
-      snap
+      spheric2_step "spheric2_$settings.log" "spheric-2's step, $settings, dx 0.0085 m, window 0.2-0.4 s ($MAIN_MODULE)" \
+        "${extra[@]}"
     done
   fi
   # issue 29's sweep of dam-break-3d on the GPU (the study runner, float): one study NAME T_END ARGS..., its tables
